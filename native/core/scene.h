@@ -1,0 +1,67 @@
+// Scene description handed to the solver: triangle meshes, point lights, luminaires.
+// Radiometric SI units throughout (see DESIGN.md): emission is Lambertian exitance in W/m²,
+// point-light intensity in W/sr, positions in metres, world space right-handed, Z up.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace rb {
+
+struct Photometry;  // native/photometry/photometry.h
+
+struct Mesh {
+    std::string name;
+    std::vector<glm::vec3> positions;   // world space, metres
+    std::vector<glm::uvec3> triangles;  // indices into positions
+    // Per-corner shading normals (3 per triangle, corner order of `triangles`); empty = flat.
+    std::vector<glm::vec3> corner_normals;
+    std::vector<glm::vec3> reflectance;  // per triangle, each channel in [0,1)
+    std::vector<glm::vec3> emission;     // per triangle, W/m² exitance, >= 0
+    // Optional base-colour texture: per-corner texture coordinates (3 per triangle) and a
+    // linear RGB image (row 0 = v 0); when present it multiplies `reflectance` per element.
+    std::vector<glm::vec2> corner_texcoords;
+    int albedo_width = 0, albedo_height = 0;
+    std::vector<glm::vec3> albedo;  // albedo_width * albedo_height texels, linear, in [0,1)
+    // Optional tangent-space normal map (issue 5): per-corner tangents (xyz, w = bitangent sign)
+    // in Blender's convention, and an RGB image with components in [0,1] encoding [-1,1].
+    std::vector<glm::vec4> corner_tangents;
+    int normal_map_width = 0, normal_map_height = 0;
+    std::vector<glm::vec3> normal_map;
+    float normal_map_strength = 1.0f;
+
+    size_t triangle_count() const { return triangles.size(); }
+    bool has_albedo_texture() const { return !albedo.empty(); }
+    bool has_normal_map() const { return !normal_map.empty(); }
+};
+
+struct PointLight {
+    std::string name;
+    glm::vec3 position{0.0f};
+    glm::vec3 intensity{0.0f};  // W/sr per channel, isotropic
+};
+
+// A luminaire with a measured light distribution (paper 3.2).
+struct Luminaire {
+    std::string name;
+    glm::vec3 position{0.0f};
+    // Luminaire frame (paper's n0, r0, u0 as columns): n0 = nadir direction (γ = 0),
+    // r0 = C0 direction, u0 = C90 direction. Default: nadir -Z, C0 +X, C90 +Y.
+    glm::mat3 orientation{glm::vec3(0, 0, -1), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)};
+    std::shared_ptr<const Photometry> photometry;
+    float scale = 1.0f;           // multiplies the file's candela values
+    glm::vec3 color{1.0f};        // per-channel weight
+};
+
+struct Scene {
+    std::vector<Mesh> meshes;
+    std::vector<PointLight> point_lights;
+    std::vector<Luminaire> luminaires;
+
+    size_t triangle_count() const;
+};
+
+}  // namespace rb
