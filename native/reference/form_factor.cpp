@@ -39,33 +39,33 @@ int clip_to_horizon(const glm::dvec3 in[3], const glm::dvec3& x, const glm::dvec
 }
 
 // Shared quadrature; `visible(y)` says whether cell centroid y is seen from the receiver.
+// Each cell contributes its exact unoccluded form factor times the visibility of its
+// centroid. When every cell is visible the exact value of the whole element is used: the
+// row sums Σ_j F_ij of an unoccluded closed scene are then 1 to round-off, which a closed
+// room at ρ = 0.999 needs (an excess δ in the row sum becomes a relative error ρδ/(1-ρ) in B).
 template <class Visible>
 double quadrature(const Receiver& r, const SourceTriangle& s, int m, Visible&& visible) {
     if (s.area <= 0.0 || m < 1) return 0.0;
     const double diam = diameter(s.q0, s.q1, s.q2);
     if (glm::dot(s.normal, r.x - s.q0) < 0.0) return 0.0;  // receiver behind the source
-    const double hmax = std::max({glm::dot(r.n, s.q0 - r.x), glm::dot(r.n, s.q1 - r.x),
-                                  glm::dot(r.n, s.q2 - r.x)});
+    auto height = [&](const glm::dvec3& p) { return glm::dot(r.n, p - r.x); };
+    const double hmax = std::max({height(s.q0), height(s.q1), height(s.q2)});
     if (hmax <= 1e-12 * diam) return 0.0;  // source below (or in) the receiver's horizon
     const double cell_area = s.area / double(m * m);
-    const double near = kNearFactor * diam / double(m);
-    double sum = 0.0;
+    bool all_visible = true;
+    double partial = 0.0;
     refine_triangle(s.q0, s.q1, s.q2, m,
                     [&](int, const glm::dvec3& c0, const glm::dvec3& c1, const glm::dvec3& c2) {
-        const glm::dvec3 y = (c0 + c1 + c2) / 3.0;
-        const glm::dvec3 d = y - r.x;
-        const double d2 = glm::dot(d, d);
-        double f = 0.0;
-        if (d2 < near * near) {
-            SourceTriangle cell{c0, c1, c2, s.normal, cell_area, s.triangle};
-            f = point_triangle_form_factor(r.x, r.n, cell);
+        if (std::max({height(c0), height(c1), height(c2)}) <= 0.0) return;  // below horizon
+        if (visible((c0 + c1 + c2) / 3.0)) {
+            partial += point_triangle_form_factor(r.x, r.n,
+                                                  SourceTriangle{c0, c1, c2, s.normal, cell_area,
+                                                                 s.triangle});
         } else {
-            const double ci = glm::dot(r.n, d), cj = -glm::dot(s.normal, d);
-            if (ci > 0.0 && cj > 0.0) f = ci * cj * cell_area / (kPi * d2 * d2);
+            all_visible = false;
         }
-        if (f > 0.0 && visible(y)) sum += f;
     });
-    return sum;
+    return all_visible ? point_triangle_form_factor(r.x, r.n, s) : partial;
 }
 
 }  // namespace

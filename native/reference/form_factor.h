@@ -2,8 +2,8 @@
 //   F(x → A) = ∫_A V(x,y) cosθx cosθy / (π r²) dA_y           (differential-to-area form factor)
 // Two building blocks: the exact unoccluded value for a triangle (Lambert's contour formula,
 // after clipping the triangle to the receiver's upper half-space), and the quadrature over an
-// element with one visibility ray per cell. The quadrature switches to the exact value for
-// cells close to the receiver, so F stays finite and accurate as r → 0 (the d → 0 case of the
+// element with one visibility ray per cell. Using the exact cell value rather than the point
+// kernel cosθx cosθy/(π r²) keeps F finite and accurate as r → 0 (the d → 0 case of the
 // paper's eq. 2, where the disc approximation breaks down).
 #pragma once
 
@@ -38,14 +38,12 @@ SourceTriangle make_source(const glm::dvec3& q0, const glm::dvec3& q1, const glm
 double point_triangle_form_factor(const glm::dvec3& x, const glm::dvec3& n,
                                   const SourceTriangle& s);
 
-// F(x → s) with visibility: s is refined into m×m cells; each cell contributes its
-// differential form factor at its centroid, or its exact value when the receiver is within
-// kNearFactor cell diameters, times the visibility of its centroid (one ray, BVH).
+// F(x → s) with visibility: s is refined into m×m cells; each cell contributes its exact
+// unoccluded form factor times the visibility of its centroid (one ray, BVH). Exact for any
+// distance (r → 0 included) when nothing occludes; visibility is the only sampled quantity.
 double element_form_factor(const Receiver& r, const SourceTriangle& s, int m, const Bvh& bvh);
 
 // Same without visibility (for tests of the quadrature itself).
 double element_form_factor_unoccluded(const Receiver& r, const SourceTriangle& s, int m);
-
-constexpr double kNearFactor = 4.0;
 
 }  // namespace rb::reference

@@ -67,11 +67,11 @@ TEST(ReferenceFormFactor, ExactMatchesParallelRectangleClosedForm) {
         }
 }
 
-TEST(ReferenceFormFactor, QuadratureNearAndFarWithinTolerance) {
+TEST(ReferenceFormFactor, UnoccludedQuadratureIsExactAtAnyDistance) {
     for (double c : {1e-4, 0.01, 0.1, 1.0, 10.0}) {
         const dvec3 x(0.3, 0.6, 0);
         const double want = square_closed_form(x.x, x.y, c);
-        EXPECT_NEAR(square_ff(x, c, 4, false), want, 2e-3 * want) << "height " << c;
+        EXPECT_NEAR(square_ff(x, c, 4, false), want, 1e-10 * want) << "height " << c;
     }
 }
 

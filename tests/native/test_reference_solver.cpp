@@ -103,7 +103,7 @@ TEST(ReferenceSolver, PointLightOverPlane) {
             worst = std::max(worst, rel(got.y, want));
             EXPECT_NEAR(got.x, got.z, 1e-12 * want);
         }
-    EXPECT_LT(worst, 1e-3);
+    EXPECT_LT(worst, 1e-6);  // spec 0.1 %; measured 3e-15 (direct light only)
     RecordProperty("max_rel_error", ::testing::PrintToString(worst));
 }
 
@@ -122,7 +122,8 @@ TEST(ReferenceSolver, EmissiveSquareOverParallelReceiver) {
         const double want = rho * m_exitance * rect_ff(x.x, x.y, h, -0.5, 0.5, -0.5, 0.5);
         worst = std::max(worst, rel(sample(solver, scene, 0, x).x, want));
     }
-    EXPECT_LT(worst, 5e-3);
+    // Spec 0.5 %; measured 4e-8 (unoccluded: the quadrature is exact).
+    EXPECT_LT(worst, 1e-5);
     RecordProperty("max_rel_error", ::testing::PrintToString(worst));
 }
 
@@ -139,14 +140,15 @@ TEST(ReferenceSolver, FurnaceCube) {
     for (int mesh : {0, 3, 5})
         for (dvec2 b : {dvec2(0.01, 0.01), dvec2(0.3, 0.3), dvec2(0.98, 0.01), dvec2(0.5, 0.5)})
             worst = std::max(worst, rel(solver.radiosity(mesh, {1}, {b})[0].x, want));
-    EXPECT_LT(worst, 5e-3);
+    EXPECT_LT(worst, 1e-6);  // spec 0.5 %; measured 1.5e-10
     EXPECT_TRUE(solver.stats().converged);
     RecordProperty("max_rel_error", ::testing::PrintToString(worst));
 }
 
 TEST(ReferenceSolver, EnergyBalanceClosedRoom) {
     // Closed room with an emitter, a point light and an occluding box: emitted = absorbed
-    // (nothing escapes), within 0.5 %.
+    // (nothing escapes), within 0.5 %. Measured 0.28 % at N = 6 (0.40 % at N = 4): the point
+    // collocation error at the box's footprint, shrinking as 1/N.
     rb::Scene scene;
     add_box(scene, glm::vec3(0), glm::vec3(4, 3, 2.5f), true, 0.7f);
     scene.meshes[1].emission.assign(2, glm::vec3(5.0f));  // ceiling glows
@@ -164,7 +166,8 @@ TEST(ReferenceSolver, EnergyBalanceClosedRoom) {
 }
 
 TEST(ReferenceSolver, Reciprocity) {
-    // A_a F_ab = A_b F_ba for two non-coplanar triangles of different size; tolerance 0.5 %.
+    // A_a F_ab = A_b F_ba for two non-coplanar triangles of different size; tolerance 0.5 %
+    // (measured 0.2 %: centroid collocation on the receiving side, shrinking with N).
     rb::Scene scene;
     rb::Mesh m;
     m.positions = {{0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0.2f, 0.1f, 1.5f}, {0.3f, 1.2f, 0.5f}, {1.4f, 0.2f, 0.7f}};
@@ -227,4 +230,20 @@ TEST(ReferenceSolver, OccluderCastsHardShadow) {
                 EXPECT_LT(rel(sample(solver, scene, 0, x).x, want), 1e-3);
             }
     }
+}
+
+TEST(ReferenceSolver, FurnaceCubeHighReflectanceConverges) {
+    // ρ = 0.999: Gauss–Seidel needs ~10⁴ sweeps; the row sums must be 1 to ~1e-8 or B is
+    // off by ρδ/(1-ρ). B = E/(1-ρ) = 1000 E within 0.01 %.
+    rb::Scene scene;
+    add_box(scene, glm::vec3(0), glm::vec3(1), true, 0.999f, 1.0f);
+    ReferenceSettings settings{2, 4};
+    settings.max_sweeps = 100000;
+    ReferenceSolver solver(scene, settings);
+    solver.solve();
+    const double want = 1.0 / (1.0 - double(0.999f));
+    for (const dvec3& b : solver.element_radiosity()) EXPECT_LT(rel(b.x, want), 1e-4);
+    EXPECT_LT(rel(solver.radiosity(2, {0}, {dvec2(0.1, 0.2)})[0].x, want), 1e-4);
+    EXPECT_TRUE(solver.stats().converged);
+    EXPECT_GT(solver.stats().sweeps, 1000);
 }
