@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rb {
@@ -32,16 +33,26 @@ struct Photometry {
     double max_candela = 0.0;
     double declared_lumens = -1.0;  // < 0 when the file gives absolute photometry only
     LightDistributionTexture ldt;   // built by the parser, see make_ldt
+    // Added by the photometry owner (no existing member changed):
+    double light_output_ratio = -1.0;  // LORL/100 from EULUMDAT line 23; < 0 when unknown (IES)
+    std::vector<std::pair<std::string, std::string>> keywords;  // IES [KEYWORD] text, UTF-8
+    std::vector<std::string> warnings;  // tolerated oddities (ignored trailer, Dc mismatch...)
 
     // Bilinear lookup of the LDT exactly as the GPU samples it (candela).
     double intensity(double c_deg, double gamma_deg) const;
     // ∫ I dΩ over the sphere from the LDT lookup (lm).
     double integrated_lumens() const;
+    // Piecewise-linear lookup on the parsed grid itself (cd): linear in γ between listed
+    // angles (0 outside the listed γ range), linear in C with wrap across 360°.
+    double raw_intensity(double c_deg, double gamma_deg) const;
 };
 
-// Resamples the raw grid onto the texture grid (piecewise-linear in C and γ).
-LightDistributionTexture make_ldt(const Photometry& p, int gamma_samples = 181,
-                                  int c_samples = 360);
+// Resamples the raw grid onto the texture grid (piecewise-linear in C and γ, raw_intensity).
+// gamma_samples / c_samples <= 0 (the default) choose the coarsest uniform grid that contains
+// every angle of the file (so the texture reproduces raw_intensity exactly), capped at
+// 721 γ samples and 1440 C-planes for irregular grids. Full sphere: see ldt.cpp.
+LightDistributionTexture make_ldt(const Photometry& p, int gamma_samples = 0,
+                                  int c_samples = 0);
 
 // Parsers throw PhotometryError (native/core/errors.h) naming file, line and expectation.
 Photometry load_eulumdat(const std::string& path);
