@@ -1,0 +1,26 @@
+"""RadBake: GPU progressive radiosity lightmaps for Blender.  This file only registers."""
+
+bl_info = {
+    "name": "RadBake",
+    "author": "RadBake developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Properties ▸ Render ▸ RadBake",
+    "description": "Bake diffuse global illumination (progressive radiosity on the GPU) "
+                   "into lightmaps",
+    "category": "Render",
+}
+
+from . import operators, panels, properties  # noqa: E402  (bl_info must come first)
+
+_MODULES = (properties, operators, panels)
+
+
+def register():
+    for m in _MODULES:
+        m.register()
+
+
+def unregister():
+    for m in reversed(_MODULES):
+        m.unregister()

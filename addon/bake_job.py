@@ -1,0 +1,96 @@
+"""One bake from start to finish, shared by the modal operator and the batch CLI.
+
+The Blender scene is only read until finish(): export, core scene, solver and the solve
+itself leave every datablock as it was, so cancelling (or any error before finish) changes
+nothing.
+"""
+import time
+
+from . import core_loader, export, importer, presets, report
+
+
+class BakeError(Exception):
+    """A bake that cannot run or finish; the message is meant for the user."""
+
+
+def core_settings(rb, settings):
+    kwargs = presets.solver_settings(settings.preset, settings.tile_size, settings.shoot_level,
+                                     settings.target_convergence, settings.time_limit_s,
+                                     settings.max_iterations)
+    return rb.Settings(**kwargs), kwargs["tile_size"]
+
+
+class BakeJob:
+    def __init__(self, context, settings):
+        self.started = time.monotonic()
+        # Export first: "nothing to bake" and missing files are reported even without a GPU.
+        self.desc = _export(context, settings)
+        try:
+            self.scene, self.mids, self.solver, self.chart_size = _make_solver(self.desc,
+                                                                               settings)
+        finally:
+            export.cleanup(self.desc)
+        self.preview = bool(getattr(settings, "preview", True))
+
+    def start(self):
+        self.solver.start()
+
+    def progress(self):
+        return dict(self.solver.progress)
+
+    def done(self):
+        return bool(self.solver.done)
+
+    def wait(self, timeout_s):
+        return bool(self.solver.wait(timeout_s))
+
+    def cancel(self):
+        """Stop the solver and wait for its thread; the Blender scene was never touched."""
+        self.solver.cancel()
+        self.solver.wait(30.0)
+
+    def finish(self):
+        """Write the result into the Blender scene; returns the report lines."""
+        result = self.solver.result()
+        written, warnings = importer.import_results(self.desc, result, self.mids,
+                                                    self.chart_size, self.preview)
+        seconds = time.monotonic() - self.started
+        stats = dict(result.stats)
+        lines = [report.summary(stats, seconds, written), report.effects(stats)]
+        lines += [f"warning: {w}" for w in self.desc.warnings + warnings]
+        if self.desc.defaulted_materials:
+            lines.append("materials read with the default reflectance: "
+                         + ", ".join(self.desc.defaulted_materials))
+        return lines
+
+
+def _make_solver(desc, settings):
+    try:
+        rb = core_loader.load()
+    except core_loader.CoreUnavailable as e:
+        raise BakeError(str(e)) from None
+    scene, mids = _to_core(rb, desc)
+    try:
+        core_set, chart_size = core_settings(rb, settings)
+        return scene, mids, rb.Solver(scene, core_set), chart_size
+    except rb.GpuError as e:
+        raise BakeError(f"no usable GPU device: {e}") from None
+    except ValueError as e:
+        raise BakeError(f"invalid settings or scene data: {e}") from None
+
+
+def _export(context, settings):
+    try:
+        return export.export_scene(context, settings)
+    except export.ExportError as e:
+        raise BakeError(str(e)) from None
+
+
+def _to_core(rb, desc):
+    """Core scene from the export; a bad photometric file is a BakeError naming it."""
+    try:
+        return export.to_core(rb, desc)
+    except rb.PhotometryError as e:
+        raise BakeError(f"bad photometric file: {e}") from None
+    except ValueError as e:
+        raise BakeError(f"invalid scene data: {e}") from None

@@ -1,0 +1,46 @@
+"""Blender scene -> SceneDesc.  The only module the operators call for export."""
+import shutil
+
+from . import lights, meshes
+from .scene_desc import ExportError, SceneDesc, to_core  # noqa: F401  (re-exported)
+
+
+def export_scene(context, settings):
+    """Read the chosen objects and every visible lamp; raises ExportError if nothing to bake.
+
+    Reads only: the Blender scene is never changed here (evaluated meshes are temporary).
+    """
+    desc = SceneDesc()
+    desc.temp_dir = lights.make_temp_dir()
+    try:
+        meshes.export_meshes(context, meshes.candidate_objects(context, settings), desc)
+        if not desc.receivers:
+            raise ExportError("nothing to bake: no visible mesh objects were chosen")
+        lights.export_lights(lights.candidate_lights(context), desc, desc.temp_dir)
+        if not desc.has_emitters():
+            raise ExportError("nothing to bake: the scene has no lamps and no emissive "
+                              "materials")
+    except BaseException:
+        cleanup(desc)
+        raise
+    _warn_world(context, desc)
+    return desc
+
+
+def cleanup(desc):
+    """Remove temporary files the export wrote (internal IES texts)."""
+    path = getattr(desc, "temp_dir", None)
+    if path:
+        shutil.rmtree(path, ignore_errors=True)
+        desc.temp_dir = None
+
+
+def _warn_world(context, desc):
+    world = context.scene.world
+    if world is None or not world.use_nodes or world.node_tree is None:
+        return
+    bg = next((n for n in world.node_tree.nodes if n.type == 'BACKGROUND'), None)
+    if bg is not None and bg.inputs['Strength'].default_value > 0.0 and \
+            max(bg.inputs['Color'].default_value[:3]) > 0.0:
+        desc.warnings.append("world lighting is not baked (RadBake bakes lamps and emissive "
+                             "surfaces)")

@@ -1,0 +1,109 @@
+"""Blender lamps -> LightDesc (point, spot, sun, luminaire) or emissive MeshDesc (area)."""
+import os
+import tempfile
+
+import bpy
+import numpy as np
+
+from . import area_shapes, units
+from .scene_desc import ExportError, LightDesc, MeshDesc
+
+
+def candidate_lights(context):
+    return [o for o in context.view_layer.objects
+            if o.type == 'LIGHT' and o.visible_get() and not o.hide_render]
+
+
+def export_lights(objects, desc, temp_dir):
+    for ob in objects:
+        _export_one(ob, desc, temp_dir)
+
+
+def _frame(ob):
+    """Position, nadir (-Z), C0 (+X), C90 (+Y) of a lamp in world space, unit vectors."""
+    m = np.array(ob.matrix_world, dtype=np.float64)
+    axes = [m[:3, i] / max(np.linalg.norm(m[:3, i]), 1e-20) for i in range(3)]
+    return tuple(m[:3, 3]), -axes[2], axes[0], axes[1]
+
+
+def _export_one(ob, desc, temp_dir):
+    lamp = ob.data
+    pos, nadir, c0, c90 = _frame(ob)
+    colour = tuple(lamp.color)
+    path = photometry_path(ob, temp_dir)
+    if path:
+        props = getattr(lamp, "radbake", None)
+        scale = float(props.photometry_scale) if props is not None else 1.0
+        desc.lights.append(LightDesc(kind="luminaire", name=ob.name, position=pos,
+                                     photometry_path=path, scale=scale, color=colour,
+                                     orientation=np.stack([nadir, c0, c90], axis=1)))
+        return
+    if lamp.type == 'POINT':
+        desc.lights.append(LightDesc(kind="point", name=ob.name, position=pos,
+                                     value=units.point_intensity(lamp.energy, colour)))
+    elif lamp.type == 'SPOT':
+        desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos,
+                                     direction=tuple(nadir),
+                                     value=units.point_intensity(lamp.energy, colour),
+                                     spot_size=float(lamp.spot_size),
+                                     spot_blend=float(lamp.spot_blend)))
+    elif lamp.type == 'SUN':
+        desc.lights.append(LightDesc(kind="sun", name=ob.name, direction=tuple(nadir),
+                                     value=units.sun_irradiance(lamp.energy, colour)))
+    elif lamp.type == 'AREA':
+        desc.meshes.append(_area_mesh(ob, lamp, colour))
+    else:
+        desc.warnings.append(f"lamp {ob.name}: type {lamp.type} is not supported, skipped")
+
+
+def _area_mesh(ob, lamp, colour):
+    p, tris, _ = area_shapes.shape_triangles(lamp.shape, lamp.size, lamp.size_y)
+    m = np.array(ob.matrix_world, dtype=np.float64)
+    world = p @ m[:3, :3].T + m[:3, 3]
+    if np.linalg.det(m[:3, :3]) < 0.0:
+        tris = tris[:, [0, 2, 1]]
+    area = area_shapes.world_area(world, tris)
+    # One-sided emitter, reflectance 0: it shines like the lamp and reflects nothing back.
+    return MeshDesc(name=f"{ob.name}/area lamp", positions=world, triangles=tris,
+                    reflectance=(0.0, 0.0, 0.0),
+                    emission=units.area_exitance(lamp.energy, area, colour))
+
+
+def photometry_path(ob, temp_dir):
+    """Absolute path of the lamp's photometric file, '' if it has none.
+
+    Sources, in order: the RadBake light property (.ldt or .ies: Blender cannot read
+    EULUMDAT), then an IES Texture node in the lamp's node tree (internal text is written
+    to temp_dir).  A named file that does not exist is an ExportError naming the lamp.
+    """
+    lamp = ob.data
+    props = getattr(lamp, "radbake", None)
+    if props is not None and props.photometry_file:
+        path = bpy.path.abspath(props.photometry_file)
+        if not os.path.isfile(path):
+            raise ExportError(f"lamp {ob.name}: photometric file {path!r} does not exist")
+        return path
+    if not (lamp.use_nodes and lamp.node_tree):
+        return ""
+    node = next((n for n in lamp.node_tree.nodes if n.type == 'TEX_IES'), None)
+    if node is None:
+        return ""
+    if node.mode == 'INTERNAL':
+        if node.ies is None:
+            raise ExportError(f"lamp {ob.name}: its IES Texture node has no text block")
+        path = os.path.join(temp_dir, f"{_safe(ob.name)}.ies")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(node.ies.as_string())
+        return path
+    path = bpy.path.abspath(node.filepath)
+    if not os.path.isfile(path):
+        raise ExportError(f"lamp {ob.name}: IES file {path!r} does not exist")
+    return path
+
+
+def _safe(name):
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+
+
+def make_temp_dir():
+    return tempfile.mkdtemp(prefix="radbake_")

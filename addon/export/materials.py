@@ -1,0 +1,202 @@
+"""Blender materials -> reflectance, emission, albedo texture, normal map.
+
+Read from the node tree the way Cycles would shade a Lambertian surface: the BSDF linked to
+the active Material Output.  Anything the add-on cannot read falls back to a stated default
+and the material is listed in the bake report (never guessed silently).
+"""
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from . import units
+from .texture_math import srgb_to_linear
+
+DEFAULT_REFLECTANCE = (0.5, 0.5, 0.5)   # unreadable material: mid grey, listed in the report
+NO_MATERIAL_REFLECTANCE = (0.8, 0.8, 0.8)  # what Cycles renders a face without a material as
+MAX_REFLECTANCE = 0.99                  # the solver needs ρ < 1; values ≥ 1 are clamped to this
+
+
+@dataclass
+class MaterialInfo:
+    name: str
+    reflectance: Tuple[float, float, float] = DEFAULT_REFLECTANCE
+    emission: Optional[Tuple[float, float, float]] = None    # exitance W/m²
+    albedo_texture: Optional[np.ndarray] = None              # (H,W,3), scaled to max 1
+    albedo_uv: str = ""
+    normal_map: Optional[np.ndarray] = None                  # (H,W,3) in [0,1]
+    normal_uv: str = ""
+    normal_strength: float = 1.0
+    notes: List[str] = field(default_factory=list)
+    defaulted: bool = False                                  # fell back to DEFAULT_REFLECTANCE
+
+    def uv_name(self):
+        return self.albedo_uv or self.normal_uv
+
+
+def read_material(mat, desc):
+    """MaterialInfo for a material (cached per material within one export)."""
+    cache = desc.__dict__.setdefault("_material_cache", {})
+    key = mat.name if mat is not None else None
+    if key in cache:
+        return cache[key]
+    info = _read(mat)
+    cache[key] = info
+    for note in info.notes:
+        desc.warnings.append(f"material {info.name}: {note}")
+    if info.defaulted:
+        desc.defaulted_materials.append(info.name)
+    return info
+
+
+def _read(mat):
+    if mat is None:
+        return MaterialInfo(name="(none)", reflectance=NO_MATERIAL_REFLECTANCE)
+    info = MaterialInfo(name=mat.name)
+    if not mat.use_nodes or mat.node_tree is None:
+        info.reflectance = _clamp(tuple(mat.diffuse_color[:3]), info)
+        return info
+    shader = _surface_node(mat.node_tree)
+    if shader is None:
+        _fallback(info, "no shader on the Material Output")
+        return info
+    _read_shader(shader, info, weight=1.0)
+    return info
+
+
+def _surface_node(tree):
+    outputs = [n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL']
+    active = [n for n in outputs if n.is_active_output and n.target in {'ALL', 'CYCLES'}]
+    out = (active or outputs or [None])[0]
+    if out is None or not out.inputs['Surface'].is_linked:
+        return None
+    return _follow(out.inputs['Surface'])
+
+
+def _follow(socket):
+    """The node feeding a socket, through reroutes; None when unlinked."""
+    if not socket.is_linked:
+        return None
+    node = socket.links[0].from_node
+    while node.type == 'REROUTE':
+        if not node.inputs[0].is_linked:
+            return None
+        node = node.inputs[0].links[0].from_node
+    return node
+
+
+def _read_shader(node, info, weight):
+    t = node.type
+    if t == 'BSDF_PRINCIPLED':
+        _read_base(node, node.inputs['Base Color'], info, weight)
+        colour = node.inputs.get('Emission Color') or node.inputs.get('Emission')  # 4.x / 3.x
+        _add_emission(colour, node.inputs.get('Emission Strength'), info, weight)
+        _read_normal(node.inputs.get('Normal'), info)
+    elif t == 'BSDF_DIFFUSE':
+        _read_base(node, node.inputs['Color'], info, weight)
+        _read_normal(node.inputs.get('Normal'), info)
+    elif t == 'EMISSION':
+        info.reflectance = (0.0, 0.0, 0.0)
+        _add_emission(node.inputs['Color'], node.inputs['Strength'], info, weight)
+    elif t == 'ADD_SHADER':
+        for sock in node.inputs:
+            sub = _follow(sock)
+            if sub is not None:
+                _read_shader(sub, info, weight)
+    elif t == 'MIX_SHADER' and not node.inputs[0].is_linked:
+        fac = float(node.inputs[0].default_value)
+        for sock, w in ((node.inputs[1], 1.0 - fac), (node.inputs[2], fac)):
+            sub = _follow(sock)
+            if sub is not None and w > 0.0:
+                _read_shader(sub, info, weight * w)
+    else:
+        _fallback(info, f"shader node {node.bl_idname} is not read")
+
+
+def _read_base(node, socket, info, weight):
+    src = _follow(socket)
+    if src is None:
+        rgb = tuple(weight * c for c in socket.default_value[:3])
+        info.reflectance = _clamp(rgb, info)
+        return
+    if src.type == 'TEX_IMAGE' and src.image is not None:
+        tex = _image_rgb(src.image, info)
+        if tex is not None:
+            peak = np.maximum(tex.reshape(-1, 3).max(axis=0), 1e-6) * weight
+            # reflectance × texture = the image: reflectance carries the peak (< 1), the
+            # texture the variation, so ρ = image exactly wherever it is below the clamp.
+            info.reflectance = _clamp(tuple(float(p) for p in peak), info)
+            info.albedo_texture = np.clip(tex * weight / peak, 0.0, 1.0).astype(np.float32)
+            info.albedo_uv = _uv_of(src)
+            return
+        _fallback(info, f"image {src.image.name} could not be read")
+        return
+    _fallback(info, f"Base Color driven by a {src.bl_idname} node")
+
+
+def _read_normal(socket, info):
+    src = _follow(socket) if socket is not None else None
+    if src is None:
+        return
+    if src.type != 'NORMAL_MAP' or src.space != 'TANGENT':
+        info.notes.append(f"Normal input driven by a {src.bl_idname} node is ignored")
+        return
+    img_node = _follow(src.inputs['Color'])
+    if img_node is None or img_node.type != 'TEX_IMAGE' or img_node.image is None:
+        info.notes.append("Normal Map node without an Image Texture is ignored")
+        return
+    nmap = _image_rgb(img_node.image, info, colour_data=False)
+    if nmap is None:
+        return
+    info.normal_map = np.clip(nmap, 0.0, 1.0).astype(np.float32)
+    info.normal_uv = src.uv_map or _uv_of(img_node)
+    info.normal_strength = float(src.inputs['Strength'].default_value)
+
+
+def _add_emission(colour_socket, strength_socket, info, weight):
+    if colour_socket is None or strength_socket is None:
+        return
+    if colour_socket.is_linked or strength_socket.is_linked:
+        info.notes.append("emission driven by nodes is not read, the unlinked values are used")
+    strength = float(strength_socket.default_value) * weight
+    if strength <= 0.0:
+        return
+    e = units.emission_exitance(strength, tuple(colour_socket.default_value[:3]))
+    old = info.emission or (0.0, 0.0, 0.0)
+    info.emission = tuple(a + b for a, b in zip(old, e))
+
+
+def _uv_of(img_node):
+    src = _follow(img_node.inputs['Vector'])
+    if src is None:
+        return ""
+    if src.type == 'UVMAP':
+        return src.uv_map
+    return ""   # Texture Coordinate ▸ UV and unlinked both mean the active render UV map
+
+
+def _image_rgb(image, info, colour_data=True):
+    """(H,W,3) float32 linear, row 0 = bottom (Blender's pixel order)."""
+    w, h = image.size
+    if w == 0 or h == 0:
+        info.notes.append(f"image {image.name} has no pixels (missing file?)")
+        return None
+    px = np.empty(w * h * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(px)
+    rgb = px.reshape(h, w, image.channels)[:, :, :3]
+    if colour_data and not image.is_float and image.colorspace_settings.name == 'sRGB':
+        rgb = srgb_to_linear(rgb)      # byte images hold display-encoded values
+    return rgb
+
+
+def _fallback(info, why):
+    info.reflectance = DEFAULT_REFLECTANCE
+    info.defaulted = True
+    info.notes.append(f"{why}; used the default reflectance {DEFAULT_REFLECTANCE[0]}")
+
+
+def _clamp(rgb, info):
+    if max(rgb) >= 1.0:
+        info.notes.append(f"reflectance {tuple(round(c, 3) for c in rgb)} ≥ 1 clamped to "
+                          f"{MAX_REFLECTANCE}")
+    return tuple(MAX_REFLECTANCE if c >= 1.0 else max(float(c), 0.0) for c in rgb)

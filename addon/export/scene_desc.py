@@ -1,0 +1,121 @@
+"""What the exporter hands to the solver: plain numpy arrays and light records.  bpy-free.
+
+Keeping the Blender side (meshes.py, materials.py, lights.py) apart from the radbake_core
+side (to_core) lets tests build a SceneDesc from plain Python and lets the Blender side be
+read without knowing the native API.
+"""
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+
+@dataclass
+class MeshDesc:
+    """One radbake_core mesh: one object's triangles that share one material."""
+    name: str
+    positions: np.ndarray                  # (V,3) float64, world metres
+    triangles: np.ndarray                  # (T,3) int32
+    reflectance: Tuple[float, float, float] = (0.5, 0.5, 0.5)
+    emission: Optional[Tuple[float, float, float]] = None   # Lambertian exitance W/m²
+    normals: Optional[np.ndarray] = None   # (T,3,3) per-corner normals
+    texcoords: Optional[np.ndarray] = None  # (T,3,2) UVs for the textures below
+    albedo_texture: Optional[np.ndarray] = None  # (H,W,3) linear, row 0 = bottom
+    tangents: Optional[np.ndarray] = None  # (T,3,4) MikkTSpace tangent + bitangent sign
+    normal_map: Optional[np.ndarray] = None  # (H,W,3) in [0,1], OpenGL convention
+    normal_map_strength: float = 1.0
+
+
+@dataclass
+class LightDesc:
+    """A lamp the core models directly (area lamps become emissive MeshDescs instead)."""
+    kind: str                              # "point", "spot", "sun", "luminaire"
+    name: str
+    position: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    direction: Tuple[float, float, float] = (0.0, 0.0, -1.0)   # spot axis / sun travel
+    value: Tuple[float, float, float] = (0.0, 0.0, 0.0)      # W/sr (point, spot), W/m² (sun)
+    spot_size: float = 0.0                 # full cone angle, radians
+    spot_blend: float = 0.0
+    photometry_path: str = ""              # luminaire: .ldt / .ies file
+    orientation: Optional[np.ndarray] = None  # 3x3, columns nadir, C0, C90
+    scale: float = 1.0
+    color: Tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+@dataclass
+class ReceiverMap:
+    """How one Blender object's loop triangles map to core meshes, for the importer."""
+    object_name: str
+    loop_count: int
+    tri_loops: np.ndarray                  # (T,3) loop index of each corner
+    tri_polys: np.ndarray                  # (T,) polygon index of each triangle
+    tri_corners: np.ndarray                # (T,3,3) world positions of the corners
+    tri_part: np.ndarray                   # (T,) index into parts
+    tri_local: np.ndarray                  # (T,) triangle index inside its part
+    parts: List[int] = field(default_factory=list)   # MeshDesc indices of this object
+
+
+@dataclass
+class SceneDesc:
+    meshes: List[MeshDesc] = field(default_factory=list)
+    lights: List[LightDesc] = field(default_factory=list)
+    receivers: List[ReceiverMap] = field(default_factory=list)
+    warnings: List[str] = field(default_factory=list)
+    defaulted_materials: List[str] = field(default_factory=list)
+
+    def triangle_count(self):
+        return sum(len(m.triangles) for m in self.meshes)
+
+    def has_emitters(self):
+        return bool(self.lights) or any(m.emission is not None and max(m.emission) > 0.0
+                                        for m in self.meshes)
+
+
+def to_core(rb, desc):
+    """Build a radbake_core.Scene; returns (scene, mesh ids in desc.meshes order).
+
+    Photometric files are loaded here, so a bad file raises rb.PhotometryError before any
+    solver exists and before the Blender scene is touched.
+    """
+    scene = rb.Scene()
+    mids = [_add_mesh(scene, m) for m in desc.meshes]
+    for light in desc.lights:
+        _add_light(rb, scene, light)
+    return scene, mids
+
+
+def _add_mesh(scene, m):
+    kwargs = dict(reflectance=np.asarray(m.reflectance, dtype=np.float64), name=m.name)
+    if m.emission is not None:
+        kwargs["emission"] = np.asarray(m.emission, dtype=np.float64)
+    if m.normals is not None:
+        kwargs["normals"] = m.normals
+    if m.texcoords is not None and (m.albedo_texture is not None or m.normal_map is not None):
+        kwargs["texcoords"] = m.texcoords
+        if m.albedo_texture is not None:
+            kwargs["albedo_texture"] = m.albedo_texture
+        if m.normal_map is not None and m.tangents is not None:
+            kwargs["tangents"] = m.tangents
+            kwargs["normal_map"] = m.normal_map
+            kwargs["normal_map_strength"] = float(m.normal_map_strength)
+    return scene.add_mesh(m.positions, m.triangles, **kwargs)
+
+
+def _add_light(rb, scene, light):
+    if light.kind == "point":
+        scene.add_point_light(light.position, np.asarray(light.value), name=light.name)
+    elif light.kind == "spot":
+        scene.add_spot_light(light.position, light.direction, np.asarray(light.value),
+                             light.spot_size, light.spot_blend, name=light.name)
+    elif light.kind == "sun":
+        scene.add_directional_light(light.direction, np.asarray(light.value), name=light.name)
+    elif light.kind == "luminaire":
+        phot = rb.load_photometry(light.photometry_path)
+        scene.add_luminaire(light.position, phot, orientation=light.orientation,
+                            scale=light.scale, color=light.color, name=light.name)
+    else:
+        raise ValueError(f"light {light.name!r}: unknown kind {light.kind!r}")
+
+
+class ExportError(Exception):
+    """The scene cannot be exported as it is (the message says what to change)."""

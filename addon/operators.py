@@ -1,0 +1,114 @@
+"""radbake.bake (modal, Esc cancels) and radbake.clear."""
+import bpy
+
+from . import importer, report
+from .bake_job import BakeError, BakeJob
+
+POLL_SECONDS = 0.25
+
+
+class RADBAKE_OT_bake(bpy.types.Operator):
+    """Bake diffuse global illumination with RadBake (Esc cancels; nothing changes until done)"""
+    bl_idname = "radbake.bake"
+    bl_label = "Bake"
+    bl_options = {'REGISTER'}
+
+    _running = False     # one bake at a time per Blender session
+
+    @classmethod
+    def poll(cls, context):
+        return not RADBAKE_OT_bake._running and context.scene is not None
+
+    def execute(self, context):
+        """Blocking bake (scripts, background mode)."""
+        job = self._make_job(context)
+        if job is None:
+            return {'CANCELLED'}
+        job.start()
+        while not job.wait(1.0):
+            pass
+        return self._finish(context, job)
+
+    def invoke(self, context, event):
+        if context.window is None:          # no event loop (background): bake blocking
+            return self.execute(context)
+        job = self._make_job(context)
+        if job is None:
+            return {'CANCELLED'}
+        self._job = job
+        job.start()
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(POLL_SECONDS, window=context.window)
+        wm.progress_begin(0, 1000)
+        wm.modal_handler_add(self)
+        RADBAKE_OT_bake._running = True
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        if event.type == 'ESC':
+            self._job.cancel()
+            self._end_modal(context)
+            self.report({'WARNING'}, "RadBake: bake cancelled, the scene is unchanged")
+            return {'CANCELLED'}
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        p = self._job.progress()
+        context.window_manager.progress_update(int(1000 * min(p.get("convergence", 0.0), 1.0)))
+        context.workspace.status_text_set("RadBake: " + report.progress_line(p)
+                                          + " — Esc to cancel")
+        if not self._job.done():
+            return {'PASS_THROUGH'}
+        self._end_modal(context)
+        return self._finish(context, self._job)
+
+    def _end_modal(self, context):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        context.workspace.status_text_set(None)
+        RADBAKE_OT_bake._running = False
+
+    def _make_job(self, context):
+        try:
+            return BakeJob(context, context.scene.radbake)
+        except BakeError as e:
+            self.report({'ERROR'}, f"RadBake: {e}")
+            return None
+
+    def _finish(self, context, job):
+        try:
+            lines = job.finish()
+        except Exception as e:       # the result could not be written: say so, in words
+            self.report({'ERROR'}, f"RadBake: writing the result failed: {e}")
+            return {'CANCELLED'}
+        for line in lines:
+            self.report({'WARNING'} if line.startswith("warning") else {'INFO'}, line)
+        context.scene.radbake.last_report = "\n".join(lines)
+        return {'FINISHED'}
+
+
+class RADBAKE_OT_clear(bpy.types.Operator):
+    """Remove everything RadBake made: its UV layers, images, preview nodes and EXR files"""
+    bl_idname = "radbake.clear"
+    bl_label = "Clear Bake"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        counts = importer.clear_results()
+        context.scene.radbake.last_report = ""
+        self.report({'INFO'}, "RadBake: removed " + ", ".join(f"{v} {k.replace('_', ' ')}"
+                                                               for k, v in counts.items()))
+        return {'FINISHED'}
+
+
+CLASSES = (RADBAKE_OT_bake, RADBAKE_OT_clear)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,79 @@
+"""Render Properties ▸ RadBake, and Light Properties ▸ RadBake (photometric file)."""
+import bpy
+
+from . import core_loader
+
+
+class RADBAKE_PT_render(bpy.types.Panel):
+    bl_label = "RadBake"
+    bl_space_type = 'PROPERTIES'
+    bl_region_type = 'WINDOW'
+    bl_context = "render"
+
+    def draw(self, context):
+        layout = self.layout
+        s = context.scene.radbake
+        ok, message = core_loader.status()
+        if not ok:
+            box = layout.box()
+            box.alert = True
+            for chunk in _wrap(message, 60):
+                box.label(text=chunk)
+        layout.prop(s, "preset")
+        col = layout.column(align=True)
+        col.active = s.preset == "custom"
+        col.prop(s, "tile_size")
+        col.prop(s, "shoot_level")
+        col.prop(s, "target_convergence")
+        col.prop(s, "max_iterations")
+        layout.prop(s, "time_limit_s")
+        layout.prop(s, "selection")
+        if s.selection == 'COLLECTION':
+            layout.prop(s, "collection")
+        layout.prop(s, "preview")
+        row = layout.row(align=True)
+        row.enabled = ok
+        row.operator("radbake.bake", icon='RENDER_STILL')
+        row.operator("radbake.clear", icon='TRASH')
+        for line in s.last_report.splitlines()[:6]:
+            layout.label(text=line)
+
+
+class RADBAKE_PT_light(bpy.types.Panel):
+    bl_label = "RadBake"
+    bl_space_type = 'PROPERTIES'
+    bl_region_type = 'WINDOW'
+    bl_context = "data"
+
+    @classmethod
+    def poll(cls, context):
+        return context.light is not None
+
+    def draw(self, context):
+        props = context.light.radbake
+        self.layout.prop(props, "photometry_file")
+        self.layout.prop(props, "photometry_scale")
+
+
+def _wrap(text, width):
+    words, line, out = text.split(), "", []
+    for w in words:
+        if len(line) + len(w) + 1 > width:
+            out.append(line)
+            line = w
+        else:
+            line = f"{line} {w}".strip()
+    return out + [line] if line else out
+
+
+CLASSES = (RADBAKE_PT_render, RADBAKE_PT_light)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

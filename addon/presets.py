@@ -1,0 +1,39 @@
+"""Quality presets -> solver settings.  bpy-free.
+
+Tile size and shoot level follow the paper (32×32 tiles, shooting from mip level 3 for its
+box, bus and museum scenes); "fast" halves the tile and shoots from 4×4 elements per
+triangle too, for previews and tests on software OpenGL.
+"""
+
+PRESETS = {
+    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=400),
+    "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=5000),
+    "high":     dict(tile_size=64, shoot_level=4, target_convergence=0.995,
+                     max_iterations=50000),
+}
+DEFAULT = "balanced"
+
+
+def solver_settings(preset, tile_size=32, shoot_level=3, target_convergence=0.98,
+                    time_limit_s=0.0, max_iterations=0):
+    """Keyword arguments for radbake_core.Settings.
+
+    preset 'custom' takes the given values; any other preset fixes tile size, shoot level,
+    convergence and iteration cap, and the time limit (0 = none) always applies.
+    """
+    if preset == "custom":
+        s = dict(tile_size=int(tile_size), shoot_level=int(shoot_level),
+                 target_convergence=float(target_convergence))
+        if max_iterations:
+            s["max_iterations"] = int(max_iterations)
+    elif preset in PRESETS:
+        s = dict(PRESETS[preset])
+    else:
+        raise ValueError(f"unknown preset {preset!r}; choose one of "
+                         f"{', '.join(sorted(PRESETS))} or custom")
+    if s["tile_size"] < 2 or s["tile_size"] & (s["tile_size"] - 1):
+        raise ValueError(f"tile size must be a power of two ≥ 2, got {s['tile_size']}")
+    if not 0 <= s["shoot_level"] <= s["tile_size"].bit_length() - 1:
+        raise ValueError(f"shoot level {s['shoot_level']} is beyond the tile's mip levels")
+    s["time_limit_s"] = float(time_limit_s) if time_limit_s and time_limit_s > 0 else None
+    return s

@@ -1,0 +1,63 @@
+"""Scene and lamp settings stored in the .blend (so batch bakes use the scene's settings)."""
+import bpy
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+from . import presets
+
+
+class RadBakeSettings(bpy.types.PropertyGroup):
+    preset: EnumProperty(
+        name="Quality", default=presets.DEFAULT,
+        items=[("fast", "Fast", "16×16 tiles, shoot from 4×4 elements, 90% convergence"),
+               ("balanced", "Balanced", "32×32 tiles, shoot level 3, 98% (the paper's setup)"),
+               ("high", "High", "64×64 tiles, shoot level 4, 99.5%"),
+               ("custom", "Custom", "Use the values below")])
+    tile_size: EnumProperty(
+        name="Tile Size", default="32",
+        description="Radiosity texels per triangle side (2^n, paper section 3)",
+        items=[(str(2 ** n), f"{2 ** n}", "") for n in range(2, 9)])
+    shoot_level: IntProperty(name="Shoot Level", default=3, min=0, max=8,
+                             description="Mip level of the shooter's tile it shoots from")
+    target_convergence: FloatProperty(name="Target Convergence", default=0.98, min=0.0,
+                                      max=1.0, subtype='FACTOR',
+                                      description="Stop once this share of the emitted "
+                                                  "power has been shot")
+    max_iterations: IntProperty(name="Max Iterations", default=0, min=0,
+                                description="0 = no cap beyond the solver's own")
+    time_limit_s: FloatProperty(name="Time Limit", default=0.0, min=0.0, unit='TIME_ABSOLUTE',
+                                description="Stop after this many seconds (0 = none)")
+    selection: EnumProperty(
+        name="Objects", default='VISIBLE',
+        items=[('VISIBLE', "All Visible", "Every visible, renderable mesh"),
+               ('SELECTED', "Selected", "Only the selected meshes"),
+               ('COLLECTION', "Collection", "The meshes of one collection")])
+    collection: PointerProperty(name="Collection", type=bpy.types.Collection)
+    preview: BoolProperty(name="Preview in Materials", default=True,
+                          description="Add nodes that show the bake in the objects' materials")
+    last_report: StringProperty(name="Last Bake", default="")
+
+
+class RadBakeLightSettings(bpy.types.PropertyGroup):
+    photometry_file: StringProperty(
+        name="Photometric File", subtype='FILE_PATH', default="",
+        description="EULUMDAT (.ldt) or IES (.ies) file; replaces the lamp's own distribution")
+    photometry_scale: FloatProperty(name="Intensity Scale", default=1.0, min=0.0,
+                                    description="Multiplies the file's intensities")
+
+
+CLASSES = (RadBakeSettings, RadBakeLightSettings)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.radbake = PointerProperty(type=RadBakeSettings)
+    bpy.types.Light.radbake = PointerProperty(type=RadBakeLightSettings)
+
+
+def unregister():
+    del bpy.types.Light.radbake
+    del bpy.types.Scene.radbake
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,75 @@
+"""A minimal test runner for scripts run inside `blender -b` (no pytest in Blender's Python).
+
+Each test file defines test_* functions and ends with harness.run(globals()).  Results are
+printed one per line and appended to $RADBAKE_TEST_RESULTS for run_all.sh's summary; the
+script exits 1 if any test failed (with --python-exit-code 1 Blender passes it on).
+"""
+import os
+import sys
+import time
+import traceback
+
+import bpy
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+SAMPLES = os.path.join(REPO, "blend_samples")
+
+
+def run(namespace):
+    tests = [(k, v) for k, v in namespace.items() if k.startswith("test_") and callable(v)]
+    script = os.path.basename(namespace.get("__file__", "?"))
+    failed = 0
+    for name, fn in tests:
+        t0 = time.monotonic()
+        try:
+            fn()
+            status = "PASS"
+        except Exception:
+            status = "FAIL"
+            failed += 1
+            traceback.print_exc()
+        line = f"{status} {script}::{name} ({time.monotonic() - t0:.1f} s)"
+        print(line, flush=True)
+        out = os.environ.get("RADBAKE_TEST_RESULTS")
+        if out:
+            with open(out, "a") as f:
+                f.write(line + "\n")
+    if failed:
+        sys.exit(1)
+
+
+def open_sample(name):
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(SAMPLES, name))
+
+
+def addon():
+    """The installed add-on package (installed by run_all.sh, enabled from preferences)."""
+    import addon_utils
+    if not hasattr(bpy.types.Scene, "radbake"):
+        addon_utils.enable("radbake", default_set=False)
+    import radbake
+    assert os.path.realpath(radbake.__file__).startswith(
+        os.path.realpath(bpy.utils.user_resource('SCRIPTS'))), \
+        f"radbake imported from {radbake.__file__}, not from the installed add-on"
+    return radbake
+
+
+def snapshot():
+    """Everything the add-on could change: datablocks, UV layers, nodes, custom properties."""
+    snap = {}
+    for attr in ("objects", "meshes", "materials", "images", "lights", "texts"):
+        snap[attr] = sorted(getattr(bpy.data, attr).keys())
+    snap["uv"] = {m.name: [(l.name, l.active, l.active_render) for l in m.uv_layers]
+                  for m in bpy.data.meshes}
+    snap["nodes"] = {m.name: sorted((n.name, getattr(n, "is_active_output", None))
+                                    for n in m.node_tree.nodes)
+                     for m in bpy.data.materials if m.node_tree}
+    snap["material_props"] = {m.name: sorted(m.keys()) for m in bpy.data.materials}
+    snap["image_props"] = {i.name: (sorted(i.keys()), i.source) for i in bpy.data.images}
+    return snap
+
+
+def expect(cond, message):
+    if not cond:
+        raise AssertionError(message)

@@ -1,0 +1,131 @@
+"""Export of the sample scenes to SceneDesc (no solve): geometry, orientation, materials, units."""
+import math
+import os
+import sys
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import harness  # noqa: E402
+from harness import expect  # noqa: E402
+
+harness.addon()
+from radbake import export  # noqa: E402
+from radbake.export import materials  # noqa: E402
+
+
+def _export(name):
+    harness.open_sample(name)
+    desc = export.export_scene(bpy.context, bpy.context.scene.radbake)
+    export.cleanup(desc)
+    return desc
+
+
+def _tri_normals(m):
+    p = m.positions[m.triangles]
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    return p.mean(axis=1), n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def _faces_point(m, point, towards=True):
+    c, n = _tri_normals(m)
+    d = np.sum(n * (np.asarray(point) - c), axis=1)
+    return bool(np.all(d > 0) if towards else np.all(d < 0))
+
+
+def test_cornell_box():
+    desc = _export("cornell_box.blend")
+    by = {m.name.split("/")[0]: m for m in desc.meshes}
+    centre = (0.278, -0.2796, 0.2744)
+    for wall in ("floor", "ceiling", "back wall", "left wall", "right wall"):
+        expect(_faces_point(by[wall], centre), f"{wall} does not face into the box")
+    for block in ("short block", "tall block"):
+        c = by[block].positions.mean(axis=0)
+        expect(_faces_point(by[block], c, towards=False), f"{block} not facing outwards")
+    expect(np.allclose(by["left wall"].reflectance, (0.63, 0.065, 0.05)), "red wall")
+    e = np.array(by["light"].emission)
+    expect(np.allclose(e, math.pi * np.array([17.0, 12.0, 4.0]), rtol=1e-5), f"light {e}")
+    expect(_faces_point(by["light"], (0.278, -0.28, 0.0)), "light faces down")
+    expect(len(desc.receivers) == 8 and desc.lights == [], "receivers / lamps")
+    expect(all(m.normals.shape == (len(m.triangles), 3, 3) for m in desc.meshes), "normals")
+
+
+def test_simple_box_has_paper_triangle_count():
+    desc = _export("simple_box.blend")
+    receivers = [m for m in desc.meshes if "area lamp" not in m.name]
+    expect(sum(len(m.triangles) for m in receivers) == 42, "42 triangles as in Table 1")
+    lamp = next(m for m in desc.meshes if "area lamp" in m.name)
+    expect(np.allclose(lamp.emission, math.pi * 400.0 / (4 * 0.64)), f"{lamp.emission}")
+    expect(lamp.reflectance == (0.0, 0.0, 0.0), "area lamp reflects nothing")
+    expect(_faces_point(lamp, (0, 0, 0)), "area lamp emits downwards")
+
+
+def test_museum_luminaire():
+    desc = _export("museum.blend")
+    (lum,) = desc.lights
+    expect(lum.kind == "luminaire" and os.path.isfile(lum.photometry_path), lum.photometry_path)
+    expect(np.allclose(lum.orientation[:, 0], (0, 0, -1), atol=1e-6), "nadir down")
+    expect(np.allclose(lum.orientation[:, 1], (-1, 0, 0), atol=1e-6), "C0 towards the -X wall")
+    statue = next(m for m in desc.meshes if m.name.startswith("statue"))
+    c, n = _tri_normals(statue)
+    smooth = statue.normals.reshape(-1, 3)
+    expect(not np.allclose(smooth, np.repeat(n, 3, axis=0)), "statue exports smooth normals")
+
+
+def test_street_lamps():
+    desc = _export("street.blend")
+    spots = [l for l in desc.lights if l.kind == "spot"]
+    expect(len(spots) == 4, "four bus spots")
+    expect(all(abs(s.value[0] - 300.0 / (4 * math.pi)) < 1e-9 for s in spots), "W/sr")
+    disk = next(m for m in desc.meshes if "street lamp" in m.name)
+    p = disk.positions[disk.triangles]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+    expect(abs(area - math.pi * 0.25 ** 2) < 1e-9, f"disk lamp area {area}")
+
+
+def test_normal_map_export():
+    desc = _export("normalmap_box.blend")
+    wall = next(m for m in desc.meshes if m.name.startswith("back wall"))
+    expect(wall.normal_map is not None and wall.normal_map.shape == (128, 128, 3), "normal map")
+    expect(wall.tangents.shape == (len(wall.triangles), 3, 4), "tangents per corner")
+    expect(np.allclose(wall.tangents[:, :, :3], (1, 0, 0), atol=1e-5), "tangent = +X (u)")
+    expect(wall.texcoords.shape == (len(wall.triangles), 3, 2), "texcoords")
+
+
+def test_unreadable_material_defaults_and_clamp():
+    harness.open_sample("simple_box.blend")
+    mat = bpy.data.materials["box red"]
+    nodes = mat.node_tree.nodes
+    glossy = nodes.new("ShaderNodeBsdfGlossy")
+    mat.node_tree.links.new(glossy.outputs[0], nodes["Material Output"].inputs["Surface"])
+    white = bpy.data.materials["box white"]
+    white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.5, 1, .5, 1)
+    desc = export.export_scene(bpy.context, bpy.context.scene.radbake)
+    export.cleanup(desc)
+    red = next(m for m in desc.meshes if m.name.endswith("/box red"))
+    expect(red.reflectance == materials.DEFAULT_REFLECTANCE, "default used")
+    expect("box red" in desc.defaulted_materials, "listed in the report")
+    w = next(m for m in desc.meshes if m.name.endswith("/box white"))
+    expect(w.reflectance == (materials.MAX_REFLECTANCE, materials.MAX_REFLECTANCE, 0.5), str(w))
+    expect(any("clamped" in x for x in desc.warnings), "clamp warned")
+
+
+def test_nothing_to_bake_and_missing_file():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    harness.addon()
+    try:
+        export.export_scene(bpy.context, bpy.context.scene.radbake)
+        raise AssertionError("empty scene exported")
+    except export.ExportError as e:
+        expect("nothing to bake" in str(e), str(e))
+    harness.open_sample("museum.blend")
+    bpy.data.objects["wall washer"].data.radbake.photometry_file = "//missing.ldt"
+    try:
+        export.export_scene(bpy.context, bpy.context.scene.radbake)
+        raise AssertionError("missing file accepted")
+    except export.ExportError as e:
+        expect("wall washer" in str(e) and "missing.ldt" in str(e), str(e))
+
+
+harness.run(globals())
