@@ -17,6 +17,7 @@ find_package(OpenEXR CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
 find_package(GTest REQUIRED)
 
 # Shaders are embedded at build time: the installed module never reads the source tree.
@@ -36,7 +37,7 @@ file(GLOB RADCORE_SOURCES CONFIGURE_DEPENDS
      native/io/*.cpp native/reference/*.cpp)
 add_library(radcore STATIC ${RADCORE_SOURCES} ${SHADER_CPP})
 target_include_directories(radcore PUBLIC ${CMAKE_SOURCE_DIR}/native)
-target_link_libraries(radcore PUBLIC PkgConfig::EPOXY OpenEXR::OpenEXR Threads::Threads)
+target_link_libraries(radcore PUBLIC PkgConfig::EPOXY OpenEXR::OpenEXR PNG::PNG Threads::Threads)
 target_compile_options(radcore PRIVATE -Wall -Wextra)
 
 file(GLOB PY_SOURCES CONFIGURE_DEPENDS native/python/*.cpp)

@@ -44,6 +44,24 @@ struct PointLight {
     glm::vec3 intensity{0.0f};  // W/sr per channel, isotropic
 };
 
+// Blender-style spot: intensity on the axis, zero outside the cone of full angle spot_size,
+// smoothstep over the outer spot_blend fraction of the cone's cosine range.
+struct SpotLight {
+    std::string name;
+    glm::vec3 position{0.0f};
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};
+    glm::vec3 intensity{0.0f};  // W/sr on the axis
+    float spot_size = 0.785398f;  // full cone angle, radians
+    float spot_blend = 0.15f;     // [0, 1]
+};
+
+// Parallel light (Blender's sun): irradiance on a surface facing it.
+struct DirectionalLight {
+    std::string name;
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};  // direction the light travels
+    glm::vec3 irradiance{0.0f};              // W/m² per channel
+};
+
 // A luminaire with a measured light distribution (paper 3.2).
 struct Luminaire {
     std::string name;
@@ -59,6 +77,8 @@ struct Luminaire {
 struct Scene {
     std::vector<Mesh> meshes;
     std::vector<PointLight> point_lights;
+    std::vector<SpotLight> spot_lights;
+    std::vector<DirectionalLight> directional_lights;
     std::vector<Luminaire> luminaires;
 
     size_t triangle_count() const;

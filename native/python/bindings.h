@@ -4,8 +4,9 @@
 #include <pybind11/pybind11.h>
 
 namespace rb::py_bind {
-void bind_errors(pybind11::module_& m);       // bind_core.cpp
-void bind_core(pybind11::module_& m);         // Scene, Settings, Solver, Result
+void bind_errors(pybind11::module_& m);       // bind_errors.cpp: ValueError, PhotometryError, GpuError
 void bind_photometry(pybind11::module_& m);   // bind_photometry.cpp
+void bind_scene(pybind11::module_& m);        // bind_scene.cpp: Scene and its add_* methods
+void bind_solver(pybind11::module_& m);       // bind_solver.cpp: Settings, Solver, Result, bake
 void bind_reference(pybind11::module_& m);    // bind_reference.cpp
 }  // namespace rb::py_bind

@@ -1,0 +1,120 @@
+#include "atlas/atlas_layout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace rb {
+namespace {
+
+// Maps the triangle into a tile of edge s: the longest edge along the bottom, the opposite
+// corner on the top row. Corners sit on texel centres of the inner region [1.5, s-1.5], so
+// polygon plus outline rasterisation (paper 3.1) never touches the border texels.
+void map_corners(const glm::vec3 p[3], int s, glm::vec2 out[3]) {
+    int a = 0;
+    float best = -1.0f;
+    for (int i = 0; i < 3; ++i) {
+        float l = glm::length(p[(i + 1) % 3] - p[i]);
+        if (l > best) best = l, a = i;
+    }
+    int b = (a + 1) % 3, k = (a + 2) % 3;
+    glm::dvec3 pa(p[a]), pb(p[b]), pk(p[k]);
+    glm::dvec3 e = pb - pa;
+    double len = glm::length(e);
+    double t = glm::clamp(glm::dot(pk - pa, e) / (len * len), 0.0, 1.0);
+    float lo = 1.5f, hi = float(s) - 1.5f;
+    out[a] = {lo, lo};
+    out[b] = {hi, lo};
+    out[k] = {lo + float(t) * (hi - lo), hi};
+}
+
+// Buddy allocation of power-of-two squares in power-of-two pages: tiles placed in
+// descending size order never fragment, so a page is full only when its area is used up.
+struct PagePacker {
+    int size;
+    int next = 0;  // texels used so far, in Morton order (a multiple of every later tile's area)
+    bool place(int tile, int& x, int& y) {
+        int per_row = size / tile;
+        int index = next / (tile * tile);
+        if (index >= per_row * per_row) return false;
+        // Morton (Z) order keeps larger earlier tiles aligned with smaller later ones.
+        int tx = 0, ty = 0;
+        for (int bit = 0; (1 << bit) < per_row; ++bit) {
+            tx |= ((index >> (2 * bit)) & 1) << bit;
+            ty |= ((index >> (2 * bit + 1)) & 1) << bit;
+        }
+        x = tx * tile, y = ty * tile;
+        next = (index + 1) * tile * tile;
+        return true;
+    }
+};
+
+int page_size_for(long long area, int largest, int max_page) {
+    int p = largest;
+    while (p < max_page && static_cast<long long>(p) * p < area) p *= 2;
+    return p;
+}
+
+}  // namespace
+
+bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+    for (const auto& v : {a, b, c})
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return false;
+    glm::dvec3 e1 = glm::dvec3(b) - glm::dvec3(a), e2 = glm::dvec3(c) - glm::dvec3(a);
+    double area2 = glm::length(glm::cross(e1, e2));
+    double scale = std::max({glm::dot(e1, e1), glm::dot(e2, e2), glm::dot(e2 - e1, e2 - e1)});
+    // float positions carry ~1e-7 relative error: below that the normal is noise.
+    return area2 > 1e-12 * scale && area2 > 0.0;
+}
+
+AtlasLayout layout_atlas(const Scene& scene, const Settings& settings,
+                         const std::vector<std::vector<int>>& tile_sizes) {
+    AtlasLayout out;
+    out.tiles.resize(scene.meshes.size());
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        const Mesh& mesh = scene.meshes[m];
+        auto& tiles = out.tiles[m];
+        tiles.assign(mesh.triangle_count(), {});
+        std::vector<int> order;
+        long long area = 0;
+        int largest = 0;
+        for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const auto& tri = mesh.triangles[t];
+            if (!triangle_is_valid(mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z])) {
+                ++out.skipped;
+                continue;
+            }
+            int s = tile_sizes.empty() ? settings.tile_size : tile_sizes[m][t];
+            tiles[t].size = s;
+            area += static_cast<long long>(s) * s;
+            largest = std::max(largest, s);
+            order.push_back(static_cast<int>(t));
+        }
+        if (order.empty()) continue;
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int b) { return tiles[a].size > tiles[b].size; });
+        PagePacker packer{page_size_for(area, largest, settings.max_page_size)};
+        int page = static_cast<int>(out.pages.size());
+        out.pages.push_back({static_cast<int>(m), packer.size, 0, 0});
+        for (int t : order) {
+            TriangleTile& tile = tiles[t];
+            if (!packer.place(tile.size, tile.x0, tile.y0)) {
+                long long left = 0;
+                for (int u : order) left += (tiles[u].page < 0) ? (long long)tiles[u].size * tiles[u].size : 0;
+                packer = PagePacker{page_size_for(left, tile.size, settings.max_page_size)};
+                page = static_cast<int>(out.pages.size());
+                out.pages.push_back({static_cast<int>(m), packer.size, 0, 0});
+                packer.place(tile.size, tile.x0, tile.y0);
+            }
+            tile.page = page;
+            const auto& tri = mesh.triangles[t];
+            glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
+            glm::vec2 local[3];
+            map_corners(p, tile.size, local);
+            for (int c = 0; c < 3; ++c) tile.q[c] = local[c] + glm::vec2(tile.x0, tile.y0);
+        }
+    }
+    return out;
+}
+
+}  // namespace rb

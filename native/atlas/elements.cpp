@@ -1,0 +1,142 @@
+#include "atlas/elements.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rb {
+namespace {
+
+glm::vec3 sample_image(const std::vector<glm::vec3>& img, int w, int h, glm::vec2 uv) {
+    // Bilinear with repeat wrap, row 0 = v 0 (Blender's image.pixels order).
+    float x = uv.x * w - 0.5f, y = uv.y * h - 0.5f;
+    float fx = std::floor(x), fy = std::floor(y);
+    float tx = x - fx, ty = y - fy;
+    auto at = [&](int i, int j) {
+        i = ((i % w) + w) % w;
+        j = ((j % h) + h) % h;
+        return img[static_cast<size_t>(j) * w + i];
+    };
+    int i = static_cast<int>(fx), j = static_cast<int>(fy);
+    return glm::mix(glm::mix(at(i, j), at(i + 1, j), tx), glm::mix(at(i, j + 1), at(i + 1, j + 1), tx), ty);
+}
+
+template <class T>
+T interp(const std::vector<T>& corners, size_t t, float u, float v) {
+    return corners[3 * t] * (1.0f - u - v) + corners[3 * t + 1] * u + corners[3 * t + 2] * v;
+}
+
+// Tangent-space normal mapping as Blender's Normal Map node does it (Cycles
+// svm_node_normal_map): B = sign * cross(N, T), n = normalize(T x + B y + N z), and
+// strength blends from the unperturbed normal.
+glm::vec3 mapped_normal(const Mesh& m, size_t t, float u, float v, glm::vec3 n) {
+    glm::vec4 tan = interp(m.corner_tangents, t, u, v);
+    glm::vec2 uv = interp(m.corner_texcoords, t, u, v);
+    glm::vec3 c = sample_image(m.normal_map, m.normal_map_width, m.normal_map_height, uv) * 2.0f - 1.0f;
+    glm::vec3 tt = glm::vec3(tan);
+    tt = tt - n * glm::dot(n, tt);
+    if (glm::dot(tt, tt) <= 1e-20f) return n;
+    tt = glm::normalize(tt);
+    glm::vec3 b = (tan.w < 0.0f ? -1.0f : 1.0f) * glm::cross(n, tt);
+    glm::vec3 p = tt * c.x + b * c.y + n * c.z;
+    if (glm::dot(p, p) <= 1e-20f) return n;
+    p = glm::normalize(p);
+    glm::vec3 r = n + (p - n) * std::max(m.normal_map_strength, 0.0f);
+    return glm::dot(r, r) > 1e-20f ? glm::normalize(r) : n;
+}
+
+}  // namespace
+
+ElementSet order_triangles(const Scene& scene, AtlasLayout& layout) {
+    ElementSet set;
+    set.global.resize(scene.meshes.size());
+    for (size_t m = 0; m < scene.meshes.size(); ++m) set.global[m].assign(scene.meshes[m].triangle_count(), -1);
+    std::vector<std::vector<TriangleRef>> by_page(layout.pages.size());
+    for (size_t m = 0; m < scene.meshes.size(); ++m)
+        for (size_t t = 0; t < layout.tiles[m].size(); ++t)
+            if (layout.tiles[m][t].page >= 0) by_page[layout.tiles[m][t].page].push_back({int(m), int(t)});
+    for (size_t p = 0; p < by_page.size(); ++p) {
+        layout.pages[p].tri_begin = static_cast<int>(set.tri_refs.size());
+        for (const auto& r : by_page[p]) {
+            set.global[r.mesh][r.triangle] = static_cast<int>(set.tri_refs.size());
+            set.tri_refs.push_back(r);
+        }
+        layout.pages[p].tri_end = static_cast<int>(set.tri_refs.size());
+    }
+    return set;
+}
+
+std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& layout) {
+    std::vector<glm::vec4> corners;
+    corners.reserve(set.tri_refs.size() * 3);
+    for (size_t g = 0; g < set.tri_refs.size(); ++g) {
+        const auto& tile = layout.tiles[set.tri_refs[g].mesh][set.tri_refs[g].triangle];
+        for (int c = 0; c < 3; ++c) corners.emplace_back(tile.q[c], float(g), float(tile.page));
+    }
+    return corners;
+}
+
+void build_elements(const Scene& scene, const AtlasLayout& layout,
+                    const std::vector<std::vector<float>>& occupancy, ElementSet& set) {
+    const size_t n_tris = set.tri_refs.size();
+    std::vector<std::vector<std::pair<glm::ivec2, glm::vec2>>> texels(n_tris);
+    for (size_t p = 0; p < layout.pages.size(); ++p) {
+        int s = layout.pages[p].size;
+        const auto& img = occupancy[p];
+        for (int y = 0; y < s; ++y)
+            for (int x = 0; x < s; ++x) {
+                const float* px = &img[(static_cast<size_t>(y) * s + x) * 4];
+                if (px[3] <= 0.0f) continue;
+                size_t g = static_cast<size_t>(px[2] + 0.5f);
+                if (g < n_tris) texels[g].push_back({{x, y}, {px[0], px[1]}});
+            }
+    }
+    set.tris.resize(n_tris);
+    set.tile_owner.assign(layout.pages.size(), {});
+    for (size_t p = 0; p < layout.pages.size(); ++p)
+        set.tile_owner[p].assign(static_cast<size_t>(layout.pages[p].size) * layout.pages[p].size, -1);
+    for (size_t g = 0; g < n_tris; ++g) {
+        const auto [mi, ti] = set.tri_refs[g];
+        const Mesh& m = scene.meshes[mi];
+        const auto& tile = layout.tiles[mi][ti];
+        const glm::uvec3 idx = m.triangles[ti];
+        glm::dvec3 p0(m.positions[idx.x]), p1(m.positions[idx.y]), p2(m.positions[idx.z]);
+        glm::dvec3 cr = glm::cross(p1 - p0, p2 - p0);
+        double area = 0.5 * glm::length(cr);
+        glm::vec3 face_n = glm::vec3(glm::normalize(cr));
+        set.total_area += area;
+        auto& list = texels[g];
+        GpuTri& gt = set.tris[g];
+        gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
+        gt.p[1] = glm::vec4(glm::vec3(p1), 1.0f);
+        gt.p[2] = glm::vec4(glm::vec3(p2), 1.0f);
+        gt.info = glm::ivec4(int(set.elems.size()), int(list.size()), tile.page, tile.size);
+        gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
+        auto& owner = set.tile_owner[tile.page];
+        int ps = layout.pages[tile.page].size;
+        for (int y = tile.y0; y < tile.y0 + tile.size; ++y)
+            for (int x = tile.x0; x < tile.x0 + tile.size; ++x) owner[static_cast<size_t>(y) * ps + x] = int(g);
+        const float elem_area = list.empty() ? 0.0f : float(area / double(list.size()));
+        const bool nm = m.has_normal_map();
+        set.any_normal_map = set.any_normal_map || nm;
+        for (const auto& [texel, b] : list) {
+            // Outline fragments (paper 3.1) carry barycentrics on the edge; clamp away the
+            // interpolation round-off so every element lies on its triangle.
+            float u = std::max(b.x, 0.0f), v = std::max(b.y, 0.0f);
+            if (u + v > 1.0f) u /= (u + v), v = 1.0f - u;
+            glm::dvec3 x = p0 * double(1.0f - u - v) + p1 * double(u) + p2 * double(v);
+            glm::vec3 n = m.corner_normals.empty() ? face_n : interp(m.corner_normals, ti, u, v);
+            if (glm::dot(n, n) <= 1e-20f) n = face_n;
+            n = glm::normalize(n);
+            if (nm) n = mapped_normal(m, ti, u, v, n);
+            glm::vec3 rho = m.reflectance[ti];
+            if (m.has_albedo_texture())
+                rho *= sample_image(m.albedo, m.albedo_width, m.albedo_height, interp(m.corner_texcoords, ti, u, v));
+            rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
+            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), glm::vec4(rho, 0.0f),
+                                 glm::vec4(u, v, float(texel.x), float(texel.y))});
+            set.emission.emplace_back(m.emission[ti], 1.0f);
+        }
+    }
+}
+
+}  // namespace rb

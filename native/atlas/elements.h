@@ -1,0 +1,53 @@
+// Elements (paper 3: one per occupied texel) built on the CPU from the GPU's occupancy
+// raster: position and normal from clamped barycentrics, reflectance (with the base-colour
+// texture), normal-mapped shading normal (paper 3.3), area = triangle area / texel count.
+// The structs mirror shaders/common.glsl (std430).
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "atlas/atlas_layout.h"
+#include "core/scene.h"
+
+namespace rb {
+
+struct GpuTri {
+    glm::vec4 p[3];
+    glm::ivec4 info;  // first element, element count, page, tile size
+    glm::ivec4 tile;  // tile origin x, y
+};
+
+struct GpuElem {
+    glm::vec4 pos_area;
+    glm::vec4 normal;  // w = global triangle index
+    glm::vec4 rho;
+    glm::vec4 bary;    // u, v, page texel x, y
+};
+
+struct TriangleRef {
+    int mesh = 0, triangle = 0;
+};
+
+struct ElementSet {
+    std::vector<GpuTri> tris;             // global order: sorted by page
+    std::vector<TriangleRef> tri_refs;    // global -> (mesh, triangle)
+    std::vector<std::vector<int>> global; // [mesh][triangle] -> global index, -1 if skipped
+    std::vector<GpuElem> elems;           // sorted by triangle
+    std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
+    std::vector<std::vector<int>> tile_owner;  // per page: size² texels, global tri or -1
+    double total_area = 0.0;
+    bool any_normal_map = false;
+};
+
+// Global triangle order (by page) and the per-vertex corner stream for the raster pass:
+// for global triangle g, corners[3g + c] = (page texel x, y, g, page).
+ElementSet order_triangles(const Scene& scene, AtlasLayout& layout);
+std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& layout);
+
+// occupancy[page]: RGBA per texel = (u, v, global triangle, covered) from the raster pass.
+void build_elements(const Scene& scene, const AtlasLayout& layout,
+                    const std::vector<std::vector<float>>& occupancy, ElementSet& set);
+
+}  // namespace rb

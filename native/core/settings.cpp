@@ -1,0 +1,31 @@
+#include "core/settings.h"
+
+#include <cmath>
+
+#include "core/errors.h"
+
+namespace rb {
+namespace {
+bool is_pow2(int v) { return v > 0 && (v & (v - 1)) == 0; }
+}  // namespace
+
+void Settings::validate() const {
+    if (!is_pow2(tile_size) || tile_size < 4 || tile_size > 1024)
+        throw InputError("tile_size must be a power of two in [4, 1024], got " + std::to_string(tile_size));
+    if (shoot_level < 0 || (tile_size >> shoot_level) < 1)
+        throw InputError("shoot_level must be in [0, log2(tile_size)], got " + std::to_string(shoot_level));
+    if (!is_pow2(max_page_size) || max_page_size < tile_size || max_page_size > 16384)
+        throw InputError("max_page_size must be a power of two in [tile_size, 16384], got " +
+                         std::to_string(max_page_size));
+    if (max_iterations < 0) throw InputError("max_iterations must be >= 0");
+    if (!(target_convergence >= 0.0 && target_convergence <= 1.0))
+        throw InputError("target_convergence must be in [0, 1]");
+    if (!std::isfinite(time_limit_s)) throw InputError("time_limit_s must be finite");
+    if (visibility_resolution < 16 || visibility_resolution > 8192)
+        throw InputError("visibility_resolution must be in [16, 8192]");
+    if (!(depth_tolerance >= 0.0 && depth_tolerance < 0.5))
+        throw InputError("depth_tolerance must be in [0, 0.5)");
+    if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");
+}
+
+}  // namespace rb

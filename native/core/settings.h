@@ -1,0 +1,27 @@
+// Solver settings. Defaults are the paper's (tile 2^5 = 32, shooting from mip level 3).
+#pragma once
+
+#include <string>
+
+namespace rb {
+
+enum class Units { Radiometric, Photometric };
+
+struct Settings {
+    int tile_size = 32;             // texels per triangle tile edge, power of two (paper: 2^n)
+    int shoot_level = 3;            // mip level shot from (substructuring), 2^k x 2^k texels
+    int max_page_size = 4096;       // atlas page edge limit (2^m)
+    int max_iterations = 1000;      // shooter triangles (an iteration shoots all its elements)
+    double target_convergence = 0.99;  // fraction of emitted power no longer unshot
+    double time_limit_s = 0.0;         // <= 0: none
+    int visibility_resolution = 512;   // hemisphere depth map edge (texels)
+    double depth_tolerance = 1e-3;     // visibility depth tolerance, fraction of depth range
+    bool neighbour_check = true;       // paper Fig. 3: compare the 8 neighbouring texels too
+    bool ambient = false;              // add the ambient term (eqs. 4-6) to displayed output (assumes a closed scene)
+    Units units = Units::Radiometric;  // photometric: lm/m², no 1/683 (eq. 12)
+    int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
+
+    void validate() const;  // throws InputError naming the field
+};
+
+}  // namespace rb

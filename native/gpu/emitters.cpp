@@ -1,0 +1,111 @@
+#include "gpu/emitters.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.h"
+#include "photometry/photometry.h"
+
+namespace rb::gpu {
+namespace {
+
+constexpr double k_pi = 3.14159265358979323846;
+constexpr double k_lm_per_w = 683.0;  // paper eq. 12: Km at 555 nm
+
+double lum(const glm::vec3& c) { return 0.3 * c.x + 0.59 * c.y + 0.11 * c.z; }
+
+// ∫ spot(γ) dΩ for Blender's smoothstep cone, by the midpoint rule in cos γ (exact enough:
+// the integrand is smooth in cos γ except at the cone edge, where it is continuous).
+double spot_solid_angle(float cos_half, float smooth) {
+    const int n = 4096;
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+        double t = cos_half + (1.0 - cos_half) * (i + 0.5) / n;
+        double x = t - cos_half, f = 1.0;
+        if (smooth > 0.0f && x < smooth) {
+            double s = x / smooth;
+            f = s * s * (3.0 - 2.0 * s);
+        }
+        sum += f;
+    }
+    return 2.0 * k_pi * (1.0 - cos_half) * sum / n;
+}
+
+glm::vec3 unit(glm::vec3 v, const std::string& what) {
+    float l = glm::length(v);
+    if (!(l > 0.0f) || !std::isfinite(l)) throw InputError(what + " must be a non-zero finite vector");
+    return v / l;
+}
+
+}  // namespace
+
+std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings) {
+    std::vector<Emitter> out;
+    for (const auto& l : scene.point_lights) {
+        Emitter e;
+        e.name = l.name;
+        e.position = l.position;
+        e.intensity = l.intensity;
+        e.power = 4.0 * k_pi * lum(l.intensity);
+        out.push_back(e);
+    }
+    for (const auto& l : scene.spot_lights) {
+        Emitter e;
+        e.name = l.name;
+        e.position = l.position;
+        e.intensity = l.intensity;
+        e.distribution = 1;
+        e.axis = unit(l.direction, "spot light direction");
+        float half = std::clamp(l.spot_size, 1e-4f, float(k_pi)) * 0.5f;
+        e.spot.x = std::cos(half);
+        e.spot.y = (1.0f - e.spot.x) * std::clamp(l.spot_blend, 0.0f, 1.0f);
+        e.power = spot_solid_angle(e.spot.x, e.spot.y) * lum(l.intensity);
+        out.push_back(e);
+    }
+    const double cd_to_w = settings.units == Units::Photometric ? 1.0 : 1.0 / k_lm_per_w;
+    for (const auto& l : scene.luminaires) {
+        Emitter e;
+        e.name = l.name;
+        e.position = l.position;
+        e.distribution = 2;
+        e.photometry = l.photometry.get();
+        e.axis = glm::normalize(l.orientation[0]);
+        e.r0 = glm::normalize(l.orientation[1]);
+        e.u0 = glm::normalize(l.orientation[2]);
+        // Texture values are I/Imax: scale back by Imax (paper 3.2) and convert units.
+        e.intensity = l.color * float(l.photometry->ldt.imax * l.scale * cd_to_w);
+        e.power = l.photometry->integrated_lumens() * l.scale * cd_to_w * lum(l.color);
+        out.push_back(e);
+    }
+    for (const auto& l : scene.directional_lights) {
+        Emitter e;
+        e.kind = Emitter::Kind::Directional;
+        e.name = l.name;
+        e.sun_dir = unit(l.direction, "directional light direction");
+        e.sun_irradiance = l.irradiance;
+        out.push_back(e);
+    }
+    std::stable_sort(out.begin(), out.end(), [](const Emitter& a, const Emitter& b) { return a.power > b.power; });
+    return out;
+}
+
+GLuint LdtTextures::texture_for(const Photometry* p) {
+    auto it = m_textures.find(p);
+    if (it != m_textures.end()) return it->second.id();
+    const auto& ldt = p->ldt;
+    if (ldt.width < 2 || ldt.height < 1 || ldt.values.size() != size_t(ldt.width) * ldt.height)
+        throw InputError("photometry " + p->source + " has no light distribution texture");
+    Texture t = make_texture_2d(GL_R32F, ldt.width, ldt.height);
+    glTextureSubImage2D(t.id(), 0, 0, 0, ldt.width, ldt.height, GL_RED, GL_FLOAT, ldt.values.data());
+    // Paper 3.2: linear filtering between measurements, repeat across C = 0/360 (rows).
+    glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_REPEAT);
+    check_gl("upload light distribution texture");
+    GLuint id = t.id();
+    m_textures.emplace(p, std::move(t));
+    return id;
+}
+
+}  // namespace rb::gpu

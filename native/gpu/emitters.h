@@ -1,0 +1,44 @@
+// Lights that are not meshes: point lights, spots, luminaires (paper 3.2: light distribution
+// textures) and parallel (sun) lights. Each is shot once, before any triangle, strongest
+// first; its visibility comes from two hemispherical maps (or one orthographic map).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/scene.h"
+#include "core/settings.h"
+#include "gpu/gl_handles.h"
+
+namespace rb::gpu {
+
+struct Emitter {
+    enum class Kind { Point, Directional } kind = Kind::Point;
+    std::string name;
+    glm::vec3 position{0.0f};
+    glm::vec3 intensity{0.0f};  // W/sr (photometric bake: cd) multiplier of the distribution
+    int distribution = 0;       // 0 isotropic, 1 spot, 2 light distribution texture
+    glm::vec3 axis{0, 0, -1}, r0{1, 0, 0}, u0{0, 1, 0};
+    glm::vec2 spot{0.0f};       // cos(half angle), smoothstep width in cosine
+    const Photometry* photometry = nullptr;
+    glm::vec3 sun_dir{0, 0, -1}, sun_irradiance{0.0f};
+    double power = 0.0;         // luminance-weighted emitted power (W, or lm); directional: 0 until shot
+};
+
+// Builds the emitter list (strongest first). cd -> W/sr by 1/683 (paper eq. 12) unless the
+// bake is photometric.
+std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings);
+
+// One GL texture per distinct photometry (paper: the normalised LDT is reused by every
+// luminaire with the same distribution).
+class LdtTextures {
+public:
+    GLuint texture_for(const Photometry* p);  // uploads on first use
+private:
+    std::map<const Photometry*, Texture> m_textures;
+};
+
+}  // namespace rb::gpu

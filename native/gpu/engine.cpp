@@ -1,0 +1,322 @@
+#include "gpu/engine.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/errors.h"
+#include "gpu/post_pass.h"
+#include "gpu/preprocess_pass.h"
+#include "gpu/shader_library.h"
+#include "photometry/photometry.h"
+
+namespace rb::gpu {
+namespace {
+
+constexpr int k_mode_element = 0, k_mode_point = 1, k_mode_directional = 2;
+
+double lum(const glm::vec4& c) { return 0.3 * c.x + 0.59 * c.y + 0.11 * c.z; }
+
+template <class T>
+Buffer upload_vector(const std::vector<T>& v, GLbitfield flags = GL_DYNAMIC_STORAGE_BIT) {
+    return make_buffer(GLsizeiptr(v.size() * sizeof(T)), v.empty() ? nullptr : v.data(), flags);
+}
+
+template <class T>
+std::vector<T> read_buffer(GLuint buf, size_t n) {
+    std::vector<T> out(n);
+    if (n) glGetNamedBufferSubData(buf, 0, GLsizeiptr(n * sizeof(T)), out.data());
+    return out;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m_settings(settings) {
+    auto t0 = std::chrono::steady_clock::now();
+    m_settings.validate();
+    m_layout = layout_atlas(scene, m_settings);
+    m_set = order_triangles(scene, m_layout);
+    auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
+    build_elements(scene, m_layout, occupancy, m_set);
+    m_emitters = collect_emitters(scene, m_settings);
+    for (const auto& e : m_emitters) m_emitter_unshot += e.power;
+    m_emitted = m_emitter_unshot;
+
+    bool first = true;
+    glm::dvec3 rho_area(0.0);
+    for (const auto& el : m_set.elems) {
+        glm::dvec3 p(el.pos_area);
+        m_bounds_min = first ? p : glm::min(m_bounds_min, p);
+        m_bounds_max = first ? p : glm::max(m_bounds_max, p);
+        first = false;
+        rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
+    }
+    for (const auto& e : m_emitters)
+        if (e.kind == Emitter::Kind::Point) {
+            m_bounds_min = glm::min(m_bounds_min, glm::dvec3(e.position));
+            m_bounds_max = glm::max(m_bounds_max, glm::dvec3(e.position));
+        }
+    if (m_set.total_area > 0.0) m_reflectance_avg = rho_area / m_set.total_area;
+
+    upload();
+    m_select_tris = make_program({"select_triangles.comp"});
+    m_select_max = make_program({"select_max.comp"});
+    m_shooter_build = make_program({"shooter_build.comp"});
+    m_gather = make_program({"gather.comp"});
+    m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
+    m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
+    select();
+    m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
+
+    m_stats.triangles = m_set.tri_refs.size();
+    m_stats.skipped_triangles = m_layout.skipped;
+    m_stats.elements = m_set.elems.size();
+    m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
+    m_stats.setup_s = seconds_since(t0);
+}
+
+Engine::~Engine() = default;
+
+void Engine::upload() {
+    const size_t n = m_set.elems.size(), t = m_set.tris.size();
+    m_tris = upload_vector(m_set.tris, 0);
+    m_elems = upload_vector(m_set.elems, 0);
+    // Initially B = ΔB = E (progressive radiosity starts from the emitters' exitance).
+    m_radiosity = upload_vector(m_set.emission);
+    m_residual = upload_vector(m_set.emission);
+    std::vector<glm::vec4> zeros(n, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+    m_irradiance = upload_vector(zeros);
+    m_tri_power = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(glm::vec4)), nullptr);
+    m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
+    int blocks = (m_settings.tile_size >> m_settings.shoot_level);
+    m_shooters = make_buffer(GLsizeiptr(std::max(blocks * blocks, 1) * sizeof(ShooterElement)), nullptr);
+    check_gl("upload scene buffers");
+}
+
+void Engine::select() {
+    const int t = int(m_set.tris.size());
+    if (t == 0) {
+        m_selection = {};
+        return;
+    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
+    glUseProgram(m_select_tris.id());
+    set_uniform(m_select_tris, "u_tri_count", t);
+    GLuint gx = GLuint(std::min(t, 65535)), gy = GLuint((t + int(gx) - 1) / int(gx));
+    glDispatchCompute(gx, gy, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(m_select_max.id());
+    set_uniform(m_select_max, "u_tri_count", t);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    auto r = read_buffer<glm::vec4>(m_selection_buf.id(), 3);
+    m_selection.total = r[0];
+    m_selection.best = glm::floatBitsToInt(r[1].x);
+    m_selection.best_power = r[2];
+    check_gl("shooter selection");
+}
+
+bool Engine::has_work() const {
+    return m_next_emitter < m_emitters.size() || (m_selection.best >= 0 && m_selection.best_power.w > 0.0f);
+}
+
+double Engine::convergence() const {
+    if (m_emitted <= 0.0) return 1.0;
+    double unshot = std::max(0.0, double(m_selection.total.w)) + m_emitter_unshot;
+    return std::clamp(1.0 - unshot / m_emitted, 0.0, 1.0);
+}
+
+void Engine::iterate() {
+    if (m_next_emitter < m_emitters.size()) {
+        const Emitter& e = m_emitters[m_next_emitter++];
+        m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
+        if (e.kind == Emitter::Kind::Directional) {
+            double before = arrived_power();
+            shoot_emitter(e);
+            m_emitted += arrived_power() - before;  // a sun's power is what reaches the scene
+        } else {
+            shoot_emitter(e);
+        }
+    } else if (m_selection.best >= 0 && m_selection.best_power.w > 0.0f) {
+        shoot_triangle(m_selection.best);
+    } else {
+        return;
+    }
+    ++m_iterations;
+    select();
+}
+
+double Engine::arrived_power() {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    auto h = read_buffer<glm::vec4>(m_irradiance.id(), m_set.elems.size());
+    double sum = 0.0;
+    for (size_t i = 0; i < h.size(); ++i) sum += lum(h[i]) * m_set.elems[i].pos_area.w;
+    return sum;
+}
+
+void Engine::gather_common(const VisibilityView& view, int skip_tri) {
+    m_visibility->render(view, m_tris.id(), int(m_set.tris.size()));
+    glUseProgram(m_gather.id());
+    set_uniform(m_gather, "u_elem_count", int(m_set.elems.size()));
+    set_uniform(m_gather, "u_mode", view.mode);
+    set_uniform(m_gather, "u_skip_tri", skip_tri);
+    set_uniform(m_gather, "u_origin", view.origin);
+    set_uniform(m_gather, "u_frame_t", view.frame_t);
+    set_uniform(m_gather, "u_near_far", view.near_far);
+    set_uniform(m_gather, "u_ortho_scale", view.ortho_scale);
+    set_uniform(m_gather, "u_vis_res", m_visibility->resolution());
+    set_uniform(m_gather, "u_depth_tol", float(m_settings.depth_tolerance));
+    set_uniform(m_gather, "u_neighbours", m_settings.neighbour_check ? 1 : 0);
+    set_uniform(m_gather, "u_depth", 0);
+    set_uniform(m_gather, "u_ldt", 1);
+    glBindTextureUnit(0, m_visibility->depth_texture());
+    for (int b = 0; b <= 4; ++b) {
+        GLuint ids[] = {m_tris.id(), m_elems.id(), m_radiosity.id(), m_residual.id(), m_irradiance.id()};
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, ids[b]);
+    }
+    dispatch_1d(m_set.elems.size(), 64);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    m_stats.element_updates += double(m_set.elems.size());
+    ++m_stats.shooter_elements;
+}
+
+void Engine::shoot_emitter(const Emitter& e) {
+    const float far = float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
+    VisibilityView view;
+    view.origin = e.position;
+    view.near_far = {0.0f, far};
+    if (e.kind == Emitter::Kind::Directional) {
+        glm::vec3 c = glm::vec3((m_bounds_min + m_bounds_max) * 0.5);
+        float r = 0.5f * far;
+        view.origin = c;
+        view.mode = k_mode_directional;
+        view.frame_t = frame_from_normal(-e.sun_dir);
+        view.ortho_scale = {1.0f / r, 1.0f / r, -1.0f / r};
+        set_uniform(m_gather, "u_sun_dir", e.sun_dir);
+        set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
+        gather_common(view, -1);
+        return;
+    }
+    view.mode = k_mode_point;
+    set_uniform(m_gather, "u_intensity", e.intensity);
+    set_uniform(m_gather, "u_distribution", e.distribution);
+    set_uniform(m_gather, "u_axis", e.axis);
+    set_uniform(m_gather, "u_r0", e.r0);
+    set_uniform(m_gather, "u_u0", e.u0);
+    set_uniform(m_gather, "u_spot", e.spot);
+    glBindTextureUnit(1, m_dummy_ldt.id());
+    bool back_hemisphere = true;  // only what the distribution can reach
+    if (e.distribution == 1) back_hemisphere = e.spot.x < 0.0f;
+    if (e.distribution == 2) {
+        const auto& ldt = e.photometry->ldt;
+        glBindTextureUnit(1, m_ldts.texture_for(e.photometry));
+        set_uniform(m_gather, "u_ldt_shape", glm::vec3(float(ldt.gamma_max), float(ldt.width), float(ldt.height)));
+        back_hemisphere = ldt.gamma_max > 90.0;
+    }
+    // Two hemispheres around the main axis: the stereographic map is least distorted there.
+    view.frame_t = frame_from_normal(e.axis);
+    set_uniform(m_gather, "u_strict_side", 0);
+    gather_common(view, -1);
+    if (back_hemisphere) {
+        view.frame_t = frame_from_normal(-e.axis);
+        set_uniform(m_gather, "u_strict_side", 1);
+        gather_common(view, -1);
+    }
+}
+
+std::vector<ShooterElement> Engine::build_shooters(int tri) {
+    const int per_row = std::max(m_set.tris[tri].info.w >> m_settings.shoot_level, 1);
+    glUseProgram(m_shooter_build.id());
+    set_uniform(m_shooter_build, "u_tri", tri);
+    set_uniform(m_shooter_build, "u_level", m_settings.shoot_level);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
+    glDispatchCompute(GLuint(per_row * per_row), 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    auto all = read_buffer<ShooterElement>(m_shooters.id(), size_t(per_row * per_row));
+    std::vector<ShooterElement> out;
+    for (const auto& s : all)
+        if (s.pos_area.w > 0.0f && s.power.w > 0.0f && glm::dot(glm::vec3(s.normal), glm::vec3(s.normal)) > 0.0f)
+            out.push_back(s);
+    return out;
+}
+
+void Engine::shoot_triangle(int tri) {
+    const float far = float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
+    for (const auto& s : build_shooters(tri)) {
+        VisibilityView view;
+        view.origin = glm::vec3(s.pos_area);
+        view.frame_t = frame_from_normal(glm::vec3(s.normal));
+        view.near_far = {0.0f, far};
+        view.mode = k_mode_element;
+        set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
+        set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
+        set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+        gather_common(view, tri);
+    }
+}
+
+glm::dvec3 Engine::ambient() const {
+    // Eqs. 4-6: A = R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg), per channel.
+    if (m_set.total_area <= 0.0) return glm::dvec3(0.0);
+    glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg);
+    return r * glm::dvec3(m_selection.total) / m_set.total_area;
+}
+
+Result Engine::finish() {
+    auto t0 = std::chrono::steady_clock::now();
+    Result result;
+    glm::vec3 amb = m_settings.ambient ? glm::vec3(ambient()) : glm::vec3(0.0f);
+    PostPass post;
+    for (size_t p = 0; p < m_layout.pages.size(); ++p) {
+        const auto& page = m_layout.pages[p];
+        int first = page.tri_begin < page.tri_end ? m_set.tris[page.tri_begin].info.x : 0;
+        int last = page.tri_begin < page.tri_end
+                       ? m_set.tris[page.tri_end - 1].info.x + m_set.tris[page.tri_end - 1].info.y
+                       : 0;
+        ResultPage rp;
+        rp.mesh = page.mesh;
+        rp.size = page.size;
+        rp.radiosity = post.page_image(page, m_set.tile_owner[p], first, last - first, m_elems.id(),
+                                       m_radiosity.id(), amb, true, m_settings.dilation_passes);
+        rp.irradiance = post.page_image(page, m_set.tile_owner[p], first, last - first, m_elems.id(),
+                                        m_irradiance.id(), amb, false, m_settings.dilation_passes);
+        result.pages.push_back(std::move(rp));
+    }
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    const size_t n = m_set.elems.size();
+    auto h = read_buffer<glm::vec4>(m_irradiance.id(), n);
+    auto u = read_buffer<glm::vec4>(m_residual.id(), n);
+    double absorbed = 0.0, unshot = 0.0, arrived = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        double a = m_set.elems[i].pos_area.w;
+        glm::vec4 rho = m_set.elems[i].rho;
+        absorbed += lum((glm::vec4(1.0f) - rho) * h[i]) * a;
+        unshot += lum(u[i]) * a;
+        arrived += lum(h[i]) * a;
+    }
+    m_stats.iterations = m_iterations;
+    m_stats.absorbed_power = absorbed;
+    m_stats.unshot_power = unshot + m_emitter_unshot;
+    m_stats.arrived_power = arrived;
+    m_stats.emitted_power = m_emitted;
+    m_stats.shot_fraction = convergence();
+    m_stats.ambient = m_settings.ambient ? ambient() : glm::dvec3(0.0);
+    m_stats.post_s = seconds_since(t0);
+    result.layout = m_layout;
+    result.stats = m_stats;
+    check_gl("finish");
+    return result;
+}
+
+}  // namespace rb::gpu

@@ -1,0 +1,71 @@
+// The progressive radiosity loop on the GPU (paper 2-3): state, buffers and one step.
+// Lives on the solver's worker thread, whose EGL context must be current.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "atlas/elements.h"
+#include "core/result.h"
+#include "core/scene.h"
+#include "core/settings.h"
+#include "gpu/emitters.h"
+#include "gpu/gl_handles.h"
+#include "gpu/visibility_pass.h"
+
+namespace rb::gpu {
+
+struct Selection {
+    glm::vec4 total{0.0f};       // unshot power of all triangles: rgb, luminance
+    int best = -1;               // triangle of highest residual power
+    glm::vec4 best_power{0.0f};
+};
+
+struct ShooterElement {
+    glm::vec4 pos_area, normal, power;
+};
+
+class Engine {
+public:
+    Engine(const Scene& scene, const Settings& settings);
+    ~Engine();
+
+    bool has_work() const;       // something left with non-zero unshot power
+    void iterate();              // shoot one emitter or one triangle (all its elements)
+    double convergence() const;  // 1 - unshot / emitted
+    int iterations() const { return m_iterations; }
+    const Stats& stats() const { return m_stats; }
+    Result finish();             // post-process (paper 3.1) and read back
+
+private:
+    void upload();
+    void select();
+    void shoot_emitter(const Emitter& e);
+    void shoot_triangle(int tri);
+    std::vector<ShooterElement> build_shooters(int tri);
+    void gather_common(const VisibilityView& view, int skip_tri);
+    double arrived_power();
+    glm::dvec3 ambient() const;
+
+    const Scene& m_scene;
+    Settings m_settings;
+    AtlasLayout m_layout;
+    ElementSet m_set;
+    std::vector<Emitter> m_emitters;
+    size_t m_next_emitter = 0;
+    double m_emitter_unshot = 0.0;
+    double m_emitted = 0.0;
+    Selection m_selection;
+    int m_iterations = 0;
+    Stats m_stats;
+    glm::dvec3 m_bounds_min{0.0}, m_bounds_max{0.0};
+    glm::dvec3 m_reflectance_avg{0.0};  // area-weighted, for the interreflection factor (eq. 6)
+
+    Buffer m_tris, m_elems, m_radiosity, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
+    Program m_select_tris, m_select_max, m_shooter_build, m_gather;
+    std::unique_ptr<VisibilityPass> m_visibility;
+    LdtTextures m_ldts;
+    Texture m_dummy_ldt;
+};
+
+}  // namespace rb::gpu

@@ -1,0 +1,18 @@
+// Paper 3 preprocessing: every triangle rasterised into its tile as polygon plus 1-pixel
+// outline (paper 3.1), giving per texel (u, v, triangle, occupied).
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "atlas/atlas_layout.h"
+
+namespace rb::gpu {
+
+// corners: 3 per global triangle (page texel x, y, global index, page); triangles of page p
+// are the range [pages[p].tri_begin, tri_end). Returns one RGBA float image per page.
+std::vector<std::vector<float>> rasterize_occupancy(const AtlasLayout& layout,
+                                                    const std::vector<glm::vec4>& corners);
+
+}  // namespace rb::gpu

@@ -1,0 +1,199 @@
+#include "gpu/solver.h"
+
+#include <chrono>
+#include <exception>
+#include <future>
+
+#include "core/errors.h"
+#include "gpu/engine.h"
+
+namespace rb::gpu {
+
+GpuInfo query_gpu_info() {
+    static std::once_flag once;
+    static GpuInfo info;
+    static std::exception_ptr error;
+    std::call_once(once, [] {
+        std::thread t([] {
+            try {
+                EglContext ctx;
+                info = ctx.info();
+            } catch (...) {
+                error = std::current_exception();
+            }
+        });
+        t.join();
+    });
+    if (error) std::rethrow_exception(error);
+    return info;
+}
+
+Solver::Solver(Scene scene, Settings settings) : m_scene(std::move(scene)), m_settings(settings) {
+    m_settings.validate();
+    m_thread = std::thread([this] { worker_loop(); });
+    try {
+        submit([this] {
+            m_context = std::make_unique<EglContext>();
+            m_info = m_context->info();
+            m_engine = std::make_unique<Engine>(m_scene, m_settings);
+        }, true);
+    } catch (...) {
+        submit([this] {
+            m_engine.reset();
+            m_context.reset();
+        }, true);
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_quit = true;
+        }
+        m_cv.notify_all();
+        m_thread.join();
+        throw;
+    }
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_progress.convergence = m_engine->convergence();
+}
+
+Solver::~Solver() {
+    m_cancel = true;
+    submit([this] {
+        m_engine.reset();  // GL objects die while their context is current
+        m_context.reset();
+    }, false);
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_quit = true;
+    }
+    m_cv.notify_all();
+    if (m_thread.joinable()) m_thread.join();
+}
+
+void Solver::worker_loop() {
+    for (;;) {
+        std::function<void()> job;
+        {
+            std::unique_lock<std::mutex> lock(m_mutex);
+            m_cv.wait(lock, [this] { return m_quit || !m_jobs.empty(); });
+            if (m_jobs.empty()) return;  // quit once every queued job ran
+            job = std::move(m_jobs.front());
+            m_jobs.pop_front();
+        }
+        job();
+    }
+}
+
+void Solver::submit(std::function<void()> job, bool wait_for_it) {
+    if (!wait_for_it) {
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_jobs.push_back(std::move(job));
+        }
+        m_cv.notify_all();
+        return;
+    }
+    auto task = std::make_shared<std::packaged_task<void()>>(std::move(job));
+    auto fut = task->get_future();
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_jobs.push_back([task] { (*task)(); });
+    }
+    m_cv.notify_all();
+    fut.get();  // rethrows the worker's exception here
+}
+
+bool Solver::should_stop() {
+    std::string reason;
+    if (m_cancel) reason = "cancelled";
+    else if (!m_engine->has_work()) reason = m_engine->stats().triangles == 0 && m_engine->convergence() >= 1.0
+                                                 ? "nothing_to_shoot" : "converged";
+    else if (m_engine->convergence() >= m_settings.target_convergence) reason = "converged";
+    else if (m_engine->iterations() >= m_settings.max_iterations) reason = "max_iterations";
+    else if (m_settings.time_limit_s > 0.0 && m_solve_s >= m_settings.time_limit_s) reason = "time_limit";
+    if (reason.empty()) return false;
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_progress.done = true;
+    m_progress.stop_reason = reason;
+    return true;
+}
+
+void Solver::run_iterations(int max_steps) {
+    for (int i = 0; max_steps < 0 || i < max_steps; ++i) {
+        if (should_stop()) break;
+        auto t0 = std::chrono::steady_clock::now();
+        m_engine->iterate();
+        m_solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_progress.iteration = m_engine->iterations();
+        m_progress.convergence = m_engine->convergence();
+        m_progress.elapsed_s = m_solve_s;
+    }
+    should_stop();
+}
+
+bool Solver::step(int iterations) {
+    if (iterations < 0) throw InputError("step: n must be >= 0");
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        if (m_progress.running) throw InputError("step: the solver is already running in the background");
+        if (m_progress.done) return false;
+    }
+    submit([this, iterations] { run_iterations(iterations); }, true);
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return !m_progress.done;
+}
+
+void Solver::start() {
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        if (m_progress.running || m_progress.done) return;
+        m_progress.running = true;
+    }
+    submit([this] {
+        try {
+            run_iterations(-1);
+        } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_progress.error = e.what();
+            m_progress.done = true;
+            m_progress.stop_reason = "error";
+        }
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_progress.running = false;
+        m_cv.notify_all();
+    }, false);
+}
+
+void Solver::cancel() { m_cancel = true; }
+
+bool Solver::wait(double timeout_s) {
+    std::unique_lock<std::mutex> lock(m_mutex);
+    auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(timeout_s, 0.0));
+    return m_cv.wait_until(lock, until, [this] { return m_progress.done && !m_progress.running; });
+}
+
+Progress Solver::progress() const {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    return m_progress;
+}
+
+Result Solver::result() {
+    {
+        std::unique_lock<std::mutex> lock(m_mutex);
+        m_cv.wait(lock, [this] { return !m_progress.running; });
+        if (!m_progress.error.empty()) throw GpuError("Solver background run", m_progress.error);
+    }
+    if (!m_result) {
+        submit([this] {
+            if (!progress().done) run_iterations(-1);  // result() means: run to the end
+            Result r = m_engine->finish();
+            r.stats.solve_s = m_solve_s;
+            r.stats.stop_reason = progress().stop_reason;
+            r.stats.gpu = {{"vendor", m_info.vendor}, {"renderer", m_info.renderer}, {"version", m_info.version},
+                           {"device_index", std::to_string(m_info.device_index)}};
+            m_result = std::move(r);
+        }, true);
+    }
+    return *m_result;
+}
+
+}  // namespace rb::gpu

@@ -1,0 +1,56 @@
+#include "gpu/visibility_pass.h"
+
+#include <cmath>
+
+#include "core/errors.h"
+#include "gpu/shader_library.h"
+
+namespace rb::gpu {
+
+glm::mat3 frame_from_normal(const glm::vec3& n) {
+    glm::vec3 a = std::fabs(n.x) > 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+    glm::vec3 t = glm::normalize(glm::cross(a, n));
+    glm::vec3 b = glm::cross(n, t);
+    return glm::transpose(glm::mat3(t, b, n));  // columns t,b,n -> rows
+}
+
+VisibilityPass::VisibilityPass(int resolution)
+    : m_resolution(resolution),
+      m_program(make_program({"visibility.vert", "visibility.frag"})),
+      m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
+      m_fbo(make_framebuffer()),
+      m_vao(make_vertex_array()) {
+    glNamedFramebufferTexture(m_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
+    glNamedFramebufferDrawBuffer(m_fbo.id(), GL_NONE);
+    if (glCheckNamedFramebufferStatus(m_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw GpuError("glCheckNamedFramebufferStatus(visibility map)", "incomplete framebuffer");
+    check_gl("create visibility map");
+}
+
+void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int tri_count) {
+    glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
+    glViewport(0, 0, m_resolution, m_resolution);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glEnable(GL_DEPTH_CLAMP);      // never lose a surface to the near/far planes
+    glEnable(GL_CLIP_DISTANCE0);
+    glDisable(GL_CULL_FACE);       // back faces occlude as well
+    const float one = 1.0f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    glUseProgram(m_program.id());
+    set_uniform(m_program, "u_origin", view.origin);
+    set_uniform(m_program, "u_frame_t", view.frame_t);
+    set_uniform(m_program, "u_near_far", view.near_far);
+    set_uniform(m_program, "u_mode", view.mode);
+    set_uniform(m_program, "u_ortho_scale", view.ortho_scale);
+    glBindVertexArray(m_vao.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
+    glDrawArrays(GL_TRIANGLES, 0, tri_count * 3);
+    glDisable(GL_CLIP_DISTANCE0);
+    glDisable(GL_DEPTH_CLAMP);
+    glDisable(GL_DEPTH_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+}  // namespace rb::gpu

@@ -1,0 +1,38 @@
+// Visibility from a shooter (paper 3): the scene rendered into a depth map with the
+// stereographic hemisphere projection (or orthographic, for parallel light).
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include "gpu/gl_handles.h"
+
+namespace rb::gpu {
+
+struct VisibilityView {
+    glm::vec3 origin{0.0f};
+    glm::mat3 frame_t{1.0f};  // rows: tangent, bitangent, normal (as GLSL mat3 * v)
+    glm::vec2 near_far{0.0f, 1.0f};
+    int mode = 0;             // MODE_* of common.glsl
+    glm::vec3 ortho_scale{1.0f};
+};
+
+// Frame whose third row is n (any tangent): v -> (t·v, b·v, n·v).
+glm::mat3 frame_from_normal(const glm::vec3& n);
+
+class VisibilityPass {
+public:
+    explicit VisibilityPass(int resolution);
+    // Renders all `tri_count` triangles of the Tri buffer (binding 0 layout of common.glsl).
+    void render(const VisibilityView& view, GLuint tri_buffer, int tri_count);
+    GLuint depth_texture() const { return m_depth.id(); }
+    int resolution() const { return m_resolution; }
+
+private:
+    int m_resolution;
+    Program m_program;
+    Texture m_depth;
+    Framebuffer m_fbo;
+    VertexArray m_vao;
+};
+
+}  // namespace rb::gpu

@@ -1,0 +1,217 @@
+// Settings, Solver (background worker with its own EGL context), Result, bake(), gpu_info().
+#include <pybind11/stl.h>
+
+#include "core/errors.h"
+#include "core/result.h"
+#include "gpu/solver.h"
+#include "io/exr_writer.h"
+#include "io/preview.h"
+#include "python/bindings.h"
+#include "python/convert.h"
+
+namespace rb::py_bind {
+namespace {
+
+py::dict stats_dict(const Stats& s) {
+    py::dict d, sec, gpu, effects;
+    d["iterations"] = s.iterations;
+    d["triangles"] = s.triangles;
+    d["skipped_triangles"] = s.skipped_triangles;
+    d["elements"] = s.elements;
+    d["shooter_elements"] = s.shooter_elements;
+    d["element_updates"] = s.element_updates;
+    d["shot_fraction"] = s.shot_fraction;
+    d["unshot_fraction"] = s.emitted_power > 0 ? s.unshot_power / s.emitted_power : 0.0;
+    d["stop_reason"] = s.stop_reason;
+    d["emitted_power"] = s.emitted_power;
+    d["unshot_power"] = s.unshot_power;
+    d["absorbed_power"] = s.absorbed_power;
+    d["arrived_power"] = s.arrived_power;
+    d["ambient"] = py::make_tuple(s.ambient.x, s.ambient.y, s.ambient.z);
+    d["units"] = s.units;
+    sec["setup"] = s.setup_s;
+    sec["solve"] = s.solve_s;
+    sec["post"] = s.post_s;
+    d["seconds"] = sec;
+    for (const auto& [k, v] : s.gpu) gpu[k.c_str()] = v;
+    d["gpu"] = gpu;
+    for (const auto& e : s.effects) {
+        py::dict one;
+        one["on"] = e.on;
+        one["reason"] = e.reason;
+        effects[e.name.c_str()] = one;
+    }
+    d["effects"] = effects;
+    return d;
+}
+
+py::dict progress_dict(const gpu::Progress& p) {
+    py::dict d;
+    d["iteration"] = p.iteration;
+    d["convergence"] = p.convergence;
+    d["elapsed_s"] = p.elapsed_s;
+    d["done"] = p.done;
+    d["running"] = p.running;
+    d["stop_reason"] = p.stop_reason;
+    d["error"] = p.error;
+    return d;
+}
+
+const std::vector<TriangleTile>& tiles_of(const Result& r, int mesh) {
+    if (mesh < 0 || mesh >= int(r.layout.tiles.size()))
+        throw InputError("mesh_id " + std::to_string(mesh) + " is not a mesh of this result");
+    return r.layout.tiles[mesh];
+}
+
+py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, const py::handle& bary, bool irr) {
+    auto t = as_index_array(tris, "triangle_ids", 0);
+    auto b = as_float_array(bary, "barycentrics", {long(t.size()), 2});
+    std::vector<int> ti(t.begin(), t.end());
+    auto out = r.sample(mesh, ti, as_vecs<glm::vec2>(b), irr);
+    py::array_t<float> a({py::ssize_t(out.size()), py::ssize_t(3)});
+    std::memcpy(a.mutable_data(), out.data(), out.size() * sizeof(glm::vec3));
+    return a;
+}
+
+py::list page_list(const Result& r, bool irr) {
+    py::list l;
+    for (const auto& p : r.pages) {
+        py::array_t<float> a({py::ssize_t(p.size), py::ssize_t(p.size), py::ssize_t(4)});
+        const auto& src = irr ? p.irradiance : p.radiosity;
+        std::memcpy(a.mutable_data(), src.data(), src.size() * sizeof(float));
+        l.append(a);
+    }
+    return l;
+}
+
+Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
+                       py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
+                       const std::string& units, int dilation) {
+    Settings s;
+    s.tile_size = tile_size;
+    s.shoot_level = shoot_level;
+    s.max_page_size = max_page_size;
+    s.max_iterations = max_iterations;
+    s.target_convergence = target;
+    s.time_limit_s = time_limit.is_none() ? 0.0 : time_limit.cast<double>();
+    s.visibility_resolution = vis_res;
+    s.depth_tolerance = tol;
+    s.neighbour_check = neighbours;
+    s.ambient = ambient;
+    if (units == "radiometric") s.units = Units::Radiometric;
+    else if (units == "photometric") s.units = Units::Photometric;
+    else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
+    s.dilation_passes = dilation;
+    s.validate();
+    return s;
+}
+
+}  // namespace
+
+void bind_solver(py::module_& m) {
+    m.def("gpu_info", [] {
+        gpu::GpuInfo i;
+        {
+            py::gil_scoped_release release;
+            i = gpu::query_gpu_info();
+        }
+        py::dict d;
+        d["vendor"] = i.vendor;
+        d["renderer"] = i.renderer;
+        d["version"] = i.version;
+        d["device_index"] = i.device_index;
+        d["device_count"] = i.device_count;
+        d["software"] = i.software;
+        return d;
+    }, "The EGL device the solver uses (RADBAKE_EGL_DEVICE=N picks one).");
+
+    py::class_<Settings>(m, "Settings")
+        .def(py::init(&make_settings), py::arg("tile_size") = 32, py::arg("shoot_level") = 3,
+             py::arg("max_page_size") = 4096, py::arg("max_iterations") = 1000, py::arg("target_convergence") = 0.99,
+             py::arg("time_limit_s") = py::none(), py::arg("visibility_resolution") = 512,
+             py::arg("depth_tolerance") = 1e-3, py::arg("neighbour_check") = true, py::arg("ambient") = false,
+             py::arg("units") = "radiometric", py::arg("dilation_passes") = 2)
+        .def_readonly("tile_size", &Settings::tile_size)
+        .def_readonly("shoot_level", &Settings::shoot_level)
+        .def_readonly("max_page_size", &Settings::max_page_size)
+        .def_readonly("max_iterations", &Settings::max_iterations)
+        .def_readonly("target_convergence", &Settings::target_convergence)
+        .def_readonly("visibility_resolution", &Settings::visibility_resolution)
+        .def_readonly("depth_tolerance", &Settings::depth_tolerance)
+        .def_readonly("neighbour_check", &Settings::neighbour_check)
+        .def_readonly("ambient", &Settings::ambient)
+        .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
+            return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
+        })
+        .def_property_readonly("units", [](const Settings& s) {
+            return s.units == Units::Photometric ? "photometric" : "radiometric";
+        });
+
+    py::class_<Result>(m, "Result")
+        .def_property_readonly("pages", [](const Result& r) { return page_list(r, false); })
+        .def_property_readonly("irradiance_pages", [](const Result& r) { return page_list(r, true); })
+        .def_property_readonly("stats", [](const Result& r) { return stats_dict(r.stats); })
+        .def("page_of", [](const Result& r, int mesh) {
+            const auto& tiles = tiles_of(r, mesh);
+            py::array_t<int> a(py::ssize_t(tiles.size()));
+            for (size_t i = 0; i < tiles.size(); ++i) a.mutable_data()[i] = tiles[i].page;
+            return a;
+        }, py::arg("mesh_id"))
+        .def("page_mesh", [](const Result& r, int page) { return r.pages.at(page).mesh; })
+        .def("uvs", [](const Result& r, int mesh) {
+            const auto& tiles = tiles_of(r, mesh);
+            py::array_t<float> a({py::ssize_t(tiles.size()), py::ssize_t(3), py::ssize_t(2)});
+            float* p = a.mutable_data();
+            for (size_t i = 0; i < tiles.size(); ++i) {
+                float s = tiles[i].page >= 0 ? float(r.pages[tiles[i].page].size) : 1.0f;
+                for (int c = 0; c < 3; ++c) {
+                    p[i * 6 + c * 2] = tiles[i].page >= 0 ? tiles[i].q[c].x / s : 0.0f;
+                    p[i * 6 + c * 2 + 1] = tiles[i].page >= 0 ? tiles[i].q[c].y / s : 0.0f;
+                }
+            }
+            return a;
+        }, py::arg("mesh_id"), "(T, 3, 2) atlas UVs in [0, 1], v up (Blender's convention)")
+        .def("sample", [](const Result& r, int mesh, const py::handle& t, const py::handle& b) {
+            return sample(r, mesh, t, b, false);
+        }, py::arg("mesh_id"), py::arg("triangle_ids"), py::arg("barycentrics"))
+        .def("sample_irradiance", [](const Result& r, int mesh, const py::handle& t, const py::handle& b) {
+            return sample(r, mesh, t, b, true);
+        }, py::arg("mesh_id"), py::arg("triangle_ids"), py::arg("barycentrics"))
+        .def("save_exr", [](const Result& r, const std::string& prefix) {
+            py::gil_scoped_release release;
+            return write_result_exr(r, prefix);
+        }, py::arg("path_prefix"), "Writes one EXR per page (radiosity RGBA + irradiance); returns the paths.");
+
+    py::class_<gpu::Solver>(m, "Solver")
+        .def(py::init([](const Scene& scene, const Settings& settings) {
+            py::gil_scoped_release release;
+            return std::make_unique<gpu::Solver>(scene, settings);
+        }), py::arg("scene"), py::arg("settings") = Settings{})
+        .def("step", &gpu::Solver::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
+        .def("start", &gpu::Solver::start, py::call_guard<py::gil_scoped_release>())
+        .def("cancel", &gpu::Solver::cancel)
+        .def("wait", &gpu::Solver::wait, py::arg("timeout_s"), py::call_guard<py::gil_scoped_release>())
+        .def_property_readonly("done", [](const gpu::Solver& s) { return s.progress().done; })
+        .def_property_readonly("progress", [](const gpu::Solver& s) { return progress_dict(s.progress()); })
+        .def("result", &gpu::Solver::result, py::call_guard<py::gil_scoped_release>());
+
+    m.def("bake", [](const Scene& scene, const Settings& settings) {
+        py::gil_scoped_release release;
+        gpu::Solver s(scene, settings);
+        return s.result();
+    }, py::arg("scene"), py::arg("settings") = Settings{}, "Runs the solver to the end and returns its Result.");
+
+    m.def("save_png", [](const py::handle& image, const std::string& path, const std::string& tonemap, float exposure) {
+        auto a = as_float_array(image, "image", {-1, -1, -1});
+        long c = long(a.shape(2));
+        if (c != 3 && c != 4) throw InputError("image must have 3 or 4 channels");
+        std::vector<float> rgba(size_t(a.shape(0)) * a.shape(1) * 4, 1.0f);
+        for (size_t i = 0; i < size_t(a.shape(0) * a.shape(1)); ++i)
+            for (long k = 0; k < c; ++k) rgba[i * 4 + k] = a.data()[i * c + k];
+        py::gil_scoped_release release;
+        write_preview_png(rgba, int(a.shape(1)), int(a.shape(0)), path, parse_tonemap(tonemap), exposure);
+    }, py::arg("image"), py::arg("path"), py::arg("tonemap") = "reinhard", py::arg("exposure") = 1.0f,
+       "Tone-maps a linear float image (row 0 = bottom) to an 8-bit sRGB PNG.");
+}
+
+}  // namespace rb::py_bind

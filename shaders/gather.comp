@@ -1,0 +1,136 @@
+#version 450 core
+// One dispatch over every receiver element (DESIGN.md: the paper's per-triangle receiver
+// renders batched): visibility against the shooter's depth map, then the energy transfer.
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
+layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
+layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
+
+uniform int u_elem_count;
+uniform int u_mode;
+uniform int u_skip_tri;       // the shooter's own triangle (coplanar: receives nothing)
+uniform vec3 u_origin;        // shooter element / light position
+uniform mat3 u_frame_t;       // visibility frame (rows t, b, n)
+uniform vec2 u_near_far;
+uniform vec3 u_ortho_scale;
+uniform sampler2D u_depth;
+uniform int u_vis_res;
+uniform float u_depth_tol;
+uniform int u_neighbours;
+uniform bool u_strict_side;   // second hemisphere of a point light: plane points belong to the first
+// MODE_ELEMENT
+uniform vec3 u_shooter_normal;
+uniform float u_shooter_area;
+uniform vec3 u_shooter_radiosity;  // unshot radiosity of the shooter element, W/m²
+// MODE_POINT: I(d) = u_intensity * distribution(d)  (W/sr)
+uniform vec3 u_intensity;
+uniform int u_distribution;   // 0 isotropic, 1 spot, 2 light distribution texture
+uniform vec3 u_axis;          // spot axis / luminaire n0 (nadir)
+uniform vec3 u_r0;            // luminaire C0 direction
+uniform vec3 u_u0;            // luminaire C90 direction
+uniform vec2 u_spot;          // cos(half angle), smooth width in cosine
+uniform sampler2D u_ldt;
+uniform vec3 u_ldt_shape;     // gamma_max (deg), width, height
+// MODE_DIRECTIONAL
+uniform vec3 u_sun_dir;       // direction the light travels
+uniform vec3 u_sun_irradiance;
+
+const float PI = 3.14159265358979;
+
+// Paper 3.2, eqs. 13-14 generalised to gamma_max (90: half space, 180: full sphere).
+float ldt_lookup(vec3 d) {
+    float gamma = degrees(acos(clamp(dot(d, u_axis), -1.0, 1.0)));
+    if (gamma > u_ldt_shape.x + 1e-4) return 0.0;
+    float c = degrees(atan(dot(d, u_u0), dot(d, u_r0)));
+    if (c < 0.0) c += 360.0;
+    float w = u_ldt_shape.y, h = u_ldt_shape.z;
+    vec2 uv = vec2((0.5 + gamma / u_ldt_shape.x * (w - 1.0)) / w, (0.5 + c / 360.0 * h) / h);
+    return texture(u_ldt, uv).r;
+}
+
+float distribution(vec3 d) {
+    if (u_distribution == 1) {
+        // Blender's spot: zero outside the cone, smoothstep over the blend region.
+        float t = dot(d, u_axis);
+        if (t <= u_spot.x) return 0.0;
+        float x = t - u_spot.x;
+        return (u_spot.y > 0.0 && x < u_spot.y) ? smoothstep(0.0, u_spot.y, x) : 1.0;
+    }
+    if (u_distribution == 2) return ldt_lookup(d);
+    return 1.0;
+}
+
+// Receiver back projection with the same interpolation the rasteriser applied to its
+// triangle (paper 3: "the same error occurs during back projection"), then the depth test
+// with a tolerance, optionally against the 8 neighbouring texels (paper Fig. 3).
+bool visible(Elem el) {
+    Tri t = tris[int(el.normal.w)];
+    float u = el.bary.x, v = el.bary.y;
+    vec4 clip = (1.0 - u - v) * visibility_clip(t.p[0].xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale)
+              + u * visibility_clip(t.p[1].xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale)
+              + v * visibility_clip(t.p[2].xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
+    if (clip.w <= 0.0) return false;
+    vec3 ndc = clip.xyz / clip.w;
+    float z = ndc.z * 0.5 + 0.5;
+    ivec2 texel = ivec2(floor((ndc.xy * 0.5 + 0.5) * float(u_vis_res)));
+    int r = u_neighbours != 0 ? 1 : 0;
+    for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+            ivec2 q = clamp(texel + ivec2(dx, dy), ivec2(0), ivec2(u_vis_res - 1));
+            if (z <= texelFetch(u_depth, q, 0).r + u_depth_tol) return true;
+        }
+    return false;
+}
+
+// Irradiance from a point source averaged over the receiver element, approximated as a
+// disc of its area around the foot point: finite as d -> 0, equal to I cos/d² when the
+// element is small against the distance (a point light on a surface stays bounded).
+float point_falloff(float d2, float cos_i, float area) {
+    float h = sqrt(d2) * cos_i;
+    float r2 = area / PI;
+    float s = sqrt(h * h + r2);
+    float g = 2.0 * h * h / (s * (s + h));  // 1 - h/s without cancellation, times 2h²/R²
+    return cos_i / d2 * g;
+}
+
+void main() {
+    int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+    if (e >= u_elem_count) return;
+    Elem el = elems[e];
+    if (int(el.normal.w) == u_skip_tri) return;
+    vec3 x = el.pos_area.xyz, n = el.normal.xyz;
+    vec3 irr;
+    if (u_mode == MODE_ELEMENT) {
+        vec3 v = u_origin - x;
+        float d2 = dot(v, v);
+        vec3 w = v * inversesqrt(d2);
+        float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
+        if (cos_i <= 0.0 || cos_j <= 0.0 || d2 <= 0.0) return;
+        // Disc approximation to the element-to-point form factor (Wallace et al.), eq. 2.
+        float f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_shooter_area);
+        irr = f * u_shooter_radiosity;
+    } else if (u_mode == MODE_POINT) {
+        vec3 v = x - u_origin;
+        float side = (u_frame_t * v).z;
+        if (side < 0.0 || (u_strict_side && side == 0.0)) return;
+        float d2 = dot(v, v);
+        if (d2 <= 0.0) return;
+        vec3 w = v * inversesqrt(d2);
+        float cos_i = -dot(n, w);
+        if (cos_i <= 0.0) return;
+        float dist = distribution(w);
+        if (dist <= 0.0) return;
+        irr = u_intensity * dist * point_falloff(d2, cos_i, el.pos_area.w);
+    } else {
+        float cos_i = -dot(n, u_sun_dir);
+        if (cos_i <= 0.0) return;
+        irr = u_sun_irradiance * cos_i;
+    }
+    if (!visible(el)) return;
+    vec3 db = el.rho.rgb * irr;
+    radiosity[e].rgb += db;
+    residual[e].rgb += db;
+    irradiance[e].rgb += irr;
+}

@@ -1,0 +1,28 @@
+#version 450 core
+// Shooter selection, first reduction (paper 3): residual power of every triangle =
+// occupied-only average residual luminance x triangle area = sum of residual x element area.
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
+layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
+layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
+layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
+uniform int u_tri_count;
+shared vec3 s_sum[64];
+void main() {
+    int tri = int(gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x);
+    if (tri >= u_tri_count) return;  // uniform across the workgroup
+    uint lid = gl_LocalInvocationID.x;
+    ivec4 info = tris[tri].info;
+    vec3 acc = vec3(0.0);
+    for (int i = int(lid); i < info.y; i += 64) {
+        int e = info.x + i;
+        acc += residual[e].rgb * elems[e].pos_area.w;
+    }
+    s_sum[lid] = acc;
+    barrier();
+    for (uint s = 32u; s > 0u; s >>= 1u) {
+        if (lid < s) s_sum[lid] += s_sum[lid + s];
+        barrier();
+    }
+    if (lid == 0u) tri_power[tri] = vec4(s_sum[0], luminance(s_sum[0]));
+}
