@@ -173,7 +173,8 @@ TEST(PhotometrySynthetic, EulumdatEverySymmetry) {
 }
 
 TEST(PhotometrySynthetic, EulumdatIsym3OrientationAtKnownPlanes) {
-    const auto& tc = ldt_cases()[3];
+    const auto cases = ldt_cases();
+    const auto& tc = cases[3];
     const auto p = rb::parse_eulumdat(ldt_text(3, 72, 91, 90.0, tc.f), "isym3");
     EXPECT_NEAR(p.intensity(90.0, 0.0), 1.5 * kI0, 1e-3);   // C90 bright (sin = +1)
     EXPECT_NEAR(p.intensity(270.0, 0.0), 0.5 * kI0, 1e-3);  // C270 dim
@@ -188,7 +189,8 @@ TEST(PhotometrySynthetic, EulumdatFullSphereUsesGammaMax180) {
 }
 
 TEST(PhotometrySynthetic, EulumdatScalingUsesConversionAndFirstLampSetOnly) {
-    const auto& tc = ldt_cases()[2];
+    const auto cases = ldt_cases();
+    const auto& tc = cases[2];
     const auto p = rb::parse_eulumdat(ldt_text(2, 72, 91, 90.0, tc.f, 4000.0, 2.5, 3), "sets");
     EXPECT_EQ(p.declared_lumens, 4000.0);
     expect_matches(p, tc.f, 1.5 * kI0, "3 lamp sets, conversion 2.5");
@@ -277,7 +279,8 @@ TEST(PhotometrySynthetic, IesTypeAIsTypeBRotatedAboutVertical) {
 
 // The lookup must be GL_LINEAR on the texture: exact at texel centres, linear between them.
 TEST(PhotometrySynthetic, IntensityIsBilinearOnTexels) {
-    const auto& tc = ldt_cases()[0];
+    const auto cases = ldt_cases();
+    const auto& tc = cases[0];
     const auto p = rb::parse_eulumdat(ldt_text(0, 72, 91, 90.0, tc.f), "grid");
     const auto& t = p.ldt;
     auto texel = [&](int j, int i) { return t.values[static_cast<size_t>(j * t.width + i)] * t.imax; };
@@ -294,7 +297,8 @@ TEST(PhotometrySynthetic, IntensityIsBilinearOnTexels) {
 }
 
 TEST(PhotometrySynthetic, IntegratedLumensMatchesBruteForceQuadrature) {
-    const auto& tc = ldt_cases()[3];
+    const auto cases = ldt_cases();
+    const auto& tc = cases[3];
     const auto p = rb::parse_eulumdat(ldt_text(3, 72, 91, 90.0, tc.f), "quad");
     const int n = 720;
     double sum = 0.0;
