@@ -169,7 +169,8 @@ def museum():
     bm = bmesh.new()
     bmesh.ops.create_icosphere(bm, subdivisions=2, radius=0.35,
                                matrix=geo.matrix((-2.2, 0, 1.35), (1, 1, 1.4)))
-    bm_object("statue", bm, stone, outside=(-2.2, 0, 1.35), smooth=True)
+    bm_object("statue", bm, material("statue marble", (0.85, 0.85, 0.82)),
+              outside=(-2.2, 0, 1.35), smooth=True)
     # Nadir down, C0 (the beam side) towards the -X wall: turn the lamp 180° about Z.
     ww = light("wall washer", 'POINT', (-3.2, 0, 3.7), rotation=(0, 0, math.pi), energy=0.0)
     ww.data.radbake.photometry_file = "//museum_wallwasher.ldt"

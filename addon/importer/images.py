@@ -22,7 +22,7 @@ def write_image(object_name, rgba):
         # Reuse the datablock (users' nodes keep pointing at it) but start from a blank
         # float buffer of the new size.
         img.source = 'GENERATED'
-        img.generated_float = True
+        img.use_generated_float = True
         img.generated_width, img.generated_height = w, h
         if img.packed_file is not None:
             img.unpack(method='REMOVE')

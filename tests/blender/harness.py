@@ -40,7 +40,17 @@ def run(namespace):
 
 
 def open_sample(name):
-    bpy.ops.wm.open_mainfile(filepath=os.path.join(SAMPLES, name))
+    """Open a copy of a sample in the test's temporary folder (bakes write //radbake/)."""
+    import shutil
+    tmp = os.environ.get("RADBAKE_TEST_TMP") or "/tmp/radbake_test"
+    os.makedirs(tmp, exist_ok=True)
+    for extra in os.listdir(SAMPLES):          # photometric files the samples refer to
+        if extra.endswith((".ldt", ".ies")):
+            shutil.copy(os.path.join(SAMPLES, extra), tmp)
+    path = os.path.join(tmp, name)
+    shutil.copy(os.path.join(SAMPLES, name), path)
+    shutil.rmtree(os.path.join(tmp, "radbake"), ignore_errors=True)
+    bpy.ops.wm.open_mainfile(filepath=path)
 
 
 def addon():

@@ -1,0 +1,127 @@
+"""RadBake's units agree with Cycles: the same lamp over a plane, baked by both.
+
+Cycles' diffuse bake with Direct+Indirect and no Color returns V = E/π (the radiance of a
+white Lambertian surface under irradiance E); RadBake's radiosity is B = ρE.  So the test
+compares E_radbake = B/ρ with E_cycles = πV texel by texel, on the RadBake UV layer, over
+the lit area (texels both baked, E above 20% of the peak).  See addon/export/units.py.
+"""
+import math
+import os
+import sys
+import time
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import harness  # noqa: E402
+import lightmap_probe as probe  # noqa: E402
+from harness import expect  # noqa: E402
+
+harness.addon()
+RHO = 0.5
+CYCLES_SAMPLES = 32
+TOLERANCE = 0.03
+
+
+def _plane_scene():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    harness.addon()
+    scene = bpy.context.scene
+    scene.render.engine = 'CYCLES'
+    scene.cycles.samples = CYCLES_SAMPLES
+    scene.cycles.use_denoising = False
+    scene.world = bpy.data.worlds.new("black")
+    scene.world.color = (0.0, 0.0, 0.0)    # a new world is 0.05 grey: it would light the plane
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=5, y_subdivisions=5, size=4.0)
+    plane = bpy.context.active_object
+    # A Diffuse BSDF (roughness 0 = Lambert): Principled's diffuse is Disney's, whose
+    # retro-reflection term is not Lambertian, and this test is about units, not BSDFs.
+    mat = bpy.data.materials.new("grey")
+    mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    nodes.remove(nodes["Principled BSDF"])
+    bsdf = nodes.new("ShaderNodeBsdfDiffuse")
+    bsdf.inputs["Color"].default_value = (RHO, RHO, RHO, 1.0)
+    bsdf.inputs["Roughness"].default_value = 0.0
+    mat.node_tree.links.new(bsdf.outputs[0], nodes["Material Output"].inputs["Surface"])
+    plane.data.materials.append(mat)
+    s = scene.radbake
+    s.preset, s.tile_size, s.shoot_level, s.target_convergence = "custom", "32", 3, 0.999
+    s.preview = False
+    return plane
+
+
+def _lamp(kind, location, **props):
+    data = bpy.data.lights.new(kind.lower(), kind)
+    for k, v in props.items():
+        setattr(data, k, v)
+    ob = bpy.data.objects.new(kind.lower(), data)
+    ob.location = location
+    bpy.context.scene.collection.objects.link(ob)
+    return ob
+
+
+def _cycles_irradiance(plane, shape):
+    """Cycles' diffuse bake on the RadBake UV layer, as irradiance πV (NaN where unbaked)."""
+    h, w = shape
+    img = bpy.data.images.new("cycles_target", w, h, alpha=True, float_buffer=True)
+    img.generated_color = (0.0, 0.0, 0.0, 0.0)
+    mat = plane.data.materials[0]
+    node = mat.node_tree.nodes.new("ShaderNodeTexImage")
+    node.image = img
+    mat.node_tree.nodes.active = node
+    for ob in bpy.context.view_layer.objects:
+        ob.select_set(ob == plane)
+    bpy.context.view_layer.objects.active = plane
+    t0 = time.monotonic()
+    bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT', 'INDIRECT'}, margin=0,
+                        uv_layer="RadBake", use_clear=True)
+    print(f"cycles bake {w}x{h}, {CYCLES_SAMPLES} samples: {time.monotonic() - t0:.1f} s")
+    px = np.empty(w * h * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    px = px.reshape(h, w, 4)
+    return np.where(px[..., 3:4] > 0.5, math.pi * px[..., :3], np.nan)
+
+
+def _compare(label, plane):
+    t0 = time.monotonic()
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "radbake")
+    print(f"radbake: {time.monotonic() - t0:.1f} s")
+    rb = probe.image_array(plane)
+    e_rb = rb[..., :3] / RHO
+    e_cy = _cycles_irradiance(plane, rb.shape[:2])
+    lum_rb, lum_cy = e_rb.mean(axis=2), e_cy.mean(axis=2)
+    lit = np.isfinite(lum_cy) & (rb[..., 3] > 0.5) & (lum_cy > 0.2 * np.nanmax(lum_cy))
+    ratio = lum_rb[lit].mean() / lum_cy[lit].mean()
+    per_texel = np.abs(lum_rb[lit] / lum_cy[lit] - 1.0).mean()
+    print(f"UNITS {label}: {lit.sum()} lit texels, mean E radbake {lum_rb[lit].mean():.4f} "
+          f"cycles {lum_cy[lit].mean():.4f} W/m², ratio {ratio:.4f}, mean per-texel "
+          f"|rel diff| {per_texel:.4f}")
+    expect(lit.sum() > 100, "lit area too small")
+    expect(abs(ratio - 1.0) < TOLERANCE, f"{label}: radbake/cycles = {ratio:.4f}")
+
+
+def test_point_lamp_over_plane():
+    plane = _plane_scene()
+    _lamp('POINT', (0.3, -0.2, 1.0), energy=100.0, shadow_soft_size=0.0)
+    _compare("point lamp", plane)
+
+
+def test_area_lamp_over_plane():
+    plane = _plane_scene()
+    lamp = _lamp('AREA', (0.0, 0.0, 1.0), energy=100.0, shape='RECTANGLE', size=0.6,
+                 size_y=0.3)
+    lamp.rotation_euler = (0.0, 0.0, 0.5)
+    _compare("area lamp", plane)
+
+
+def test_sun_over_plane():
+    plane = _plane_scene()
+    sun = _lamp('SUN', (0.0, 0.0, 3.0), energy=3.0, angle=0.0)
+    sun.rotation_euler = (math.radians(30.0), 0.0, 0.0)
+    _compare("sun", plane)
+
+
+if __name__ == "__main__":
+    harness.run(globals())
