@@ -23,6 +23,7 @@ def main(argv=None):
         log(f"error: {e}\nusage: {cli_args.USAGE}")
         sys.exit(1)
     _ensure_registered()
+    bpy.context.preferences.filepaths.save_version = 0   # no .blend1 backups in batch output
     files = ([bpy.data.filepath] if bpy.data.filepath else []) + [os.path.abspath(p)
                                                                   for p in args.blends]
     if not files:

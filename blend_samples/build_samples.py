@@ -23,6 +23,7 @@ import sample_geometry as geo  # noqa: E402
 
 def reset():
     bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.context.preferences.filepaths.save_version = 0     # no .blend1 backups
     _register_addon_properties()
     scene = bpy.context.scene
     scene.render.engine = 'CYCLES'
@@ -121,18 +122,25 @@ def cornell_box():
     lamp = material("light", (0.78, 0.78, 0.78), emission=geo.CORNELL_LIGHT_COLOUR,
                     strength=geo.CORNELL_LIGHT_STRENGTH)
     centre = geo.cornell((278.0, 274.4, 279.6))
+    # One material per object (copies of "white"): a preview node shows one object's image,
+    # so objects sharing a material could not all preview their bake.
     for name, quad, mat in geo.cornell_walls():
-        mesh_object(name, [geo.cornell(p) for p in quad], [[0, 1, 2, 3]],
-                    [dict(white=white, red=red, green=green)[mat]], inside=centre)
+        m = dict(white=white.copy(), red=red, green=green)[mat]
+        if mat == "white":
+            m.name = f"white {name}"
+        mesh_object(name, [geo.cornell(p) for p in quad], [[0, 1, 2, 3]], [m], inside=centre)
     light_quad = [geo.cornell(p) for p in geo.CORNELL_LIGHT]
     mesh_object("light", light_quad, [[0, 1, 2, 3]], [lamp],
                 inside=geo.cornell((278.0, 0.0, 279.6)))
     for name, quads in geo.cornell_blocks():
         pts = [geo.cornell(p) for q in quads for p in q]
         faces = [[4 * i + k for k in range(4)] for i in range(len(quads))]
-        mesh_object(name, pts, faces, [white], outside=np.mean(pts, axis=0))
+        block = white.copy()
+        block.name = f"white {name}"
+        mesh_object(name, pts, faces, [block], outside=np.mean(pts, axis=0))
     camera(geo.cornell((278.0, 273.0, -800.0)), geo.cornell((278.0, 273.0, 0.0)),
            lens=35.0, sensor=25.0)
+    bpy.data.materials.remove(white)
     save("cornell_box.blend")
 
 

@@ -108,11 +108,11 @@ def matrix(location, scale):
 SIMPLE_BOXES = [((-0.9, 0.6, 0.5), (1.0, 1.0, 1.0)), ((1.0, 0.9, 0.75), (0.8, 0.8, 1.5)),
                 ((0.4, -0.8, 0.25), (0.6, 0.6, 0.5))]
 
-BUS_SPOTS = [  # x, y, rotation (Euler: -Z axis turned to ±X), colour, name
-    (2.05, 0.8, (0, math.radians(95), 0), (1.0, 1.0, 0.9), "headlight left"),
-    (2.05, -0.8, (0, math.radians(95), 0), (1.0, 1.0, 0.9), "headlight right"),
-    (-8.05, 0.8, (0, math.radians(-95), 0), (1.0, 0.05, 0.02), "taillight left"),
-    (-8.05, -0.8, (0, math.radians(-95), 0), (1.0, 0.05, 0.02), "taillight right"),
+BUS_SPOTS = [  # x, y, rotation (Euler about Y turns the lamp's -Z axis to ±X, 5° down), colour
+    (2.05, 0.8, (0, math.radians(-85), 0), (1.0, 1.0, 0.9), "headlight left"),
+    (2.05, -0.8, (0, math.radians(-85), 0), (1.0, 1.0, 0.9), "headlight right"),
+    (-8.05, 0.8, (0, math.radians(85), 0), (1.0, 0.05, 0.02), "taillight left"),
+    (-8.05, -0.8, (0, math.radians(85), 0), (1.0, 0.05, 0.02), "taillight right"),
 ]
 
 

@@ -30,13 +30,15 @@ def import_results(desc, result, mids, chart_size, with_preview=True):
             for slot in ob.material_slots:
                 if slot.material is None:
                     continue
-                first = owners.setdefault(slot.material.name, ob.name)
-                if first != ob.name:
-                    warnings.append(f"material {slot.material.name} is shared by {first} and "
-                                    f"{ob.name}: its preview shows {first}'s bake")
-                    continue
-                preview.add_preview(slot.material, img)
+                users = owners.setdefault(slot.material.name, [])
+                users.append(ob.name)
+                if len(users) == 1:
+                    preview.add_preview(slot.material, img)
         written.append(ob.name)
+    for mat, users in owners.items():
+        if len(users) > 1:   # one image node per material: it can show one object's bake
+            warnings.append(f"material {mat} is shared by {', '.join(users)}: its preview "
+                            f"shows {users[0]}'s bake (give each object its own material)")
     return written, warnings
 
 

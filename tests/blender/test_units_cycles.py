@@ -116,6 +116,14 @@ def test_area_lamp_over_plane():
     _compare("area lamp", plane)
 
 
+def test_spot_lamp_over_plane():
+    plane = _plane_scene()
+    spot = _lamp('SPOT', (-0.2, 0.1, 1.5), energy=200.0, shadow_soft_size=0.0,
+                 spot_size=math.radians(70.0), spot_blend=0.3)
+    spot.rotation_euler = (math.radians(15.0), 0.0, 0.0)
+    _compare("spot lamp", plane)
+
+
 def test_sun_over_plane():
     plane = _plane_scene()
     sun = _lamp('SUN', (0.0, 0.0, 3.0), energy=3.0, angle=0.0)
