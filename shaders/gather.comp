@@ -30,7 +30,7 @@ uniform int u_distribution;   // 0 isotropic, 1 spot, 2 light distribution textu
 uniform vec3 u_axis;          // spot axis / luminaire n0 (nadir)
 uniform vec3 u_r0;            // luminaire C0 direction
 uniform vec3 u_u0;            // luminaire C90 direction
-uniform vec2 u_spot;          // cos(half angle), smooth width in cosine
+uniform vec3 u_spot;          // cos(half angle), smooth width in cosine, cosine falloff
 uniform sampler2D u_ldt;
 uniform vec3 u_ldt_shape;     // gamma_max (deg), width, height
 // MODE_DIRECTIONAL
@@ -52,11 +52,13 @@ float ldt_lookup(vec3 d) {
 
 float distribution(vec3 d) {
     if (u_distribution == 1) {
-        // Blender's spot: zero outside the cone, smoothstep over the blend region.
+        // Blender's spot: zero outside the cone, smoothstep over the blend region; Cycles
+        // 3.x also multiplies by the cosine to the axis (spot_attenuation), 4.x does not.
         float t = dot(d, u_axis);
         if (t <= u_spot.x) return 0.0;
         float x = t - u_spot.x;
-        return (u_spot.y > 0.0 && x < u_spot.y) ? smoothstep(0.0, u_spot.y, x) : 1.0;
+        float mask = (u_spot.y > 0.0 && x < u_spot.y) ? smoothstep(0.0, u_spot.y, x) : 1.0;
+        return u_spot.z > 0.5 ? mask * t : mask;
     }
     if (u_distribution == 2) return ldt_lookup(d);
     return 1.0;

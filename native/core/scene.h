@@ -53,6 +53,8 @@ struct SpotLight {
     glm::vec3 intensity{0.0f};  // W/sr on the axis
     float spot_size = 0.785398f;  // full cone angle, radians
     float spot_blend = 0.15f;     // [0, 1]
+    // Cycles up to 3.6 multiplies the spot mask by cos(angle to the axis); 4.x does not.
+    bool cosine_falloff = true;
 };
 
 // Parallel light (Blender's sun): irradiance on a surface facing it.

@@ -16,7 +16,7 @@ double lum(const glm::vec3& c) { return 0.3 * c.x + 0.59 * c.y + 0.11 * c.z; }
 
 // ∫ spot(γ) dΩ for Blender's smoothstep cone, by the midpoint rule in cos γ (exact enough:
 // the integrand is smooth in cos γ except at the cone edge, where it is continuous).
-double spot_solid_angle(float cos_half, float smooth) {
+double spot_solid_angle(float cos_half, float smooth, bool cosine) {
     const int n = 4096;
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -26,7 +26,7 @@ double spot_solid_angle(float cos_half, float smooth) {
             double s = x / smooth;
             f = s * s * (3.0 - 2.0 * s);
         }
-        sum += f;
+        sum += cosine ? f * t : f;
     }
     return 2.0 * k_pi * (1.0 - cos_half) * sum / n;
 }
@@ -59,7 +59,8 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         float half = std::clamp(l.spot_size, 1e-4f, float(k_pi)) * 0.5f;
         e.spot.x = std::cos(half);
         e.spot.y = (1.0f - e.spot.x) * std::clamp(l.spot_blend, 0.0f, 1.0f);
-        e.power = spot_solid_angle(e.spot.x, e.spot.y) * lum(l.intensity);
+        e.spot.z = l.cosine_falloff ? 1.0f : 0.0f;
+        e.power = spot_solid_angle(e.spot.x, e.spot.y, l.cosine_falloff) * lum(l.intensity);
         out.push_back(e);
     }
     const double cd_to_w = settings.units == Units::Photometric ? 1.0 : 1.0 / k_lm_per_w;

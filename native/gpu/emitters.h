@@ -22,7 +22,7 @@ struct Emitter {
     glm::vec3 intensity{0.0f};  // W/sr (photometric bake: cd) multiplier of the distribution
     int distribution = 0;       // 0 isotropic, 1 spot, 2 light distribution texture
     glm::vec3 axis{0, 0, -1}, r0{1, 0, 0}, u0{0, 1, 0};
-    glm::vec2 spot{0.0f};       // cos(half angle), smoothstep width in cosine
+    glm::vec3 spot{0.0f};       // cos(half angle), smoothstep width in cosine, cosine falloff (0/1)
     const Photometry* photometry = nullptr;
     glm::vec3 sun_dir{0, 0, -1}, sun_irradiance{0.0f};
     double power = 0.0;         // luminance-weighted emitted power (W, or lm); directional: 0 until shot

@@ -43,8 +43,6 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
     build_elements(scene, m_layout, occupancy, m_set);
     m_emitters = collect_emitters(scene, m_settings);
-    for (const auto& e : m_emitters) m_emitter_unshot += e.power;
-    m_emitted = m_emitter_unshot;
 
     bool first = true;
     glm::dvec3 rho_area(0.0);
@@ -61,6 +59,16 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
             m_bounds_max = glm::max(m_bounds_max, glm::dvec3(e.position));
         }
     if (m_set.total_area > 0.0) m_reflectance_avg = rho_area / m_set.total_area;
+    // A parallel light's power is what reaches the scene; until it is shot, count the most it
+    // can deliver (irradiance over the bounding sphere's cross-section) so that convergence
+    // starts below 1 and the light is shot.
+    const double radius = 0.5 * glm::length(m_bounds_max - m_bounds_min);
+    for (auto& e : m_emitters)
+        if (e.kind == Emitter::Kind::Directional)
+            e.power = 3.14159265358979 * radius * radius *
+                      (0.3 * e.sun_irradiance.x + 0.59 * e.sun_irradiance.y + 0.11 * e.sun_irradiance.z);
+    for (const auto& e : m_emitters) m_emitter_unshot += e.power;
+    m_emitted = m_emitter_unshot;
 
     upload();
     m_select_tris = make_program({"select_triangles.comp"});
@@ -141,7 +149,7 @@ void Engine::iterate() {
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
             shoot_emitter(e);
-            m_emitted += arrived_power() - before;  // a sun's power is what reaches the scene
+            m_emitted += arrived_power() - before - e.power;  // replace the bound by what arrived
         } else {
             shoot_emitter(e);
         }

@@ -13,7 +13,8 @@ void bind_errors(pybind11::module_& m) {
         } catch (const InputError& e) {
             PyErr_SetString(PyExc_ValueError, e.what());
         } catch (const PhotometryError& e) {
-            py::object err = phot(e.what());
+            py::object cls = py::reinterpret_borrow<py::object>(phot.ptr());
+            py::object err = cls(e.what());
             err.attr("file") = e.file();
             err.attr("line") = e.line();
             PyErr_SetObject(phot.ptr(), err.ptr());

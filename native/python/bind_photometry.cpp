@@ -62,7 +62,7 @@ py::array_t<double> intensity(const Photometry& p, const DoubleArray& c, const D
 }  // namespace
 
 void bind_photometry(py::module_& m) {
-    py::class_<Photometry>(m, "Photometry",
+    py::class_<Photometry, std::shared_ptr<Photometry>>(m, "Photometry",
                            "Photometric distribution on the full C-gamma grid (candela) and its "
                            "light distribution texture (paper 3.2).")
         .def_readonly("source", &Photometry::source)

@@ -66,13 +66,13 @@ int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles,
     m.reflectance = per_row_rgb(reflectance, "reflectance", nt);
     check_range(m.reflectance, "reflectance", 0.0f, 1.0f, true);
     m.emission = emission.is_none() ? std::vector<glm::vec3>(nt, glm::vec3(0.0f)) : per_row_rgb(emission, "emission", nt);
-    check_range(m.emission, "emission", 0.0f, 0.0f, false);
+    check_range(m.emission, "emission", 0.0f, INFINITY, false);
     if (!normals.is_none()) read_corner_normals(m, normals, nv, nt);
     if (!texcoords.is_none()) m.corner_texcoords = as_vecs<glm::vec2>(as_float_array(texcoords, "texcoords", {long(nt), 3, 2}));
     if (!albedo_texture.is_none()) {
         if (texcoords.is_none()) throw InputError("albedo_texture needs texcoords");
         m.albedo = read_image(albedo_texture, "albedo_texture", m.albedo_width, m.albedo_height);
-        check_range(m.albedo, "albedo_texture", 0.0f, 0.0f, false);
+        check_range(m.albedo, "albedo_texture", 0.0f, INFINITY, false);
     }
     if (!normal_map.is_none()) {
         if (texcoords.is_none() || tangents.is_none()) throw InputError("normal_map needs texcoords and tangents");
@@ -122,15 +122,16 @@ void bind_scene(py::module_& m) {
             return int(s.point_lights.size()) - 1;
         }, py::arg("position"), py::arg("intensity"), py::arg("name") = "")
         .def("add_spot_light", [](Scene& s, const py::handle& pos, const py::handle& dir, const py::handle& intensity,
-                                  float size, float blend, const std::string& name) {
+                                  float size, float blend, const std::string& name, bool cosine) {
             if (!(size > 0.0f && size <= 3.14159266f)) throw InputError("spot_size must be in (0, pi]");
             if (!(blend >= 0.0f && blend <= 1.0f)) throw InputError("spot_blend must be in [0, 1]");
             glm::vec3 d = as_vec3(dir, "direction");
             if (!(glm::length(d) > 0.0f)) throw InputError("direction must be non-zero");
-            s.spot_lights.push_back({name, as_vec3(pos, "position"), glm::normalize(d), non_negative(intensity, "intensity"), size, blend});
+            s.spot_lights.push_back({name, as_vec3(pos, "position"), glm::normalize(d), non_negative(intensity, "intensity"), size, blend, cosine});
             return int(s.spot_lights.size()) - 1;
         }, py::arg("position"), py::arg("direction"), py::arg("intensity"), py::arg("spot_size"),
-           py::arg("spot_blend") = 0.15f, py::arg("name") = "")
+           py::arg("spot_blend") = 0.15f, py::arg("name") = "", py::arg("cosine_falloff") = true,
+           "Blender spot; cosine_falloff: Cycles <= 3.6 also scales by cos(angle to axis).")
         .def("add_directional_light", [](Scene& s, const py::handle& dir, const py::handle& irr, const std::string& name) {
             glm::vec3 d = as_vec3(dir, "direction");
             if (!(glm::length(d) > 0.0f)) throw InputError("direction must be non-zero");

@@ -3,6 +3,7 @@
 
 #include "core/errors.h"
 #include "core/result.h"
+#include "gpu/preview_render.h"
 #include "gpu/solver.h"
 #include "io/exr_writer.h"
 #include "io/preview.h"
@@ -200,6 +201,29 @@ void bind_solver(py::module_& m) {
         gpu::Solver s(scene, settings);
         return s.result();
     }, py::arg("scene"), py::arg("settings") = Settings{}, "Runs the solver to the end and returns its Result.");
+
+    m.def("render_preview", [](const Scene& scene, const Result& result, const py::handle& eye, const py::handle& target,
+                               const py::handle& up, float fov, int width, int height) {
+        gpu::Camera cam;
+        cam.eye = as_vec3(eye, "eye");
+        cam.target = as_vec3(target, "target");
+        cam.up = as_vec3(up, "up");
+        cam.vertical_fov_deg = fov;
+        cam.width = width;
+        cam.height = height;
+        if (!(fov > 1.0f && fov < 179.0f)) throw InputError("fov_deg must be in (1, 179)");
+        if (glm::length(cam.eye - cam.target) <= 0.0f) throw InputError("eye and target must differ");
+        std::vector<float> img;
+        {
+            py::gil_scoped_release release;
+            img = gpu::render_preview(scene, result, cam);
+        }
+        py::array_t<float> a({py::ssize_t(height), py::ssize_t(width), py::ssize_t(4)});
+        std::memcpy(a.mutable_data(), img.data(), img.size() * sizeof(float));
+        return a;
+    }, py::arg("scene"), py::arg("result"), py::arg("eye"), py::arg("target"), py::arg("up") = py::make_tuple(0, 0, 1),
+       py::arg("fov_deg") = 50.0f, py::arg("width") = 640, py::arg("height") = 480,
+       "Renders the scene lit by the bake (linear float RGBA, row 0 = bottom) from a pinhole camera.");
 
     m.def("save_png", [](const py::handle& image, const std::string& path, const std::string& tonemap, float exposure) {
         auto a = as_float_array(image, "image", {-1, -1, -1});

@@ -1,0 +1,70 @@
+"""Small analytic and demo scenes for tests and benchmarks (numpy only)."""
+import numpy as np
+
+
+def grid(half, n, z=0.0, down=False, center=(0.0, 0.0)):
+    """n x n quads over [-half, half]^2 at height z, facing +Z (or -Z when down)."""
+    xs = np.linspace(-half, half, n + 1)
+    X, Y = np.meshgrid(xs + center[0], xs + center[1])
+    P = np.stack([X.ravel(), Y.ravel(), np.full(X.size, z)], 1)
+    tris = []
+    for j in range(n):
+        for i in range(n):
+            a = j * (n + 1) + i
+            b, c, d = a + 1, a + n + 2, a + n + 1
+            tris += [[a, c, b], [a, d, c]] if down else [[a, b, c], [a, c, d]]
+    return P, np.array(tris, np.int64)
+
+
+def box(lo, hi, n=1, inward=True):
+    """Axis-aligned box with faces split n x n; normals into the box when inward."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    d = hi - lo
+    X, Y, Z = np.array([d[0], 0, 0]), np.array([0, d[1], 0]), np.array([0, 0, d[2]])
+    faces = [(lo, X, Y), (lo + Z, Y, X), (lo, Z, X), (lo + Y, X, Z), (lo, Y, Z), (lo + X, Z, Y)]
+    P, T = [], []
+    for o, u, v in faces:
+        base = len(P)
+        for j in range(n + 1):
+            for i in range(n + 1):
+                P.append(o + u * i / n + v * j / n)
+        for j in range(n):
+            for i in range(n):
+                a = base + j * (n + 1) + i
+                b, c, e = a + 1, a + n + 2, a + n + 1
+                T += [[a, b, c], [a, c, e]] if inward else [[a, c, b], [a, e, c]]
+    return np.array(P), np.array(T, np.int64)
+
+
+def locate(P, T, xy):
+    """Triangle index and barycentrics (u, v) of 2-D points on a z-plane mesh."""
+    tri_ids, bary = [], []
+    p0, p1, p2 = P[T[:, 0], :2], P[T[:, 1], :2], P[T[:, 2], :2]
+    e1, e2 = p1 - p0, p2 - p0
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    for x in xy:
+        d = x - p0
+        u = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+        v = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
+        ok = np.nonzero((u >= -1e-7) & (v >= -1e-7) & (u + v <= 1 + 1e-7))[0]
+        t = int(ok[0])
+        tri_ids.append(t)
+        bary.append((u[t], v[t]))
+    return np.array(tri_ids), np.array(bary)
+
+
+def demo_room(rb, n=4):
+    """A closed 2 m room (white walls, red and green side walls) with a ceiling emitter and
+    a box: the built-in demo scene. Returns (scene, mesh ids)."""
+    scene = rb.Scene()
+    P, T = box((-1, -1, 0), (1, 1, 2), n)
+    per_face = len(T) // 6
+    rho = np.full((len(T), 3), 0.75)
+    rho[4 * per_face:5 * per_face] = (0.63, 0.06, 0.04)   # x = -1 wall: red
+    rho[5 * per_face:6 * per_face] = (0.15, 0.48, 0.09)   # x = +1 wall: green
+    room = scene.add_mesh(P, T, reflectance=rho, name="room")
+    Pe, Te = grid(0.25, 1, z=1.999, down=True)
+    lamp = scene.add_mesh(Pe, Te, reflectance=0.0, emission=(40.0, 36.0, 30.0), name="lamp")
+    Pb, Tb = box((-0.6, -0.3, 0.0), (0.0, 0.3, 0.9), 2, inward=False)
+    block = scene.add_mesh(Pb, Tb, reflectance=0.7, name="block")
+    return scene, {"room": room, "lamp": lamp, "block": block}
