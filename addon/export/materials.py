@@ -145,12 +145,38 @@ def _read_normal(socket, info):
     if img_node is None or img_node.type != 'TEX_IMAGE' or img_node.image is None:
         info.notes.append("Normal Map node without an Image Texture is ignored")
         return
-    nmap = _image_rgb(img_node.image, info, colour_data=False)
+    image = img_node.image
+    # Read the colour the Image Texture node hands the Normal Map node, i.e. in the image's
+    # own colour space as Cycles does (Non-Color: the stored values), so the bake matches
+    # Blender's shading even where the image is mis-tagged; say so where it is.
+    nmap = _image_rgb(image, info)
     if nmap is None:
         return
+    _check_normal_image(image, nmap, info)
     info.normal_map = np.clip(nmap, 0.0, 1.0).astype(np.float32)
     info.normal_uv = src.uv_map or _uv_of(img_node)
-    info.normal_strength = float(src.inputs['Strength'].default_value)
+    strength = src.inputs['Strength']
+    if strength.is_linked:
+        info.notes.append("Normal Map strength driven by nodes is not read, "
+                          f"{strength.default_value:g} is used")
+    info.normal_strength = float(strength.default_value)
+
+
+def _check_normal_image(image, nmap, info):
+    """Notes for normal map images that cannot be what the artist meant."""
+    if image.source == 'GENERATED':
+        # A script that writes pixels into a generated image and then changes its colour
+        # space (or saves without packing) loses them: the .blend stores only the generator.
+        info.notes.append(f"normal map image {image.name} is a generated "
+                          f"{image.generated_type} image without saved pixels (pack or "
+                          f"save it after painting)")
+    if not image.is_float and image.colorspace_settings.name == 'sRGB':
+        info.notes.append(f"normal map image {image.name} has Color Space sRGB, which bends "
+                          f"its normals (baked as Blender shades it); set it to Non-Color")
+    below = float(np.mean(nmap[..., 2] < 0.5))      # tangent-space z < 0: into the surface
+    if below > 0.5:
+        info.notes.append(f"normal map image {image.name}: {100 * below:.0f}% of its pixels "
+                          f"point into the surface (blue < 0.5)")
 
 
 def _add_emission(colour_socket, strength_socket, info, weight):
@@ -175,7 +201,7 @@ def _uv_of(img_node):
     return ""   # Texture Coordinate ▸ UV and unlinked both mean the active render UV map
 
 
-def _image_rgb(image, info, colour_data=True):
+def _image_rgb(image, info):
     """(H,W,3) float32 linear, row 0 = bottom (Blender's pixel order)."""
     w, h = image.size
     if w == 0 or h == 0:
@@ -184,7 +210,7 @@ def _image_rgb(image, info, colour_data=True):
     px = np.empty(w * h * image.channels, dtype=np.float32)
     image.pixels.foreach_get(px)
     rgb = px.reshape(h, w, image.channels)[:, :, :3]
-    if colour_data and not image.is_float and image.colorspace_settings.name == 'sRGB':
+    if not image.is_float and image.colorspace_settings.name == 'sRGB':
         rgb = srgb_to_linear(rgb)      # byte images hold display-encoded values
     return rgb
 
