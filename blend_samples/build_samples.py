@@ -219,10 +219,13 @@ def normalmap_box():
     wall = material("wall", (0.7, 0.7, 0.7))
     bumpy = material("facets", (0.7, 0.7, 0.7))
     img = bpy.data.images.new("facets_normal", 128, 128, alpha=False)
-    img.pixels.foreach_set(geo.facet_normal_map(128, 128, facets=8, slope_deg=30.0).ravel())
+    # Colour space first: changing it afterwards regenerates the (blank) generated buffer and
+    # drops the pixels, and pack() then has nothing to pack (the .blend got a black map).
     img.colorspace_settings.name = 'Non-Color'
+    img.pixels.foreach_set(geo.facet_normal_map(128, 128, facets=8, slope_deg=30.0).ravel())
     img.file_format = 'PNG'
     img.pack()
+    assert img.packed_file is not None and img.source == 'FILE', "normal map not packed"
     nodes, links = bumpy.node_tree.nodes, bumpy.node_tree.links
     tex = nodes.new("ShaderNodeTexImage")
     tex.image = img

@@ -5,6 +5,8 @@ struct Tri {
     vec4 p[3];      // world positions (w unused)
     ivec4 info;     // first element, element count, page, tile size
     ivec4 tile;     // tile origin x, y in page texels
+    vec4 texel_x;   // world step of one texel along page x (the tile map is affine)
+    vec4 texel_y;   // world step of one texel along page y
 };
 
 struct Elem {
@@ -18,6 +20,8 @@ struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area
     vec4 normal;    // area-weighted normal (normalised), w = element count
     vec4 power;     // unshot power rgb (W), w = luminance
+    vec4 edge_u;    // w: block x (in 2^k texels of the tile); xyz unused
+    vec4 edge_v;    // w: block y
 };
 
 const int MODE_ELEMENT = 0;      // Lambertian area element (disc approximation, eq. 2)

@@ -97,6 +97,67 @@ float point_falloff(float d2, float cos_i, float area) {
     return cos_i / d2 * g;
 }
 
+// Exact point-to-polygon form factor (Lambert's contour integral) of the parallelogram
+// c ± eu ± ev (relative to the receiver), clipped to the receiver's front half space.
+float polygon_form_factor(vec3 c, vec3 eu, vec3 ev, vec3 n) {
+    vec3 quad[4] = vec3[4](c - eu - ev, c + eu - ev, c + eu + ev, c - eu + ev);
+    vec3 poly[8];
+    int count = 0;
+    for (int i = 0; i < 4; ++i) {  // Sutherland-Hodgman against dot(n, r) >= 0
+        vec3 a = quad[i], b = quad[(i + 1) % 4];
+        float da = dot(n, a), db = dot(n, b);
+        if (da >= 0.0) poly[count++] = a;
+        if ((da >= 0.0) != (db >= 0.0)) poly[count++] = a + (b - a) * (da / (da - db));
+    }
+    float sum = 0.0;
+    for (int i = 0; i < count; ++i) {
+        vec3 a = poly[i], b = poly[(i + 1) % count];
+        vec3 g = cross(a, b);
+        float gl = length(g);
+        if (gl <= 0.0) continue;
+        sum += atan(gl, dot(a, b)) * dot(n, g) / gl;
+    }
+    return abs(sum) / (2.0 * PI);
+}
+
+// Disc approximation (eq. 2) for one source patch of area a at offset v from the receiver.
+float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
+    float d2 = dot(v, v);
+    vec3 w = v * inversesqrt(d2);
+    float cos_i = dot(n, w), cos_j = -dot(ns, w);
+    if (cos_i <= 0.0 || cos_j <= 0.0) return 0.0;
+    return a * cos_i * cos_j / (PI * d2 + a);
+}
+
+// Near field: the disc approximation of a whole shooter block falls far below the true
+// form factor close to it (at a contact edge it tends to 0 while the truth stays finite).
+// There the block is resolved into its own texel elements (each shooting the block's
+// average radiosity, as substructuring does), the closest of them as exact polygons.
+uniform ivec2 u_block;    // the shooter block, in units of 2^u_level texels of its tile
+uniform int u_level;
+const float NEAR_BLOCK = 8.0;   // squared distance / block area below which to resolve
+const float NEAR_TEXEL = 4.0;   // squared distance / texel area below which to use polygons
+
+float near_form_factor(vec3 x, vec3 n) {
+    Tri t = tris[u_skip_tri];
+    vec3 tx = t.texel_x.xyz, ty = t.texel_y.xyz;
+    float full = length(cross(tx, ty));
+    float f = 0.0;
+    for (int i = 0; i < t.info.y; ++i) {
+        Elem src = elems[t.info.x + i];
+        if (((ivec2(src.bary.zw) - t.tile.xy) >> u_level) != u_block) continue;
+        vec3 v = src.pos_area.xyz - x;
+        float a = src.pos_area.w;
+        if (dot(v, v) < NEAR_TEXEL * a) {
+            float k = 0.5 * sqrt(a / max(full, 1e-30));
+            f += polygon_form_factor(v, k * tx, k * ty, n);
+        } else {
+            f += disc_form_factor(v, a, n, u_shooter_normal);
+        }
+    }
+    return f;
+}
+
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;
@@ -107,11 +168,18 @@ void main() {
     if (u_mode == MODE_ELEMENT) {
         vec3 v = u_origin - x;
         float d2 = dot(v, v);
-        vec3 w = v * inversesqrt(d2);
-        float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
-        if (cos_i <= 0.0 || cos_j <= 0.0 || d2 <= 0.0) return;
-        // Disc approximation to the element-to-point form factor (Wallace et al.), eq. 2.
-        float f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_shooter_area);
+        if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
+        float f;
+        if (d2 < NEAR_BLOCK * u_shooter_area) {
+            f = near_form_factor(x, n);
+        } else {
+            vec3 w = v * inversesqrt(d2);
+            float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
+            if (cos_i <= 0.0 || cos_j <= 0.0) return;
+            // Disc approximation to the element-to-point form factor (Wallace et al.), eq. 2.
+            f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_shooter_area);
+        }
+        if (f <= 0.0) return;
         irr = f * u_shooter_radiosity;
     } else if (u_mode == MODE_POINT) {
         vec3 v = x - u_origin;

@@ -50,6 +50,9 @@ void main() {
         float len = length(s_b[0].xyz);
         sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
         sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
+        // Which block this is, for the near-field pass of the gather (w components).
+        sh.edge_u = vec4(0.0, 0.0, 0.0, float(b.x));
+        sh.edge_v = vec4(0.0, 0.0, 0.0, float(b.y));
         shooters[block] = sh;
     }
 }

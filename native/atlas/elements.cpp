@@ -44,6 +44,32 @@ glm::vec3 mapped_normal(const Mesh& m, size_t t, float u, float v, glm::vec3 n) 
     return glm::dot(r, r) > 1e-20f ? glm::normalize(r) : n;
 }
 
+// Barycentrics of the element at a texel: the texel centre's, kept a quarter texel inside
+// every edge. Outline texels (paper 3.1) have centres outside the triangle; putting them on
+// the edge itself would place them exactly on a neighbouring surface's plane at a contact
+// edge, where the form factor from that surface drops to 0 while its limit stays finite.
+glm::vec2 element_barycentrics(const TriangleTile& tile, glm::ivec2 texel) {
+    glm::dvec2 q0(tile.q[0]), q1(tile.q[1]), q2(tile.q[2]);
+    glm::dvec2 c = glm::dvec2(texel) + 0.5 - q0, e1 = q1 - q0, e2 = q2 - q0;
+    double det = e1.x * e2.y - e1.y * e2.x;
+    double b[3];
+    b[1] = (c.x * e2.y - c.y * e2.x) / det;
+    b[2] = (e1.x * c.y - e1.y * c.x) / det;
+    b[0] = 1.0 - b[1] - b[2];
+    const double len[3] = {glm::length(q2 - q1), glm::length(q2 - q0), glm::length(q1 - q0)};  // opposite corner i
+    double eps[3], free_sum = 0.0, fixed = 0.0;
+    bool clamped[3];
+    for (int i = 0; i < 3; ++i) {
+        eps[i] = std::min(0.25 * len[i] / std::fabs(det), 0.3);  // distance 0.25 texel, barycentric units
+        clamped[i] = b[i] < eps[i];
+        if (clamped[i]) fixed += eps[i];
+        else free_sum += b[i];
+    }
+    for (int i = 0; i < 3; ++i)
+        b[i] = clamped[i] ? eps[i] : (free_sum > 0.0 ? b[i] * (1.0 - fixed) / free_sum : (1.0 - fixed) / 3.0);
+    return {float(b[1]), float(b[2])};
+}
+
 }  // namespace
 
 ElementSet order_triangles(const Scene& scene, AtlasLayout& layout) {
@@ -111,6 +137,14 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         gt.p[2] = glm::vec4(glm::vec3(p2), 1.0f);
         gt.info = glm::ivec4(int(set.elems.size()), int(list.size()), tile.page, tile.size);
         gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
+        {
+            // The tile map is affine: world = p0 + [p1-p0 p2-p0] M^-1 (q - q0), M = [q1-q0 q2-q0].
+            glm::dmat2 mq(glm::dvec2(tile.q[1] - tile.q[0]), glm::dvec2(tile.q[2] - tile.q[0]));
+            glm::dmat2 inv = glm::inverse(mq);
+            glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+            gt.texel_x = glm::vec4(glm::vec3(e1 * inv[0][0] + e2 * inv[0][1]), 0.0f);
+            gt.texel_y = glm::vec4(glm::vec3(e1 * inv[1][0] + e2 * inv[1][1]), 0.0f);
+        }
         auto& owner = set.tile_owner[tile.page];
         int ps = layout.pages[tile.page].size;
         for (int y = tile.y0; y < tile.y0 + tile.size; ++y)
@@ -119,10 +153,9 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         const bool nm = m.has_normal_map();
         set.any_normal_map = set.any_normal_map || nm;
         for (const auto& [texel, b] : list) {
-            // Outline fragments (paper 3.1) carry barycentrics on the edge; clamp away the
-            // interpolation round-off so every element lies on its triangle.
-            float u = std::max(b.x, 0.0f), v = std::max(b.y, 0.0f);
-            if (u + v > 1.0f) u /= (u + v), v = 1.0f - u;
+            (void)b;
+            glm::vec2 uv = element_barycentrics(tile, texel);
+            float u = uv.x, v = uv.y;
             glm::dvec3 x = p0 * double(1.0f - u - v) + p1 * double(u) + p2 * double(v);
             glm::vec3 n = m.corner_normals.empty() ? face_n : interp(m.corner_normals, ti, u, v);
             if (glm::dot(n, n) <= 1e-20f) n = face_n;

@@ -270,6 +270,8 @@ void Engine::shoot_triangle(int tri) {
         set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
         set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
         set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+        set_uniform(m_gather, "u_block", glm::ivec2(s.edge_u.w, s.edge_v.w));
+        set_uniform(m_gather, "u_level", m_settings.shoot_level);
         gather_common(view, tri);
     }
 }

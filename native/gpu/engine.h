@@ -22,7 +22,7 @@ struct Selection {
 };
 
 struct ShooterElement {
-    glm::vec4 pos_area, normal, power;
+    glm::vec4 pos_area, normal, power, edge_u, edge_v;  // mirrors Shooter in common.glsl
 };
 
 class Engine {

@@ -98,6 +98,9 @@ void set_uniform(const Program& p, const char* name, float v) {
 void set_uniform(const Program& p, const char* name, const glm::vec2& v) {
     glProgramUniform2f(p.id(), glGetUniformLocation(p.id(), name), v.x, v.y);
 }
+void set_uniform(const Program& p, const char* name, const glm::ivec2& v) {
+    glProgramUniform2i(p.id(), glGetUniformLocation(p.id(), name), v.x, v.y);
+}
 void set_uniform(const Program& p, const char* name, const glm::vec3& v) {
     glProgramUniform3f(p.id(), glGetUniformLocation(p.id(), name), v.x, v.y, v.z);
 }

@@ -19,6 +19,7 @@ Program make_program(const std::vector<std::string>& stage_files);  // throws wi
 void set_uniform(const Program& p, const char* name, int v);
 void set_uniform(const Program& p, const char* name, float v);
 void set_uniform(const Program& p, const char* name, const glm::vec2& v);
+void set_uniform(const Program& p, const char* name, const glm::ivec2& v);
 void set_uniform(const Program& p, const char* name, const glm::vec3& v);
 void set_uniform(const Program& p, const char* name, const glm::mat3& v);
 void set_uniform(const Program& p, const char* name, const glm::mat4& v);
