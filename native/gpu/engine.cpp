@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "core/planner.h"
 #include "gpu/post_pass.h"
 #include "gpu/preprocess_pass.h"
 #include "gpu/shader_library.h"
@@ -80,6 +81,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     select();
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
 
+    m_stats.effects = plan_effects(scene, m_settings);
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_set.elems.size();

@@ -1,0 +1,52 @@
+#include "core/planner.h"
+
+#include <string>
+
+namespace rb {
+namespace {
+
+std::string count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
+
+}  // namespace
+
+std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings) {
+    size_t emissive = 0, normal_mapped = 0, textured = 0;
+    for (const auto& m : scene.meshes) {
+        for (const auto& e : m.emission) emissive += (e.x > 0 || e.y > 0 || e.z > 0);
+        normal_mapped += m.has_normal_map();
+        textured += m.has_albedo_texture();
+    }
+    const size_t points = scene.point_lights.size() + scene.spot_lights.size();
+    std::vector<EffectDecision> plan;
+    plan.push_back({"emissive_meshes", emissive > 0,
+                    emissive ? count(emissive, "emissive triangles shoot from the start")
+                             : "no emissive triangle: meshes only shoot reflected light"});
+    plan.push_back({"point_lights", points > 0,
+                    points ? count(points, "point/spot lights, two hemisphere maps at most each")
+                           : "no point or spot light"});
+    plan.push_back({"light_distribution_textures", !scene.luminaires.empty(),
+                    scene.luminaires.empty() ? "no luminaire with a photometric file: no LDT lookups"
+                                             : count(scene.luminaires.size(), "luminaires sample their LDT")});
+    plan.push_back({"directional_lights", !scene.directional_lights.empty(),
+                    scene.directional_lights.empty() ? "no sun" : "orthographic visibility map per sun"});
+    plan.push_back({"normal_mapping", normal_mapped > 0,
+                    normal_mapped ? count(normal_mapped, "meshes with normal maps perturb their elements' normals")
+                                  : "no material has a normal map: interpolated normals only"});
+    plan.push_back({"albedo_textures", textured > 0,
+                    textured ? count(textured, "meshes take per-element reflectance from a texture")
+                             : "reflectance per triangle"});
+    plan.push_back({"adaptive_subdivision", false,
+                    "not available in this build: uniform tiles (paper section 4 is future work here)"});
+    plan.push_back({"ambient_term", settings.ambient,
+                    settings.ambient ? "ambient estimate (eqs. 4-6) added to the displayed result"
+                                     : "off: output is the shot radiosity only"});
+    return plan;
+}
+
+bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name) {
+    for (const auto& e : plan)
+        if (e.name == name) return e.on;
+    return false;
+}
+
+}  // namespace rb

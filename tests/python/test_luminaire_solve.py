@@ -1,0 +1,72 @@
+"""Luminaires in the solve (issue 3): a photometric file over a large plane gives the
+illuminance I(C, γ) cos θ / d² (eq. 15 with the LDT of paper 3.2), and rotating the
+luminaire rotates the pattern. Real files are read in place from ../shared/photometry."""
+import os
+
+import numpy as np
+import pytest
+
+import radbake_core as rb
+from scenes import grid, locate
+
+PHOTOMETRY = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "photometry")
+ASYMMETRIC = os.path.join(PHOTOMETRY, "ldt", "vincentb_sample_isym0_nc24_ng37.ldt")
+
+
+def expected_irradiance(phot, pos, frame, xy, photometric):
+    d = np.column_stack([xy, np.zeros(len(xy))]) - pos
+    r = np.linalg.norm(d, axis=1)
+    w = d / r[:, None]
+    n0, r0, u0 = frame[:, 0], frame[:, 1], frame[:, 2]
+    gamma = np.degrees(np.arccos(np.clip(w @ n0, -1, 1)))
+    c = np.degrees(np.arctan2(w @ u0, w @ r0)) % 360.0
+    cd = phot.intensity(c, gamma)
+    cos_i = -w[:, 2]  # the plane faces +Z
+    return cd * (1.0 if photometric else 1.0 / 683.0) * cos_i / r ** 2
+
+
+def bake_luminaire(phot, frame, photometric=False):
+    scene = rb.Scene()
+    P, T = grid(4.0, 16)
+    mid = scene.add_mesh(P, T, reflectance=0.5)
+    pos = np.array([0.0, 0.0, 2.0])
+    scene.add_luminaire(pos, phot, orientation=frame)
+    units = "photometric" if photometric else "radiometric"
+    result = rb.bake(scene, rb.Settings(max_iterations=1, units=units))
+    return result, mid, P, T, pos
+
+
+@pytest.mark.parametrize("photometric", [False, True])
+def test_asymmetric_luminaire_over_plane(photometric):
+    phot = rb.load_photometry(ASYMMETRIC)
+    frame = np.array([[0, 1, 0], [0, 0, 1], [-1, 0, 0]], float)  # columns n0=-Z, r0=+X, u0=+Y
+    result, mid, P, T, pos = bake_luminaire(phot, frame, photometric)
+    xy = np.random.default_rng(5).uniform(-2.5, 2.5, (300, 2))
+    want = expected_irradiance(phot, pos, frame, xy, photometric)
+    lit = want > 0.05 * want.max()
+    tri, bary = locate(P, T, xy[lit])
+    got = result.sample_irradiance(mid, tri, bary)[:, 0]
+    err = float(np.sqrt(np.mean((got / want[lit] - 1) ** 2)))
+    print(f"luminaire ({'lux' if photometric else 'W/m2'}): RMS relative error {100 * err:.3f}%")
+    assert err < 0.01  # issue 3: within 1% away from the borders
+    assert result.stats["effects"]["light_distribution_textures"]["on"]
+
+
+def test_rotating_the_luminaire_rotates_the_pattern():
+    phot = rb.load_photometry(ASYMMETRIC)
+    base = np.array([[0, 1, 0], [0, 0, 1], [-1, 0, 0]], float)
+    rot = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]], float)  # 90° about +Z
+    r0, mid, P, T, _ = bake_luminaire(phot, base)
+    r1, _, _, _, _ = bake_luminaire(phot, rot @ base)
+    xy = np.random.default_rng(6).uniform(-2.0, 2.0, (200, 2))
+    xy_rot = xy @ rot[:2, :2].T
+    t0, b0 = locate(P, T, xy)
+    t1, b1 = locate(P, T, xy_rot)
+    e0 = r0.sample_irradiance(mid, t0, b0)[:, 0]
+    e1 = r1.sample_irradiance(mid, t1, b1)[:, 0]
+    lit = e0 > 0.05 * e0.max()
+    assert np.sqrt(np.mean((e1[lit] / e0[lit] - 1) ** 2)) < 0.01
+    # and the pattern is really asymmetric, so the check can fail
+    t2, b2 = locate(P, T, xy_rot)
+    e_unrot = r0.sample_irradiance(mid, t2, b2)[:, 0]
+    assert np.sqrt(np.mean((e_unrot[lit] / e0[lit] - 1) ** 2)) > 0.05
