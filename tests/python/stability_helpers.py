@@ -3,6 +3,7 @@ factors, stepwise solver runs that watch the residual, and small pathological me
 import numpy as np
 
 import radbake_core as rb
+from scenes import grid
 
 
 def polygon_ff(x, n, poly):
@@ -128,3 +129,33 @@ def cube_edge_distance(P, T, tri, bary, half=1.0):
     x = p0 + bary[:, :1] * (p1 - p0) + bary[:, 1:2] * (p2 - p0)
     a = np.sort(np.abs(x), axis=1)      # the largest |coordinate| is the face's own axis
     return half - a[:, 1]
+
+
+def bad_inputs():
+    """(argument name, call(scene)) pairs: every call must raise ValueError naming it."""
+    P, T = grid(1.0, 1)
+    nan_p = P.copy(); nan_p[1, 2] = np.nan
+    inf_p = P.copy(); inf_p[0, 0] = np.inf
+    huge_p = P.copy(); huge_p[2, 1] = 1e300   # finite in double, inf in float32
+    nrm = np.tile([0.0, 0.0, 1.0], (len(P), 1)); nrm[0] = np.nan
+    yield "positions", lambda s: s.add_mesh(nan_p, T)
+    yield "positions", lambda s: s.add_mesh(inf_p, T)
+    yield "positions", lambda s: s.add_mesh(huge_p, T)
+    yield "triangles", lambda s: s.add_mesh(P, T - 5)
+    yield "reflectance", lambda s: s.add_mesh(P, T, reflectance=np.nan)
+    yield "reflectance", lambda s: s.add_mesh(P, T, reflectance=(0.5, -0.1, 0.5))
+    yield "reflectance", lambda s: s.add_mesh(P, T, reflectance=1.5)
+    yield "emission", lambda s: s.add_mesh(P, T, emission=np.inf)
+    yield "emission", lambda s: s.add_mesh(P, T, emission=(1.0, np.nan, 1.0))
+    yield "emission", lambda s: s.add_mesh(P, T, emission=1e300)
+    yield "normals", lambda s: s.add_mesh(P, T, normals=nrm)
+    yield "position", lambda s: s.add_point_light((0, np.nan, 1), 1.0)
+    yield "intensity", lambda s: s.add_point_light((0, 0, 1), np.inf)
+    yield "intensity", lambda s: s.add_point_light((0, 0, 1), -1.0)
+    yield "direction", lambda s: s.add_spot_light((0, 0, 1), (0, 0, 0), 1.0, 1.0, 0.1)
+    yield "spot_size", lambda s: s.add_spot_light((0, 0, 1), (0, 0, -1), 1.0, np.nan, 0.1)
+    yield "spot_size", lambda s: s.add_spot_light((0, 0, 1), (0, 0, -1), 1.0, -1.0, 0.1)
+    yield "spot_blend", lambda s: s.add_spot_light((0, 0, 1), (0, 0, -1), 1.0, 1.0, 2.0)
+    yield "direction", lambda s: s.add_directional_light((np.nan, 0, -1), (1, 1, 1))
+    yield "irradiance", lambda s: s.add_directional_light((0, 0, -1), (1, np.inf, 1))
+    yield "irradiance", lambda s: s.add_directional_light((0, 0, -1), (1, -1, 1))

@@ -15,7 +15,7 @@ import radbake_core as rb
 from scenes import box, grid, locate
 from stability_helpers import (assert_energy_not_gained, assert_residual_never_increases,
                                cube_edge_distance, energy_balance, pathological_cube, polygon_ff, random_points,
-                               rect, rel_rms, run_stepwise)
+                               rect, rel_rms, run_stepwise, bad_inputs)
 
 UP, DOWN = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
 
@@ -100,6 +100,16 @@ def test_high_reflectance_furnace_with_ambient(rho):
     s = result.stats
     got = result.sample(mid, *pts)
     err = float(np.max(np.abs(got / want - 1)))
+    # The estimate along the way (Solver.result() runs to the end, so separate bakes stopped
+    # after N iterations): it starts exact (ambient = E/(1-rho) at iteration 0) and must stay.
+    trajectory = {}
+    for n in (1, 10, 100):
+        early = rb.bake(scene, rb.Settings(tile_size=8, max_iterations=n, ambient=True))
+        v = early.sample(mid, *pts)
+        assert np.all(np.isfinite(v))
+        trajectory[n] = float(np.max(np.abs(v / want - 1)))
+    print("estimate max rel err after N iterations: " + ", ".join(
+        f"{n}: {100 * e:.2f}%" for n, e in trajectory.items()))
     print(f"furnace rho {rho}: {s['iterations']} iterations, B mean {got.mean():.4g} "
           f"(want {want:.4g}), max rel err {100 * err:.2f}%, balance {energy_balance(s):.4f}, "
           f"conv {conv}")
@@ -109,7 +119,10 @@ def test_high_reflectance_furnace_with_ambient(rho):
     assert np.all(got <= want * 1.02)  # no energy gained: B <= E/(1-rho), slack as rho=0.5 case
     # Effective form-factor sum f from the converged mean: B = E/(1 - rho f).
     f_eff = (1 - 1 / got.mean()) / rho
-    assert err < (0.05 if rho == 0.99 else 0.10), f"effective form-factor sum {f_eff:.4f}"
+    tol = 0.05 if rho == 0.99 else 0.10  # see docstring
+    for n, e in trajectory.items():
+        assert e < tol, f"after {n} iterations the estimate is off by {100 * e:.1f}%"
+    assert err < tol, f"effective form-factor sum {f_eff:.4f}"
 
 
 def test_high_reflectance_room_float_vs_double_reference():
@@ -541,35 +554,6 @@ def _counts(scene):
     return scene.mesh_count, scene.light_count, scene.triangle_count
 
 
-def _bad_inputs():
-    P, T = grid(1.0, 1)
-    nan_p = P.copy(); nan_p[1, 2] = np.nan
-    inf_p = P.copy(); inf_p[0, 0] = np.inf
-    huge_p = P.copy(); huge_p[2, 1] = 1e300   # finite in double, inf in float32
-    nrm = np.tile([0.0, 0.0, 1.0], (len(P), 1)); nrm[0] = np.nan
-    yield "positions", lambda s: s.add_mesh(nan_p, T)
-    yield "positions", lambda s: s.add_mesh(inf_p, T)
-    yield "positions", lambda s: s.add_mesh(huge_p, T)
-    yield "triangles", lambda s: s.add_mesh(P, T - 5)
-    yield "reflectance", lambda s: s.add_mesh(P, T, reflectance=np.nan)
-    yield "reflectance", lambda s: s.add_mesh(P, T, reflectance=(0.5, -0.1, 0.5))
-    yield "reflectance", lambda s: s.add_mesh(P, T, reflectance=1.5)
-    yield "emission", lambda s: s.add_mesh(P, T, emission=np.inf)
-    yield "emission", lambda s: s.add_mesh(P, T, emission=(1.0, np.nan, 1.0))
-    yield "emission", lambda s: s.add_mesh(P, T, emission=1e300)
-    yield "normals", lambda s: s.add_mesh(P, T, normals=nrm)
-    yield "position", lambda s: s.add_point_light((0, np.nan, 1), 1.0)
-    yield "intensity", lambda s: s.add_point_light((0, 0, 1), np.inf)
-    yield "intensity", lambda s: s.add_point_light((0, 0, 1), -1.0)
-    yield "direction", lambda s: s.add_spot_light((0, 0, 1), (0, 0, 0), 1.0, 1.0, 0.1)
-    yield "spot_size", lambda s: s.add_spot_light((0, 0, 1), (0, 0, -1), 1.0, np.nan, 0.1)
-    yield "spot_size", lambda s: s.add_spot_light((0, 0, 1), (0, 0, -1), 1.0, -1.0, 0.1)
-    yield "spot_blend", lambda s: s.add_spot_light((0, 0, 1), (0, 0, -1), 1.0, 1.0, 2.0)
-    yield "direction", lambda s: s.add_directional_light((np.nan, 0, -1), (1, 1, 1))
-    yield "irradiance", lambda s: s.add_directional_light((0, 0, -1), (1, np.inf, 1))
-    yield "irradiance", lambda s: s.add_directional_light((0, 0, -1), (1, -1, 1))
-
-
 def test_invalid_input_raises_and_loses_nothing():
     """Every NaN / Inf / out-of-range argument: ValueError whose message names it, and the
     scene is untouched (counts, and a bake afterwards gives bit-identical pages)."""
@@ -581,7 +565,7 @@ def test_invalid_input_raises_and_loses_nothing():
     before = rb.bake(scene, settings)
     counts = _counts(scene)
     failures = []
-    for arg, call in _bad_inputs():
+    for arg, call in bad_inputs():
         try:
             call(scene)
         except ValueError as e:
