@@ -20,7 +20,8 @@ void Settings::validate() const {
     if (max_iterations < 0) throw InputError("max_iterations must be >= 0");
     if (!(target_convergence >= 0.0 && target_convergence <= 1.0))
         throw InputError("target_convergence must be in [0, 1]");
-    if (!std::isfinite(time_limit_s)) throw InputError("time_limit_s must be finite");
+    if (!std::isfinite(time_limit_s) || time_limit_s < 0.0)
+        throw InputError("time_limit_s must be finite and >= 0 (None or 0: no limit), got " + std::to_string(time_limit_s));
     if (visibility_resolution < 16 || visibility_resolution > 8192)
         throw InputError("visibility_resolution must be in [16, 8192]");
     if (!(depth_tolerance >= 0.0 && depth_tolerance < 0.5))
