@@ -198,6 +198,14 @@ def main():
     print("device:", gpu, flush=True)
     host = f"{platform.node()} ({os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f})"
     rows, cyc_spec, ctx = [], [], {}
+    # Warm-up: the first bake of a process at a given tile size pays EGL context and shader
+    # compilation (~0.25 s on llvmpipe), which would otherwise land on one sweep point.
+    P, T = scenes.grid(1.0, 1)
+    warm = rb.Scene()
+    warm.add_mesh(P, T, reflectance=0.5)
+    warm.add_point_light((0, 0, 1), 1.0)
+    for tile in (8, 16, 32):
+        rb.bake(warm, rb.Settings(tile_size=tile, max_iterations=1))
     t_start = time.perf_counter()
     for name in args.scenes.split(","):
         make, base, variants, cyc_samples = SCENES[name]
