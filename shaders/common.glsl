@@ -20,8 +20,8 @@ struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area
     vec4 normal;    // area-weighted normal (normalised), w = element count
     vec4 power;     // unshot power rgb (W), w = luminance
-    vec4 edge_u;    // w: block x (in 2^k texels of the tile); xyz unused
-    vec4 edge_v;    // w: block y
+    vec4 edge_u;    // x: first element of the block, y: element count (contiguous range)
+    vec4 edge_v;    // unused
 };
 
 const int MODE_ELEMENT = 0;      // Lambertian area element (disc approximation, eq. 2)

@@ -7,6 +7,8 @@ layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
+layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  // deferred shots
+uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds it normalised
 
 uniform int u_elem_count;
 uniform int u_mode;
@@ -24,6 +26,7 @@ uniform bool u_strict_side;   // second hemisphere of a point light: plane point
 uniform vec3 u_shooter_normal;
 uniform float u_shooter_area;
 uniform vec3 u_shooter_radiosity;  // unshot radiosity of the shooter element, W/m²
+uniform float u_far_regulariser;   // 1: the paper's disc term (eq. 2); 0: point kernel
 // MODE_POINT: I(d) = u_intensity * distribution(d)  (W/sr)
 uniform vec3 u_intensity;
 uniform int u_distribution;   // 0 isotropic, 1 spot, 2 light distribution texture
@@ -126,15 +129,14 @@ float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
     vec3 w = v * inversesqrt(d2);
     float cos_i = dot(n, w), cos_j = -dot(ns, w);
     if (cos_i <= 0.0 || cos_j <= 0.0) return 0.0;
-    return a * cos_i * cos_j / (PI * d2 + a);
+    return a * cos_i * cos_j / (PI * d2 + u_far_regulariser * a);
 }
 
 // Near field: the disc approximation of a whole shooter block falls far below the true
 // form factor close to it (at a contact edge it tends to 0 while the truth stays finite).
 // There the block is resolved into its own texel elements (each shooting the block's
 // average radiosity, as substructuring does), the closest of them as exact polygons.
-uniform ivec2 u_block;    // the shooter block, in units of 2^u_level texels of its tile
-uniform int u_level;
+uniform ivec2 u_block_range;  // the shooter block's elements: first, count
 const float NEAR_BLOCK = 8.0;   // squared distance / block area below which to resolve
 const float NEAR_TEXEL = 4.0;   // squared distance / texel area below which to use polygons
 
@@ -143,9 +145,8 @@ float near_form_factor(vec3 x, vec3 n) {
     vec3 tx = t.texel_x.xyz, ty = t.texel_y.xyz;
     float full = length(cross(tx, ty));
     float f = 0.0;
-    for (int i = 0; i < t.info.y; ++i) {
-        Elem src = elems[t.info.x + i];
-        if (((ivec2(src.bary.zw) - t.tile.xy) >> u_level) != u_block) continue;
+    for (int i = 0; i < u_block_range.y; ++i) {
+        Elem src = elems[u_block_range.x + i];
         vec3 v = src.pos_area.xyz - x;
         float a = src.pos_area.w;
         if (dot(v, v) < NEAR_TEXEL * a) {
@@ -161,6 +162,7 @@ float near_form_factor(vec3 x, vec3 n) {
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;
+    if (u_deferred) shot_ff[e] = 0.0;
     Elem el = elems[e];
     if (int(el.normal.w) == u_skip_tri) return;
     vec3 x = el.pos_area.xyz, n = el.normal.xyz;
@@ -177,9 +179,13 @@ void main() {
             float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
             if (cos_i <= 0.0 || cos_j <= 0.0) return;
             // Disc approximation to the element-to-point form factor (Wallace et al.), eq. 2.
-            f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_shooter_area);
+            f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_far_regulariser * u_shooter_area);
         }
         if (f <= 0.0) return;
+        if (u_deferred) {
+            if (visible(el)) shot_ff[e] = f;
+            return;
+        }
         irr = f * u_shooter_radiosity;
     } else if (u_mode == MODE_POINT) {
         vec3 v = x - u_origin;

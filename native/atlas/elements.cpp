@@ -70,6 +70,46 @@ glm::vec2 element_barycentrics(const TriangleTile& tile, glm::ivec2 texel) {
     return {float(b[1]), float(b[2])};
 }
 
+// Area (texels²) of the texel square ∩ the triangle in tile space: Sutherland-Hodgman
+// clipping of the square by the triangle's three edges.
+double texel_coverage(const TriangleTile& tile, glm::ivec2 texel) {
+    std::vector<glm::dvec2> poly = {glm::dvec2(texel), glm::dvec2(texel) + glm::dvec2(1, 0),
+                                    glm::dvec2(texel) + glm::dvec2(1, 1), glm::dvec2(texel) + glm::dvec2(0, 1)};
+    glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
+    double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
+    for (int k = 0; k < 3 && !poly.empty(); ++k) {
+        glm::dvec2 a = q[k], b = q[(k + 1) % 3];
+        auto side = [&](glm::dvec2 p) { return ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) * orient; };
+        std::vector<glm::dvec2> out;
+        for (size_t i = 0; i < poly.size(); ++i) {
+            glm::dvec2 p = poly[i], r = poly[(i + 1) % poly.size()];
+            double sp = side(p), sr = side(r);
+            if (sp >= 0) out.push_back(p);
+            if ((sp >= 0) != (sr >= 0)) out.push_back(p + (r - p) * (sp / (sp - sr)));
+        }
+        poly.swap(out);
+    }
+    double a2 = 0.0;
+    for (size_t i = 0; i < poly.size(); ++i) {
+        const auto &p = poly[i], &r = poly[(i + 1) % poly.size()];
+        a2 += p.x * r.y - p.y * r.x;
+    }
+    return 0.5 * std::fabs(a2);
+}
+
+// Element areas (paper 3: triangle area / occupied texels, refined): each element gets the
+// part of the triangle its texel really covers, scaled so they sum to the triangle's area.
+// Equal shares gave the outline texels (about half covered, and where irradiance peaks at
+// contact edges) twice their weight, which gained ~1% energy per shot.
+std::vector<double> element_areas(const TriangleTile& tile,
+                                  const std::vector<std::pair<glm::ivec2, glm::vec2>>& list, double area) {
+    std::vector<double> out(list.size(), 0.0);
+    double sum = 0.0;
+    for (size_t i = 0; i < list.size(); ++i) sum += out[i] = texel_coverage(tile, list[i].first);
+    for (auto& a : out) a = sum > 0.0 ? a * area / sum : area / double(list.size());
+    return out;
+}
+
 }  // namespace
 
 ElementSet order_triangles(const Scene& scene, AtlasLayout& layout) {
@@ -102,7 +142,7 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 }
 
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<float>>& occupancy, ElementSet& set) {
+                    const std::vector<std::vector<float>>& occupancy, ElementSet& set, int shoot_level) {
     const size_t n_tris = set.tri_refs.size();
     std::vector<std::vector<std::pair<glm::ivec2, glm::vec2>>> texels(n_tris);
     for (size_t p = 0; p < layout.pages.size(); ++p) {
@@ -131,6 +171,11 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         glm::vec3 face_n = glm::vec3(glm::normalize(cr));
         set.total_area += area;
         auto& list = texels[g];
+        std::stable_sort(list.begin(), list.end(), [&](const auto& a, const auto& b) {
+            glm::ivec2 ba = (a.first - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
+            glm::ivec2 bb = (b.first - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
+            return ba.y != bb.y ? ba.y < bb.y : ba.x < bb.x;
+        });
         GpuTri& gt = set.tris[g];
         gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
         gt.p[1] = glm::vec4(glm::vec3(p1), 1.0f);
@@ -149,7 +194,8 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         int ps = layout.pages[tile.page].size;
         for (int y = tile.y0; y < tile.y0 + tile.size; ++y)
             for (int x = tile.x0; x < tile.x0 + tile.size; ++x) owner[static_cast<size_t>(y) * ps + x] = int(g);
-        const float elem_area = list.empty() ? 0.0f : float(area / double(list.size()));
+        const std::vector<double> areas = element_areas(tile, list, area);
+        size_t k = 0;
         const bool nm = m.has_normal_map();
         set.any_normal_map = set.any_normal_map || nm;
         for (const auto& [texel, b] : list) {
@@ -165,6 +211,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             if (m.has_albedo_texture())
                 rho *= sample_image(m.albedo, m.albedo_width, m.albedo_height, interp(m.corner_texcoords, ti, u, v));
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
+            const float elem_area = float(areas[k++]);
             set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), glm::vec4(rho, 0.0f),
                                  glm::vec4(u, v, float(texel.x), float(texel.y))});
             set.emission.emplace_back(m.emission[ti], 1.0f);

@@ -48,7 +48,9 @@ ElementSet order_triangles(const Scene& scene, AtlasLayout& layout);
 std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& layout);
 
 // occupancy[page]: RGBA per texel = (u, v, global triangle, covered) from the raster pass.
+// Within a triangle, elements are ordered by shooting block (2^shoot_level texels), so each
+// block's elements are one contiguous range (the gather's near field walks just that range).
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<float>>& occupancy, ElementSet& set);
+                    const std::vector<std::vector<float>>& occupancy, ElementSet& set, int shoot_level = 0);
 
 }  // namespace rb

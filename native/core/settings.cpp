@@ -26,6 +26,7 @@ void Settings::validate() const {
         throw InputError("visibility_resolution must be in [16, 8192]");
     if (!(depth_tolerance >= 0.0 && depth_tolerance < 0.5))
         throw InputError("depth_tolerance must be in [0, 0.5)");
+    if (!(disc_weight >= 0.0 && disc_weight <= 1.0)) throw InputError("disc_weight must be in [0, 1]");
     if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");
 }
 

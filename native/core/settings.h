@@ -20,6 +20,17 @@ struct Settings {
     bool ambient = false;              // add the ambient term (eqs. 4-6) to displayed output (assumes a closed scene)
     Units units = Units::Radiometric;  // photometric: lm/m², no 1/683 (eq. 12)
     int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
+    // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), for
+    // shooter elements outside the near field (which is resolved texel by texel). w = 1 is
+    // the paper's disc approximation: one shot in a closed cube delivers 99.4-99.7% of its
+    // power (furnace ρ=0.5: 0.52% RMS, energy balance 0.989). w = 0.5 delivers
+    // 99.8-100.1% (furnace 0.18% RMS, balance 0.998), which matters once high reflectances
+    // multiply the per-shot loss by 1/(1-ρ), but gains up to 0.3% per shot on coarse tiles
+    // (8 texels); w = 0 (point kernel) gains 0.1-0.3%. Default: the paper's, never gaining.
+    double disc_weight = 1.0;
+    // Scale each element shot so the receivers take exactly the cosine-weighted covered part
+    // of the shooter's hemisphere seen in its visibility map (energy conservation per shot).
+    bool normalize_shots = false;
 
     void validate() const;  // throws InputError naming the field
 };

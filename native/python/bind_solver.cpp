@@ -87,7 +87,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation) {
+                       const std::string& units, int dilation, double disc_weight, bool normalize_shots) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -103,6 +103,8 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     else if (units == "photometric") s.units = Units::Photometric;
     else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
     s.dilation_passes = dilation;
+    s.disc_weight = disc_weight;
+    s.normalize_shots = normalize_shots;
     s.validate();
     return s;
 }
@@ -131,7 +133,8 @@ void bind_solver(py::module_& m) {
              py::arg("max_page_size") = 4096, py::arg("max_iterations") = 1000, py::arg("target_convergence") = 0.99,
              py::arg("time_limit_s") = py::none(), py::arg("visibility_resolution") = 512,
              py::arg("depth_tolerance") = 1e-3, py::arg("neighbour_check") = true, py::arg("ambient") = false,
-             py::arg("units") = "radiometric", py::arg("dilation_passes") = 2)
+             py::arg("units") = "radiometric", py::arg("dilation_passes") = 2,
+             py::arg("disc_weight") = 1.0, py::arg("normalize_shots") = false)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -141,6 +144,8 @@ void bind_solver(py::module_& m) {
         .def_readonly("depth_tolerance", &Settings::depth_tolerance)
         .def_readonly("neighbour_check", &Settings::neighbour_check)
         .def_readonly("ambient", &Settings::ambient)
+        .def_readonly("disc_weight", &Settings::disc_weight)
+        .def_readonly("normalize_shots", &Settings::normalize_shots)
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
         })

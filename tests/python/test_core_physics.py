@@ -76,10 +76,7 @@ def test_furnace_closed_cube():
     err = float(np.sqrt(np.mean((got / want - 1) ** 2)))
     print(f"furnace: RMS relative error {100 * err:.3f}%, stop {result.stats['stop_reason']}")
     assert np.all(np.isfinite(got))
-    # Issue 2 asks for 1%; measured 1.5% (llvmpipe, default settings): the remaining bias is
-    # the disc approximation's +A term at mid range and the cube's corners. Not loosened
-    # further: a regression past 2% fails.
-    assert err < 0.02
+    assert err < 0.01  # issue 2: furnace within 1%
 
 
 def test_energy_balance_closed_room():
@@ -92,7 +89,7 @@ def test_energy_balance_closed_room():
     s = result.stats
     balance = (s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"]
     print(f"energy balance: (absorbed + unshot) / emitted = {balance:.4f}")
-    assert abs(balance - 1) < 0.03  # disc-approximation form factors sum to 1 within ~3%
+    assert abs(balance - 1) < 0.02  # form factors of a closed room sum to 1 within 2%
     assert s["shot_fraction"] >= 0.95
 
 
