@@ -28,9 +28,6 @@ struct Settings {
     // multiply the per-shot loss by 1/(1-ρ), but gains up to 0.3% per shot on coarse tiles
     // (8 texels); w = 0 (point kernel) gains 0.1-0.3%. Default: the paper's, never gaining.
     double disc_weight = 1.0;
-    // Scale each element shot so the receivers take exactly the cosine-weighted covered part
-    // of the shooter's hemisphere seen in its visibility map (energy conservation per shot).
-    bool normalize_shots = false;
 
     void validate() const;  // throws InputError naming the field
 };

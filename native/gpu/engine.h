@@ -45,8 +45,6 @@ private:
     std::vector<ShooterElement> build_shooters(int tri);
     void gather_common(const VisibilityView& view, int skip_tri);
     double arrived_power();
-    size_t partial_count() const;
-    void normalise_and_apply(const ShooterElement& s);
     glm::dvec3 ambient() const;
 
     const Scene& m_scene;
@@ -64,8 +62,7 @@ private:
     glm::dvec3 m_reflectance_avg{0.0};  // area-weighted, for the interreflection factor (eq. 6)
 
     Buffer m_tris, m_elems, m_radiosity, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
-    Buffer m_shot_ff, m_partials;
-    Program m_select_tris, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
+    Program m_select_tris, m_select_max, m_shooter_build, m_gather;
     std::unique_ptr<VisibilityPass> m_visibility;
     LdtTextures m_ldts;
     Texture m_dummy_ldt;

@@ -87,7 +87,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, bool normalize_shots) {
+                       const std::string& units, int dilation, double disc_weight) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -104,7 +104,6 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
     s.dilation_passes = dilation;
     s.disc_weight = disc_weight;
-    s.normalize_shots = normalize_shots;
     s.validate();
     return s;
 }
@@ -134,7 +133,7 @@ void bind_solver(py::module_& m) {
              py::arg("time_limit_s") = py::none(), py::arg("visibility_resolution") = 512,
              py::arg("depth_tolerance") = 1e-3, py::arg("neighbour_check") = true, py::arg("ambient") = false,
              py::arg("units") = "radiometric", py::arg("dilation_passes") = 2,
-             py::arg("disc_weight") = 1.0, py::arg("normalize_shots") = false)
+             py::arg("disc_weight") = 1.0)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -145,7 +144,6 @@ void bind_solver(py::module_& m) {
         .def_readonly("neighbour_check", &Settings::neighbour_check)
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("disc_weight", &Settings::disc_weight)
-        .def_readonly("normalize_shots", &Settings::normalize_shots)
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
         })
