@@ -7,7 +7,16 @@ def summary(stats, seconds, objects):
     return (f"RadBake: {len(objects)} object(s), {stats.get('triangles', '?')} triangles, "
             f"{stats.get('elements', '?')} elements, {stats.get('iterations', '?')} "
             f"iterations, {conv_text}, stopped by {stats.get('stop_reason', '?')}, "
-            f"{seconds:.1f} s")
+            f"{seconds:.1f} s{_error_text(stats)}")
+
+
+def _error_text(stats):
+    """The solver's estimate of what is still missing, and what to do about it."""
+    err = stats.get("estimated_error")
+    if err is None:
+        return ""
+    hint = " (raise the target convergence to reduce it)" if err > 0.01 else ""
+    return f", estimated remaining error {100.0 * err:.1f}% of the mean radiosity{hint}"
 
 
 def effects(stats):

@@ -67,6 +67,24 @@ bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& 
     return area2 > 1e-12 * scale && area2 > 0.0;
 }
 
+std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Settings& settings) {
+    std::vector<std::vector<int>> out;
+    if (settings.texels_per_metre <= 0.0) return out;
+    for (const Mesh& m : scene.meshes) {
+        std::vector<int> sizes;
+        for (const auto& t : m.triangles) {
+            glm::vec3 p[3] = {m.positions[t.x], m.positions[t.y], m.positions[t.z]};
+            double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+            double need = std::isfinite(longest) ? longest * settings.texels_per_metre + 3.0 : 0.0;  // + border
+            int s = settings.min_tile_size;
+            while (s < settings.max_tile_size && s < need) s *= 2;
+            sizes.push_back(s);
+        }
+        out.push_back(std::move(sizes));
+    }
+    return out;
+}
+
 AtlasLayout layout_atlas(const Scene& scene, const Settings& settings,
                          const std::vector<std::vector<int>>& tile_sizes) {
     AtlasLayout out;

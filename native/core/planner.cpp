@@ -35,6 +35,10 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
     plan.push_back({"albedo_textures", textured > 0,
                     textured ? count(textured, "meshes take per-element reflectance from a texture")
                              : "reflectance per triangle"});
+    plan.push_back({"texel_density", settings.texels_per_metre > 0.0,
+                    settings.texels_per_metre > 0.0
+                        ? "tiles sized from each triangle's longest edge at " + std::to_string(int(settings.texels_per_metre)) + " texels/m"
+                        : "uniform " + std::to_string(settings.tile_size) + "-texel tiles (the paper's mode)"});
     plan.push_back({"adaptive_subdivision", false,
                     "not available in this build: uniform tiles (paper section 4 is future work here)"});
     plan.push_back({"ambient_term", settings.ambient,

@@ -28,7 +28,12 @@ struct Stats {
     double setup_s = 0.0, solve_s = 0.0, post_s = 0.0;
     double emitted_power = 0.0;    // luminance-weighted W (or lm): the emitters' power
     double unshot_power = 0.0, absorbed_power = 0.0, arrived_power = 0.0;
-    glm::dvec3 ambient{0.0};       // eq. 4 ambient radiosity at the end (W/m²)
+    glm::dvec3 ambient{0.0};       // eq. 4 ambient radiosity at the end (W/m²), if displayed
+    // What a user can act on: the radiosity still unshot, estimated by the ambient term
+    // (eqs. 4-6: ρ̄ · R · unshot / total area), relative to the mean baked radiosity. In a
+    // closed scene it is the expected mean shortfall; an open scene loses some of it.
+    double estimated_error = 0.0;
+    double mean_radiosity = 0.0;   // area-weighted luminance, W/m²
     std::string units = "radiometric";
     std::map<std::string, std::string> gpu;
     std::vector<EffectDecision> effects;

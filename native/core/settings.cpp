@@ -27,6 +27,11 @@ void Settings::validate() const {
     if (!(depth_tolerance >= 0.0 && depth_tolerance < 0.5))
         throw InputError("depth_tolerance must be in [0, 0.5)");
     if (!(disc_weight >= 0.0 && disc_weight <= 1.0)) throw InputError("disc_weight must be in [0, 1]");
+    if (!(texels_per_metre >= 0.0) || !std::isfinite(texels_per_metre))
+        throw InputError("texels_per_metre must be finite and >= 0 (0: uniform tiles)");
+    if (!is_pow2(min_tile_size) || min_tile_size < 4 || !is_pow2(max_tile_size) || max_tile_size < min_tile_size ||
+        max_tile_size > max_page_size)
+        throw InputError("min_tile_size and max_tile_size must be powers of two, 4 <= min <= max <= max_page_size");
     if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");
 }
 

@@ -19,6 +19,12 @@ struct Settings {
     bool neighbour_check = true;       // paper Fig. 3: compare the 8 neighbouring texels too
     bool ambient = false;              // add the ambient term (eqs. 4-6) to displayed output (assumes a closed scene)
     Units units = Units::Radiometric;  // photometric: lm/m², no 1/683 (eq. 12)
+    // Texel density (the paper's stated future work: one tile size for every triangle over-
+    // and under-samples): > 0 sizes each triangle's tile from its longest edge, in texels per
+    // metre, as a power of two within [min_tile_size, max_tile_size]; 0 = uniform tile_size.
+    double texels_per_metre = 0.0;
+    int min_tile_size = 8;
+    int max_tile_size = 128;
     int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
     // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), for
     // shooter elements outside the near field (which is resolved texel by texel). w = 1 is

@@ -39,7 +39,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m_settings(settings) {
     auto t0 = std::chrono::steady_clock::now();
     m_settings.validate();
-    m_layout = layout_atlas(scene, m_settings);
+    m_layout = layout_atlas(scene, m_settings, density_tile_sizes(scene, m_settings));
     m_set = order_triangles(scene, m_layout);
     auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
     build_elements(scene, m_layout, occupancy, m_set, m_settings.shoot_level);
@@ -102,7 +102,9 @@ void Engine::upload() {
     m_irradiance = upload_vector(zeros);
     m_tri_power = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(glm::vec4)), nullptr);
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
-    int blocks = (m_settings.tile_size >> m_settings.shoot_level);
+    int largest = m_settings.tile_size;
+    for (const auto& t : m_set.tris) largest = std::max(largest, t.info.w);
+    int blocks = std::max(largest >> m_settings.shoot_level, 1);
     m_shooters = make_buffer(GLsizeiptr(std::max(blocks * blocks, 1) * sizeof(ShooterElement)), nullptr);
     check_gl("upload scene buffers");
 }
@@ -324,6 +326,15 @@ Result Engine::finish() {
     m_stats.emitted_power = m_emitted;
     m_stats.shot_fraction = convergence();
     m_stats.ambient = m_settings.ambient ? ambient() : glm::dvec3(0.0);
+    {
+        auto b = read_buffer<glm::vec4>(m_radiosity.id(), n);
+        double sum = 0.0;
+        for (size_t i = 0; i < n; ++i) sum += lum(b[i]) * m_set.elems[i].pos_area.w;
+        m_stats.mean_radiosity = m_set.total_area > 0.0 ? sum / m_set.total_area : 0.0;
+        glm::dvec3 missing = m_reflectance_avg * ambient();
+        double l = 0.3 * missing.x + 0.59 * missing.y + 0.11 * missing.z;
+        m_stats.estimated_error = m_stats.mean_radiosity > 0.0 ? l / m_stats.mean_radiosity : 0.0;
+    }
     m_stats.post_s = seconds_since(t0);
     result.layout = m_layout;
     result.stats = m_stats;

@@ -30,6 +30,8 @@ py::dict stats_dict(const Stats& s) {
     d["arrived_power"] = s.arrived_power;
     d["ambient"] = py::make_tuple(s.ambient.x, s.ambient.y, s.ambient.z);
     d["units"] = s.units;
+    d["estimated_error"] = s.estimated_error;
+    d["mean_radiosity"] = s.mean_radiosity;
     sec["setup"] = s.setup_s;
     sec["solve"] = s.solve_s;
     sec["post"] = s.post_s;
@@ -87,7 +89,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight) {
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -104,6 +106,9 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
     s.dilation_passes = dilation;
     s.disc_weight = disc_weight;
+    s.texels_per_metre = density;
+    s.min_tile_size = min_tile;
+    s.max_tile_size = max_tile;
     s.validate();
     return s;
 }
@@ -133,7 +138,8 @@ void bind_solver(py::module_& m) {
              py::arg("time_limit_s") = py::none(), py::arg("visibility_resolution") = 512,
              py::arg("depth_tolerance") = 1e-3, py::arg("neighbour_check") = true, py::arg("ambient") = false,
              py::arg("units") = "radiometric", py::arg("dilation_passes") = 2,
-             py::arg("disc_weight") = 1.0)
+             py::arg("disc_weight") = 1.0,
+             py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -144,6 +150,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("neighbour_check", &Settings::neighbour_check)
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("disc_weight", &Settings::disc_weight)
+        .def_readonly("texels_per_metre", &Settings::texels_per_metre)
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
         })
@@ -161,6 +168,12 @@ void bind_solver(py::module_& m) {
             for (size_t i = 0; i < tiles.size(); ++i) a.mutable_data()[i] = tiles[i].page;
             return a;
         }, py::arg("mesh_id"))
+        .def("tile_sizes", [](const Result& r, int mesh) {
+            const auto& tiles = tiles_of(r, mesh);
+            py::array_t<int> a(py::ssize_t(tiles.size()));
+            for (size_t i = 0; i < tiles.size(); ++i) a.mutable_data()[i] = tiles[i].page >= 0 ? tiles[i].size : 0;
+            return a;
+        }, py::arg("mesh_id"), "(T,) tile edge in texels per triangle (0: skipped)")
         .def("page_mesh", [](const Result& r, int page) { return r.pages.at(page).mesh; })
         .def("uvs", [](const Result& r, int mesh) {
             const auto& tiles = tiles_of(r, mesh);
