@@ -40,7 +40,8 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                         ? "tiles sized from each triangle's longest edge at " + std::to_string(int(settings.texels_per_metre)) + " texels/m"
                         : "uniform " + std::to_string(settings.tile_size) + "-texel tiles (the paper's mode)"});
     plan.push_back({"adaptive_subdivision", false,
-                    "not available in this build: uniform tiles (paper section 4 is future work here)"});
+                    settings.subdivision_levels > 0 ? "decided per shooter (shadow boundaries)"
+                                                    : "off (subdivision_levels = 0)"});
     plan.push_back({"ambient_term", settings.ambient,
                     settings.ambient ? "ambient estimate (eqs. 4-6) added to the displayed result"
                                      : "off: output is the shot radiosity only"});

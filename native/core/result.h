@@ -26,6 +26,9 @@ struct Stats {
     double shot_fraction = 0.0;    // 1 - unshot / emitted (convergence)
     std::string stop_reason;
     double setup_s = 0.0, solve_s = 0.0, post_s = 0.0;
+    double subdivision_s = 0.0;    // part of solve_s spent detecting and refining (paper Table 1)
+    size_t refined_triangles = 0;  // triangles whose tile was refined at shadow boundaries
+    int max_level = 0;
     double emitted_power = 0.0;    // luminance-weighted W (or lm): the emitters' power
     double unshot_power = 0.0, absorbed_power = 0.0, arrived_power = 0.0;
     glm::dvec3 ambient{0.0};       // eq. 4 ambient radiosity at the end (W/m²), if displayed

@@ -32,6 +32,9 @@ void Settings::validate() const {
     if (!is_pow2(min_tile_size) || min_tile_size < 4 || !is_pow2(max_tile_size) || max_tile_size < min_tile_size ||
         max_tile_size > max_page_size)
         throw InputError("min_tile_size and max_tile_size must be powers of two, 4 <= min <= max <= max_page_size");
+    if (subdivision_levels < 0 || subdivision_levels > 4) throw InputError("subdivision_levels must be in [0, 4]");
+    if (!(subdivision_lower >= 0.0 && subdivision_lower <= subdivision_upper && subdivision_upper <= 1.0))
+        throw InputError("subdivision thresholds must satisfy 0 <= lower <= upper <= 1");
     if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");
 }
 

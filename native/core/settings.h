@@ -25,6 +25,11 @@ struct Settings {
     double texels_per_metre = 0.0;
     int min_tile_size = 8;
     int max_tile_size = 128;
+    // Adaptive subdivision at shadow boundaries (paper 4): up to this many refinement levels
+    // (0 = off); a triangle is refined when b_l <= n_v/n_r <= b_u from a shooter's view.
+    int subdivision_levels = 0;
+    double subdivision_lower = 0.05;  // b_l: below, the triangle is (nearly) all in shadow
+    double subdivision_upper = 0.95;  // b_u: above, the shadow boundary on it is short
     int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
     // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), for
     // shooter elements outside the near field (which is resolved texel by texel). w = 1 is

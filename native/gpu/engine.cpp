@@ -39,7 +39,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m_settings(settings) {
     auto t0 = std::chrono::steady_clock::now();
     m_settings.validate();
-    m_layout = layout_atlas(scene, m_settings, density_tile_sizes(scene, m_settings));
+    m_base_sizes = density_tile_sizes(scene, m_settings);
+    if (m_base_sizes.empty())
+        for (const auto& m : scene.meshes) m_base_sizes.emplace_back(m.triangle_count(), m_settings.tile_size);
+    for (const auto& m : scene.meshes) {
+        m_levels.emplace_back(m.triangle_count(), 0);
+        m_shot_before.emplace_back(m.triangle_count(), 0);
+    }
+    m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     m_set = order_triangles(scene, m_layout);
     auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
     build_elements(scene, m_layout, occupancy, m_set, m_settings.shoot_level);
@@ -71,7 +78,13 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     for (const auto& e : m_emitters) m_emitter_unshot += e.power;
     m_emitted = m_emitter_unshot;
 
-    upload();
+    {
+        std::vector<glm::vec4> zeros(m_set.elems.size(), glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+        // Initially B = ΔB = E (progressive radiosity starts from the emitters' exitance).
+        upload(m_set.emission, m_set.emission, zeros);
+    }
+    if (m_settings.subdivision_levels > 0)
+        m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
     m_select_tris = make_program({"select_triangles.comp"});
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
@@ -91,15 +104,14 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
 
 Engine::~Engine() = default;
 
-void Engine::upload() {
-    const size_t n = m_set.elems.size(), t = m_set.tris.size();
+void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
+                    const std::vector<glm::vec4>& irradiance) {
+    const size_t t = m_set.tris.size();
     m_tris = upload_vector(m_set.tris, 0);
     m_elems = upload_vector(m_set.elems, 0);
-    // Initially B = ΔB = E (progressive radiosity starts from the emitters' exitance).
-    m_radiosity = upload_vector(m_set.emission);
-    m_residual = upload_vector(m_set.emission);
-    std::vector<glm::vec4> zeros(n, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
-    m_irradiance = upload_vector(zeros);
+    m_radiosity = upload_vector(radiosity);
+    m_residual = upload_vector(residual);
+    m_irradiance = upload_vector(irradiance);
     m_tri_power = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(glm::vec4)), nullptr);
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
     int largest = m_settings.tile_size;
@@ -150,6 +162,7 @@ void Engine::iterate() {
     if (m_next_emitter < m_emitters.size()) {
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
+        if (m_detector) maybe_subdivide(emitter_views(e));
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
             shoot_emitter(e);
@@ -158,7 +171,20 @@ void Engine::iterate() {
             shoot_emitter(e);
         }
     } else if (m_selection.best >= 0 && m_selection.best_power.w > 0.0f) {
-        shoot_triangle(m_selection.best);
+        const TriangleRef ref = m_set.tri_refs[m_selection.best];
+        if (m_detector && !m_shot_before[ref.mesh][ref.triangle]) {
+            // Paper 4: subdivision is decided before a triangle shoots for the first time,
+            // from its centre (the shooter is small against the scene).
+            const GpuTri& t = m_set.tris[m_selection.best];
+            glm::vec3 a(t.p[0]), b(t.p[1]), c(t.p[2]);
+            VisibilityView view;
+            view.origin = (a + b + c) / 3.0f;
+            view.frame_t = frame_from_normal(glm::normalize(glm::cross(b - a, c - a)));
+            view.near_far = {0.0f, float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f};
+            maybe_subdivide({view});
+        }
+        m_shot_before[ref.mesh][ref.triangle] = 1;
+        shoot_triangle(m_set.global[ref.mesh][ref.triangle]);
     } else {
         return;
     }
@@ -280,6 +306,74 @@ void Engine::shoot_triangle(int tri) {
     }
 }
 
+std::vector<std::vector<int>> Engine::tile_sizes() const {
+    std::vector<std::vector<int>> out = m_base_sizes;
+    for (size_t m = 0; m < out.size(); ++m)
+        for (size_t t = 0; t < out[m].size(); ++t)
+            out[m][t] = std::min(out[m][t] << m_levels[m][t], m_settings.max_page_size);
+    return out;
+}
+
+std::vector<VisibilityView> Engine::emitter_views(const Emitter& e) const {
+    const float far = float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
+    VisibilityView v;
+    v.origin = e.position;
+    v.near_far = {0.0f, far};
+    if (e.kind == Emitter::Kind::Directional) {
+        float r = 0.5f * far;
+        v.origin = glm::vec3((m_bounds_min + m_bounds_max) * 0.5);
+        v.mode = k_mode_directional;
+        v.frame_t = frame_from_normal(-e.sun_dir);
+        v.ortho_scale = {1.0f / r, 1.0f / r, -1.0f / r};
+        return {v};
+    }
+    v.mode = k_mode_point;
+    v.frame_t = frame_from_normal(e.axis);
+    VisibilityView back = v;
+    back.frame_t = frame_from_normal(-e.axis);
+    return {v, back};
+}
+
+void Engine::maybe_subdivide(const std::vector<VisibilityView>& views) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (int pass = 0; pass < m_settings.subdivision_levels; ++pass) {
+        const int t = int(m_set.tris.size());
+        std::vector<char> flag(t, 0);
+        for (const auto& view : views) {
+            auto ratio = m_detector->visible_ratio(view, m_tris.id(), t);
+            for (int i = 0; i < t; ++i)
+                if (ratio[i] >= float(m_settings.subdivision_lower) && ratio[i] <= float(m_settings.subdivision_upper))
+                    flag[i] = 1;
+        }
+        std::vector<TriangleRef> flagged;
+        for (int i = 0; i < t; ++i)
+            if (flag[i]) flagged.push_back(m_set.tri_refs[i]);
+        if (flagged.empty() || refine_levels(m_scene, flagged, m_settings.subdivision_levels, m_levels) == 0) break;
+        rebuild_atlas();
+    }
+    m_stats.subdivision_s += seconds_since(t0);
+}
+
+void Engine::rebuild_atlas() {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    const size_t n = m_set.elems.size();
+    auto rad = read_buffer<glm::vec4>(m_radiosity.id(), n);
+    auto res = read_buffer<glm::vec4>(m_residual.id(), n);
+    auto irr = read_buffer<glm::vec4>(m_irradiance.id(), n);
+    AtlasLayout old_layout = std::move(m_layout);
+    ElementSet old_set = std::move(m_set);
+    m_layout = layout_atlas(m_scene, m_settings, tile_sizes());
+    m_set = order_triangles(m_scene, m_layout);
+    auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
+    build_elements(m_scene, m_layout, occupancy, m_set, m_settings.shoot_level);
+    // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
+    // the unshot power of every triangle is kept exactly.
+    upload(resample_elements(old_set, old_layout, m_set, m_layout, rad, false),
+           resample_elements(old_set, old_layout, m_set, m_layout, res, true),
+           resample_elements(old_set, old_layout, m_set, m_layout, irr, false));
+    select();
+}
+
 glm::dvec3 Engine::ambient() const {
     // Eqs. 4-6: A = R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg), per channel.
     if (m_set.total_area <= 0.0) return glm::dvec3(0.0);
@@ -320,6 +414,19 @@ Result Engine::finish() {
         arrived += lum(h[i]) * a;
     }
     m_stats.iterations = m_iterations;
+    m_stats.refined_triangles = 0;
+    for (const auto& lv : m_levels)
+        for (int l : lv) {
+            m_stats.refined_triangles += (l > 0);
+            m_stats.max_level = std::max(m_stats.max_level, l);
+        }
+    for (auto& e : m_stats.effects)
+        if (e.name == "adaptive_subdivision" && m_settings.subdivision_levels > 0) {
+            e.on = m_stats.refined_triangles > 0;
+            e.reason = e.on ? std::to_string(m_stats.refined_triangles) + " triangles refined at shadow boundaries (up to level " +
+                                  std::to_string(m_stats.max_level) + ")"
+                            : "no shooter saw a shadow boundary: nothing subdivided";
+        }
     m_stats.absorbed_power = absorbed;
     m_stats.unshot_power = unshot + m_emitter_unshot;
     m_stats.arrived_power = arrived;

@@ -11,6 +11,7 @@
 #include "core/settings.h"
 #include "gpu/emitters.h"
 #include "gpu/gl_handles.h"
+#include "gpu/subdivision.h"
 #include "gpu/visibility_pass.h"
 
 namespace rb::gpu {
@@ -38,7 +39,12 @@ public:
     Result finish();             // post-process (paper 3.1) and read back
 
 private:
-    void upload();
+    void upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
+                const std::vector<glm::vec4>& irradiance);
+    std::vector<std::vector<int>> tile_sizes() const;
+    std::vector<VisibilityView> emitter_views(const Emitter& e) const;
+    void maybe_subdivide(const std::vector<VisibilityView>& views);
+    void rebuild_atlas();
     void select();
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
@@ -65,6 +71,9 @@ private:
     Program m_select_tris, m_select_max, m_shooter_build, m_gather;
     std::unique_ptr<VisibilityPass> m_visibility;
     LdtTextures m_ldts;
+    std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level
+    std::vector<std::vector<char>> m_shot_before;          // refinement happens before a first shot
+    std::unique_ptr<ShadowBoundaryDetector> m_detector;
     Texture m_dummy_ldt;
 };
 

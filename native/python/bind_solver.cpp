@@ -35,6 +35,9 @@ py::dict stats_dict(const Stats& s) {
     sec["setup"] = s.setup_s;
     sec["solve"] = s.solve_s;
     sec["post"] = s.post_s;
+    sec["subdivision"] = s.subdivision_s;
+    d["refined_triangles"] = s.refined_triangles;
+    d["max_level"] = s.max_level;
     d["seconds"] = sec;
     for (const auto& [k, v] : s.gpu) gpu[k.c_str()] = v;
     d["gpu"] = gpu;
@@ -89,7 +92,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile) {
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -109,6 +112,9 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.texels_per_metre = density;
     s.min_tile_size = min_tile;
     s.max_tile_size = max_tile;
+    s.subdivision_levels = sub_levels;
+    s.subdivision_lower = sub_lo;
+    s.subdivision_upper = sub_hi;
     s.validate();
     return s;
 }
@@ -139,7 +145,8 @@ void bind_solver(py::module_& m) {
              py::arg("depth_tolerance") = 1e-3, py::arg("neighbour_check") = true, py::arg("ambient") = false,
              py::arg("units") = "radiometric", py::arg("dilation_passes") = 2,
              py::arg("disc_weight") = 1.0,
-             py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128)
+             py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
+             py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
