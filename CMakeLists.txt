@@ -23,6 +23,7 @@ find_package(GTest REQUIRED)
 # Shaders are embedded at build time: the installed module never reads the source tree.
 file(GLOB RADBAKE_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.vert
      ${CMAKE_SOURCE_DIR}/shaders/*.frag ${CMAKE_SOURCE_DIR}/shaders/*.comp
+     ${CMAKE_SOURCE_DIR}/shaders/*.tesc ${CMAKE_SOURCE_DIR}/shaders/*.tese
      ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
 set(SHADER_CPP ${CMAKE_BINARY_DIR}/generated/shader_sources.cpp)
 add_custom_command(

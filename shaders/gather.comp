@@ -65,15 +65,11 @@ float distribution(vec3 d) {
     return 1.0;
 }
 
-// Receiver back projection with the same interpolation the rasteriser applied to its
-// triangle (paper 3: "the same error occurs during back projection"), then the depth test
-// with a tolerance, optionally against the 8 neighbouring texels (paper Fig. 3).
+// Receiver back projection: the map is tessellated finely enough (visibility.tesc) to
+// follow the true projection, so the receiver projects its own position exactly; then the
+// depth test with a tolerance, optionally against the 8 neighbouring texels (paper Fig. 3).
 bool visible(Elem el) {
-    Tri t = tris[int(el.normal.w)];
-    float u = el.bary.x, v = el.bary.y;
-    vec4 clip = (1.0 - u - v) * visibility_clip(t.p[0].xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale)
-              + u * visibility_clip(t.p[1].xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale)
-              + v * visibility_clip(t.p[2].xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
+    vec4 clip = visibility_clip(el.pos_area.xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
     if (clip.w <= 0.0) return false;
     vec3 ndc = clip.xyz / clip.w;
     float z = ndc.z * 0.5 + 0.5;

@@ -31,6 +31,8 @@ GLenum stage_of(const std::string& f) {
     if (ends(".vert")) return GL_VERTEX_SHADER;
     if (ends(".frag")) return GL_FRAGMENT_SHADER;
     if (ends(".comp")) return GL_COMPUTE_SHADER;
+    if (ends(".tesc")) return GL_TESS_CONTROL_SHADER;
+    if (ends(".tese")) return GL_TESS_EVALUATION_SHADER;
     throw GpuError("make_program", "unknown shader stage of " + f);
 }
 

@@ -12,7 +12,7 @@ namespace rb::gpu {
 
 ShadowBoundaryDetector::ShadowBoundaryDetector(int resolution)
     : m_resolution(resolution),
-      m_program(make_program({"visibility.vert", "visibility.frag"})),
+      m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
       m_fbo(make_framebuffer()),
       m_vao(make_vertex_array()) {
@@ -35,6 +35,7 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     set_uniform(m_program, "u_ortho_scale", view.ortho_scale);
     glBindVertexArray(m_vao.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
+    glPatchParameteri(GL_PATCH_VERTICES, 3);
     glEnable(GL_DEPTH_CLAMP);
     glEnable(GL_CLIP_DISTANCE0);
     glDisable(GL_CULL_FACE);
@@ -44,20 +45,20 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     glDisable(GL_DEPTH_TEST);
     for (int t = 0; t < tri_count; ++t) {
         glBeginQuery(GL_SAMPLES_PASSED, m_queries[2 * t].id());
-        glDrawArrays(GL_TRIANGLES, 3 * t, 3);
+        glDrawArrays(GL_PATCHES, 3 * t, 3);
         glEndQuery(GL_SAMPLES_PASSED);
     }
     // Step 2: depth pre-pass.
     glEnable(GL_DEPTH_TEST);
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
-    glDrawArrays(GL_TRIANGLES, 0, 3 * tri_count);
+    glDrawArrays(GL_PATCHES, 0, 3 * tri_count);
     // Step 3: LEQUAL, the visible fragments.
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_FALSE);
     for (int t = 0; t < tri_count; ++t) {
         glBeginQuery(GL_SAMPLES_PASSED, m_queries[2 * t + 1].id());
-        glDrawArrays(GL_TRIANGLES, 3 * t, 3);
+        glDrawArrays(GL_PATCHES, 3 * t, 3);
         glEndQuery(GL_SAMPLES_PASSED);
     }
     glDepthMask(GL_TRUE);

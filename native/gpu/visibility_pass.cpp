@@ -16,7 +16,7 @@ glm::mat3 frame_from_normal(const glm::vec3& n) {
 
 VisibilityPass::VisibilityPass(int resolution)
     : m_resolution(resolution),
-      m_program(make_program({"visibility.vert", "visibility.frag"})),
+      m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
       m_fbo(make_framebuffer()),
       m_vao(make_vertex_array()) {
@@ -46,7 +46,8 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int t
     set_uniform(m_program, "u_ortho_scale", view.ortho_scale);
     glBindVertexArray(m_vao.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
-    glDrawArrays(GL_TRIANGLES, 0, tri_count * 3);
+    glPatchParameteri(GL_PATCH_VERTICES, 3);
+    glDrawArrays(GL_PATCHES, 0, tri_count * 3);
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);
     glDisable(GL_DEPTH_TEST);

@@ -71,8 +71,8 @@ def test_closed_cube_conserves_energy():
 
 
 KNOWN_LOSS = pytest.mark.xfail(strict=True, reason=(
-    "known bug: each shot delivers ~98.5% of its power (disc approximation at mid range), "
-    "which rho >= 0.99 amplifies ~50x; needs energy-conserving shots"))
+    "known limit: on these coarse tiles (8 texels) one shot delivers 99-100.3% of its power; "
+    "rho >= 0.99 multiplies that by ~1/(1-rho), and the run is time-limited"))
 
 
 @KNOWN_LOSS
@@ -356,9 +356,6 @@ def test_duplicated_faces_both_lit():
     assert max(errs) < 0.01  # both copies, see docstring
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known bug: coplanar copies with different triangulations occlude each other in the "
-    "vertex-only stereographic map (chords of the coarse copy lie behind the fine copy)"))
 def test_duplicated_face_with_other_triangulation_lit():
     """The same 2 x 2 m square twice, once as 2 triangles and once as a 4 x 4 grid (32
     triangles): coplanar, same facing, so both get the full direct light (1% RMS, issue 2).
@@ -373,7 +370,6 @@ def test_duplicated_face_with_other_triangulation_lit():
     assert max(e_a, e_b) < 0.01  # see docstring
 
 
-@pytest.mark.xfail(strict=True, reason="known bug: coplanar overlap, same cause as above")
 def test_coplanar_overlapping_faces_both_lit():
     """Two coplanar quads overlapping over a 1.5 x 1.5 m region (the second shifted by
     (0.5, 0.5)), same facing, under the point light: each gets the full direct light,
@@ -515,9 +511,6 @@ def test_emission_spanning_twelve_decades():
     assert spread < 1e-3  # no precision lost across 12 decades
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known bug: a back surface 0.5 m behind a receiver darkens it by ~10% (visibility "
-    "depth comparison); under investigation"))
 def test_receiver_not_darkened_by_surface_behind_it():
     """Two identical emitter (M = 1) / black-receiver pairs stacked: the upper receiver
     (z = 1.5, facing up) has the lower emitter's dark back 0.5 m *behind* it. A surface

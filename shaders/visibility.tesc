@@ -1,0 +1,49 @@
+#version 450 core
+// The stereographic projection maps straight edges to circular arcs, but the rasteriser
+// joins projected vertices with straight lines (the paper's projection errors: triangles
+// spanning a large angle are drawn far from where they are). Each edge is split so that it
+// spans at most MAX_EDGE_ANGLE as seen from the shooter; edges shared by two triangles get
+// the same split (computed from the same two endpoints), so the map stays watertight.
+layout(vertices = 3) out;
+in vec3 v_world[];
+out vec3 c_world[];
+uniform vec3 u_origin;
+uniform mat3 u_frame_t;
+uniform int u_mode;
+
+const float MAX_EDGE_ANGLE = 0.035;  // radians (2 degrees)
+// A triangle lying in the shooter's plane projects onto the horizon circle and receives
+// nothing: it is dropped (its elevation sine below this everywhere).
+const float HORIZON_SINE = 0.004;
+
+float edge_level(vec3 a, vec3 b) {
+    float angle = acos(clamp(dot(a, b), -1.0, 1.0));
+    return clamp(ceil(angle / MAX_EDGE_ANGLE), 1.0, 64.0);
+}
+
+void main() {
+    c_world[gl_InvocationID] = v_world[gl_InvocationID];
+    if (gl_InvocationID != 0) return;
+    if (u_mode == MODE_DIRECTIONAL) {  // orthographic: linear, nothing to split
+        gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 1.0;
+        gl_TessLevelInner[0] = 1.0;
+        return;
+    }
+    vec3 w[3];
+    float top = -1.0;
+    for (int k = 0; k < 3; ++k) {
+        vec3 v = u_frame_t * (v_world[k] - u_origin);
+        w[k] = v / max(length(v), 1e-30);
+        top = max(top, w[k].z);
+    }
+    if (top < HORIZON_SINE) {
+        gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 0.0;  // discard
+        gl_TessLevelInner[0] = 0.0;
+        return;
+    }
+    // Outer level i belongs to the edge opposite corner i.
+    gl_TessLevelOuter[0] = edge_level(w[1], w[2]);
+    gl_TessLevelOuter[1] = edge_level(w[2], w[0]);
+    gl_TessLevelOuter[2] = edge_level(w[0], w[1]);
+    gl_TessLevelInner[0] = max(gl_TessLevelOuter[0], max(gl_TessLevelOuter[1], gl_TessLevelOuter[2]));
+}
