@@ -2,7 +2,8 @@
 // The stereographic projection maps straight edges to circular arcs, but the rasteriser
 // joins projected vertices with straight lines (the paper's projection errors: triangles
 // spanning a large angle are drawn far from where they are). Each edge is split so that it
-// spans at most MAX_EDGE_ANGLE as seen from the shooter; edges shared by two triangles get
+// spans at most MAX_EDGE_ANGLE as seen from the shooter (depth of a 7-degree chord is off
+// by ~0.2%, inside the depth tolerance with the neighbour check); edges shared by two triangles get
 // the same split (computed from the same two endpoints), so the map stays watertight.
 layout(vertices = 3) out;
 in vec3 v_world[];
@@ -11,7 +12,7 @@ uniform vec3 u_origin;
 uniform mat3 u_frame_t;
 uniform int u_mode;
 
-const float MAX_EDGE_ANGLE = 0.035;  // radians (2 degrees)
+const float MAX_EDGE_ANGLE = 0.12;  // radians (7 degrees): 1.4x the untessellated cost on llvmpipe (2 degrees: 9x)
 // A triangle lying in the shooter's plane projects onto the horizon circle and receives
 // nothing: it is dropped (its elevation sine below this everywhere).
 const float HORIZON_SINE = 0.004;
