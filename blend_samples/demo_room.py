@@ -16,8 +16,8 @@ from scenes import demo_room  # noqa: E402
 def main(out_dir):
     os.makedirs(out_dir, exist_ok=True)
     print("device:", rb.gpu_info()["renderer"], flush=True)
-    scene, ids = demo_room(rb)
-    solver = rb.Solver(scene, rb.Settings(target_convergence=0.99, max_iterations=5000))
+    scene, ids = demo_room(rb, n=3)
+    solver = rb.Solver(scene, rb.Settings(target_convergence=0.97, max_iterations=5000))
     solver.start()
     while not solver.wait(1.0):
         p = solver.progress
