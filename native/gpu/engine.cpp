@@ -163,6 +163,7 @@ void Engine::iterate() {
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
         if (m_detector) maybe_subdivide(emitter_views(e));
+        m_last_shooter = {-1, int(m_next_emitter) - 1};
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
             shoot_emitter(e);
@@ -184,6 +185,7 @@ void Engine::iterate() {
             maybe_subdivide({view});
         }
         m_shot_before[ref.mesh][ref.triangle] = 1;
+        m_last_shooter = {ref.mesh, ref.triangle};
         shoot_triangle(m_set.global[ref.mesh][ref.triangle]);
     } else {
         return;

@@ -35,6 +35,7 @@ public:
     void iterate();              // shoot one emitter or one triangle (all its elements)
     double convergence() const;  // 1 - unshot / emitted
     int iterations() const { return m_iterations; }
+    std::pair<int, int> last_shooter() const { return m_last_shooter; }  // (mesh, tri) or (-1, light)
     const Stats& stats() const { return m_stats; }
     Result finish();             // post-process (paper 3.1) and read back
 
@@ -63,6 +64,7 @@ private:
     double m_emitted = 0.0;
     Selection m_selection;
     int m_iterations = 0;
+    std::pair<int, int> m_last_shooter{-1, -1};
     Stats m_stats;
     glm::dvec3 m_bounds_min{0.0}, m_bounds_max{0.0};
     glm::dvec3 m_reflectance_avg{0.0};  // area-weighted, for the interreflection factor (eq. 6)

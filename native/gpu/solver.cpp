@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 #include <future>
+#include <tuple>
 
 #include "core/errors.h"
 #include "gpu/engine.h"
@@ -125,6 +126,7 @@ void Solver::run_iterations(int max_steps) {
         std::lock_guard<std::mutex> lock(m_mutex);
         m_progress.iteration = m_engine->iterations();
         m_progress.convergence = m_engine->convergence();
+        std::tie(m_progress.last_mesh, m_progress.last_index) = m_engine->last_shooter();
         m_progress.elapsed_s = m_solve_s;
     }
     should_stop();

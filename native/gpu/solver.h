@@ -29,6 +29,8 @@ struct Progress {
     bool running = false;
     std::string stop_reason;
     std::string error;       // set when the background run failed
+    // What the last iteration shot: a mesh triangle (mesh, triangle) or a light (-1, index).
+    int last_mesh = -1, last_index = -1;
 };
 
 // Info about the device the context runs on (creates a short-lived context once).

@@ -60,6 +60,7 @@ py::dict progress_dict(const gpu::Progress& p) {
     d["running"] = p.running;
     d["stop_reason"] = p.stop_reason;
     d["error"] = p.error;
+    d["last_shooter"] = py::make_tuple(p.last_mesh, p.last_index);
     return d;
 }
 

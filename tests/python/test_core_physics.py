@@ -156,3 +156,29 @@ def test_exr_written_with_metadata(tmp_path):
     data = open(paths[0], "rb").read()
     assert data[:4] == b"\x76\x2f\x31\x01"  # OpenEXR magic
     assert b"radbake:convergence" in data and b"radbake:gpu_renderer" in data
+
+
+def test_shooter_selection_reduction_picks_the_highest_residual_power():
+    """Paper 3: the shooter is the triangle of highest residual power (occupied-only average
+    luminance 0.3R+0.59G+0.11B times area), found by the GPU reduction. Coplanar triangles
+    cannot light each other, so their residual powers stay as emitted and the order of shots
+    must be exactly descending power, ties to the lower index."""
+    scene = rb.Scene()
+    P, T = grid(2.0, 4)  # 32 triangles of equal area in one plane
+    rng = np.random.default_rng(11)
+    emission = rng.uniform(0.0, 10.0, (len(T), 3))
+    emission[5] = 0.0                       # one dark triangle: never shot
+    mid = scene.add_mesh(P, T, reflectance=0.3, emission=emission)
+    power = emission @ np.array([0.3, 0.59, 0.11])
+    want = [int(i) for i in np.argsort(-power, kind="stable") if power[i] > 0]
+    solver = rb.Solver(scene, rb.Settings(max_iterations=1000, target_convergence=1.0))
+    order = []
+    while solver.step(1):
+        m, t = solver.progress["last_shooter"]
+        assert m == mid
+        order.append(t)
+    m, t = solver.progress["last_shooter"]
+    if len(order) < len(want):
+        order.append(t)
+    assert order == want
+    assert solver.result().stats["stop_reason"] == "converged"
