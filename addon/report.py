@@ -7,7 +7,17 @@ def summary(stats, seconds, objects):
     return (f"RadBake: {len(objects)} object(s), {stats.get('triangles', '?')} triangles, "
             f"{stats.get('elements', '?')} elements, {stats.get('iterations', '?')} "
             f"iterations, {conv_text}, stopped by {stats.get('stop_reason', '?')}, "
-            f"{seconds:.1f} s{_error_text(stats)}")
+            f"{seconds:.1f} s{_subdivision_text(stats)}{_error_text(stats)}")
+
+
+def _subdivision_text(stats):
+    """Paper Table 1: the share of the solve spent on adaptive subdivision."""
+    sec = stats.get("seconds") or {}
+    sub, solve = sec.get("subdivision", 0.0), sec.get("solve", 0.0)
+    if not stats.get("refined_triangles") or not solve:
+        return ""
+    return (f", {stats['refined_triangles']} triangles refined at shadow boundaries "
+            f"({100.0 * sub / solve:.0f}% of the solve)")
 
 
 def _error_text(stats):
