@@ -7,6 +7,8 @@ layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
+layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  // deferred shots
+uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds it normalised
 
 uniform int u_elem_count;
 uniform int u_mode;
@@ -156,6 +158,7 @@ float near_form_factor(vec3 x, vec3 n) {
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;
+    if (u_deferred) shot_ff[e] = 0.0;
     Elem el = elems[e];
     if (int(el.normal.w) == u_skip_tri) return;
     vec3 x = el.pos_area.xyz, n = el.normal.xyz;
@@ -175,6 +178,10 @@ void main() {
             f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_far_regulariser * u_shooter_area);
         }
         if (f <= 0.0) return;
+        if (u_deferred) {
+            if (visible(el)) shot_ff[e] = f;
+            return;
+        }
         irr = f * u_shooter_radiosity;
     } else if (u_mode == MODE_POINT) {
         vec3 v = x - u_origin;

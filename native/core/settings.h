@@ -39,6 +39,12 @@ struct Settings {
     // multiply the per-shot loss by 1/(1-ρ), but gains up to 0.3% per shot on coarse tiles
     // (8 texels); w = 0 (point kernel) gains 0.1-0.3%. Default: the paper's, never gaining.
     double disc_weight = 1.0;
+    // Scale every element shot so the receivers take exactly the cosine-weighted, front-
+    // facing covered part of the shooter's hemisphere in its (tessellated) visibility map:
+    // energy conservation per shot. Costs 2x per iteration on llvmpipe; worth it at high
+    // reflectance (closed cube ρ = 0.999: mean within 0.01% instead of 82% low), not in an
+    // ordinary room (demo room balance 0.993 with it, 1.002 without). Off by default.
+    bool normalize_shots = false;
 
     void validate() const;  // throws InputError naming the field
 };

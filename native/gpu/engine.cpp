@@ -89,6 +89,8 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
     m_gather = make_program({"gather.comp"});
+    m_shot_sum = make_program({"shot_sum.comp"});
+    m_shot_apply = make_program({"shot_apply.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     select();
@@ -118,6 +120,8 @@ void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<g
     for (const auto& t : m_set.tris) largest = std::max(largest, t.info.w);
     int blocks = std::max(largest >> m_settings.shoot_level, 1);
     m_shooters = make_buffer(GLsizeiptr(std::max(blocks * blocks, 1) * sizeof(ShooterElement)), nullptr);
+    m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_set.elems.size(), 1) * sizeof(float)), nullptr);
+    m_partials = make_buffer(GLsizeiptr(partial_count() * sizeof(glm::vec4)), nullptr);
     check_gl("upload scene buffers");
 }
 
@@ -222,6 +226,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri) {
         GLuint ids[] = {m_tris.id(), m_elems.id(), m_radiosity.id(), m_residual.id(), m_irradiance.id()};
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, ids[b]);
     }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     dispatch_1d(m_set.elems.size(), 64);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     m_stats.element_updates += double(m_set.elems.size());
@@ -240,12 +245,14 @@ void Engine::shoot_emitter(const Emitter& e) {
         view.mode = k_mode_directional;
         view.frame_t = frame_from_normal(-e.sun_dir);
         view.ortho_scale = {1.0f / r, 1.0f / r, -1.0f / r};
-            set_uniform(m_gather, "u_sun_dir", e.sun_dir);
+        set_uniform(m_gather, "u_deferred", 0);
+        set_uniform(m_gather, "u_sun_dir", e.sun_dir);
         set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
         gather_common(view, -1);
         return;
     }
     view.mode = k_mode_point;
+    set_uniform(m_gather, "u_deferred", 0);
     set_uniform(m_gather, "u_intensity", e.intensity);
     set_uniform(m_gather, "u_distribution", e.distribution);
     set_uniform(m_gather, "u_axis", e.axis);
@@ -304,8 +311,44 @@ void Engine::shoot_triangle(int tri) {
         set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
         set_uniform(m_gather, "u_block_range", glm::ivec2(int(s.edge_u.x), int(s.edge_u.y)));
         set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
+        set_uniform(m_gather, "u_deferred", m_settings.normalize_shots ? 1 : 0);
         gather_common(view, tri);
+        if (m_settings.normalize_shots) normalise_and_apply(s);
     }
+}
+
+size_t Engine::partial_count() const {
+    size_t items = std::max(m_set.elems.size(), size_t(m_settings.visibility_resolution) * m_settings.visibility_resolution);
+    return (items + 255) / 256;
+}
+
+// Scales the element shot just gathered so that the receivers take exactly the cosine-
+// weighted part of the hemisphere the (tessellated) visibility map shows covered: what the
+// exact form factors would sum to. Discretised form factors gain or lose up to ~1% per shot,
+// which high reflectances multiply by up to 1/(1-ρ).
+void Engine::normalise_and_apply(const ShooterElement& s) {
+    const int n = int(m_set.elems.size());
+    const size_t groups = partial_count();
+    if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
+    glUseProgram(m_shot_sum.id());
+    set_uniform(m_shot_sum, "u_elem_count", n);
+    set_uniform(m_shot_sum, "u_vis_res", m_visibility->resolution());
+    set_uniform(m_shot_sum, "u_depth", 0);
+    set_uniform(m_shot_sum, "u_front", 1);
+    glBindTextureUnit(0, m_visibility->depth_texture());
+    glBindTextureUnit(1, m_visibility->front_texture());
+    glDispatchCompute(GLuint(groups), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(m_shot_apply.id());
+    set_uniform(m_shot_apply, "u_elem_count", n);
+    set_uniform(m_shot_apply, "u_partials", int(groups));
+    set_uniform(m_shot_apply, "u_shooter_area", s.pos_area.w);
+    set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+    dispatch_1d(m_set.elems.size(), 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 std::vector<std::vector<int>> Engine::tile_sizes() const {

@@ -46,6 +46,8 @@ private:
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     void maybe_subdivide(const std::vector<VisibilityView>& views);
     void rebuild_atlas();
+    size_t partial_count() const;
+    void normalise_and_apply(const ShooterElement& s);
     void select();
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
@@ -70,7 +72,8 @@ private:
     glm::dvec3 m_reflectance_avg{0.0};  // area-weighted, for the interreflection factor (eq. 6)
 
     Buffer m_tris, m_elems, m_radiosity, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
-    Program m_select_tris, m_select_max, m_shooter_build, m_gather;
+    Buffer m_shot_ff, m_partials;
+    Program m_select_tris, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
     std::unique_ptr<VisibilityPass> m_visibility;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level

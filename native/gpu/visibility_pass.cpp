@@ -18,10 +18,12 @@ VisibilityPass::VisibilityPass(int resolution)
     : m_resolution(resolution),
       m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
+      m_front(make_texture_2d(GL_R8, resolution, resolution)),
       m_fbo(make_framebuffer()),
       m_vao(make_vertex_array()) {
     glNamedFramebufferTexture(m_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
-    glNamedFramebufferDrawBuffer(m_fbo.id(), GL_NONE);
+    glNamedFramebufferTexture(m_fbo.id(), GL_COLOR_ATTACHMENT0, m_front.id(), 0);
+    glNamedFramebufferDrawBuffer(m_fbo.id(), GL_COLOR_ATTACHMENT0);
     if (glCheckNamedFramebufferStatus(m_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
         throw GpuError("glCheckNamedFramebufferStatus(visibility map)", "incomplete framebuffer");
     check_gl("create visibility map");
@@ -38,6 +40,8 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int t
     glDisable(GL_CULL_FACE);       // back faces occlude as well
     const float one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, zero);
     glUseProgram(m_program.id());
     set_uniform(m_program, "u_origin", view.origin);
     set_uniform(m_program, "u_frame_t", view.frame_t);

@@ -25,12 +25,14 @@ public:
     // Renders all `tri_count` triangles of the Tri buffer (binding 0 layout of common.glsl).
     void render(const VisibilityView& view, GLuint tri_buffer, int tri_count);
     GLuint depth_texture() const { return m_depth.id(); }
+    GLuint front_texture() const { return m_front.id(); }  // R8: 1 where a front face is nearest
     int resolution() const { return m_resolution; }
 
 private:
     int m_resolution;
     Program m_program;
     Texture m_depth;
+    Texture m_front;
     Framebuffer m_fbo;
     VertexArray m_vao;
 };

@@ -93,7 +93,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi) {
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, bool normalize) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -116,6 +116,7 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.subdivision_levels = sub_levels;
     s.subdivision_lower = sub_lo;
     s.subdivision_upper = sub_hi;
+    s.normalize_shots = normalize;
     s.validate();
     return s;
 }
@@ -147,7 +148,8 @@ void bind_solver(py::module_& m) {
              py::arg("units") = "radiometric", py::arg("dilation_passes") = 2,
              py::arg("disc_weight") = 1.0,
              py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
-             py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95)
+             py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
+             py::arg("normalize_shots") = false)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -159,6 +161,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
+        .def_readonly("normalize_shots", &Settings::normalize_shots)
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
         })

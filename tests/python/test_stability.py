@@ -631,3 +631,27 @@ def test_zero_length_normals_rejected_or_flat():
         assert all(np.all(np.isfinite(p)) for p in r.pages)
         results.append(r.sample(mid, np.arange(len(T)), np.full((len(T), 2), 0.3)))
     np.testing.assert_allclose(results[1], results[0], rtol=1e-5)
+
+
+@pytest.mark.parametrize("rho", [0.99, 0.999])
+def test_high_reflectance_furnace_with_normalised_shots(rho):
+    """The same furnace as above with Settings(normalize_shots=True): every element shot is
+    scaled to the front-facing coverage of its visibility map, so no shot gains or loses
+    energy and 1/(1-rho) has nothing to amplify. Tolerances: mean 1%, every point 10%
+    (the run is time-limited, so the last shots' local noise remains), balance 0.1%."""
+    want = 1.0 / (1.0 - rho)
+    scene = rb.Scene()
+    P, T = box((-1, -1, -1), (1, 1, 1), 1)
+    mid = scene.add_mesh(P, T, reflectance=rho, emission=1.0)
+    settings = rb.Settings(tile_size=8, target_convergence=0.9999, max_iterations=3000,
+                           time_limit_s=8.0, ambient=True, normalize_shots=True)
+    result = rb.bake(scene, settings)
+    got = result.sample(mid, *random_points(np.random.default_rng(6), len(T), 60))
+    s = result.stats
+    balance = energy_balance(s)
+    print(f"normalised furnace rho {rho}: mean {got.mean():.5g} (want {want:.5g}), "
+          f"max rel err {100 * np.max(np.abs(got / want - 1)):.2f}%, balance {balance:.5f}")
+    assert np.all(np.isfinite(got))
+    assert abs(got.mean() / want - 1) < 0.01
+    assert np.max(np.abs(got / want - 1)) < 0.10
+    assert abs(balance - 1) < 1e-3
