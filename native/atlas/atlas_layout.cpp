@@ -67,17 +67,40 @@ bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& 
     return area2 > 1e-12 * scale && area2 > 0.0;
 }
 
+namespace {
+
+int pow2_tile(double need, const Settings& settings) {
+    int s = settings.min_tile_size;
+    while (s < settings.max_tile_size && s < need) s *= 2;
+    return s;
+}
+
+// Tile edge that gives the triangle as many texels as its normal map spends on it: the
+// triangle fills about half of the tile's inner (s-3)² texels.
+int normal_map_tile(const Mesh& m, size_t t, const Settings& settings) {
+    glm::vec2 a = m.corner_texcoords[3 * t], b = m.corner_texcoords[3 * t + 1], c = m.corner_texcoords[3 * t + 2];
+    double uv_area = 0.5 * std::fabs(double((b - a).x) * (c - a).y - double((b - a).y) * (c - a).x);
+    double texels = uv_area * m.normal_map_width * m.normal_map_height;
+    return pow2_tile(std::sqrt(2.0 * texels) + 3.0, settings);
+}
+
+}  // namespace
+
 std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Settings& settings) {
     std::vector<std::vector<int>> out;
-    if (settings.texels_per_metre <= 0.0) return out;
+    bool any_map = false;
+    for (const Mesh& m : scene.meshes) any_map = any_map || m.has_normal_map();
+    if (settings.texels_per_metre <= 0.0 && !(settings.match_normal_maps && any_map)) return out;
     for (const Mesh& m : scene.meshes) {
         std::vector<int> sizes;
         for (const auto& t : m.triangles) {
             glm::vec3 p[3] = {m.positions[t.x], m.positions[t.y], m.positions[t.z]};
             double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
-            double need = std::isfinite(longest) ? longest * settings.texels_per_metre + 3.0 : 0.0;  // + border
-            int s = settings.min_tile_size;
-            while (s < settings.max_tile_size && s < need) s *= 2;
+            int s = settings.tile_size;
+            if (settings.texels_per_metre > 0.0)
+                s = pow2_tile(std::isfinite(longest) ? longest * settings.texels_per_metre + 3.0 : 0.0, settings);
+            if (settings.match_normal_maps && m.has_normal_map())
+                s = normal_map_tile(m, sizes.size(), settings);
             sizes.push_back(s);
         }
         out.push_back(std::move(sizes));

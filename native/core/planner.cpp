@@ -39,6 +39,10 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                     settings.texels_per_metre > 0.0
                         ? "tiles sized from each triangle's longest edge at " + std::to_string(int(settings.texels_per_metre)) + " texels/m"
                         : "uniform " + std::to_string(settings.tile_size) + "-texel tiles (the paper's mode)"});
+    plan.push_back({"normal_map_resolution", settings.match_normal_maps && normal_mapped > 0,
+                    !settings.match_normal_maps ? "off (match_normal_maps = False)"
+                    : normal_mapped ? "tiles of normal-mapped meshes follow their map's resolution (paper 3.3)"
+                                    : "no normal map to match"});
     plan.push_back({"adaptive_subdivision", false,
                     settings.subdivision_levels > 0 ? "decided per shooter (shadow boundaries)"
                                                     : "off (subdivision_levels = 0)"});

@@ -24,7 +24,11 @@ struct Settings {
     // metre, as a power of two within [min_tile_size, max_tile_size]; 0 = uniform tile_size.
     double texels_per_metre = 0.0;
     int min_tile_size = 8;
-    int max_tile_size = 128;
+    int max_tile_size = 128;  // also the memory budget per triangle for the two options here
+    // Paper 3.3: with normal maps the radiosity texture should match the normal map's
+    // resolution, or the lighting will not overlay the texture. When set, triangles of
+    // normal-mapped meshes get tiles with as many texels as the map spends on them.
+    bool match_normal_maps = false;
     // Adaptive subdivision at shadow boundaries (paper 4): up to this many refinement levels
     // (0 = off); a triangle is refined when b_l <= n_v/n_r <= b_u from a shooter's view.
     int subdivision_levels = 0;

@@ -93,7 +93,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, bool normalize) {
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, bool normalize, bool match_maps) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -117,6 +117,7 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.subdivision_lower = sub_lo;
     s.subdivision_upper = sub_hi;
     s.normalize_shots = normalize;
+    s.match_normal_maps = match_maps;
     s.validate();
     return s;
 }
@@ -149,7 +150,7 @@ void bind_solver(py::module_& m) {
              py::arg("disc_weight") = 1.0,
              py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
-             py::arg("normalize_shots") = false)
+             py::arg("normalize_shots") = false, py::arg("match_normal_maps") = false)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)

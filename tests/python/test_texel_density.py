@@ -59,3 +59,53 @@ def test_estimated_error_tracks_the_real_shortfall():
         assert real > 0 and abs(est - real) < real / 3
         estimates.append(est)
     assert estimates[1] < estimates[0]
+
+
+def _normal_mapped_quad(scene, size_px):
+    P = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    T = np.array([[0, 1, 2], [0, 2, 3]])
+    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    texcoords = uv[T]
+    tangents = np.tile([1.0, 0.0, 0.0, 1.0], (2, 3, 1))
+    flat = np.tile([0.5, 0.5, 1.0], (size_px, size_px, 1))  # a flat map: (0, 0, 1)
+    return scene.add_mesh(P, T, reflectance=0.5, texcoords=texcoords, tangents=tangents, normal_map=flat)
+
+
+def test_tiles_follow_the_normal_map_resolution():
+    """Paper 3.3: the radiosity texture should match the normal map's resolution. A 32 px map
+    spends 512 texels on each half of the quad: tile edge sqrt(2*512) + 3 = 35 -> 64."""
+    scene = rb.Scene()
+    mapped = _normal_mapped_quad(scene, 32)
+    P, T = grid(1.0, 1, z=0.5, center=(5.0, 0.0))
+    plain = scene.add_mesh(P, T, reflectance=0.5)
+    scene.add_point_light((0, 0, 1.0), 1.0)
+    on = rb.bake(scene, rb.Settings(max_iterations=1, tile_size=16, match_normal_maps=True))
+    assert set(on.tile_sizes(mapped)) == {64} and set(on.tile_sizes(plain)) == {16}
+    assert on.stats["effects"]["normal_map_resolution"]["on"]
+    off = rb.bake(scene, rb.Settings(max_iterations=1, tile_size=16))
+    assert set(off.tile_sizes(mapped)) == {16}
+    assert not off.stats["effects"]["normal_map_resolution"]["on"]
+    # The same lighting (a flat map), sampled finer: closer to the point-light closed form.
+    tri = np.array([0, 1, 0, 1])
+    bary = np.array([[0.2, 0.3], [0.3, 0.2], [0.5, 0.25], [0.1, 0.6]])
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float)[np.array([[0, 1, 2], [0, 2, 3]])[tri]]
+    xy = corners[:, 0] * (1 - bary.sum(1))[:, None] + corners[:, 1] * bary[:, :1] + corners[:, 2] * bary[:, 1:]
+    want = 0.5 / (1.0 + (xy ** 2).sum(1)) ** 1.5
+    fine, coarse = on.sample(mapped, tri, bary)[:, 0], off.sample(mapped, tri, bary)[:, 0]
+    assert np.max(np.abs(fine / want - 1)) < 0.005
+    assert np.max(np.abs(coarse / want - 1)) < 0.03
+    assert np.max(np.abs(fine / want - 1)) < np.max(np.abs(coarse / want - 1))
+
+
+def test_subdivision_without_shadow_boundaries_changes_nothing():
+    """The planner's promise: enabling an effect a scene does not call for leaves the answer
+    as it was (float noise only)."""
+    scene = rb.Scene()
+    P, T = box((-1, -1, 0), (1, 1, 2), 2)
+    scene.add_mesh(P, T, reflectance=0.5)
+    scene.add_point_light((0.1, 0.2, 1.0), 5.0)
+    plain = rb.bake(scene, rb.Settings(max_iterations=20, tile_size=16))
+    sub = rb.bake(scene, rb.Settings(max_iterations=20, tile_size=16, subdivision_levels=2))
+    assert sub.stats["refined_triangles"] == 0
+    for p, q in zip(plain.pages, sub.pages):
+        assert np.allclose(p, q, rtol=1e-5, atol=1e-7)
