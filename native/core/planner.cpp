@@ -11,7 +11,16 @@ std::string count(size_t n, const char* what) { return std::to_string(n) + " " +
 
 std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings) {
     size_t emissive = 0, normal_mapped = 0, textured = 0;
+    bool grey = true;
+    auto is_grey = [](const glm::vec3& c) { return c.x == c.y && c.y == c.z; };
+    for (const auto& l : scene.point_lights) grey = grey && is_grey(l.intensity);
+    for (const auto& l : scene.spot_lights) grey = grey && is_grey(l.intensity);
+    for (const auto& l : scene.directional_lights) grey = grey && is_grey(l.irradiance);
+    for (const auto& l : scene.luminaires) grey = grey && is_grey(l.color);
     for (const auto& m : scene.meshes) {
+        for (const auto& r : m.reflectance) grey = grey && is_grey(r);
+        for (const auto& e : m.emission) grey = grey && is_grey(e);
+        grey = grey && !m.has_albedo_texture();
         for (const auto& e : m.emission) emissive += (e.x > 0 || e.y > 0 || e.z > 0);
         normal_mapped += m.has_normal_map();
         textured += m.has_albedo_texture();
@@ -46,6 +55,12 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
     plan.push_back({"adaptive_subdivision", false,
                     settings.subdivision_levels > 0 ? "decided per shooter (shadow boundaries)"
                                                     : "off (subdivision_levels = 0)"});
+    // Considered and measured: a grey scene costs the same per iteration as a coloured one
+    // (18.1 vs 17.8 ms, 3x3-split room, llvmpipe): R, G, B ride in one vec4 through every
+    // pass, and the per-element form factor and visibility, which dominate, are shared.
+    plan.push_back({"single_channel", false,
+                    grey ? "grey scene, but one channel would cost the same: RGB shares every vec4 operation"
+                         : "coloured scene: three channels"});
     plan.push_back({"ambient_term", settings.ambient,
                     settings.ambient ? "ambient estimate (eqs. 4-6) added to the displayed result"
                                      : "off: output is the shot radiosity only"});
