@@ -27,15 +27,7 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     while (int(m_queries.size()) < 2 * tri_count) m_queries.push_back(make_query());
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
     glViewport(0, 0, m_resolution, m_resolution);
-    glUseProgram(m_program.id());
-    set_uniform(m_program, "u_origin", view.origin);
-    set_uniform(m_program, "u_frame_t", view.frame_t);
-    set_uniform(m_program, "u_near_far", view.near_far);
-    set_uniform(m_program, "u_mode", view.mode);
-    set_uniform(m_program, "u_ortho_scale", view.ortho_scale);
-    glBindVertexArray(m_vao.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
-    glPatchParameteri(GL_PATCH_VERTICES, 3);
+    bind_visibility_program(m_program, m_vao, view, tri_buffer);
     glEnable(GL_DEPTH_CLAMP);
     glEnable(GL_CLIP_DISTANCE0);
     glDisable(GL_CULL_FACE);

@@ -14,6 +14,19 @@ glm::mat3 frame_from_normal(const glm::vec3& n) {
     return glm::transpose(glm::mat3(t, b, n));  // columns t,b,n -> rows
 }
 
+void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view,
+                             GLuint tri_buffer) {
+    glUseProgram(program.id());
+    set_uniform(program, "u_origin", view.origin);
+    set_uniform(program, "u_frame_t", view.frame_t);
+    set_uniform(program, "u_near_far", view.near_far);
+    set_uniform(program, "u_mode", view.mode);
+    set_uniform(program, "u_ortho_scale", view.ortho_scale);
+    glBindVertexArray(vao.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
+    glPatchParameteri(GL_PATCH_VERTICES, 3);
+}
+
 VisibilityPass::VisibilityPass(int resolution)
     : m_resolution(resolution),
       m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
@@ -42,15 +55,7 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int t
     glClearBufferfv(GL_DEPTH, 0, &one);
     const float zero[4] = {0, 0, 0, 0};
     glClearBufferfv(GL_COLOR, 0, zero);
-    glUseProgram(m_program.id());
-    set_uniform(m_program, "u_origin", view.origin);
-    set_uniform(m_program, "u_frame_t", view.frame_t);
-    set_uniform(m_program, "u_near_far", view.near_far);
-    set_uniform(m_program, "u_mode", view.mode);
-    set_uniform(m_program, "u_ortho_scale", view.ortho_scale);
-    glBindVertexArray(m_vao.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
-    glPatchParameteri(GL_PATCH_VERTICES, 3);
+    bind_visibility_program(m_program, m_vao, view, tri_buffer);
     glDrawArrays(GL_PATCHES, 0, tri_count * 3);
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);
