@@ -22,7 +22,6 @@ import argparse
 import csv
 import datetime
 import json
-import math
 import os
 import platform
 import subprocess
@@ -44,19 +43,6 @@ LUM = np.array([0.3, 0.59, 0.11])
 
 
 # ---------------------------------------------------------------- scenes and truth
-def parallel_rect_ff(x, y, h, x0, x1, y0, y1):
-    """Point (x, y, 0) facing +Z to rectangle [x0,x1]x[y0,y1] at height h facing down."""
-    def corner(a, b):
-        sa, sb = math.hypot(a, h), math.hypot(b, h)
-        return (a / sa * math.atan(b / sa) + b / sb * math.atan(a / sb)) / (2 * math.pi)
-
-    def signed(a, b):
-        return math.copysign(1, a) * math.copysign(1, b) * corner(abs(a), abs(b))
-
-    return (signed(x1 - x, y1 - y) - signed(x0 - x, y1 - y)
-            - signed(x1 - x, y0 - y) + signed(x0 - x, y0 - y))
-
-
 def _mesh(name, P, T, rho, emission=0.0, receiver=False):
     rho = np.broadcast_to(np.asarray(rho, float), (len(T), 3)).copy() if np.ndim(rho) < 2 \
         else np.asarray(rho, float)
@@ -82,7 +68,7 @@ def emissive_square():
     Pe, Te = scenes.grid(0.5, 1, z=h, down=True)
     xy = np.random.default_rng(2).uniform(-1.5, 1.5, (300, 2))
     tri, bary = scenes.locate(P, T, xy)
-    truth = np.array([rho * m * parallel_rect_ff(x, y, h, -.5, .5, -.5, .5) for x, y in xy])
+    truth = np.array([rho * m * scenes.parallel_rect_ff(x, y, h, -.5, .5, -.5, .5) for x, y in xy])
     return {"meshes": [_mesh("plane", P, T, rho, receiver=True),
                        _mesh("emitter", Pe, Te, 0.0, m)],
             "lights": [], "tri": tri, "bary": bary, "truth": lambda: truth, "bounces": 1}

@@ -1,4 +1,6 @@
 """Small analytic and demo scenes for tests and benchmarks (numpy only)."""
+import math
+
 import numpy as np
 
 
@@ -51,6 +53,20 @@ def locate(P, T, xy):
         tri_ids.append(t)
         bary.append((u[t], v[t]))
     return np.array(tri_ids), np.array(bary)
+
+
+def parallel_rect_ff(x, y, h, x0, x1, y0, y1):
+    """Form factor from a point (x, y, 0) facing +Z to the rectangle [x0,x1]x[y0,y1] at
+    height h facing down (closed form, superposed over corner rectangles)."""
+    def corner(a, b):
+        sa, sb = math.hypot(a, h), math.hypot(b, h)
+        return (a / sa * math.atan(b / sa) + b / sb * math.atan(a / sb)) / (2 * math.pi)
+
+    def signed(a, b):
+        return math.copysign(1, a) * math.copysign(1, b) * corner(abs(a), abs(b))
+
+    return (signed(x1 - x, y1 - y) - signed(x0 - x, y1 - y)
+            - signed(x1 - x, y0 - y) + signed(x0 - x, y0 - y))
 
 
 def demo_room(rb, n=4):

@@ -35,10 +35,9 @@ def rel_rms(got, want):
     return float(np.sqrt(np.mean(((np.asarray(got) - want) / want) ** 2)))
 
 
-def run_stepwise(scene, settings, chunk, max_chunks, sample=None):
+def run_stepwise(scene, settings, chunk, max_chunks):
     """Run a Solver in `chunk`-iteration steps, recording progress['convergence'] after
-    each step (the shot fraction: 1 - unshot/emitted). Returns (result, convergences,
-    samples) where samples[i] = sample(result_so_far) is only filled at the end."""
+    each step (the shot fraction: 1 - unshot/emitted). Returns (result, convergences)."""
     solver = rb.Solver(scene, settings)
     conv = [solver.progress["convergence"]]
     for _ in range(max_chunks):

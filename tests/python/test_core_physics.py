@@ -1,30 +1,15 @@
 """GPU solver physics against closed forms (issue 2). Runs on whatever EGL device the
 machine has (Mesa llvmpipe on CI); tolerances are written next to each check."""
-import math
 
 import numpy as np
 import pytest
 
 import radbake_core as rb
-from scenes import box, grid, locate
+from scenes import box, grid, locate, parallel_rect_ff
 
 
 def rel_rms(got, want):
     return float(np.sqrt(np.mean(((got - want) / want) ** 2)))
-
-
-def parallel_rect_ff(x, y, h, x0, x1, y0, y1):
-    """Form factor from a point (x, y, 0) facing +Z to the rectangle [x0,x1]x[y0,y1] at
-    height h facing down (closed form, superposed over corner rectangles)."""
-    def corner(a, b):
-        sa, sb = math.hypot(a, h), math.hypot(b, h)
-        return (a / sa * math.atan(b / sa) + b / sb * math.atan(a / sb)) / (2 * math.pi)
-
-    def signed(a, b):
-        return math.copysign(1, a) * math.copysign(1, b) * corner(abs(a), abs(b))
-
-    return (signed(x1 - x, y1 - y) - signed(x0 - x, y1 - y)
-            - signed(x1 - x, y0 - y) + signed(x0 - x, y0 - y))
 
 
 def test_point_light_over_plane():

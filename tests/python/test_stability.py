@@ -91,18 +91,8 @@ def test_high_reflectance_furnace_with_ambient(rho):
     mid = scene.add_mesh(P, T, reflectance=rho, emission=1.0)
     settings = rb.Settings(tile_size=8, target_convergence=0.9999, max_iterations=3000,
                            time_limit_s=8.0, ambient=True)
-    solver = rb.Solver(scene, settings)
-    conv, estimates = [solver.progress["convergence"]], []
     pts = random_points(np.random.default_rng(6), len(T), 60)
-    for _ in range(6):
-        more = solver.step(500)
-        conv.append(solver.progress["convergence"])
-        if not more:
-            break
-    if not solver.done:
-        solver.cancel()
-        assert solver.wait(60.0)
-    result = solver.result()
+    result, conv = run_stepwise(scene, settings, 500, 6)
     s = result.stats
     got = result.sample(mid, *pts)
     err = float(np.max(np.abs(got / want - 1)))
