@@ -20,8 +20,7 @@ struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area
     vec4 normal;    // area-weighted normal (normalised), w = element count
     vec4 power;     // unshot power rgb (W), w = luminance
-    vec4 edge_u;    // x: first element of the block, y: element count (contiguous range)
-    vec4 edge_v;    // unused
+    vec4 range;     // x: first element of the block, y: element count (contiguous range)
 };
 
 const int MODE_ELEMENT = 0;      // Lambertian area element (disc approximation, eq. 2)

@@ -171,11 +171,7 @@ void main() {
         if (d2 < NEAR_BLOCK * u_shooter_area) {
             f = near_form_factor(x, n);
         } else {
-            vec3 w = v * inversesqrt(d2);
-            float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
-            if (cos_i <= 0.0 || cos_j <= 0.0) return;
-            // Disc approximation to the element-to-point form factor (Wallace et al.), eq. 2.
-            f = u_shooter_area * cos_i * cos_j / (PI * d2 + u_far_regulariser * u_shooter_area);
+            f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
         }
         if (f <= 0.0) return;
         if (u_deferred) {

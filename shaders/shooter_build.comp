@@ -55,8 +55,7 @@ void main() {
         sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
         sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
         // The block's element range (contiguous, see build_elements), for the gather's near field.
-        sh.edge_u = vec4(float(s_first), s_b[0].w, 0.0, 0.0);
-        sh.edge_v = vec4(0.0);
+        sh.range = vec4(float(s_first), s_b[0].w, 0.0, 0.0);
         shooters[block] = sh;
     }
 }

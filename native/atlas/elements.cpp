@@ -102,10 +102,10 @@ double texel_coverage(const TriangleTile& tile, glm::ivec2 texel) {
 // Equal shares gave the outline texels (about half covered, and where irradiance peaks at
 // contact edges) twice their weight, which gained ~1% energy per shot.
 std::vector<double> element_areas(const TriangleTile& tile,
-                                  const std::vector<std::pair<glm::ivec2, glm::vec2>>& list, double area) {
+                                  const std::vector<glm::ivec2>& list, double area) {
     std::vector<double> out(list.size(), 0.0);
     double sum = 0.0;
-    for (size_t i = 0; i < list.size(); ++i) sum += out[i] = texel_coverage(tile, list[i].first);
+    for (size_t i = 0; i < list.size(); ++i) sum += out[i] = texel_coverage(tile, list[i]);
     for (auto& a : out) a = sum > 0.0 ? a * area / sum : area / double(list.size());
     return out;
 }
@@ -144,7 +144,7 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 void build_elements(const Scene& scene, const AtlasLayout& layout,
                     const std::vector<std::vector<float>>& occupancy, ElementSet& set, int shoot_level) {
     const size_t n_tris = set.tri_refs.size();
-    std::vector<std::vector<std::pair<glm::ivec2, glm::vec2>>> texels(n_tris);
+    std::vector<std::vector<glm::ivec2>> texels(n_tris);  // occupied texels per triangle
     for (size_t p = 0; p < layout.pages.size(); ++p) {
         int s = layout.pages[p].size;
         const auto& img = occupancy[p];
@@ -153,7 +153,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
                 const float* px = &img[(static_cast<size_t>(y) * s + x) * 4];
                 if (px[3] <= 0.0f) continue;
                 size_t g = static_cast<size_t>(px[2] + 0.5f);
-                if (g < n_tris) texels[g].push_back({{x, y}, {px[0], px[1]}});
+                if (g < n_tris) texels[g].push_back({x, y});
             }
     }
     set.tris.resize(n_tris);
@@ -172,8 +172,8 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         set.total_area += area;
         auto& list = texels[g];
         std::stable_sort(list.begin(), list.end(), [&](const auto& a, const auto& b) {
-            glm::ivec2 ba = (a.first - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
-            glm::ivec2 bb = (b.first - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
+            glm::ivec2 ba = (a - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
+            glm::ivec2 bb = (b - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
             return ba.y != bb.y ? ba.y < bb.y : ba.x < bb.x;
         });
         GpuTri& gt = set.tris[g];
@@ -197,9 +197,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         const std::vector<double> areas = element_areas(tile, list, area);
         size_t k = 0;
         const bool nm = m.has_normal_map();
-        set.any_normal_map = set.any_normal_map || nm;
-        for (const auto& [texel, b] : list) {
-            (void)b;
+        for (const glm::ivec2 texel : list) {
             glm::vec2 uv = element_barycentrics(tile, texel);
             float u = uv.x, v = uv.y;
             glm::dvec3 x = p0 * double(1.0f - u - v) + p1 * double(u) + p2 * double(v);

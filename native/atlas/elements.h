@@ -39,7 +39,6 @@ struct ElementSet {
     std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
     std::vector<std::vector<int>> tile_owner;  // per page: size² texels, global tri or -1
     double total_area = 0.0;
-    bool any_normal_map = false;
 };
 
 // Global triangle order (by page) and the per-vertex corner stream for the raster pass:
@@ -47,7 +46,7 @@ struct ElementSet {
 ElementSet order_triangles(const Scene& scene, AtlasLayout& layout);
 std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& layout);
 
-// occupancy[page]: RGBA per texel = (u, v, global triangle, covered) from the raster pass.
+// occupancy[page]: RGBA per texel = (-, -, global triangle, covered) from the raster pass.
 // Within a triangle, elements are ordered by shooting block (2^shoot_level texels), so each
 // block's elements are one contiguous range (the gather's near field walks just that range).
 void build_elements(const Scene& scene, const AtlasLayout& layout,

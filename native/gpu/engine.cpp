@@ -185,7 +185,7 @@ void Engine::iterate() {
             VisibilityView view;
             view.origin = (a + b + c) / 3.0f;
             view.frame_t = frame_from_normal(glm::normalize(glm::cross(b - a, c - a)));
-            view.near_far = {0.0f, float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f};
+            view.near_far = {0.0f, far_distance()};
             maybe_subdivide({view});
         }
         m_shot_before[ref.mesh][ref.triangle] = 1;
@@ -234,25 +234,14 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri) {
 }
 
 void Engine::shoot_emitter(const Emitter& e) {
-    const float far = float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
-    VisibilityView view;
-    view.origin = e.position;
-    view.near_far = {0.0f, far};
+    const std::vector<VisibilityView> views = emitter_views(e);
+    set_uniform(m_gather, "u_deferred", 0);
     if (e.kind == Emitter::Kind::Directional) {
-        glm::vec3 c = glm::vec3((m_bounds_min + m_bounds_max) * 0.5);
-        float r = 0.5f * far;
-        view.origin = c;
-        view.mode = k_mode_directional;
-        view.frame_t = frame_from_normal(-e.sun_dir);
-        view.ortho_scale = {1.0f / r, 1.0f / r, -1.0f / r};
-        set_uniform(m_gather, "u_deferred", 0);
         set_uniform(m_gather, "u_sun_dir", e.sun_dir);
         set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
-        gather_common(view, -1);
+        gather_common(views[0], -1);
         return;
     }
-    view.mode = k_mode_point;
-    set_uniform(m_gather, "u_deferred", 0);
     set_uniform(m_gather, "u_intensity", e.intensity);
     set_uniform(m_gather, "u_distribution", e.distribution);
     set_uniform(m_gather, "u_axis", e.axis);
@@ -260,22 +249,14 @@ void Engine::shoot_emitter(const Emitter& e) {
     set_uniform(m_gather, "u_u0", e.u0);
     set_uniform(m_gather, "u_spot", e.spot);
     glBindTextureUnit(1, m_dummy_ldt.id());
-    bool back_hemisphere = true;  // only what the distribution can reach
-    if (e.distribution == 1) back_hemisphere = e.spot.x < 0.0f;
     if (e.distribution == 2) {
         const auto& ldt = e.photometry->ldt;
         glBindTextureUnit(1, m_ldts.texture_for(e.photometry));
         set_uniform(m_gather, "u_ldt_shape", glm::vec3(float(ldt.gamma_max), float(ldt.width), float(ldt.height)));
-        back_hemisphere = ldt.gamma_max > 90.0;
     }
-    // Two hemispheres around the main axis: the stereographic map is least distorted there.
-    view.frame_t = frame_from_normal(e.axis);
-    set_uniform(m_gather, "u_strict_side", 0);
-    gather_common(view, -1);
-    if (back_hemisphere) {
-        view.frame_t = frame_from_normal(-e.axis);
-        set_uniform(m_gather, "u_strict_side", 1);
-        gather_common(view, -1);
+    for (size_t i = 0; i < views.size(); ++i) {
+        set_uniform(m_gather, "u_strict_side", i > 0 ? 1 : 0);  // the plane belongs to the first
+        gather_common(views[i], -1);
     }
 }
 
@@ -299,7 +280,7 @@ std::vector<ShooterElement> Engine::build_shooters(int tri) {
 }
 
 void Engine::shoot_triangle(int tri) {
-    const float far = float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
+    const float far = far_distance();
     for (const auto& s : build_shooters(tri)) {
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
@@ -309,7 +290,7 @@ void Engine::shoot_triangle(int tri) {
         set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
         set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
         set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-        set_uniform(m_gather, "u_block_range", glm::ivec2(int(s.edge_u.x), int(s.edge_u.y)));
+        set_uniform(m_gather, "u_block_range", glm::ivec2(int(s.range.x), int(s.range.y)));
         set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
         set_uniform(m_gather, "u_deferred", m_settings.normalize_shots ? 1 : 0);
         gather_common(view, tri);
@@ -359,8 +340,15 @@ std::vector<std::vector<int>> Engine::tile_sizes() const {
     return out;
 }
 
+float Engine::far_distance() const {
+    return float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
+}
+
+// The maps an emitter shoots through: one orthographic map for a parallel light; for a
+// point emitter, the hemisphere around its main axis (the stereographic map is least
+// distorted there) and the opposite one only if its distribution reaches it.
 std::vector<VisibilityView> Engine::emitter_views(const Emitter& e) const {
-    const float far = float(glm::length(m_bounds_max - m_bounds_min)) * 1.01f + 1e-6f;
+    const float far = far_distance();
     VisibilityView v;
     v.origin = e.position;
     v.near_far = {0.0f, far};
@@ -374,6 +362,10 @@ std::vector<VisibilityView> Engine::emitter_views(const Emitter& e) const {
     }
     v.mode = k_mode_point;
     v.frame_t = frame_from_normal(e.axis);
+    bool back_hemisphere = true;
+    if (e.distribution == 1) back_hemisphere = e.spot.x < 0.0f;
+    if (e.distribution == 2) back_hemisphere = e.photometry->ldt.gamma_max > 90.0;
+    if (!back_hemisphere) return {v};
     VisibilityView back = v;
     back.frame_t = frame_from_normal(-e.axis);
     return {v, back};
@@ -413,9 +405,9 @@ void Engine::rebuild_atlas() {
     build_elements(m_scene, m_layout, occupancy, m_set, m_settings.shoot_level);
     // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
     // the unshot power of every triangle is kept exactly.
-    upload(resample_elements(old_set, old_layout, m_set, m_layout, rad, false),
-           resample_elements(old_set, old_layout, m_set, m_layout, res, true),
-           resample_elements(old_set, old_layout, m_set, m_layout, irr, false));
+    upload(resample_elements(old_set, old_layout, m_set, rad, false),
+           resample_elements(old_set, old_layout, m_set, res, true),
+           resample_elements(old_set, old_layout, m_set, irr, false));
     select();
 }
 

@@ -23,7 +23,7 @@ struct Selection {
 };
 
 struct ShooterElement {
-    glm::vec4 pos_area, normal, power, edge_u, edge_v;  // mirrors Shooter in common.glsl
+    glm::vec4 pos_area, normal, power, range;  // mirrors Shooter in common.glsl
 };
 
 class Engine {
@@ -43,6 +43,7 @@ private:
     void upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
                 const std::vector<glm::vec4>& irradiance);
     std::vector<std::vector<int>> tile_sizes() const;
+    float far_distance() const;  // beyond any two points of the scene: the depth range
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     void maybe_subdivide(const std::vector<VisibilityView>& views);
     void rebuild_atlas();

@@ -1,5 +1,5 @@
 // Paper 3 preprocessing: every triangle rasterised into its tile as polygon plus 1-pixel
-// outline (paper 3.1), giving per texel (u, v, triangle, occupied).
+// outline (paper 3.1), giving per texel (-, -, triangle, occupied).
 #pragma once
 
 #include <vector>

@@ -115,7 +115,7 @@ int refine_levels(const Scene& scene, const std::vector<TriangleRef>& flagged, i
 }
 
 std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasLayout& old_layout,
-                                         const ElementSet& new_set, const AtlasLayout& new_layout,
+                                         const ElementSet& new_set,
                                          const std::vector<glm::vec4>& values, bool conserve) {
     std::vector<glm::vec4> out(new_set.elems.size(), glm::vec4(0, 0, 0, 1));
     for (size_t g = 0; g < new_set.tri_refs.size(); ++g) {
