@@ -68,12 +68,4 @@ def _wrap(text, width):
 
 CLASSES = (RADBAKE_PT_render, RADBAKE_PT_light)
 
-
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(CLASSES)
