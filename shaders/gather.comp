@@ -96,14 +96,13 @@ float point_falloff(float d2, float cos_i, float area) {
     return cos_i / d2 * g;
 }
 
-// Exact point-to-polygon form factor (Lambert's contour integral) of the parallelogram
-// c ± eu ± ev (relative to the receiver), clipped to the receiver's front half space.
-float polygon_form_factor(vec3 c, vec3 eu, vec3 ev, vec3 n) {
-    vec3 quad[4] = vec3[4](c - eu - ev, c + eu - ev, c + eu + ev, c - eu + ev);
-    vec3 poly[8];
+// Exact point-to-polygon form factor (Lambert's contour integral) of a convex polygon
+// (vertices relative to the receiver), clipped to the receiver's front half space.
+float polygon_form_factor(vec3 src[8], int n_src, vec3 n) {
+    vec3 poly[9];
     int count = 0;
-    for (int i = 0; i < 4; ++i) {  // Sutherland-Hodgman against dot(n, r) >= 0
-        vec3 a = quad[i], b = quad[(i + 1) % 4];
+    for (int i = 0; i < n_src; ++i) {  // Sutherland-Hodgman against dot(n, r) >= 0
+        vec3 a = src[i], b = src[(i + 1) % n_src];
         float da = dot(n, a), db = dot(n, b);
         if (da >= 0.0) poly[count++] = a;
         if ((da >= 0.0) != (db >= 0.0)) poly[count++] = a + (b - a) * (da / (da - db));
@@ -129,30 +128,20 @@ float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
 }
 
 // Near field: the disc approximation of a whole shooter block falls far below the true
-// form factor close to it (at a contact edge it tends to 0 while the truth stays finite).
-// There the block is resolved into its own texel elements (each shooting the block's
-// average radiosity, as substructuring does), the closest of them as exact polygons.
-uniform ivec2 u_block_range;  // the shooter block's elements: first, count
-const float NEAR_BLOCK = 8.0;   // squared distance / block area below which to resolve
-const float NEAR_TEXEL = 4.0;   // squared distance / texel area below which to use polygons
+// form factor close to it (at a contact edge it tends to 0 while the truth stays finite),
+// and its errors there set how much energy a shot gains or loses, which high reflectances
+// multiply by 1/(1-rho). The block shoots one (average) radiosity, so the exact answer is
+// the form factor to the block's own surface: its square clipped to the triangle
+// (atlas/tile_polygon.cpp), as a polygon.
+uniform vec3 u_block_poly[8];  // vertices relative to the block centre u_origin
+uniform int u_block_poly_count;
+uniform float u_near_block;  // squared distance / block area below which to use the polygon
 
 float near_form_factor(vec3 x, vec3 n) {
-    Tri t = tris[u_skip_tri];
-    vec3 tx = t.texel_x.xyz, ty = t.texel_y.xyz;
-    float full = length(cross(tx, ty));
-    float f = 0.0;
-    for (int i = 0; i < u_block_range.y; ++i) {
-        Elem src = elems[u_block_range.x + i];
-        vec3 v = src.pos_area.xyz - x;
-        float a = src.pos_area.w;
-        if (dot(v, v) < NEAR_TEXEL * a) {
-            float k = 0.5 * sqrt(a / max(full, 1e-30));
-            f += polygon_form_factor(v, k * tx, k * ty, n);
-        } else {
-            f += disc_form_factor(v, a, n, u_shooter_normal);
-        }
-    }
-    return f;
+    vec3 rel[8];
+    vec3 c = u_origin - x;
+    for (int i = 0; i < 8; ++i) rel[i] = c + u_block_poly[i];
+    return polygon_form_factor(rel, u_block_poly_count, n);
 }
 
 void main() {
@@ -168,7 +157,7 @@ void main() {
         float d2 = dot(v, v);
         if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
         float f;
-        if (d2 < NEAR_BLOCK * u_shooter_area) {
+        if (d2 < u_near_block * u_shooter_area && u_block_poly_count >= 3) {
             f = near_form_factor(x, n);
         } else {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2

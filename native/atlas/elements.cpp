@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "atlas/tile_polygon.h"
+
 namespace rb {
 namespace {
 
@@ -70,31 +72,9 @@ glm::vec2 element_barycentrics(const TriangleTile& tile, glm::ivec2 texel) {
     return {float(b[1]), float(b[2])};
 }
 
-// Area (texels²) of the texel square ∩ the triangle in tile space: Sutherland-Hodgman
-// clipping of the square by the triangle's three edges.
+// Area (texels²) of the texel square ∩ the triangle in tile space.
 double texel_coverage(const TriangleTile& tile, glm::ivec2 texel) {
-    std::vector<glm::dvec2> poly = {glm::dvec2(texel), glm::dvec2(texel) + glm::dvec2(1, 0),
-                                    glm::dvec2(texel) + glm::dvec2(1, 1), glm::dvec2(texel) + glm::dvec2(0, 1)};
-    glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
-    double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
-    for (int k = 0; k < 3 && !poly.empty(); ++k) {
-        glm::dvec2 a = q[k], b = q[(k + 1) % 3];
-        auto side = [&](glm::dvec2 p) { return ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) * orient; };
-        std::vector<glm::dvec2> out;
-        for (size_t i = 0; i < poly.size(); ++i) {
-            glm::dvec2 p = poly[i], r = poly[(i + 1) % poly.size()];
-            double sp = side(p), sr = side(r);
-            if (sp >= 0) out.push_back(p);
-            if ((sp >= 0) != (sr >= 0)) out.push_back(p + (r - p) * (sp / (sp - sr)));
-        }
-        poly.swap(out);
-    }
-    double a2 = 0.0;
-    for (size_t i = 0; i < poly.size(); ++i) {
-        const auto &p = poly[i], &r = poly[(i + 1) % poly.size()];
-        a2 += p.x * r.y - p.y * r.x;
-    }
-    return 0.5 * std::fabs(a2);
+    return polygon_area(square_in_triangle(tile, glm::dvec2(texel), 1.0));
 }
 
 // Element areas (paper 3: triangle area / occupied texels, refined): each element gets the

@@ -6,6 +6,7 @@
 namespace rb {
 
 enum class Units { Radiometric, Photometric };
+enum class FormFactor { Polygon, Disc };
 
 struct Settings {
     int tile_size = 32;             // texels per triangle tile edge, power of two (paper: 2^n)
@@ -35,13 +36,16 @@ struct Settings {
     double subdivision_lower = 0.05;  // b_l: below, the triangle is (nearly) all in shadow
     double subdivision_upper = 0.95;  // b_u: above, the shadow boundary on it is short
     int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
-    // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), for
-    // shooter elements outside the near field (which is resolved texel by texel). w = 1 is
-    // the paper's disc approximation: one shot in a closed cube delivers 99.4-99.7% of its
-    // power (furnace ρ=0.5: 0.52% RMS, energy balance 0.989). w = 0.5 delivers
-    // 99.8-100.1% (furnace 0.18% RMS, balance 0.998), which matters once high reflectances
-    // multiply the per-shot loss by 1/(1-ρ), but gains up to 0.3% per shot on coarse tiles
-    // (8 texels); w = 0 (point kernel) gains 0.1-0.3%. Default: the paper's, never gaining.
+    // Element-to-receiver form factors. Polygon (default): the exact point-to-polygon form
+    // factor (Lambert's contour integral) from each receiver to the shooter block's own
+    // surface, its texel square clipped to the triangle: one shot in a closed cube delivers
+    // 100.000% of its power at tile 8-16 (99.999% at 32), so high reflectances have no per-
+    // shot loss to multiply by 1/(1-rho). Disc: the paper's eq. 2 beyond 8 block areas
+    // (polygon inside), 99.65-99.84% per shot; measured no faster on llvmpipe.
+    FormFactor form_factor = FormFactor::Polygon;
+    // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), in
+    // FormFactor::Disc mode. w = 1 is the paper's (never gains energy); w = 0 the point
+    // kernel, which gains 0.2% per shot in a closed cube.
     double disc_weight = 1.0;
     // Scale every element shot so the receivers take exactly the cosine-weighted, front-
     // facing covered part of the shooter's hemisphere in its (tessellated) visibility map:

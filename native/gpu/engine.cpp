@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "atlas/tile_polygon.h"
 #include "core/planner.h"
 #include "gpu/post_pass.h"
 #include "gpu/preprocess_pass.h"
@@ -15,6 +16,13 @@ namespace rb::gpu {
 namespace {
 
 constexpr int k_mode_element = 0, k_mode_point = 1, k_mode_directional = 2;
+// Receivers closer to a shooter block than sqrt(k * block area) get the exact polygon form
+// factor (gather.comp), the rest the disc approximation (eq. 2). FormFactor::Disc: k = 8, the
+// near field only. FormFactor::Polygon: k = 1e4 (100 block sizes), where the disc term is
+// within ~1e-4 of the polygon, while the contour integral in float32 loses digits to
+// cancellation as d²/A grows (a 1 mm emitter 1 m away, d²/A = 1e7: +0.1% RMS; 1e8: 44%).
+constexpr float k_near_block = 8.0f;
+constexpr float k_polygon_range = 1e4f;
 
 double lum(const glm::vec4& c) { return 0.3 * c.x + 0.59 * c.y + 0.11 * c.z; }
 
@@ -290,7 +298,17 @@ void Engine::shoot_triangle(int tri) {
         set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
         set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
         set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-        set_uniform(m_gather, "u_block_range", glm::ivec2(int(s.range.x), int(s.range.y)));
+        const TriangleRef ref = m_set.tri_refs[tri];
+        const glm::vec4 first = m_set.elems[size_t(s.range.x)].bary;
+        const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri],
+                                        glm::ivec2(int(first.z), int(first.w)), m_settings.shoot_level);
+        // Offsets from the block centre, in double here: the shader adds them to (centre - x),
+        // so a small block far from the origin keeps its shape in float32.
+        std::vector<glm::vec3> offsets;
+        for (const auto& v : poly) offsets.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
+        set_uniform(m_gather, "u_block_poly", offsets);
+        set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
+        set_uniform(m_gather, "u_near_block", m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block);
         set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
         set_uniform(m_gather, "u_deferred", m_settings.normalize_shots ? 1 : 0);
         gather_common(view, tri);

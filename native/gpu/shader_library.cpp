@@ -109,6 +109,9 @@ void set_uniform(const Program& p, const char* name, const glm::vec3& v) {
 void set_uniform(const Program& p, const char* name, const glm::mat3& v) {
     glProgramUniformMatrix3fv(p.id(), glGetUniformLocation(p.id(), name), 1, GL_FALSE, &v[0][0]);
 }
+void set_uniform(const Program& p, const char* name, const std::vector<glm::vec3>& v) {
+    if (!v.empty()) glProgramUniform3fv(p.id(), glGetUniformLocation(p.id(), name), GLsizei(v.size()), &v[0].x);
+}
 void set_uniform(const Program& p, const char* name, const glm::mat4& v) {
     glProgramUniformMatrix4fv(p.id(), glGetUniformLocation(p.id(), name), 1, GL_FALSE, &v[0][0]);
 }

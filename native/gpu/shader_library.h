@@ -22,6 +22,7 @@ void set_uniform(const Program& p, const char* name, const glm::vec2& v);
 void set_uniform(const Program& p, const char* name, const glm::ivec2& v);
 void set_uniform(const Program& p, const char* name, const glm::vec3& v);
 void set_uniform(const Program& p, const char* name, const glm::mat3& v);
+void set_uniform(const Program& p, const char* name, const std::vector<glm::vec3>& v);  // vec3 array
 void set_uniform(const Program& p, const char* name, const glm::mat4& v);
 
 // 2-D dispatch covering `items` invocations of a 1-D workgroup of `local` (x limit 65535).

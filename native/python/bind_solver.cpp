@@ -93,7 +93,8 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, bool normalize, bool match_maps) {
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, bool normalize, bool match_maps,
+                       const std::string& form_factor) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -108,6 +109,9 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     if (units == "radiometric") s.units = Units::Radiometric;
     else if (units == "photometric") s.units = Units::Photometric;
     else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
+    if (form_factor == "polygon") s.form_factor = FormFactor::Polygon;
+    else if (form_factor == "disc") s.form_factor = FormFactor::Disc;
+    else throw InputError("form_factor must be 'polygon' or 'disc', got '" + form_factor + "'");
     s.dilation_passes = dilation;
     s.disc_weight = disc_weight;
     s.texels_per_metre = density;
@@ -150,7 +154,8 @@ void bind_solver(py::module_& m) {
              py::arg("disc_weight") = 1.0,
              py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
-             py::arg("normalize_shots") = false, py::arg("match_normal_maps") = false)
+             py::arg("normalize_shots") = false, py::arg("match_normal_maps") = false,
+             py::arg("form_factor") = "polygon")
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -165,6 +170,9 @@ void bind_solver(py::module_& m) {
         .def_readonly("normalize_shots", &Settings::normalize_shots)
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
+        })
+        .def_property_readonly("form_factor", [](const Settings& s) {
+            return s.form_factor == FormFactor::Polygon ? "polygon" : "disc";
         })
         .def_property_readonly("units", [](const Settings& s) {
             return s.units == Units::Photometric ? "photometric" : "radiometric";

@@ -75,7 +75,6 @@ KNOWN_LOSS = pytest.mark.xfail(strict=True, reason=(
     "rho >= 0.99 multiplies that by ~1/(1-rho), and the run is time-limited"))
 
 
-@KNOWN_LOSS
 @pytest.mark.parametrize("rho", [0.99, 0.999])
 def test_high_reflectance_furnace_with_ambient(rho):
     """Closed cube, every face emits E = 1 and reflects rho: B = E/(1-rho) = 100 or 1000.

@@ -1,0 +1,57 @@
+#include "atlas/tile_polygon.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rb {
+
+std::vector<glm::dvec2> square_in_triangle(const TriangleTile& tile, glm::dvec2 origin, double size) {
+    // Sutherland-Hodgman: the square clipped by the triangle's three edges.
+    std::vector<glm::dvec2> poly = {origin, origin + glm::dvec2(size, 0), origin + glm::dvec2(size, size),
+                                    origin + glm::dvec2(0, size)};
+    glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
+    double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
+    for (int k = 0; k < 3 && !poly.empty(); ++k) {
+        glm::dvec2 a = q[k], b = q[(k + 1) % 3];
+        auto side = [&](glm::dvec2 p) { return ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) * orient; };
+        std::vector<glm::dvec2> out;
+        for (size_t i = 0; i < poly.size(); ++i) {
+            glm::dvec2 p = poly[i], r = poly[(i + 1) % poly.size()];
+            double sp = side(p), sr = side(r);
+            if (sp >= 0) out.push_back(p);
+            if ((sp >= 0) != (sr >= 0)) out.push_back(p + (r - p) * (sp / (sp - sr)));
+        }
+        poly.swap(out);
+    }
+    return poly;
+}
+
+double polygon_area(const std::vector<glm::dvec2>& poly) {
+    double a2 = 0.0;
+    for (size_t i = 0; i < poly.size(); ++i) {
+        const auto &p = poly[i], &r = poly[(i + 1) % poly.size()];
+        a2 += p.x * r.y - p.y * r.x;
+    }
+    return 0.5 * std::fabs(a2);
+}
+
+std::vector<glm::dvec3> block_polygon(const TriangleTile& tile, const GpuTri& tri, glm::ivec2 texel, int level) {
+    const glm::ivec2 tile0(tile.x0, tile.y0);
+    const int size = std::min(1 << level, tile.size);
+    const glm::ivec2 local = (texel - tile0) / size * size;
+    const auto poly = square_in_triangle(tile, glm::dvec2(tile0 + local), double(size));
+    // The tile map is affine (elements.cpp): world = p0 + texel_x (q - q0).x + texel_y (q - q0).y.
+    const glm::dvec3 p0(tri.p[0]), tx(tri.texel_x), ty(tri.texel_y);
+    const glm::dvec2 q0(tile.q[0]);
+    std::vector<glm::dvec3> out;
+    for (const auto& q : poly) {
+        glm::dvec2 d = q - q0;
+        const glm::dvec3 w = p0 + tx * d.x + ty * d.y;
+        // Clipping repeats a vertex where an edge passes through a corner: drop repeats.
+        if (out.empty() || glm::any(glm::notEqual(out.back(), w))) out.push_back(w);
+    }
+    while (out.size() > 1 && glm::all(glm::equal(out.front(), out.back()))) out.pop_back();
+    return out;
+}
+
+}  // namespace rb
