@@ -34,6 +34,29 @@ float luminance(vec3 c) { return dot(c, vec3(0.3, 0.59, 0.11)); }
 // shooter's plane stay finite until the clip plane removes them. Depth is the paper's
 // linear depth in distance (Algorithm 1), mapped to [-1, 1] over [near, far].
 // Directional mode: orthographic along -frame[2], xy scaled by ortho_scale.
+// Inverse of the stereographic map: the unit direction (shooter frame) through screen point s.
+vec3 stereographic_direction(vec2 s) {
+    float r2 = dot(s, s);
+    return vec3(2.0 * s, 1.0 - r2) / (1.0 + r2);
+}
+
+// Exact depth of a plane (normal pn through point pp) along the ray through the centre of
+// map texel q, in the map's [0, 1] depth units; -1 when the ray misses the plane or the
+// point is off the map. The map stores it for the surface it shows (visibility.frag) and
+// a receiver computes it for its own plane (gather.comp): both sides then compare the same
+// number, so no depth bias has to absorb interpolation error (a ceiling 1 cm behind a
+// panel used to leak through it).
+float plane_depth(ivec2 q, int res, vec3 pn, vec3 pp, vec3 origin, mat3 frame_t, vec2 near_far) {
+    vec2 s = (vec2(q) + 0.5) / float(res) * 2.0 - 1.0;
+    if (dot(s, s) >= 1.0) return -1.0;
+    vec3 dir = transpose(frame_t) * stereographic_direction(s);
+    float denom = dot(pn, dir);
+    if (denom == 0.0) return -1.0;
+    float t = dot(pn, pp - origin) / denom;
+    if (!(t > 0.0)) return -1.0;
+    return (t - near_far.x) / (near_far.y - near_far.x);
+}
+
 vec4 visibility_clip(vec3 p, vec3 origin, mat3 frame_t, vec2 near_far, int mode, vec3 ortho_scale) {
     vec3 v = frame_t * (p - origin);
     if (mode == MODE_DIRECTIONAL) {

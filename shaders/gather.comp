@@ -70,17 +70,27 @@ float distribution(vec3 d) {
 // Receiver back projection: the map is tessellated finely enough (visibility.tesc) to
 // follow the true projection, so the receiver projects its own position exactly; then the
 // depth test with a tolerance, optionally against the 8 neighbouring texels (paper Fig. 3).
+// The receiver's depth at texel q is its own plane's along q's centre ray, the number the
+// map stores when q shows this surface (plane_depth), so a visible receiver matches to
+// float rounding; its own distance where the plane gives none (grazing, orthographic).
 bool visible(Elem el) {
     vec4 clip = visibility_clip(el.pos_area.xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
     if (clip.w <= 0.0) return false;
     vec3 ndc = clip.xyz / clip.w;
     float z = ndc.z * 0.5 + 0.5;
     ivec2 texel = ivec2(floor((ndc.xy * 0.5 + 0.5) * float(u_vis_res)));
+    Tri t = tris[int(el.normal.w)];
+    vec3 pn = cross(t.p[1].xyz - t.p[0].xyz, t.p[2].xyz - t.p[0].xyz);
     int r = u_neighbours != 0 ? 1 : 0;
     for (int dy = -r; dy <= r; ++dy)
         for (int dx = -r; dx <= r; ++dx) {
             ivec2 q = clamp(texel + ivec2(dx, dy), ivec2(0), ivec2(u_vis_res - 1));
-            if (z <= texelFetch(u_depth, q, 0).r + u_depth_tol) return true;
+            float zq = z;
+            if (u_mode != MODE_DIRECTIONAL) {
+                float e = plane_depth(q, u_vis_res, pn, el.pos_area.xyz, u_origin, u_frame_t, u_near_far);
+                if (e >= 0.0 && abs(e - z) < 0.01) zq = e;
+            }
+            if (zq <= texelFetch(u_depth, q, 0).r + u_depth_tol) return true;
         }
     return false;
 }

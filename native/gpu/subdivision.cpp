@@ -27,7 +27,7 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     while (int(m_queries.size()) < 2 * tri_count) m_queries.push_back(make_query());
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
     glViewport(0, 0, m_resolution, m_resolution);
-    bind_visibility_program(m_program, m_vao, view, tri_buffer);
+    bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
     glEnable(GL_DEPTH_CLAMP);
     glEnable(GL_CLIP_DISTANCE0);
     glDisable(GL_CULL_FACE);

@@ -14,7 +14,7 @@ glm::mat3 frame_from_normal(const glm::vec3& n) {
     return glm::transpose(glm::mat3(t, b, n));  // columns t,b,n -> rows
 }
 
-void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view,
+void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view, int resolution,
                              GLuint tri_buffer) {
     glUseProgram(program.id());
     set_uniform(program, "u_origin", view.origin);
@@ -22,6 +22,7 @@ void bind_visibility_program(const Program& program, const VertexArray& vao, con
     set_uniform(program, "u_near_far", view.near_far);
     set_uniform(program, "u_mode", view.mode);
     set_uniform(program, "u_ortho_scale", view.ortho_scale);
+    set_uniform(program, "u_vis_res", resolution);
     glBindVertexArray(vao.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
     glPatchParameteri(GL_PATCH_VERTICES, 3);
@@ -55,7 +56,7 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int t
     glClearBufferfv(GL_DEPTH, 0, &one);
     const float zero[4] = {0, 0, 0, 0};
     glClearBufferfv(GL_COLOR, 0, zero);
-    bind_visibility_program(m_program, m_vao, view, tri_buffer);
+    bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
     glDrawArrays(GL_PATCHES, 0, tri_count * 3);
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);

@@ -21,7 +21,7 @@ glm::mat3 frame_from_normal(const glm::vec3& n);
 
 // Uses the visibility program (visibility.vert/.tesc/.tese/.frag) for this view, with the
 // scene's triangle buffer: shared by the map and the shadow-boundary detector.
-void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view,
+void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view, int resolution,
                              GLuint tri_buffer);
 
 class VisibilityPass {
