@@ -7,6 +7,7 @@ namespace rb {
 
 enum class Units { Radiometric, Photometric };
 enum class FormFactor { Polygon, Disc };
+enum class Switch { Auto, Off, On };  // Auto: the effect planner decides (core/planner.cpp)
 
 struct Settings {
     int tile_size = 32;             // texels per triangle tile edge, power of two (paper: 2^n)
@@ -48,11 +49,15 @@ struct Settings {
     // kernel, which gains 0.2% per shot in a closed cube.
     double disc_weight = 1.0;
     // Scale every element shot so the receivers take exactly the cosine-weighted, front-
-    // facing covered part of the shooter's hemisphere in its (tessellated) visibility map:
-    // energy conservation per shot. Costs 2x per iteration on llvmpipe; worth it at high
-    // reflectance (closed cube ρ = 0.999: mean within 0.01% instead of 82% low), not in an
-    // ordinary room (demo room balance 0.993 with it, 1.002 without). Off by default.
-    bool normalize_shots = false;
+    // facing covered part of the shooter's hemisphere in its visibility map: energy
+    // conservation per shot. Without it a shot gains or loses a few tenths of a per cent
+    // (receivers straddling the shooter's plane, the neighbour check at silhouettes, the
+    // block centre's view), and reflectance multiplies that by up to 1/(1-rho): rho 0.99 room
+    // with a hanging panel, tile 16: +18% mean without, +1.5% with. In scenes of ordinary
+    // reflectance its own error (one view for a whole block) is the larger one: demo room
+    // energy balance 0.9963 with it, 0.9999 without. Auto: on when the area-weighted mean
+    // reflectance is at least 0.9 (the planner's "shot_normalisation").
+    Switch normalize_shots = Switch::Auto;
 
     void validate() const;  // throws InputError naming the field
 };

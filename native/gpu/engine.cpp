@@ -105,6 +105,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
 
     m_stats.effects = plan_effects(scene, m_settings);
+    m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_set.elems.size();
@@ -310,14 +311,15 @@ void Engine::shoot_triangle(int tri) {
         set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
         set_uniform(m_gather, "u_near_block", m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block);
         set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
-        set_uniform(m_gather, "u_deferred", m_settings.normalize_shots ? 1 : 0);
+        set_uniform(m_gather, "u_deferred", m_normalise ? 1 : 0);
         gather_common(view, tri);
-        if (m_settings.normalize_shots) normalise_and_apply(s);
+        if (m_normalise) normalise_and_apply(s);
     }
 }
 
 size_t Engine::partial_count() const {
-    size_t items = std::max(m_set.elems.size(), size_t(m_settings.visibility_resolution) * m_settings.visibility_resolution);
+    const size_t half = size_t(m_settings.visibility_resolution / 2);  // shot_sum.comp samples every second texel
+    size_t items = std::max(m_set.elems.size(), half * half);
     return (items + 255) / 256;
 }
 
@@ -335,9 +337,7 @@ void Engine::normalise_and_apply(const ShooterElement& s) {
     glUseProgram(m_shot_sum.id());
     set_uniform(m_shot_sum, "u_elem_count", n);
     set_uniform(m_shot_sum, "u_vis_res", m_visibility->resolution());
-    set_uniform(m_shot_sum, "u_depth", 0);
     set_uniform(m_shot_sum, "u_front", 1);
-    glBindTextureUnit(0, m_visibility->depth_texture());
     glBindTextureUnit(1, m_visibility->front_texture());
     glDispatchCompute(GLuint(groups), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

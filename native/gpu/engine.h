@@ -59,6 +59,7 @@ private:
 
     const Scene& m_scene;
     Settings m_settings;
+    bool m_normalise = false;  // the planner's shot_normalisation decision
     AtlasLayout m_layout;
     ElementSet m_set;
     std::vector<Emitter> m_emitters;

@@ -93,7 +93,7 @@ py::list page_list(const Result& r, bool irr) {
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, bool normalize, bool match_maps,
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, bool match_maps,
                        const std::string& form_factor) {
     Settings s;
     s.tile_size = tile_size;
@@ -120,7 +120,7 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.subdivision_levels = sub_levels;
     s.subdivision_lower = sub_lo;
     s.subdivision_upper = sub_hi;
-    s.normalize_shots = normalize;
+    s.normalize_shots = normalize.is_none() ? Switch::Auto : (normalize.cast<bool>() ? Switch::On : Switch::Off);
     s.match_normal_maps = match_maps;
     s.validate();
     return s;
@@ -154,7 +154,7 @@ void bind_solver(py::module_& m) {
              py::arg("disc_weight") = 1.0,
              py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
-             py::arg("normalize_shots") = false, py::arg("match_normal_maps") = false,
+             py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
              py::arg("form_factor") = "polygon")
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
@@ -167,7 +167,10 @@ void bind_solver(py::module_& m) {
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
-        .def_readonly("normalize_shots", &Settings::normalize_shots)
+        .def_property_readonly("normalize_shots", [](const Settings& s) -> py::object {
+            if (s.normalize_shots == Switch::Auto) return py::none();
+            return py::bool_(s.normalize_shots == Switch::On);
+        })
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
         })

@@ -33,7 +33,7 @@ def test_every_effect_on_when_needed_and_off_when_not():
     off = effects(base())
     for name in ("emissive_meshes", "light_distribution_textures", "directional_lights",
                  "normal_mapping", "albedo_textures", "adaptive_subdivision", "texel_density",
-                 "normal_map_resolution", "ambient_term", "single_channel"):
+                 "normal_map_resolution", "ambient_term", "single_channel", "shot_normalisation"):
         assert not off[name]["on"], name
     assert off["point_lights"]["on"]
 
@@ -71,3 +71,19 @@ def test_every_effect_on_when_needed_and_off_when_not():
     plane(s, reflectance=(0.7, 0.2, 0.1))
     s.add_point_light((0, 0, 1), 1.0)
     assert "coloured" in effects(s)["single_channel"]["reason"]
+
+
+def test_shot_normalisation_follows_reflectance():
+    """Shot normalisation is on where reflectance would multiply per-shot errors (area-
+    weighted mean >= 0.9) and off below; normalize_shots=True/False overrides the planner."""
+    def scene(rho):
+        s = rb.Scene()
+        plane(s, reflectance=rho)
+        s.add_point_light((0, 0, 1), 1.0)
+        return s
+    assert not effects(scene(0.89))["shot_normalisation"]["on"]
+    e = effects(scene(0.95))["shot_normalisation"]
+    assert e["on"] and "0.950" in e["reason"]
+    assert not effects(scene(0.95), normalize_shots=False)["shot_normalisation"]["on"]
+    assert effects(scene(0.5), normalize_shots=True)["shot_normalisation"]["on"]
+    assert rb.Settings().normalize_shots is None and rb.Settings(normalize_shots=True).normalize_shots

@@ -70,11 +70,6 @@ def test_closed_cube_conserves_energy():
     assert abs(got.mean() / 2.0 - 1) < 0.05  # B = E/(1-rho) within the same 5%
 
 
-KNOWN_LOSS = pytest.mark.xfail(strict=True, reason=(
-    "known limit: on these coarse tiles (8 texels) one shot delivers 99-100.3% of its power; "
-    "rho >= 0.99 multiplies that by ~1/(1-rho), and the run is time-limited"))
-
-
 @pytest.mark.parametrize("rho", [0.99, 0.999])
 def test_high_reflectance_furnace_with_ambient(rho):
     """Closed cube, every face emits E = 1 and reflects rho: B = E/(1-rho) = 100 or 1000.
@@ -120,35 +115,47 @@ def test_high_reflectance_furnace_with_ambient(rho):
     assert err < tol, f"effective form-factor sum {f_eff:.4f}"
 
 
-@KNOWN_LOSS
 def test_high_reflectance_room_float_vs_double_reference():
-    """Closed room rho = 0.99 lit by a ceiling patch, thousands of GPU iterations (float32
-    accumulation) against the CPU double-precision reference. Without ambient the GPU sum
-    after N iterations can only approach the reference from below; with ambient the
-    displayed estimate must match it. Tolerance: 10% RMS with ambient (same amplification
-    argument as the furnace: at rho = 0.99 a 1e-3 form-factor deficit is ~10%)."""
+    """Closed room rho = 0.99 lit by a panel hanging 1 cm below the ceiling (its black back
+    faces the ceiling across the gap), thousands of GPU iterations (float32 accumulation)
+    against the CPU double-precision reference. Default settings: the planner turns shot
+    normalisation on at this reflectance (without it the few-tenths-of-a-per-cent gain of
+    each shot comes back x1/(1-rho): +7% mean here, +18% on 16-texel tiles). With ambient
+    the displayed estimate must match the reference although the run is time-limited.
+    Tolerances: mean 5%, 10% RMS over the room except the ceiling right over the panel,
+    where an 8-texel tile (25 cm texels) cannot resolve the 1 cm gap's shadow (the
+    reference's 12 cm elements barely do: 0.01 there against ~6 elsewhere)."""
     rho = 0.99
     scene = rb.Scene()
     P, T = box((-1, -1, 0), (1, 1, 2), 1)
     room = scene.add_mesh(P, T, reflectance=rho)
     Pe, Te = grid(0.3, 1, z=1.99, down=True)
     scene.add_mesh(Pe, Te, reflectance=0.0, emission=10.0)
-    ref = rb.reference_solve(scene, subdivisions=4, source_samples=8)
-    pts = random_points(np.random.default_rng(7), len(T), 80)
-    want = ref.sample(room, *pts)
-    result, conv = run_stepwise(scene, rb.Settings(tile_size=8, target_convergence=0.9999,
-                                                   max_iterations=3000, time_limit_s=8.0,
-                                                   ambient=True), 500, 6)
-    got = result.sample(room, *pts)
-    err = rel_rms(got[:, 0], want[:, 0])
-    # Bound: total emitted 0.36 W into a 24 m^2 room that absorbs 1%: the room average is
-    # 0.36 / (24 * 0.01) = 1.5 W/m^2; no point may exceed a few times that.
-    print(f"rho 0.99 room: ref mean {want.mean():.4g} (sweeps {ref.stats['sweeps']}), "
-          f"GPU {got.mean():.4g} after {result.stats['iterations']} it, RMS {100 * err:.2f}%")
+    ref = rb.reference_solve(scene, subdivisions=8, source_samples=8)
+    assert ref.stats["converged"]
+    tri, bary = random_points(np.random.default_rng(7), len(T), 120)
+    want = ref.sample(room, tri, bary)[:, 0]
+    settings = rb.Settings(tile_size=8, target_convergence=0.9999, max_iterations=3000,
+                           time_limit_s=8.0, ambient=True)
+    result, conv = run_stepwise(scene, settings, 500, 6)
+    s = result.stats
+    assert s["effects"]["shot_normalisation"]["on"], s["effects"]["shot_normalisation"]
+    got = result.sample(room, tri, bary)[:, 0]
+    x = np.einsum("k,kj->kj", 1 - bary.sum(1), P[T[tri, 0]]) + bary[:, :1] * P[T[tri, 1]] \
+        + bary[:, 1:] * P[T[tri, 2]]
+    over_panel = (x[:, 2] > 1.999) & (np.abs(x[:, 0]) < 0.45) & (np.abs(x[:, 1]) < 0.45)
+    err = rel_rms(got[~over_panel], want[~over_panel])
+    mean_err = got.mean() / want.mean() - 1
+    print(f"rho 0.99 room: ref mean {want.mean():.4g} (sweeps {ref.stats['sweeps']}), GPU "
+          f"{got.mean():.4g} ({100 * mean_err:+.2f}%) after {s['iterations']} it, shot "
+          f"{100 * conv[-1]:.1f}%, RMS {100 * err:.2f}% over {int((~over_panel).sum())} points")
     assert np.all(np.isfinite(got))
     assert_residual_never_increases(conv)
-    assert_energy_not_gained(result.stats)
-    assert got.max() <= 3 * 1.5  # energy bound (comment above), generous for hot spots
+    assert_energy_not_gained(s)
+    # Bound: 3.6 W emitted; the panel front (0.36 m^2, black) and 1% of the 24 m^2 room absorb,
+    # so the mean irradiance is below 3.6 / 0.24 = 15 W/m^2; no point may exceed a few times it.
+    assert got.max() <= 3 * 15.0
+    assert abs(mean_err) < 0.05  # see docstring
     assert err < 0.10  # see docstring
 
 
