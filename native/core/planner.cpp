@@ -8,7 +8,10 @@
 namespace rb {
 namespace {
 
-constexpr double k_normalise_reflectance = 0.9;  // Settings::normalize_shots (Auto)
+// Settings::normalize_shots (Auto). Measured against the reference: office (rho 0.9 room,
+// mean 0.887 with its black panel) bias +2.7% -> -0.8% with it; Cornell room (mean 0.60)
+// +0.2% -> -2.8%: below, the block-centre view it scales to costs more than it saves.
+constexpr double k_normalise_reflectance = 0.85;
 
 std::string count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
 
@@ -97,7 +100,7 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                           fixed(1.0 / std::max(1.0 - rho, 1e-4), 0) + " times";
         if (settings.normalize_shots == Switch::Auto)
             why += on ? ", so every shot is scaled to its map's covered hemisphere"
-                      : "; below 0.9 per-shot scaling costs more accuracy than it saves";
+                      : "; below 0.85 per-shot scaling costs more accuracy than it saves";
         else
             why = (on ? "on" : "off") + std::string(" (normalize_shots = ") + (on ? "True" : "False") + "), " + why;
         plan.push_back({"shot_normalisation", on, why});

@@ -56,7 +56,7 @@ struct Settings {
     // with a hanging panel, tile 16: +18% mean without, +1.5% with. In scenes of ordinary
     // reflectance its own error (one view for a whole block) is the larger one: demo room
     // energy balance 0.9963 with it, 0.9999 without. Auto: on when the area-weighted mean
-    // reflectance is at least 0.9 (the planner's "shot_normalisation").
+    // reflectance is at least 0.85 (the planner's "shot_normalisation", planner.cpp).
     Switch normalize_shots = Switch::Auto;
 
     void validate() const;  // throws InputError naming the field

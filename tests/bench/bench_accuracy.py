@@ -102,6 +102,28 @@ def cornell():
             "bounces": 64}
 
 
+def office():
+    # The hard case of the stability suite at a bright office's reflectance: white room
+    # rho = 0.9 (mean 0.887 with the panel: the planner turns shot normalisation on), a 0.6 m
+    # panel hanging 1 cm under the ceiling with its black back across the gap. Truth: the CPU
+    # reference, 16x16 elements per triangle (8x8 differs from it by 1.6% in the mean).
+    P, T = scenes.box((-1, -1, 0), (1, 1, 2), 1)
+    Pe, Te = scenes.grid(0.3, 1, z=1.99, down=True)
+    meshes = [_mesh("room", P, T, np.full((len(T), 3), 0.9), receiver=True),
+              _mesh("panel", Pe, Te, 0.0, 10.0)]
+    rng = np.random.default_rng(5)
+    tri = rng.integers(0, len(T), 300)
+    bary = rng.dirichlet((2, 2, 2), 300)[:, 1:]
+
+    def truth():
+        t0 = time.perf_counter()
+        ref = rb.reference_solve(build(meshes, []), subdivisions=16, source_samples=8)
+        print(f"  reference solve (16x16 per triangle): {time.perf_counter() - t0:.1f} s", flush=True)
+        return ref.sample(0, tri, bary) @ LUM
+    return {"meshes": meshes, "lights": [], "tri": tri, "bary": bary, "truth": truth,
+            "bounces": 128}
+
+
 def furnace():
     e, rho = 1.0, 0.5
     P, T = scenes.box((-1, -1, -1), (1, 1, 1), 2)
@@ -141,8 +163,15 @@ SCENES = {
     "cornell": (cornell, dict(tile_size=16, target_convergence=0.99),
                 [dict(tile_size=8), dict(shoot_level=2), dict(visibility_resolution=128),
                  dict(visibility_resolution=1024), dict(target_convergence=0.9),
-                 dict(target_convergence=0.999)],
+                 dict(target_convergence=0.999), dict(subdivision_levels=1),
+                 dict(subdivision_levels=2), dict(form_factor="disc")],
                 [4, 16, 64, 256, 1024]),
+    "office": (office, dict(tile_size=16, target_convergence=0.99),
+               [dict(tile_size=8), dict(tile_size=32), dict(shoot_level=2),
+                dict(target_convergence=0.9), dict(target_convergence=0.999),
+                dict(normalize_shots=False), dict(form_factor="disc"),
+                dict(subdivision_levels=1)],
+               [4, 16, 64, 256, 1024]),
     "furnace": (furnace, dict(tile_size=16, target_convergence=0.99),
                 [dict(tile_size=8), dict(target_convergence=0.9),
                  dict(target_convergence=0.999)],

@@ -75,13 +75,13 @@ def test_every_effect_on_when_needed_and_off_when_not():
 
 def test_shot_normalisation_follows_reflectance():
     """Shot normalisation is on where reflectance would multiply per-shot errors (area-
-    weighted mean >= 0.9) and off below; normalize_shots=True/False overrides the planner."""
+    weighted mean >= 0.85) and off below; normalize_shots=True/False overrides the planner."""
     def scene(rho):
         s = rb.Scene()
         plane(s, reflectance=rho)
         s.add_point_light((0, 0, 1), 1.0)
         return s
-    assert not effects(scene(0.89))["shot_normalisation"]["on"]
+    assert not effects(scene(0.84))["shot_normalisation"]["on"]
     e = effects(scene(0.95))["shot_normalisation"]
     assert e["on"] and "0.950" in e["reason"]
     assert not effects(scene(0.95), normalize_shots=False)["shot_normalisation"]["on"]
