@@ -44,8 +44,8 @@ struct Settings {
     // shot loss to multiply by 1/(1-rho). Disc: the paper's eq. 2 beyond 8 block areas
     // (polygon inside), 99.65-99.84% per shot; measured no faster on llvmpipe.
     FormFactor form_factor = FormFactor::Polygon;
-    // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), in
-    // FormFactor::Disc mode. w = 1 is the paper's (never gains energy); w = 0 the point
+    // Weight w of the disc term in eq. 2's denominator, A cosθi cosθj / (πd² + w·A), where
+    // eq. 2 is used (Disc: beyond 8 block areas; Polygon: beyond 100 block sizes). w = 1 is the paper's (never gains energy); w = 0 the point
     // kernel, which gains 0.2% per shot in a closed cube.
     double disc_weight = 1.0;
     // Scale every element shot so the receivers take exactly the cosine-weighted, front-
