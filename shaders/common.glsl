@@ -34,25 +34,18 @@ float luminance(vec3 c) { return dot(c, vec3(0.3, 0.59, 0.11)); }
 // shooter's plane stay finite until the clip plane removes them. Depth is the paper's
 // linear depth in distance (Algorithm 1), mapped to [-1, 1] over [near, far].
 // Directional mode: orthographic along -frame[2], xy scaled by ortho_scale.
-// Inverse of the stereographic map: the unit direction (shooter frame) through screen point s.
-vec3 stereographic_direction(vec2 s) {
+// Exact depth of a plane along the stereographic ray through screen point s, in the map's
+// [0, 1] depth units; -1 when the ray misses the plane or s is off the map. The plane is
+// given in the shooter frame (n.v = w, v relative to the origin). The map stores it for
+// the surface each texel shows (visibility.frag, at the texel centre) and a receiver
+// computes it for its own plane at the same centres (gather.comp): both sides compare the
+// same number, so no depth bias has to absorb interpolation error (a ceiling 1 cm behind a
+// hanging panel used to leak through it). The ray of s is (2s, 1 - r²) / (1 + r²).
+float plane_depth(vec2 s, vec4 plane, vec2 near_far) {
     float r2 = dot(s, s);
-    return vec3(2.0 * s, 1.0 - r2) / (1.0 + r2);
-}
-
-// Exact depth of a plane (normal pn through point pp) along the ray through the centre of
-// map texel q, in the map's [0, 1] depth units; -1 when the ray misses the plane or the
-// point is off the map. The map stores it for the surface it shows (visibility.frag) and
-// a receiver computes it for its own plane (gather.comp): both sides then compare the same
-// number, so no depth bias has to absorb interpolation error (a ceiling 1 cm behind a
-// panel used to leak through it).
-float plane_depth(ivec2 q, int res, vec3 pn, vec3 pp, vec3 origin, mat3 frame_t, vec2 near_far) {
-    vec2 s = (vec2(q) + 0.5) / float(res) * 2.0 - 1.0;
-    if (dot(s, s) >= 1.0) return -1.0;
-    vec3 dir = transpose(frame_t) * stereographic_direction(s);
-    float denom = dot(pn, dir);
-    if (denom == 0.0) return -1.0;
-    float t = dot(pn, pp - origin) / denom;
+    float denom = dot(plane.xyz, vec3(2.0 * s, 1.0 - r2));  // times (1 + r2), see below
+    if (r2 >= 1.0 || denom == 0.0) return -1.0;
+    float t = plane.w * (1.0 + r2) / denom;
     if (!(t > 0.0)) return -1.0;
     return (t - near_far.x) / (near_far.y - near_far.x);
 }

@@ -73,25 +73,31 @@ float distribution(vec3 d) {
 // The receiver's depth at texel q is its own plane's along q's centre ray, the number the
 // map stores when q shows this surface (plane_depth), so a visible receiver matches to
 // float rounding; its own distance where the plane gives none (grazing, orthographic).
+// passes: whether texel q shows the receiver (plane, own depth z) or something behind it.
+bool passes(ivec2 q, vec4 plane, float z) {
+    q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
+    if (u_mode != MODE_DIRECTIONAL) {
+        float e = plane_depth((vec2(q) + 0.5) / float(u_vis_res) * 2.0 - 1.0, plane, u_near_far);
+        if (e >= 0.0 && abs(e - z) < 0.01) z = e;
+    }
+    return z <= texelFetch(u_depth, q, 0).r + u_depth_tol;
+}
+
 bool visible(Elem el) {
     vec4 clip = visibility_clip(el.pos_area.xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
     if (clip.w <= 0.0) return false;
     vec3 ndc = clip.xyz / clip.w;
     float z = ndc.z * 0.5 + 0.5;
     ivec2 texel = ivec2(floor((ndc.xy * 0.5 + 0.5) * float(u_vis_res)));
-    Tri t = tris[int(el.normal.w)];
-    vec3 pn = cross(t.p[1].xyz - t.p[0].xyz, t.p[2].xyz - t.p[0].xyz);
-    int r = u_neighbours != 0 ? 1 : 0;
-    for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-            ivec2 q = clamp(texel + ivec2(dx, dy), ivec2(0), ivec2(u_vis_res - 1));
-            float zq = z;
-            if (u_mode != MODE_DIRECTIONAL) {
-                float e = plane_depth(q, u_vis_res, pn, el.pos_area.xyz, u_origin, u_frame_t, u_near_far);
-                if (e >= 0.0 && abs(e - z) < 0.01) zq = e;
-            }
-            if (zq <= texelFetch(u_depth, q, 0).r + u_depth_tol) return true;
-        }
+    int ti = int(el.normal.w);  // members read one by one: a whole Tri is 7 vec4 per receiver
+    vec3 p0 = tris[ti].p[0].xyz;
+    vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
+    vec4 plane = vec4(u_frame_t * pn, dot(pn, el.pos_area.xyz - u_origin));  // as visibility.tese
+    if (passes(texel, plane, z)) return true;  // most visible receivers pass on their own texel
+    if (u_neighbours == 0) return false;
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+            if ((dx != 0 || dy != 0) && passes(texel + ivec2(dx, dy), plane, z)) return true;
     return false;
 }
 

@@ -6,9 +6,8 @@
 // so only front faces count towards the coverage a shot is normalised to (shot_sum.comp).
 in vec3 t_world;
 flat in vec3 t_normal;
-flat in vec3 t_corner;
+flat in vec4 t_plane;
 uniform vec3 u_origin;
-uniform mat3 u_frame_t;
 uniform vec2 u_near_far;
 uniform int u_mode;
 uniform int u_vis_res;
@@ -17,7 +16,9 @@ void main() {
     o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.0;
     float z = gl_FragCoord.z;
     if (u_mode != MODE_DIRECTIONAL) {  // orthographic depth is linear: already exact
-        float e = plane_depth(ivec2(gl_FragCoord.xy), u_vis_res, t_normal, t_corner, u_origin, u_frame_t, u_near_far);
+        // The texel centre's screen point, as gather.comp computes it.
+        vec2 s = (floor(gl_FragCoord.xy) + 0.5) / float(u_vis_res) * 2.0 - 1.0;
+        float e = plane_depth(s, t_plane, u_near_far);
         // Grazing rays (the plane nearly contains them) fall back to the interpolation.
         if (e >= 0.0 && abs(e - z) < 0.01) z = e;
     }
