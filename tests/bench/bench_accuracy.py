@@ -87,19 +87,23 @@ def cornell():
     meshes = [_mesh("room", P, T, rho, receiver=True),
               _mesh("lamp", Pe, Te, 0.0, (40.0, 36.0, 30.0)),
               _mesh("block", Pb, Tb, 0.7)]
-    rng = np.random.default_rng(3)
-    tri = rng.integers(0, len(T), 300)
+    return _reference_scene(meshes, len(T), 3, 64, subdivisions=6, source_samples=4)
+
+
+def _reference_scene(meshes, tri_count, seed, bounces, **solve):
+    """A room whose truth is the CPU reference on mesh 0, at 300 fixed random points."""
+    rng = np.random.default_rng(seed)
+    tri = rng.integers(0, tri_count, 300)
     bary = rng.dirichlet((2, 2, 2), 300)[:, 1:]
 
     def truth():
         t0 = time.perf_counter()
-        ref = rb.reference_solve(build(meshes, []), subdivisions=6, source_samples=4)
-        b = ref.sample(0, tri, bary) @ LUM
-        print(f"  reference solve (6x6 per triangle): {time.perf_counter() - t0:.1f} s, "
-              f"{ref.stats['elements']} elements", flush=True)
-        return b
+        ref = rb.reference_solve(build(meshes, []), **solve)
+        print(f"  reference solve ({solve['subdivisions']}x{solve['subdivisions']} per triangle): "
+              f"{time.perf_counter() - t0:.1f} s, {ref.stats['elements']} elements", flush=True)
+        return ref.sample(0, tri, bary) @ LUM
     return {"meshes": meshes, "lights": [], "tri": tri, "bary": bary, "truth": truth,
-            "bounces": 64}
+            "bounces": bounces}
 
 
 def office():
@@ -111,17 +115,7 @@ def office():
     Pe, Te = scenes.grid(0.3, 1, z=1.99, down=True)
     meshes = [_mesh("room", P, T, np.full((len(T), 3), 0.9), receiver=True),
               _mesh("panel", Pe, Te, 0.0, 10.0)]
-    rng = np.random.default_rng(5)
-    tri = rng.integers(0, len(T), 300)
-    bary = rng.dirichlet((2, 2, 2), 300)[:, 1:]
-
-    def truth():
-        t0 = time.perf_counter()
-        ref = rb.reference_solve(build(meshes, []), subdivisions=16, source_samples=8)
-        print(f"  reference solve (16x16 per triangle): {time.perf_counter() - t0:.1f} s", flush=True)
-        return ref.sample(0, tri, bary) @ LUM
-    return {"meshes": meshes, "lights": [], "tri": tri, "bary": bary, "truth": truth,
-            "bounces": 128}
+    return _reference_scene(meshes, len(T), 5, 128, subdivisions=16, source_samples=8)
 
 
 def furnace():
