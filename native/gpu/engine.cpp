@@ -269,11 +269,22 @@ void Engine::shoot_emitter(const Emitter& e) {
     }
 }
 
+int Engine::shoot_level_of(int tri) const {
+    // Subdivision refines receivers (where the shadow boundary is), not shooters: a refined
+    // tile shoots from blocks of the same world size as before, so it costs no extra shots
+    // (shooting from 4x the blocks per level made the Cornell room's solve 4.5x slower).
+    const TriangleRef r = m_set.tri_refs[tri];
+    int level = m_settings.shoot_level;
+    for (int size = m_set.tris[tri].info.w; size > m_base_sizes[r.mesh][r.triangle]; size >>= 1) ++level;
+    return level;
+}
+
 std::vector<ShooterElement> Engine::build_shooters(int tri) {
-    const int per_row = std::max(m_set.tris[tri].info.w >> m_settings.shoot_level, 1);
+    const int level = shoot_level_of(tri);
+    const int per_row = std::max(m_set.tris[tri].info.w >> level, 1);
     glUseProgram(m_shooter_build.id());
     set_uniform(m_shooter_build, "u_tri", tri);
-    set_uniform(m_shooter_build, "u_level", m_settings.shoot_level);
+    set_uniform(m_shooter_build, "u_level", level);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
@@ -302,7 +313,7 @@ void Engine::shoot_triangle(int tri) {
         const TriangleRef ref = m_set.tri_refs[tri];
         const glm::vec4 first = m_set.elems[size_t(s.range.x)].bary;
         const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri],
-                                        glm::ivec2(int(first.z), int(first.w)), m_settings.shoot_level);
+                                        glm::ivec2(int(first.z), int(first.w)), shoot_level_of(tri));
         // Offsets from the block centre, in double here: the shader adds them to (centre - x),
         // so a small block far from the origin keeps its shape in float32.
         std::vector<glm::vec3> offsets;

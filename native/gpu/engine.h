@@ -53,6 +53,7 @@ private:
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
     std::vector<ShooterElement> build_shooters(int tri);
+    int shoot_level_of(int tri) const;  // mip level this triangle shoots from
     void gather_common(const VisibilityView& view, int skip_tri);
     double arrived_power();
     glm::dvec3 ambient() const;

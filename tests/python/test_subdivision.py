@@ -74,3 +74,23 @@ def test_no_shadow_boundary_no_subdivision():
     assert set(r.tile_sizes(floor)) == {16}
     assert not r.stats["effects"]["adaptive_subdivision"]["on"]
     assert "nothing subdivided" in r.stats["effects"]["adaptive_subdivision"]["reason"]
+
+
+def test_refined_triangles_shoot_from_blocks_of_the_same_size():
+    """Subdivision refines receivers, not shooters: a refined floor shoots its reflected
+    light from as many blocks as before (stats["shooter_elements"] equal; shooting from 4x
+    the blocks per level made the Cornell room's solve 4.5x slower), and what reaches the
+    occluder's underside stays finite, positive and below the direct light's bound."""
+    counts = []
+    for levels in (0, 2):
+        s, floor, P, T = scene()
+        r = rb.bake(s, rb.Settings(tile_size=8, max_iterations=9, subdivision_levels=levels))
+        counts.append(r.stats["shooter_elements"])
+        under = r.sample_irradiance(1, np.array([0, 1]), np.full((2, 2), 1 / 3))[:, 0]
+        # Bound: the floor's radiosity is at most rho * I / H^2 (under the light), and a
+        # point's form factors sum to at most 1.
+        assert np.all(np.isfinite(under)) and np.all(under > 0)
+        assert np.all(under <= RHO * I / H_LIGHT ** 2)
+        if levels:
+            assert r.stats["refined_triangles"] > 0
+    assert counts[0] == counts[1], counts
