@@ -20,7 +20,7 @@ struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area
     vec4 normal;    // area-weighted normal (normalised), w = element count
     vec4 power;     // unshot power rgb (W), w = luminance
-    vec4 range;     // x: first element of the block, y: element count (contiguous range)
+    vec4 block;     // x, y: page texel of the block's corner (its outline: atlas/tile_polygon.cpp)
 };
 
 const int MODE_ELEMENT = 0;      // Lambertian area element (disc approximation, eq. 2)
@@ -29,18 +29,10 @@ const int MODE_DIRECTIONAL = 2;  // parallel light (orthographic map)
 
 float luminance(vec3 c) { return dot(c, vec3(0.3, 0.59, 0.11)); }
 
-// Stereographic hemisphere projection in homogeneous form: x/w = v.x/(|v| + v.z) is the
-// stereographic map of direction v/|v|; w >= 0 for every direction, so points behind the
-// shooter's plane stay finite until the clip plane removes them. Depth is the paper's
-// linear depth in distance (Algorithm 1), mapped to [-1, 1] over [near, far].
-// Directional mode: orthographic along -frame[2], xy scaled by ortho_scale.
 // Exact depth of a plane along the stereographic ray through screen point s, in the map's
 // [0, 1] depth units; -1 when the ray misses the plane or s is off the map. The plane is
-// given in the shooter frame (n.v = w, v relative to the origin). The map stores it for
-// the surface each texel shows (visibility.frag, at the texel centre) and a receiver
-// computes it for its own plane at the same centres (gather.comp): both sides compare the
-// same number, so no depth bias has to absorb interpolation error (a ceiling 1 cm behind a
-// hanging panel used to leak through it). The ray of s is (2s, 1 - r²) / (1 + r²).
+// given in the shooter frame (n.v = w, v relative to the origin). The ray of s is
+// (2s, 1 - r²) / (1 + r²).
 float plane_depth(vec2 s, vec4 plane, vec2 near_far) {
     float r2 = dot(s, s);
     float denom = dot(plane.xyz, vec3(2.0 * s, 1.0 - r2));  // times (1 + r2), see below
@@ -50,6 +42,25 @@ float plane_depth(vec2 s, vec4 plane, vec2 near_far) {
     return (t - near_far.x) / (near_far.y - near_far.x);
 }
 
+// Screen point (map coordinates in [-1, 1]²) of the centre of texel q.
+vec2 texel_centre(ivec2 q, int res) { return (vec2(q) + 0.5) / float(res) * 2.0 - 1.0; }
+
+// The depth the map stores at texel q for a surface (visibility.frag) and a receiver
+// compares there for its own plane (gather.comp): the plane's exact depth, or the
+// interpolated one where the plane gives none or differs by more than 1% of the range
+// (grazing rays, which the plane nearly contains). Both sides compare the same number, so
+// no depth bias has to absorb interpolation error (a ceiling 1 cm behind a hanging panel
+// used to leak through it).
+float exact_depth(ivec2 q, int res, vec4 plane, vec2 near_far, float interpolated) {
+    float e = plane_depth(texel_centre(q, res), plane, near_far);
+    return (e >= 0.0 && abs(e - interpolated) < 0.01) ? e : interpolated;
+}
+
+// Stereographic hemisphere projection in homogeneous form: x/w = v.x/(|v| + v.z) is the
+// stereographic map of direction v/|v|; w >= 0 for every direction, so points behind the
+// shooter's plane stay finite until the clip plane removes them. Depth is the paper's
+// linear depth in distance (Algorithm 1), mapped to [-1, 1] over [near, far].
+// Directional mode: orthographic along -frame[2], xy scaled by ortho_scale.
 vec4 visibility_clip(vec3 p, vec3 origin, mat3 frame_t, vec2 near_far, int mode, vec3 ortho_scale) {
     vec3 v = frame_t * (p - origin);
     if (mode == MODE_DIRECTIONAL) {

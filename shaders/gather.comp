@@ -71,15 +71,12 @@ float distribution(vec3 d) {
 // follow the true projection, so the receiver projects its own position exactly; then the
 // depth test with a tolerance, optionally against the 8 neighbouring texels (paper Fig. 3).
 // The receiver's depth at texel q is its own plane's along q's centre ray, the number the
-// map stores when q shows this surface (plane_depth), so a visible receiver matches to
+// map stores when q shows this surface (exact_depth), so a visible receiver matches to
 // float rounding; its own distance where the plane gives none (grazing, orthographic).
 // passes: whether texel q shows the receiver (plane, own depth z) or something behind it.
 bool passes(ivec2 q, vec4 plane, float z) {
     q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
-    if (u_mode != MODE_DIRECTIONAL) {
-        float e = plane_depth((vec2(q) + 0.5) / float(u_vis_res) * 2.0 - 1.0, plane, u_near_far);
-        if (e >= 0.0 && abs(e - z) < 0.01) z = e;
-    }
+    if (u_mode != MODE_DIRECTIONAL) z = exact_depth(q, u_vis_res, plane, u_near_far, z);
     return z <= texelFetch(u_depth, q, 0).r + u_depth_tol;
 }
 
@@ -151,9 +148,9 @@ float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
 // (atlas/tile_polygon.cpp), as a polygon.
 uniform vec3 u_block_poly[8];  // vertices relative to the block centre u_origin
 uniform int u_block_poly_count;
-uniform float u_near_block;  // squared distance / block area below which to use the polygon
+uniform float u_polygon_range;  // squared distance / block area below which to use the polygon
 
-float near_form_factor(vec3 x, vec3 n) {
+float block_form_factor(vec3 x, vec3 n) {
     vec3 rel[8];
     vec3 c = u_origin - x;
     for (int i = 0; i < 8; ++i) rel[i] = c + u_block_poly[i];
@@ -173,8 +170,8 @@ void main() {
         float d2 = dot(v, v);
         if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
         float f;
-        if (d2 < u_near_block * u_shooter_area && u_block_poly_count >= 3) {
-            f = near_form_factor(x, n);
+        if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
+            f = block_form_factor(x, n);
         } else {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
         }

@@ -13,12 +13,9 @@ uniform int u_level;
 shared vec4 s_a[64];
 shared vec4 s_b[64];
 shared vec4 s_c[64];
-shared int s_first;
 void main() {
     uint lid = gl_LocalInvocationID.x;
     int block = int(gl_WorkGroupID.x);
-    if (lid == 0u) s_first = 0x7fffffff;
-    barrier();
     Tri t = tris[u_tri];
     int per_row = max(t.info.w >> u_level, 1);
     ivec2 b = ivec2(block % per_row, block / per_row);
@@ -29,7 +26,6 @@ void main() {
         ivec2 local = ivec2(el.bary.zw) - t.tile.xy;
         if ((local >> u_level) != b) continue;
         float area = el.pos_area.w;
-        atomicMin(s_first, e);
         a += vec4(el.pos_area.xyz * area, area);
         n += vec4(el.normal.xyz * area, 1.0);
         pw.rgb += residual[e].rgb * area;
@@ -54,8 +50,8 @@ void main() {
         float len = length(s_b[0].xyz);
         sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
         sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
-        // The block's element range (contiguous, see build_elements), for the gather's near field.
-        sh.range = vec4(float(s_first), s_b[0].w, 0.0, 0.0);
+        // Its corner texel: the gather's exact form factor integrates the block's outline.
+        sh.block = vec4(vec2(t.tile.xy + (b << u_level)), 0.0, 0.0);
         shooters[block] = sh;
     }
 }

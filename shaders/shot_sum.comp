@@ -23,7 +23,7 @@ void main() {
     int half_res = u_vis_res / 2;
     if (i < half_res * half_res) {
         ivec2 t = 2 * ivec2(i % half_res, i / half_res);
-        vec2 s = (vec2(t) + 0.5) / float(u_vis_res) * 2.0 - 1.0;
+        vec2 s = texel_centre(t, u_vis_res);
         float r2 = dot(s, s);
         if (r2 < 1.0) {
             // Stereographic: cosθ = (1-r²)/(1+r²), dω = 4/(1+r²)² dA on the screen.

@@ -1,6 +1,6 @@
 #version 450 core
 // Depth: the exact distance along the texel's centre ray to the triangle's plane
-// (plane_depth, common.glsl), not the rasteriser's interpolation across a tessellated
+// (exact_depth, common.glsl), not the rasteriser's interpolation across a tessellated
 // patch, which is off by up to ~0.2% of the distance. The colour says whether that surface
 // turns its front (receiving) side to the shooter: energy reaching a back face is absorbed,
 // so only front faces count towards the coverage a shot is normalised to (shot_sum.comp).
@@ -14,13 +14,8 @@ uniform int u_vis_res;
 layout(location = 0) out float o_front;
 void main() {
     o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.0;
-    float z = gl_FragCoord.z;
-    if (u_mode != MODE_DIRECTIONAL) {  // orthographic depth is linear: already exact
-        // The texel centre's screen point, as gather.comp computes it.
-        vec2 s = (floor(gl_FragCoord.xy) + 0.5) / float(u_vis_res) * 2.0 - 1.0;
-        float e = plane_depth(s, t_plane, u_near_far);
-        // Grazing rays (the plane nearly contains them) fall back to the interpolation.
-        if (e >= 0.0 && abs(e - z) < 0.01) z = e;
-    }
-    gl_FragDepth = z;
+    // Orthographic depth is linear: already exact.
+    gl_FragDepth = u_mode == MODE_DIRECTIONAL
+                       ? gl_FragCoord.z
+                       : exact_depth(ivec2(gl_FragCoord.xy), u_vis_res, t_plane, u_near_far, gl_FragCoord.z);
 }

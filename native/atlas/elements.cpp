@@ -92,6 +92,16 @@ std::vector<double> element_areas(const TriangleTile& tile,
 
 }  // namespace
 
+void set_tile_map(GpuTri& gt, const TriangleTile& tile, const glm::dvec3& p0, const glm::dvec3& p1,
+                  const glm::dvec3& p2) {
+    // world = p0 + [p1-p0 p2-p0] M^-1 (q - q0), M = [q1-q0 q2-q0].
+    glm::dmat2 mq(glm::dvec2(tile.q[1] - tile.q[0]), glm::dvec2(tile.q[2] - tile.q[0]));
+    glm::dmat2 inv = glm::inverse(mq);
+    glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+    gt.texel_x = glm::vec4(glm::vec3(e1 * inv[0][0] + e2 * inv[0][1]), 0.0f);
+    gt.texel_y = glm::vec4(glm::vec3(e1 * inv[1][0] + e2 * inv[1][1]), 0.0f);
+}
+
 ElementSet order_triangles(const Scene& scene, AtlasLayout& layout) {
     ElementSet set;
     set.global.resize(scene.meshes.size());
@@ -122,7 +132,7 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 }
 
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<float>>& occupancy, ElementSet& set, int shoot_level) {
+                    const std::vector<std::vector<float>>& occupancy, ElementSet& set) {
     const size_t n_tris = set.tri_refs.size();
     std::vector<std::vector<glm::ivec2>> texels(n_tris);  // occupied texels per triangle
     for (size_t p = 0; p < layout.pages.size(); ++p) {
@@ -150,26 +160,14 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         double area = 0.5 * glm::length(cr);
         glm::vec3 face_n = glm::vec3(glm::normalize(cr));
         set.total_area += area;
-        auto& list = texels[g];
-        std::stable_sort(list.begin(), list.end(), [&](const auto& a, const auto& b) {
-            glm::ivec2 ba = (a - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
-            glm::ivec2 bb = (b - glm::ivec2(tile.x0, tile.y0)) >> shoot_level;
-            return ba.y != bb.y ? ba.y < bb.y : ba.x < bb.x;
-        });
+        const auto& list = texels[g];
         GpuTri& gt = set.tris[g];
         gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
         gt.p[1] = glm::vec4(glm::vec3(p1), 1.0f);
         gt.p[2] = glm::vec4(glm::vec3(p2), 1.0f);
         gt.info = glm::ivec4(int(set.elems.size()), int(list.size()), tile.page, tile.size);
         gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
-        {
-            // The tile map is affine: world = p0 + [p1-p0 p2-p0] M^-1 (q - q0), M = [q1-q0 q2-q0].
-            glm::dmat2 mq(glm::dvec2(tile.q[1] - tile.q[0]), glm::dvec2(tile.q[2] - tile.q[0]));
-            glm::dmat2 inv = glm::inverse(mq);
-            glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
-            gt.texel_x = glm::vec4(glm::vec3(e1 * inv[0][0] + e2 * inv[0][1]), 0.0f);
-            gt.texel_y = glm::vec4(glm::vec3(e1 * inv[1][0] + e2 * inv[1][1]), 0.0f);
-        }
+        set_tile_map(gt, tile, p0, p1, p2);
         auto& owner = set.tile_owner[tile.page];
         int ps = layout.pages[tile.page].size;
         for (int y = tile.y0; y < tile.y0 + tile.size; ++y)

@@ -46,10 +46,14 @@ struct ElementSet {
 ElementSet order_triangles(const Scene& scene, AtlasLayout& layout);
 std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& layout);
 
+// The tile map is affine: texel_x / texel_y are the world steps of one page texel along x
+// and y, so world(q) = p0 + texel_x (q - q0).x + texel_y (q - q0).y.
+void set_tile_map(GpuTri& gt, const TriangleTile& tile, const glm::dvec3& p0, const glm::dvec3& p1,
+                  const glm::dvec3& p2);
+
 // occupancy[page]: RGBA per texel = (-, -, global triangle, covered) from the raster pass.
-// Within a triangle, elements are ordered by shooting block (2^shoot_level texels), so each
-// block's elements are one contiguous range (the gather's near field walks just that range).
+// Within a triangle, elements are in row order of their texels.
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<float>>& occupancy, ElementSet& set, int shoot_level = 0);
+                    const std::vector<std::vector<float>>& occupancy, ElementSet& set);
 
 }  // namespace rb

@@ -40,7 +40,7 @@ std::vector<glm::dvec3> block_polygon(const TriangleTile& tile, const GpuTri& tr
     const int size = std::min(1 << level, tile.size);
     const glm::ivec2 local = (texel - tile0) / size * size;
     const auto poly = square_in_triangle(tile, glm::dvec2(tile0 + local), double(size));
-    // The tile map is affine (elements.cpp): world = p0 + texel_x (q - q0).x + texel_y (q - q0).y.
+    // The tile map (set_tile_map): world = p0 + texel_x (q - q0).x + texel_y (q - q0).y.
     const glm::dvec3 p0(tri.p[0]), tx(tri.texel_x), ty(tri.texel_y);
     const glm::dvec2 q0(tile.q[0]);
     std::vector<glm::dvec3> out;

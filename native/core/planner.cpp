@@ -1,7 +1,6 @@
 #include "core/planner.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -15,23 +14,6 @@ constexpr double k_normalise_reflectance = 0.85;
 
 std::string count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
 
-// Area-weighted mean reflectance (luminance) of all meshes: what sets how often a watt is
-// re-shot before it is absorbed, 1/(1-rho), and so how much a per-shot error is multiplied.
-double mean_reflectance(const Scene& scene) {
-    double area = 0.0, sum = 0.0;
-    for (const auto& m : scene.meshes)
-        for (size_t t = 0; t < m.triangles.size(); ++t) {
-            const auto& tri = m.triangles[t];
-            glm::dvec3 a(m.positions[tri.x]), b(m.positions[tri.y]), c(m.positions[tri.z]);
-            double at = 0.5 * glm::length(glm::cross(b - a, c - a));
-            if (!(at > 0.0) || !std::isfinite(at)) continue;
-            const glm::vec3 r = m.reflectance[t];
-            area += at;
-            sum += at * (0.3 * r.x + 0.59 * r.y + 0.11 * r.z);
-        }
-    return area > 0.0 ? sum / area : 0.0;
-}
-
 std::string fixed(double v, int digits) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -40,7 +22,7 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
-std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings) {
+std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance) {
     size_t emissive = 0, normal_mapped = 0, textured = 0;
     bool grey = true;
     auto is_grey = [](const glm::vec3& c) { return c.x == c.y && c.y == c.z; };
@@ -93,14 +75,14 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                     grey ? "grey scene, but one channel would cost the same: RGB shares every vec4 operation"
                          : "coloured scene: three channels"});
     {
-        const double rho = mean_reflectance(scene);
+        const double rho = mean_reflectance;
         const bool on = settings.normalize_shots == Switch::On ||
                         (settings.normalize_shots == Switch::Auto && rho >= k_normalise_reflectance);
         std::string why = "mean reflectance " + fixed(rho, 3) + ": a watt is shot ~" +
                           fixed(1.0 / std::max(1.0 - rho, 1e-4), 0) + " times";
         if (settings.normalize_shots == Switch::Auto)
             why += on ? ", so every shot is scaled to its map's covered hemisphere"
-                      : "; below 0.85 per-shot scaling costs more accuracy than it saves";
+                      : "; below " + fixed(k_normalise_reflectance, 2) + " per-shot scaling costs more accuracy than it saves";
         else
             why = (on ? "on" : "off") + std::string(" (normalize_shots = ") + (on ? "True" : "False") + "), " + why;
         plan.push_back({"shot_normalisation", on, why});

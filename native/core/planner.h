@@ -11,7 +11,10 @@
 
 namespace rb {
 
-std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings);
+// mean_reflectance: area-weighted luminance of the elements' reflectance (albedo textures
+// included), which sets how often a watt is re-shot, 1/(1-rho), and so how much a per-shot
+// error is multiplied (the engine computes it for the ambient term, eq. 6).
+std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance);
 bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name);
 
 }  // namespace rb

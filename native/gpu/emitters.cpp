@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "core/luminance.h"
 #include "photometry/photometry.h"
 
 namespace rb::gpu {
@@ -11,8 +12,6 @@ namespace {
 
 constexpr double k_pi = 3.14159265358979323846;
 constexpr double k_lm_per_w = 683.0;  // paper eq. 12: Km at 555 nm
-
-double lum(const glm::vec3& c) { return 0.3 * c.x + 0.59 * c.y + 0.11 * c.z; }
 
 // ∫ spot(γ) dΩ for Blender's smoothstep cone, by the midpoint rule in cos γ (exact enough:
 // the integrand is smooth in cos γ except at the cone edge, where it is continuous).
@@ -46,7 +45,7 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         e.name = l.name;
         e.position = l.position;
         e.intensity = l.intensity;
-        e.power = 4.0 * k_pi * lum(l.intensity);
+        e.power = 4.0 * k_pi * luminance(l.intensity);
         out.push_back(e);
     }
     for (const auto& l : scene.spot_lights) {
@@ -60,7 +59,7 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         e.spot.x = std::cos(half);
         e.spot.y = (1.0f - e.spot.x) * std::clamp(l.spot_blend, 0.0f, 1.0f);
         e.spot.z = l.cosine_falloff ? 1.0f : 0.0f;
-        e.power = spot_solid_angle(e.spot.x, e.spot.y, l.cosine_falloff) * lum(l.intensity);
+        e.power = spot_solid_angle(e.spot.x, e.spot.y, l.cosine_falloff) * luminance(l.intensity);
         out.push_back(e);
     }
     const double cd_to_w = settings.units == Units::Photometric ? 1.0 : 1.0 / k_lm_per_w;
@@ -75,7 +74,7 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         e.u0 = glm::normalize(l.orientation[2]);
         // Texture values are I/Imax: scale back by Imax (paper 3.2) and convert units.
         e.intensity = l.color * float(l.photometry->ldt.imax * l.scale * cd_to_w);
-        e.power = l.photometry->integrated_lumens() * l.scale * cd_to_w * lum(l.color);
+        e.power = l.photometry->integrated_lumens() * l.scale * cd_to_w * luminance(l.color);
         out.push_back(e);
     }
     for (const auto& l : scene.directional_lights) {

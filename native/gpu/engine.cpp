@@ -4,8 +4,9 @@
 #include <chrono>
 #include <cmath>
 
-#include "core/errors.h"
 #include "atlas/tile_polygon.h"
+#include "core/errors.h"
+#include "core/luminance.h"
 #include "core/planner.h"
 #include "gpu/post_pass.h"
 #include "gpu/preprocess_pass.h"
@@ -23,8 +24,6 @@ constexpr int k_mode_element = 0, k_mode_point = 1, k_mode_directional = 2;
 // cancellation as d²/A grows (a 1 mm emitter 1 m away, d²/A = 1e7: +0.1% RMS; 1e8: 44%).
 constexpr float k_near_block = 8.0f;
 constexpr float k_polygon_range = 1e4f;
-
-double lum(const glm::vec4& c) { return 0.3 * c.x + 0.59 * c.y + 0.11 * c.z; }
 
 template <class T>
 Buffer upload_vector(const std::vector<T>& v, GLbitfield flags = GL_DYNAMIC_STORAGE_BIT) {
@@ -57,7 +56,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     m_set = order_triangles(scene, m_layout);
     auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
-    build_elements(scene, m_layout, occupancy, m_set, m_settings.shoot_level);
+    build_elements(scene, m_layout, occupancy, m_set);
     m_emitters = collect_emitters(scene, m_settings);
 
     bool first = true;
@@ -82,7 +81,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     for (auto& e : m_emitters)
         if (e.kind == Emitter::Kind::Directional)
             e.power = 3.14159265358979 * radius * radius *
-                      (0.3 * e.sun_irradiance.x + 0.59 * e.sun_irradiance.y + 0.11 * e.sun_irradiance.z);
+                      luminance(e.sun_irradiance);
     for (const auto& e : m_emitters) m_emitter_unshot += e.power;
     m_emitted = m_emitter_unshot;
 
@@ -104,7 +103,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     select();
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
 
-    m_stats.effects = plan_effects(scene, m_settings);
+    m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg));
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
@@ -211,7 +210,7 @@ double Engine::arrived_power() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     auto h = read_buffer<glm::vec4>(m_irradiance.id(), m_set.elems.size());
     double sum = 0.0;
-    for (size_t i = 0; i < h.size(); ++i) sum += lum(h[i]) * m_set.elems[i].pos_area.w;
+    for (size_t i = 0; i < h.size(); ++i) sum += luminance(h[i]) * m_set.elems[i].pos_area.w;
     return sum;
 }
 
@@ -279,8 +278,7 @@ int Engine::shoot_level_of(int tri) const {
     return level;
 }
 
-std::vector<ShooterElement> Engine::build_shooters(int tri) {
-    const int level = shoot_level_of(tri);
+std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
     const int per_row = std::max(m_set.tris[tri].info.w >> level, 1);
     glUseProgram(m_shooter_build.id());
     set_uniform(m_shooter_build, "u_tri", tri);
@@ -301,7 +299,12 @@ std::vector<ShooterElement> Engine::build_shooters(int tri) {
 
 void Engine::shoot_triangle(int tri) {
     const float far = far_distance();
-    for (const auto& s : build_shooters(tri)) {
+    const int level = shoot_level_of(tri);
+    const TriangleRef ref = m_set.tri_refs[tri];
+    set_uniform(m_gather, "u_polygon_range", m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block);
+    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
+    set_uniform(m_gather, "u_deferred", m_normalise ? 1 : 0);
+    for (const auto& s : build_shooters(tri, level)) {
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
         view.frame_t = frame_from_normal(glm::vec3(s.normal));
@@ -310,19 +313,14 @@ void Engine::shoot_triangle(int tri) {
         set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
         set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
         set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-        const TriangleRef ref = m_set.tri_refs[tri];
-        const glm::vec4 first = m_set.elems[size_t(s.range.x)].bary;
         const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri],
-                                        glm::ivec2(int(first.z), int(first.w)), shoot_level_of(tri));
+                                        glm::ivec2(int(s.block.x), int(s.block.y)), level);
         // Offsets from the block centre, in double here: the shader adds them to (centre - x),
         // so a small block far from the origin keeps its shape in float32.
         std::vector<glm::vec3> offsets;
         for (const auto& v : poly) offsets.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
         set_uniform(m_gather, "u_block_poly", offsets);
         set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
-        set_uniform(m_gather, "u_near_block", m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block);
-        set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
-        set_uniform(m_gather, "u_deferred", m_normalise ? 1 : 0);
         gather_common(view, tri);
         if (m_normalise) normalise_and_apply(s);
     }
@@ -431,7 +429,7 @@ void Engine::rebuild_atlas() {
     m_layout = layout_atlas(m_scene, m_settings, tile_sizes());
     m_set = order_triangles(m_scene, m_layout);
     auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
-    build_elements(m_scene, m_layout, occupancy, m_set, m_settings.shoot_level);
+    build_elements(m_scene, m_layout, occupancy, m_set);
     // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
     // the unshot power of every triangle is kept exactly.
     upload(resample_elements(old_set, old_layout, m_set, rad, false),
@@ -450,7 +448,8 @@ glm::dvec3 Engine::ambient() const {
 Result Engine::finish() {
     auto t0 = std::chrono::steady_clock::now();
     Result result;
-    glm::vec3 amb = m_settings.ambient ? glm::vec3(ambient()) : glm::vec3(0.0f);
+    const glm::dvec3 unshot_ambient = ambient();
+    glm::vec3 amb = m_settings.ambient ? glm::vec3(unshot_ambient) : glm::vec3(0.0f);
     PostPass post;
     for (size_t p = 0; p < m_layout.pages.size(); ++p) {
         const auto& page = m_layout.pages[p];
@@ -471,13 +470,15 @@ Result Engine::finish() {
     const size_t n = m_set.elems.size();
     auto h = read_buffer<glm::vec4>(m_irradiance.id(), n);
     auto u = read_buffer<glm::vec4>(m_residual.id(), n);
-    double absorbed = 0.0, unshot = 0.0, arrived = 0.0;
+    auto b = read_buffer<glm::vec4>(m_radiosity.id(), n);
+    double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;
     for (size_t i = 0; i < n; ++i) {
         double a = m_set.elems[i].pos_area.w;
         glm::vec4 rho = m_set.elems[i].rho;
-        absorbed += lum((glm::vec4(1.0f) - rho) * h[i]) * a;
-        unshot += lum(u[i]) * a;
-        arrived += lum(h[i]) * a;
+        absorbed += luminance((glm::vec4(1.0f) - rho) * h[i]) * a;
+        unshot += luminance(u[i]) * a;
+        arrived += luminance(h[i]) * a;
+        shot_radiosity += luminance(b[i]) * a;
     }
     m_stats.iterations = m_iterations;
     m_stats.refined_triangles = 0;
@@ -498,16 +499,11 @@ Result Engine::finish() {
     m_stats.arrived_power = arrived;
     m_stats.emitted_power = m_emitted;
     m_stats.shot_fraction = convergence();
-    m_stats.ambient = m_settings.ambient ? ambient() : glm::dvec3(0.0);
-    {
-        auto b = read_buffer<glm::vec4>(m_radiosity.id(), n);
-        double sum = 0.0;
-        for (size_t i = 0; i < n; ++i) sum += lum(b[i]) * m_set.elems[i].pos_area.w;
-        m_stats.mean_radiosity = m_set.total_area > 0.0 ? sum / m_set.total_area : 0.0;
-        glm::dvec3 missing = m_reflectance_avg * ambient();
-        double l = 0.3 * missing.x + 0.59 * missing.y + 0.11 * missing.z;
-        m_stats.estimated_error = m_stats.mean_radiosity > 0.0 ? l / m_stats.mean_radiosity : 0.0;
-    }
+    m_stats.ambient = m_settings.ambient ? unshot_ambient : glm::dvec3(0.0);
+    m_stats.mean_radiosity = m_set.total_area > 0.0 ? shot_radiosity / m_set.total_area : 0.0;
+    m_stats.estimated_error = m_stats.mean_radiosity > 0.0
+                                  ? luminance(m_reflectance_avg * unshot_ambient) / m_stats.mean_radiosity
+                                  : 0.0;
     m_stats.post_s = seconds_since(t0);
     result.layout = m_layout;
     result.stats = m_stats;

@@ -23,7 +23,7 @@ struct Selection {
 };
 
 struct ShooterElement {
-    glm::vec4 pos_area, normal, power, range;  // mirrors Shooter in common.glsl
+    glm::vec4 pos_area, normal, power, block;  // mirrors Shooter in common.glsl
 };
 
 class Engine {
@@ -52,7 +52,7 @@ private:
     void select();
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
-    std::vector<ShooterElement> build_shooters(int tri);
+    std::vector<ShooterElement> build_shooters(int tri, int level);
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
     void gather_common(const VisibilityView& view, int skip_tri);
     double arrived_power();

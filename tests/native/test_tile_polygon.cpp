@@ -39,13 +39,9 @@ TEST(TilePolygon, BlocksTileTheTriangleAtEveryLevel) {
         if (tile.page < 0) continue;
         const glm::dvec3 p0(m.positions[3 * t]), p1(m.positions[3 * t + 1]), p2(m.positions[3 * t + 2]);
         const double area = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-        // The affine tile map, as build_elements computes it.
         rb::GpuTri gt{};
         gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
-        glm::dmat2 mq(glm::dvec2(tile.q[1] - tile.q[0]), glm::dvec2(tile.q[2] - tile.q[0]));
-        glm::dmat2 inv = glm::inverse(mq);
-        gt.texel_x = glm::vec4(glm::vec3((p1 - p0) * inv[0][0] + (p2 - p0) * inv[0][1]), 0.0f);
-        gt.texel_y = glm::vec4(glm::vec3((p1 - p0) * inv[1][0] + (p2 - p0) * inv[1][1]), 0.0f);
+        rb::set_tile_map(gt, tile, p0, p1, p2);
         const glm::dvec3 n = glm::normalize(glm::cross(p1 - p0, p2 - p0));
         for (int level = 0; level <= 4; ++level) {
             const int bs = std::min(1 << level, tile.size);
