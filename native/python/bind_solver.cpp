@@ -120,7 +120,11 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.subdivision_levels = sub_levels;
     s.subdivision_lower = sub_lo;
     s.subdivision_upper = sub_hi;
-    s.normalize_shots = normalize.is_none() ? Switch::Auto : (normalize.cast<bool>() ? Switch::On : Switch::Off);
+    if (normalize.is_none()) s.normalize_shots = Switch::Auto;
+    else if (py::isinstance<py::bool_>(normalize)) s.normalize_shots = normalize.cast<bool>() ? Switch::On : Switch::Off;
+    else
+        throw InputError("normalize_shots must be None (the planner decides), True or False, got " +
+                         py::repr(normalize).cast<std::string>());
     s.match_normal_maps = match_maps;
     s.validate();
     return s;

@@ -97,6 +97,11 @@ def test_bad_input_raises_value_error_naming_the_argument():
         scene.add_mesh(bad, T)
     with pytest.raises(ValueError, match="tile_size"):
         rb.Settings(tile_size=33)
+    with pytest.raises(ValueError, match="form_factor must be 'polygon' or 'disc', got 'exact'"):
+        rb.Settings(form_factor="exact")
+    for bad_switch in ("yes", 1, 0.5):
+        with pytest.raises(ValueError, match="normalize_shots must be None .* True or False"):
+            rb.Settings(normalize_shots=bad_switch)
     assert scene.mesh_count == 0  # nothing half-added
 
 
