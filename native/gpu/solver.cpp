@@ -178,6 +178,21 @@ Progress Solver::progress() const {
     return m_progress;
 }
 
+Result Solver::snapshot() {
+    {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        if (m_progress.running) throw InputError("snapshot: the solver is running in the background");
+    }
+    if (m_result) return *m_result;
+    Result r;
+    submit([this, &r] {
+        r = m_engine->finish();
+        r.stats.solve_s = m_solve_s;
+        r.stats.stop_reason = progress().stop_reason;
+    }, true);
+    return r;
+}
+
 Result Solver::result() {
     {
         std::unique_lock<std::mutex> lock(m_mutex);

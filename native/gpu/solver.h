@@ -49,6 +49,9 @@ public:
     bool wait(double timeout_s);  // true when done
     Progress progress() const;
     Result result();            // waits until done; post-processes once
+    // The current state as a Result (post pass included) without ending the solve: for
+    // error-versus-time curves and previews between step() calls. Not while running.
+    Result snapshot();
     const GpuInfo& gpu_info() const { return m_info; }
 
 private:
