@@ -9,6 +9,8 @@ layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  // deferred shots
 uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds it normalised
+layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
+uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-1: none)
 
 uniform int u_elem_count;
 uniform int u_mode;
@@ -163,6 +165,7 @@ void main() {
     if (u_deferred) shot_ff[e] = 0.0;
     Elem el = elems[e];
     if (int(el.normal.w) == u_skip_tri) return;
+    if (u_skip_cluster >= 0 && tri_cluster[int(el.normal.w)] == u_skip_cluster) return;
     vec3 x = el.pos_area.xyz, n = el.normal.xyz;
     vec3 irr;
     if (u_mode == MODE_ELEMENT) {

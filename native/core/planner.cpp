@@ -12,6 +12,11 @@ namespace {
 // +0.2% -> -2.8%: below, the block-centre view it scales to costs more than it saves.
 constexpr double k_normalise_reflectance = 0.85;
 
+// Settings::shooter_clusters (Auto): from this many triangles on, progressive radiosity's
+// one-triangle-per-iteration cost (iterations grow with the triangle count, each walks the
+// whole scene) outgrows what clusters cost in accuracy (tests/bench/bench_scaling.py).
+constexpr size_t k_cluster_triangles = 2000;
+
 std::string count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
 
 std::string fixed(double v, int digits) {
@@ -23,7 +28,7 @@ std::string fixed(double v, int digits) {
 }  // namespace
 
 std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance) {
-    size_t emissive = 0, normal_mapped = 0, textured = 0;
+    size_t emissive = 0, normal_mapped = 0, textured = 0, triangles = 0;
     bool grey = true;
     auto is_grey = [](const glm::vec3& c) { return c.x == c.y && c.y == c.z; };
     for (const auto& l : scene.point_lights) grey = grey && is_grey(l.intensity);
@@ -36,6 +41,7 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         grey = grey && !m.has_albedo_texture();
         for (const auto& e : m.emission) emissive += (e.x > 0 || e.y > 0 || e.z > 0);
         normal_mapped += m.has_normal_map();
+        triangles += m.triangle_count();
         textured += m.has_albedo_texture();
     }
     const size_t points = scene.point_lights.size() + scene.spot_lights.size();
@@ -86,6 +92,18 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         else
             why = (on ? "on" : "off") + std::string(" (normalize_shots = ") + (on ? "True" : "False") + "), " + why;
         plan.push_back({"shot_normalisation", on, why});
+    }
+    {
+        const bool on = settings.shooter_clusters == Switch::On ||
+                        (settings.shooter_clusters == Switch::Auto && triangles >= k_cluster_triangles);
+        std::string why = count(triangles, "triangles");
+        if (settings.shooter_clusters != Switch::Auto)
+            why = (on ? "on" : "off") + std::string(" (shooter_clusters = ") + (on ? "True" : "False") + "), " + why;
+        else
+            why += on ? ": reflected light shoots from clusters of nearly coplanar triangles (" +
+                            std::to_string(settings.cluster_cells) + " cells along the scene)"
+                      : ": below " + std::to_string(k_cluster_triangles) + " every triangle shoots on its own";
+        plan.push_back({"shooter_clusters", on, why});
     }
     plan.push_back({"ambient_term", settings.ambient,
                     settings.ambient ? "ambient estimate (eqs. 4-6) added to the displayed result"

@@ -29,6 +29,9 @@ struct Stats {
     double subdivision_s = 0.0;    // part of solve_s spent detecting and refining (paper Table 1)
     size_t refined_triangles = 0;  // triangles whose tile was refined at shadow boundaries
     int max_level = 0;
+    size_t clusters = 0;           // shooter clusters (0: off)
+    size_t cluster_shots = 0;      // iterations that shot a whole cluster
+    std::map<std::string, double> phase_s;  // GPU seconds per solver phase (map, gather, ...)
     double emitted_power = 0.0;    // luminance-weighted W (or lm): the emitters' power
     double unshot_power = 0.0, absorbed_power = 0.0, arrived_power = 0.0;
     glm::dvec3 ambient{0.0};       // eq. 4 ambient radiosity at the end (W/m²), if displayed

@@ -35,6 +35,7 @@ void Settings::validate() const {
     if (subdivision_levels < 0 || subdivision_levels > 4) throw InputError("subdivision_levels must be in [0, 4]");
     if (!(subdivision_lower >= 0.0 && subdivision_lower <= subdivision_upper && subdivision_upper <= 1.0))
         throw InputError("subdivision thresholds must satisfy 0 <= lower <= upper <= 1");
+    if (cluster_cells < 1 || cluster_cells > 4096) throw InputError("cluster_cells must be in [1, 4096], got " + std::to_string(cluster_cells));
     if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");
 }
 

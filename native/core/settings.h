@@ -58,6 +58,13 @@ struct Settings {
     // energy balance 0.9963 with it, 0.9999 without. Auto: on when the area-weighted mean
     // reflectance is at least 0.85 (the planner's "shot_normalisation", planner.cpp).
     Switch normalize_shots = Switch::Auto;
+    // Shooter clusters (issue 10, atlas/clusters.h): nearly coplanar triangles in one cell of
+    // a grid with `cluster_cells` cells along the scene's longest extent shoot as one
+    // (normalised) element once their power is spread over many triangles, so the shots to
+    // a given error follow the cluster count, not the triangle count. Auto: on from
+    // k_cluster_triangles triangles (planner.cpp); small scenes keep per-triangle shots.
+    Switch shooter_clusters = Switch::Auto;
+    int cluster_cells = 8;
 
     void validate() const;  // throws InputError naming the field
 };

@@ -98,13 +98,18 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_gather = make_program({"gather.comp"});
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
+    m_cluster_sum = make_program({"cluster_sum.comp"});
+    m_cluster_build = make_program({"cluster_build.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
-    select();
-    m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
+    set_uniform(m_gather, "u_skip_cluster", -1);
 
     m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg));
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
+    m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
+    build_cluster_buffers();
+    select();
+    m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_set.elems.size();
@@ -144,19 +149,32 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
+    m_timers.begin(Phase::Select);
     glUseProgram(m_select_tris.id());
     set_uniform(m_select_tris, "u_tri_count", t);
     GLuint gx = GLuint(std::min(t, 65535)), gy = GLuint((t + int(gx) - 1) / int(gx));
     glDispatchCompute(gx, gy, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    const bool clustered = m_use_clusters && !m_clusters.ranges.empty();
+    if (clustered) select_clusters();
     glUseProgram(m_select_max.id());
-    set_uniform(m_select_max, "u_tri_count", t);
+    set_uniform(m_select_max, "u_tri_count", clustered ? int(m_clusters.ranges.size()) : t);
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    m_timers.end();
     auto r = read_buffer<glm::vec4>(m_selection_buf.id(), 3);
     m_selection.total = r[0];
     m_selection.best = glm::floatBitsToInt(r[1].x);
     m_selection.best_power = r[2];
+    m_selection.cluster = -1;
+    if (clustered && m_selection.best >= 0) {
+        glm::vec4 best;
+        glGetNamedBufferSubData(m_cluster_best.id(), GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
+        m_selection.cluster = m_selection.best;
+        m_selection.best = glm::floatBitsToInt(best.x);
+        m_selection.cluster_tri_power = best.y;
+    }
+    m_timers.collect();  // the read-back above waited for the GPU: no stall
     check_gl("shooter selection");
 }
 
@@ -183,6 +201,10 @@ void Engine::iterate() {
         } else {
             shoot_emitter(e);
         }
+    } else if (shoot_whole_cluster()) {
+        const TriangleRef ref = m_set.tri_refs[m_selection.best];
+        m_last_shooter = {ref.mesh, ref.triangle};
+        shoot_cluster(m_selection.cluster);
     } else if (m_selection.best >= 0 && m_selection.best_power.w > 0.0f) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
         if (m_detector && !m_shot_before[ref.mesh][ref.triangle]) {
@@ -215,7 +237,9 @@ double Engine::arrived_power() {
 }
 
 void Engine::gather_common(const VisibilityView& view, int skip_tri) {
+    m_timers.begin(Phase::Map);
     m_visibility->render(view, m_tris.id(), int(m_set.tris.size()));
+    m_timers.begin(Phase::Gather);
     glUseProgram(m_gather.id());
     set_uniform(m_gather, "u_elem_count", int(m_set.elems.size()));
     set_uniform(m_gather, "u_mode", view.mode);
@@ -235,8 +259,10 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, ids[b]);
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, m_tri_cluster.id());
     dispatch_1d(m_set.elems.size(), 64);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    m_timers.end();
     m_stats.element_updates += double(m_set.elems.size());
     ++m_stats.shooter_elements;
 }
@@ -280,6 +306,7 @@ int Engine::shoot_level_of(int tri) const {
 
 std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
     const int per_row = std::max(m_set.tris[tri].info.w >> level, 1);
+    PhaseScope phase(m_timers, Phase::Shooters);
     glUseProgram(m_shooter_build.id());
     set_uniform(m_shooter_build, "u_tri", tri);
     set_uniform(m_shooter_build, "u_level", level);
@@ -340,6 +367,7 @@ void Engine::normalise_and_apply(const ShooterElement& s) {
     const int n = int(m_set.elems.size());
     const size_t groups = partial_count();
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
+    PhaseScope phase(m_timers, Phase::Normalise);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
@@ -435,6 +463,7 @@ void Engine::rebuild_atlas() {
     upload(resample_elements(old_set, old_layout, m_set, rad, false),
            resample_elements(old_set, old_layout, m_set, res, true),
            resample_elements(old_set, old_layout, m_set, irr, false));
+    build_cluster_buffers();
     select();
 }
 
@@ -450,6 +479,7 @@ Result Engine::finish() {
     Result result;
     const glm::dvec3 unshot_ambient = ambient();
     glm::vec3 amb = m_settings.ambient ? glm::vec3(unshot_ambient) : glm::vec3(0.0f);
+    m_timers.begin(Phase::Post);
     PostPass post;
     for (size_t p = 0; p < m_layout.pages.size(); ++p) {
         const auto& page = m_layout.pages[p];
@@ -466,9 +496,12 @@ Result Engine::finish() {
                                         m_irradiance.id(), amb, false, m_settings.dilation_passes);
         result.pages.push_back(std::move(rp));
     }
+    m_timers.end();
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     const size_t n = m_set.elems.size();
     auto h = read_buffer<glm::vec4>(m_irradiance.id(), n);
+    m_timers.collect();
+    m_stats.phase_s = m_timers.seconds();
     auto u = read_buffer<glm::vec4>(m_residual.id(), n);
     auto b = read_buffer<glm::vec4>(m_radiosity.id(), n);
     double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;

@@ -5,12 +5,14 @@
 #include <memory>
 #include <vector>
 
+#include "atlas/clusters.h"
 #include "atlas/elements.h"
 #include "core/result.h"
 #include "core/scene.h"
 #include "core/settings.h"
 #include "gpu/emitters.h"
 #include "gpu/gl_handles.h"
+#include "gpu/phase_timers.h"
 #include "gpu/subdivision.h"
 #include "gpu/visibility_pass.h"
 
@@ -19,7 +21,9 @@ namespace rb::gpu {
 struct Selection {
     glm::vec4 total{0.0f};       // unshot power of all triangles: rgb, luminance
     int best = -1;               // triangle of highest residual power
-    glm::vec4 best_power{0.0f};
+    glm::vec4 best_power{0.0f};  // of the best triangle, or of the best cluster when clustered
+    int cluster = -1;             // cluster of highest residual power (clusters on), best = its brightest triangle
+    float cluster_tri_power = 0.0f;  // luminance of that triangle's residual power
 };
 
 struct ShooterElement {
@@ -50,6 +54,10 @@ private:
     size_t partial_count() const;
     void normalise_and_apply(const ShooterElement& s);
     void select();
+    void select_clusters();           // engine_clusters.cpp: cluster sums and arg-max
+    void build_cluster_buffers();     // after every (re)build of the element set
+    bool shoot_whole_cluster() const; // the selected cluster shoots as one element
+    void shoot_cluster(int cluster);
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
     std::vector<ShooterElement> build_shooters(int tri, int level);
@@ -78,6 +86,11 @@ private:
     Buffer m_shot_ff, m_partials;
     Program m_select_tris, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
     std::unique_ptr<VisibilityPass> m_visibility;
+    bool m_use_clusters = false;  // the planner's shooter_clusters decision
+    ClusterSet m_clusters;
+    Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
+    Program m_cluster_sum, m_cluster_build;
+    PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level
     std::vector<std::vector<char>> m_shot_before;          // refinement happens before a first shot

@@ -38,6 +38,11 @@ py::dict stats_dict(const Stats& s) {
     sec["subdivision"] = s.subdivision_s;
     d["refined_triangles"] = s.refined_triangles;
     d["max_level"] = s.max_level;
+    d["clusters"] = s.clusters;
+    d["cluster_shots"] = s.cluster_shots;
+    py::dict phase;
+    for (const auto& [k, v] : s.phase_s) phase[k.c_str()] = v;
+    sec["gpu_phases"] = phase;
     d["seconds"] = sec;
     for (const auto& [k, v] : s.gpu) gpu[k.c_str()] = v;
     d["gpu"] = gpu;
@@ -91,10 +96,23 @@ py::list page_list(const Result& r, bool irr) {
     return l;
 }
 
+// None: the planner decides (Switch::Auto); True / False force the effect on / off.
+Switch switch_arg(const char* name, const py::object& v) {
+    if (v.is_none()) return Switch::Auto;
+    if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? Switch::On : Switch::Off;
+    throw InputError(std::string(name) + " must be None (the planner decides), True or False, got " +
+                     py::repr(v).cast<std::string>());
+}
+
+py::object switch_value(Switch s) {
+    if (s == Switch::Auto) return py::none();
+    return py::bool_(s == Switch::On);
+}
+
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
                        const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, bool match_maps,
-                       const std::string& form_factor) {
+                       const std::string& form_factor, const py::object& clusters, int cluster_cells) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -120,11 +138,9 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.subdivision_levels = sub_levels;
     s.subdivision_lower = sub_lo;
     s.subdivision_upper = sub_hi;
-    if (normalize.is_none()) s.normalize_shots = Switch::Auto;
-    else if (py::isinstance<py::bool_>(normalize)) s.normalize_shots = normalize.cast<bool>() ? Switch::On : Switch::Off;
-    else
-        throw InputError("normalize_shots must be None (the planner decides), True or False, got " +
-                         py::repr(normalize).cast<std::string>());
+    s.normalize_shots = switch_arg("normalize_shots", normalize);
+    s.shooter_clusters = switch_arg("shooter_clusters", clusters);
+    s.cluster_cells = cluster_cells;
     s.match_normal_maps = match_maps;
     s.validate();
     return s;
@@ -159,7 +175,8 @@ void bind_solver(py::module_& m) {
              py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
              py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
-             py::arg("form_factor") = "polygon")
+             py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
+             py::arg("cluster_cells") = 8)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -171,10 +188,9 @@ void bind_solver(py::module_& m) {
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
-        .def_property_readonly("normalize_shots", [](const Settings& s) -> py::object {
-            if (s.normalize_shots == Switch::Auto) return py::none();
-            return py::bool_(s.normalize_shots == Switch::On);
-        })
+        .def_readonly("cluster_cells", &Settings::cluster_cells)
+        .def_property_readonly("normalize_shots", [](const Settings& s) { return switch_value(s.normalize_shots); })
+        .def_property_readonly("shooter_clusters", [](const Settings& s) { return switch_value(s.shooter_clusters); })
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {
             return s.time_limit_s > 0 ? py::cast(s.time_limit_s) : py::none();
         })
@@ -237,7 +253,9 @@ void bind_solver(py::module_& m) {
         .def("wait", &gpu::Solver::wait, py::arg("timeout_s"), py::call_guard<py::gil_scoped_release>())
         .def_property_readonly("done", [](const gpu::Solver& s) { return s.progress().done; })
         .def_property_readonly("progress", [](const gpu::Solver& s) { return progress_dict(s.progress()); })
-        .def("result", &gpu::Solver::result, py::call_guard<py::gil_scoped_release>());
+        .def("result", &gpu::Solver::result, py::call_guard<py::gil_scoped_release>())
+        .def("snapshot", &gpu::Solver::snapshot, py::call_guard<py::gil_scoped_release>(),
+             "The current state as a Result without ending the solve (between step() calls).");
 
     m.def("bake", [](const Scene& scene, const Settings& settings) {
         py::gil_scoped_release release;

@@ -84,3 +84,59 @@ def demo_room(rb, n=4):
     Pb, Tb = box((-0.6, -0.3, 0.0), (0.0, 0.3, 0.9), 2, inward=False)
     block = scene.add_mesh(Pb, Tb, reflectance=0.7, name="block")
     return scene, {"room": room, "lamp": lamp, "block": block}
+
+
+def box_face_points(lo, hi, n, st, inward=True):
+    """Triangle ids and barycentrics in scenes.box(lo, hi, n, inward) of points given as
+    (face, s, t) with s, t in [0, 1) along the face's two edges: the same world points for
+    every split n, so one reference serves every tessellation."""
+    per_face = 2 * n * n
+    tri, bary = [], []
+    for f, s, t in st:
+        i, j = min(int(s * n), n - 1), min(int(t * n), n - 1)
+        x, y = s * n - i, t * n - j
+        base = int(f) * per_face + 2 * (j * n + i)
+        if inward:
+            tri.append(base if x >= y else base + 1)
+            bary.append((x - y, y) if x >= y else (x, y - x))
+        else:
+            tri.append(base if x >= y else base + 1)
+            bary.append((y, x - y) if x >= y else (y - x, x))
+    return np.array(tri), np.array(bary)
+
+
+BOX_GRID_CELLS = (1, 3, 6, 8)  # box_grid_room: boxes on these of the ten 0.6 m floor cells per axis
+
+
+def box_grid_room(split=1, box_split=None):
+    """The scaling family of tests/bench/bench_scaling.py: a closed 6 x 6 x 3 m room with a
+    1 m ceiling lamp and a 4 x 4 grid of 0.6 m boxes on the floor, the room's faces split
+    into split x split quads and the boxes' into box_split x box_split (default: split).
+    Triangles: 12 split² + 192 box_split² + 2; the geometry, and so the solution, is the same
+    for every split. The boxes stand on 0.6 m floor cells, so a room split that is a
+    multiple of 10 puts every element edge on a box outline (the CPU reference's collocation
+    is then not smeared across a contact edge). Returns mesh dicts (P, T, rho, emission,
+    name), the room first."""
+    box_split = split if box_split is None else box_split
+    P, T = box((-3, -3, 0), (3, 3, 3), split)
+    per_face = len(T) // 6
+    rho = np.full((len(T), 3), 0.6)
+    rho[:per_face] = 0.4                                   # floor
+    rho[4 * per_face:5 * per_face] = (0.6, 0.15, 0.1)      # x = -3 wall: red
+    meshes = [dict(name="room", P=P, T=T, rho=rho, emission=None)]
+    Pe, Te = grid(0.5, 1, z=2.999, down=True)
+    meshes.append(dict(name="lamp", P=Pe, T=Te, rho=np.zeros((2, 3)), emission=np.full((2, 3), 60.0)))
+    cells = BOX_GRID_CELLS
+    for k, (cy, cx) in enumerate((y, x) for y in cells for x in cells):
+        x0, y0, h = -3 + 0.6 * cx, -3 + 0.6 * cy, 0.4 + 0.8 * ((k * 7) % 16) / 15
+        Pb, Tb = box((x0, y0, 0.0), (x0 + 0.6, y0 + 0.6, h), box_split, inward=False)
+        meshes.append(dict(name=f"box{k}", P=Pb, T=Tb, rho=np.full((len(Tb), 3), 0.7), emission=None))
+    return meshes
+
+
+def add_meshes(rb, meshes):
+    """A radbake_core.Scene holding the mesh dicts of box_grid_room."""
+    scene = rb.Scene()
+    for m in meshes:
+        scene.add_mesh(m["P"], m["T"], reflectance=m["rho"], emission=m["emission"], name=m["name"])
+    return scene

@@ -33,7 +33,8 @@ def test_every_effect_on_when_needed_and_off_when_not():
     off = effects(base())
     for name in ("emissive_meshes", "light_distribution_textures", "directional_lights",
                  "normal_mapping", "albedo_textures", "adaptive_subdivision", "texel_density",
-                 "normal_map_resolution", "ambient_term", "single_channel", "shot_normalisation"):
+                 "normal_map_resolution", "ambient_term", "single_channel", "shot_normalisation",
+                 "shooter_clusters"):
         assert not off[name]["on"], name
     assert off["point_lights"]["on"]
 

@@ -1,0 +1,32 @@
+// Shooter clusters (issue 10): groups of nearly coplanar triangles in one cell of a grid
+// over the scene, shot as one element when their unshot power is spread over many small
+// triangles. Light from reflecting surfaces is smooth and receivers beyond a cell see a
+// cluster as one patch, so the number of shots to a given error follows the number of
+// clusters, not the number of triangles (hierarchical/clustered radiosity, Smits et al.
+// 1994; Sillion 1995), while emitters and lone bright triangles keep the paper's
+// per-triangle, per-block shots.
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "atlas/elements.h"
+
+namespace rb {
+
+struct ClusterSet {
+    std::vector<int> tris;            // global triangle indices, grouped by cluster
+    std::vector<glm::ivec4> ranges;   // per cluster: first index into tris, count, -, -
+    std::vector<int> tri_cluster;     // per global triangle: its cluster
+};
+
+// cells: grid cells along the longest extent of the triangles' bounding box (cubic cells
+// of that edge, `cell` below). Triangles share a cluster when their centroids fall in
+// the same cell, their normals in the same of 24 direction bins (cube face x quadrant, so
+// normals within a cluster are less than ~70° apart), and their planes within cell/8 of
+// each other along that normal (a box top never joins the floor beside it). Emissive
+// triangles stay alone: direct light keeps its full resolution.
+ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& emissive, int cells);
+
+}  // namespace rb

@@ -1,0 +1,108 @@
+// Shooter clusters (atlas/clusters.h, issue 10): selection over clusters and the cluster
+// shot. A cluster shoots as one Lambertian element (eq. 2's disc term with the cluster's
+// area) from one visibility map, normalised to the map's covered hemisphere so that every
+// cluster shot delivers exactly what it should (its power spreads over a larger, less
+// planar patch than a block's, where the disc term alone gains or loses a few per cent).
+#include <algorithm>
+
+#include "core/errors.h"
+#include "gpu/engine.h"
+#include "gpu/shader_library.h"
+
+namespace rb::gpu {
+namespace {
+
+// The cluster's brightest triangle shoots alone (the paper's per-block shot) while it holds
+// at least this share of the cluster's unshot power: a triangle lit by a lamp keeps its
+// full resolution; a cluster whose light is spread over many triangles shoots once.
+constexpr float k_alone_share = 0.5f;
+
+template <class T>
+Buffer upload_ints(const std::vector<T>& v) {
+    return make_buffer(GLsizeiptr(std::max<size_t>(v.size(), 1) * sizeof(T)), v.empty() ? nullptr : v.data(),
+                       GL_DYNAMIC_STORAGE_BIT);
+}
+
+}  // namespace
+
+void Engine::build_cluster_buffers() {
+    m_clusters = {};
+    if (m_use_clusters) {
+        std::vector<bool> emissive(m_set.tris.size(), false);
+        for (size_t g = 0; g < m_set.tris.size(); ++g) {
+            const TriangleRef r = m_set.tri_refs[g];
+            const glm::vec3 e = m_scene.meshes[r.mesh].emission[r.triangle];
+            emissive[g] = e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;
+        }
+        m_clusters = build_clusters(m_set, emissive, m_settings.cluster_cells);
+    }
+    m_cluster_tris = upload_ints(m_clusters.tris);
+    m_cluster_ranges = upload_ints(m_clusters.ranges);
+    m_tri_cluster = upload_ints(m_clusters.tri_cluster);
+    const size_t c = std::max<size_t>(m_clusters.ranges.size(), 1);
+    m_cluster_power = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
+    m_cluster_best = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
+    m_stats.clusters = m_clusters.ranges.size();
+    check_gl("upload shooter clusters");
+}
+
+// After select_triangles.comp: per-cluster sums, then select_max.comp over the clusters
+// instead of the triangles (the same arg-max and total, so convergence is unchanged).
+void Engine::select_clusters() {
+    const int c = int(m_clusters.ranges.size());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, m_cluster_power.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, m_cluster_best.id());
+    glUseProgram(m_cluster_sum.id());
+    set_uniform(m_cluster_sum, "u_cluster_count", c);
+    GLuint gx = GLuint(std::min(c, 65535)), gy = GLuint((c + int(gx) - 1) / int(gx));
+    glDispatchCompute(gx, gy, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_cluster_power.id());
+}
+
+bool Engine::shoot_whole_cluster() const {
+    const int c = m_selection.cluster;
+    return c >= 0 && m_clusters.ranges[c].y > 1 &&
+           m_selection.cluster_tri_power < k_alone_share * m_selection.best_power.w;
+}
+
+void Engine::shoot_cluster(int cluster) {
+    ShooterElement s;
+    {
+        PhaseScope phase(m_timers, Phase::Shooters);
+        glUseProgram(m_cluster_build.id());
+        set_uniform(m_cluster_build, "u_cluster", cluster);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+        glGetNamedBufferSubData(m_shooters.id(), 0, sizeof s, &s);
+    }
+    check_gl("build cluster shooter");
+    ++m_stats.cluster_shots;
+    if (!(s.pos_area.w > 0.0f && s.power.w > 0.0f) || glm::dot(glm::vec3(s.normal), glm::vec3(s.normal)) <= 0.0f)
+        return;  // nothing to shoot (its residual is zeroed all the same)
+    VisibilityView view;
+    view.origin = glm::vec3(s.pos_area);
+    view.frame_t = frame_from_normal(glm::vec3(s.normal));
+    view.near_far = {0.0f, far_distance()};
+    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
+    set_uniform(m_gather, "u_deferred", 1);
+    set_uniform(m_gather, "u_skip_cluster", cluster);
+    set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
+    set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
+    set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+    set_uniform(m_gather, "u_block_poly_count", 0);  // no outline: the disc term everywhere
+    gather_common(view, -1);
+    normalise_and_apply(s);
+    set_uniform(m_gather, "u_skip_cluster", -1);
+}
+
+}  // namespace rb::gpu

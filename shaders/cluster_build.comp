@@ -1,0 +1,83 @@
+#version 450 core
+// One cluster shot's shooter element (atlas/clusters.h): the cluster's unshot power, its
+// total area and power-weighted normal, shot from the member element nearest to the power-
+// weighted centroid (a point on a real surface: the centroid of a floor patch with a box
+// on it may lie inside the box). The members' residual is zeroed here, as shooter_build.comp
+// does for a triangle; the gather skips the cluster's own receivers.
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
+layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
+layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
+layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
+uniform int u_cluster;
+shared vec4 s_a[256];
+shared vec4 s_b[256];
+shared vec4 s_c[256];
+shared float s_d[256];
+shared int s_i[256];
+void reduce_sums(uint lid) {
+    for (uint s = 128u; s > 0u; s >>= 1u) {
+        if (lid < s) {
+            s_a[lid] += s_a[lid + s];
+            s_b[lid] += s_b[lid + s];
+            s_c[lid] += s_c[lid + s];
+        }
+        barrier();
+    }
+}
+void main() {
+    uint lid = gl_LocalInvocationID.x;
+    ivec4 r = cluster_ranges[u_cluster];
+    vec4 pos = vec4(0.0), nrm = vec4(0.0), pw = vec4(0.0);  // pw.w: total area
+    for (int k = 0; k < r.y; ++k) {
+        ivec4 info = tris[cluster_tris[r.x + k]].info;
+        for (int i = int(lid); i < info.y; i += 256) {
+            int e = info.x + i;
+            Elem el = elems[e];
+            vec3 p = residual[e].rgb * el.pos_area.w;
+            float w = luminance(p);
+            pos += vec4(el.pos_area.xyz * w, w);
+            nrm += vec4(el.normal.xyz * w, 1.0);
+            pw += vec4(p, el.pos_area.w);
+        }
+    }
+    s_a[lid] = pos;
+    s_b[lid] = nrm;
+    s_c[lid] = pw;
+    barrier();
+    reduce_sums(lid);
+    vec3 centre = s_a[0].w > 0.0 ? s_a[0].xyz / s_a[0].w : vec3(0.0);
+    float best = 3.0e38;
+    int index = -1;
+    for (int k = 0; k < r.y; ++k) {
+        ivec4 info = tris[cluster_tris[r.x + k]].info;
+        for (int i = int(lid); i < info.y; i += 256) {
+            int e = info.x + i;
+            vec3 d = elems[e].pos_area.xyz - centre;
+            float d2 = dot(d, d);
+            if (d2 < best) { best = d2; index = e; }
+            residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
+        }
+    }
+    s_d[lid] = best;
+    s_i[lid] = index;
+    barrier();
+    for (uint s = 128u; s > 0u; s >>= 1u) {
+        if (lid < s && s_i[lid + s] >= 0 && (s_i[lid] < 0 || s_d[lid + s] < s_d[lid])) {
+            s_d[lid] = s_d[lid + s];
+            s_i[lid] = s_i[lid + s];
+        }
+        barrier();
+    }
+    if (lid == 0u) {
+        Shooter sh;
+        float len = length(s_b[0].xyz);
+        sh.pos_area = s_i[0] >= 0 ? vec4(elems[s_i[0]].pos_area.xyz, s_c[0].w) : vec4(0.0);
+        sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
+        sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
+        sh.block = vec4(-1.0);
+        shooters[0] = sh;
+    }
+}

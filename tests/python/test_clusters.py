@@ -1,0 +1,120 @@
+"""Shooter clusters (issue 10): nearly coplanar triangles of one grid cell shoot as one
+normalised element once their power is spread. Checked by physics: a closed room keeps its
+energy balance, the clustered solve agrees with the per-triangle one, and the planner turns
+clusters on only for scenes large enough to need them."""
+import numpy as np
+import pytest
+
+import radbake_core as rb
+import scenes
+
+LUM = np.array([0.3, 0.59, 0.11])
+SPLIT = 8  # demo room faces split 8 x 8: 0.25 m quads, 818 triangles; 0.5 m cluster cells
+
+
+def room_points(split, count=300, seed=3):
+    rng = np.random.default_rng(seed)
+    st = np.column_stack([rng.integers(0, 6, count), rng.uniform(0.05, 0.95, count),
+                          rng.uniform(0.05, 0.95, count)])
+    return scenes.box_face_points((-1, -1, 0), (1, 1, 2), split, st), st
+
+
+def bake(clusters, split=SPLIT, **kw):
+    scene, _ = scenes.demo_room(rb, split)
+    cfg = dict(tile_size=8, target_convergence=0.95, max_iterations=100000, cluster_cells=4)
+    cfg.update(kw)
+    return rb.bake(scene, rb.Settings(shooter_clusters=clusters, **cfg))
+
+
+@pytest.fixture(scope="module")
+def pair():
+    return bake(True), bake(False)
+
+
+def test_cluster_shots_keep_a_closed_room_in_balance(pair):
+    """Absorbed + unshot = emitted in a closed room within the 2% of the per-triangle solve
+    (measured 0.987 clustered, 1.012 per triangle): every cluster shot is normalised to the
+    hemisphere its map shows covered."""
+    for r in pair:
+        s = r.stats
+        balance = (s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"]
+        assert abs(balance - 1.0) < 0.02, balance
+    s = pair[0].stats
+    assert s["clusters"] > 0 and s["cluster_shots"] > 0.5 * s["iterations"]
+    assert pair[1].stats["clusters"] == 0 and pair[1].stats["cluster_shots"] == 0
+
+
+def test_clustered_solve_agrees_with_per_triangle_shots(pair):
+    """Same room, same convergence: clustered radiosity within 5% RMS of the per-triangle
+    solve at lit points of every room face, per-face means within 3%, in under a third
+    of the iterations (measured: 285 against 1978)."""
+    on, off = pair
+    (tri, bary), st = room_points(SPLIT)
+    a, b = on.sample(0, tri, bary) @ LUM, off.sample(0, tri, bary) @ LUM
+    lit = b > 0.05 * b.max()
+    rel = a[lit] / b[lit] - 1.0
+    assert np.sqrt(np.mean(rel ** 2)) < 0.05, np.sqrt(np.mean(rel ** 2))
+    for f in range(6):
+        sel = st[:, 0] == f
+        assert abs(a[sel].mean() / b[sel].mean() - 1.0) < 0.03, (f, a[sel].mean(), b[sel].mean())
+    assert on.stats["iterations"] < off.stats["iterations"] / 3
+
+
+def test_planner_turns_clusters_on_for_large_scenes():
+    def eff(scene, **kw):
+        return rb.bake(scene, rb.Settings(tile_size=4, shoot_level=2, max_iterations=1, **kw)).stats
+
+    small = rb.Scene()
+    P, T = scenes.grid(1.0, 31)           # 1922 triangles: below the threshold
+    small.add_mesh(P, T, reflectance=0.5)
+    small.add_point_light((0, 0, 1), 1.0)
+    s = eff(small)
+    assert not s["effects"]["shooter_clusters"]["on"] and s["clusters"] == 0
+    assert "1922 triangles" in s["effects"]["shooter_clusters"]["reason"]
+    large = rb.Scene()
+    P, T = scenes.grid(1.0, 32)           # 2048 triangles
+    large.add_mesh(P, T, reflectance=0.5)
+    large.add_point_light((0, 0, 1), 1.0)
+    s = eff(large)
+    assert s["effects"]["shooter_clusters"]["on"] and 0 < s["clusters"] < 2048
+    assert not eff(large, shooter_clusters=False)["effects"]["shooter_clusters"]["on"]
+    assert eff(small, shooter_clusters=True)["effects"]["shooter_clusters"]["on"]
+    # One cell: a coplanar grid is one cluster.
+    assert eff(large, cluster_cells=1)["clusters"] == 1
+
+
+def test_cluster_settings_are_validated():
+    with pytest.raises(ValueError, match="shooter_clusters must be None .* True or False"):
+        rb.Settings(shooter_clusters="yes")
+    with pytest.raises(ValueError, match="cluster_cells must be in"):
+        rb.Settings(cluster_cells=0)
+    assert rb.Settings().shooter_clusters is None and rb.Settings(shooter_clusters=False).shooter_clusters is False
+
+
+def test_snapshot_between_steps_and_phase_times():
+    """snapshot() shows the solve so far without ending it; convergence never falls; the
+    engine's per-phase seconds add up to no more than the solve and post-process took."""
+    solver = rb.Solver(scenes.demo_room(rb, 4)[0],
+                       rb.Settings(tile_size=8, shooter_clusters=True, cluster_cells=2, max_iterations=100000))
+    solver.step(3)
+    first = solver.snapshot()
+    solver.step(20)
+    second = solver.snapshot()
+    assert not solver.done
+    assert 0 < first.stats["shot_fraction"] < second.stats["shot_fraction"] < 1
+    assert second.stats["iterations"] == 23
+    final = solver.result()
+    assert final.stats["shot_fraction"] >= second.stats["shot_fraction"]
+    (tri, bary), _ = room_points(4, 50)
+    assert np.all(np.isfinite(second.sample(0, tri, bary)))
+    ph = final.stats["seconds"]["gpu_phases"]
+    assert set(ph) == {"map", "gather", "normalise", "select", "shooters", "post"}
+    assert ph["map"] > 0 and ph["gather"] > 0 and ph["select"] > 0 and ph["normalise"] > 0
+    total = final.stats["seconds"]["solve"] + final.stats["seconds"]["post"] + final.stats["seconds"]["setup"]
+    assert sum(ph.values()) <= total * 1.05 + 0.05, (ph, total)
+    running = rb.Solver(scenes.demo_room(rb, 4)[0], rb.Settings(tile_size=8, max_iterations=100000))
+    running.start()  # marks the solver running before it returns
+    with pytest.raises(ValueError, match="snapshot: the solver is running"):
+        running.snapshot()
+    running.cancel()
+    assert running.wait(60)
