@@ -5,7 +5,7 @@ import numpy as np
 import radbake_core as rb
 from scenes import grid
 
-PHOT = "../shared/photometry/ldt/vincentb_sample_isym0_nc24_ng37.ldt"
+PHOT = "blend_samples/museum_wallwasher.ldt"  # the repository's own: a user's clone has no ../shared
 
 
 def plane(scene, **kw):
