@@ -158,6 +158,14 @@ def write_outputs(runs, device, load):
     plot(runs, device)
 
 
+def _decorate(ax, xlabel, ylabel, title, legend_size):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=legend_size)
+    ax.grid(True, which="both", alpha=0.3)
+
+
 def plot(runs, device):
     import matplotlib
     matplotlib.use("Agg")
@@ -171,21 +179,13 @@ def plot(runs, device):
             if pts:
                 ax[0].loglog(*zip(*pts), style, color=colour,
                              label=f"to {thr * 100:.0f}% RMS, clusters {'on' if mode else 'off'}")
-    ax[0].set_xlabel("triangles")
-    ax[0].set_ylabel("seconds (setup + solve)")
-    ax[0].set_title("Time to error against scene size")
-    ax[0].legend(fontsize=8)
-    ax[0].grid(True, which="both", alpha=0.3)
+    _decorate(ax[0], "triangles", "seconds (setup + solve)", "Time to error against scene size", 8)
     for r in sorted(runs, key=lambda r: (not r["clusters"], r["triangles"])):
         ts = [c["t"] for c in r["curve"]]
         es = [c["rms"] * 100 for c in r["curve"]]
         ax[1].loglog(ts, es, "-" if r["clusters"] else "--",
                      label=f"{r['triangles'] // 1000 or r['triangles'] / 1000:.3g} k, clusters {'on' if r['clusters'] else 'off'}")
-    ax[1].set_xlabel("seconds")
-    ax[1].set_ylabel("RMS error (%)")
-    ax[1].set_title("Error against time")
-    ax[1].legend(fontsize=7)
-    ax[1].grid(True, which="both", alpha=0.3)
+    _decorate(ax[1], "seconds", "RMS error (%)", "Error against time", 7)
     fig.suptitle(f"RadBake scaling on {device['renderer'].split(' (')[0]}", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(RESULTS, "scaling.png"), dpi=90)
