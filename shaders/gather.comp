@@ -11,6 +11,16 @@ layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  
 uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds it normalised
 layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
 uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-1: none)
+// Receiver hierarchy (atlas/coarse_receivers.h), element shots only. Pass 1 runs over the
+// coarse receivers (bound as Elems) and stores each one's form factor with visibility, or
+// -1 where its block is too near the shooter for one value to serve all its texels;
+// coarse_apply.comp hands those values to the fine elements and lists the rest, which this
+// program then evaluates as usual over the list (u_use_list).
+layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
+layout(std430, binding = 17) readonly buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
+uniform bool u_coarse_pass;   // over the coarse receivers
+uniform bool u_use_list;      // over the elements of the near list
+uniform float u_near_coarse;  // squared distance / coarse area below which texels go alone
 
 uniform int u_elem_count;
 uniform int u_mode;
@@ -161,8 +171,15 @@ float block_form_factor(vec3 x, vec3 n) {
 
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
-    if (e >= u_elem_count) return;
-    if (u_deferred) shot_ff[e] = 0.0;
+    if (u_use_list) {
+        if (e >= int(near_count)) return;
+        e = near_list[e];
+    } else if (e >= u_elem_count) {
+        return;
+    }
+    bool coarse = u_coarse_pass;
+    if (coarse) coarse_ff[e] = 0.0;
+    else if (u_deferred) shot_ff[e] = 0.0;
     Elem el = elems[e];
     if (int(el.normal.w) == u_skip_tri) return;
     if (u_skip_cluster >= 0 && tri_cluster[int(el.normal.w)] == u_skip_cluster) return;
@@ -171,6 +188,10 @@ void main() {
     if (u_mode == MODE_ELEMENT) {
         vec3 v = u_origin - x;
         float d2 = dot(v, v);
+        if (coarse && !(d2 >= u_near_coarse * el.pos_area.w && el.pos_area.w > 0.0)) {
+            coarse_ff[e] = -1.0;  // near the shooter (or no one normal): texel by texel
+            return;
+        }
         if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
         float f;
         if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
@@ -179,6 +200,10 @@ void main() {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
         }
         if (f <= 0.0) return;
+        if (coarse) {
+            if (visible(el)) coarse_ff[e] = f;
+            return;
+        }
         if (u_deferred) {
             if (visible(el)) shot_ff[e] = f;
             return;

@@ -105,6 +105,19 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                       : ": below " + std::to_string(k_cluster_triangles) + " every triangle shoots on its own";
         plan.push_back({"shooter_clusters", on, why});
     }
+    {
+        const bool on = settings.receiver_hierarchy == Switch::On ||
+                        (settings.receiver_hierarchy == Switch::Auto && triangles >= k_cluster_triangles);
+        const int b = 1 << settings.receiver_level;
+        std::string why = count(triangles, "triangles");
+        if (settings.receiver_hierarchy != Switch::Auto)
+            why = (on ? "on" : "off") + std::string(" (receiver_hierarchy = ") + (on ? "True" : "False") + "), " + why;
+        else
+            why += on ? ": reflected light is gathered once per " + std::to_string(b) + "x" + std::to_string(b) +
+                            " texel block away from its shooter; direct light per texel"
+                      : ": below " + std::to_string(k_cluster_triangles) + " every texel gathers every shot";
+        plan.push_back({"receiver_hierarchy", on, why});
+    }
     plan.push_back({"ambient_term", settings.ambient,
                     settings.ambient ? "ambient estimate (eqs. 4-6) added to the displayed result"
                                      : "off: output is the shot radiosity only"});

@@ -65,6 +65,19 @@ struct Settings {
     // k_cluster_triangles triangles (planner.cpp); small scenes keep per-triangle shots.
     Switch shooter_clusters = Switch::Auto;
     int cluster_cells = 8;
+    // Emissive triangles shoot direct light, whose penumbrae are only as soft as the shooter
+    // is finely split: each area light (an emissive mesh whose emitting area is at most a
+    // tenth of the scene's) shoots from about this many blocks over its emitting area (never
+    // coarser than shoot_level; 0 = like every triangle). A 1 m² quad
+    // lamp of two triangles otherwise shoots from two points: the box-grid room's floor was
+    // 19% RMS from the reference with 2 blocks, 7% with 64 (tests/bench/bench_scaling.py).
+    int emitter_blocks = 64;
+    // Receiver hierarchy (issue 10, atlas/coarse_receivers.h): reflected-light shots gather
+    // once per 2^receiver_level x 2^receiver_level texel block of each tile and the block's
+    // texels share that value, except near the shooter; direct light stays per texel.
+    // Auto: on where shooter clusters are (planner.cpp).
+    Switch receiver_hierarchy = Switch::Auto;
+    int receiver_level = 1;
 
     void validate() const;  // throws InputError naming the field
 };

@@ -24,6 +24,9 @@ constexpr int k_mode_element = 0, k_mode_point = 1, k_mode_directional = 2;
 // cancellation as d²/A grows (a 1 mm emitter 1 m away, d²/A = 1e7: +0.1% RMS; 1e8: 44%).
 constexpr float k_near_block = 8.0f;
 constexpr float k_polygon_range = 1e4f;
+// Mean elements per triangle up to which selection sums each triangle in one invocation
+// (select_triangles_thread.comp) rather than one workgroup (tile 16 has ~150).
+constexpr int k_thread_select_elements = 160;
 
 template <class T>
 Buffer upload_vector(const std::vector<T>& v, GLbitfield flags = GL_DYNAMIC_STORAGE_BIT) {
@@ -35,6 +38,34 @@ std::vector<T> read_buffer(GLuint buf, size_t n) {
     std::vector<T> out(n);
     if (n) glGetNamedBufferSubData(buf, 0, GLsizeiptr(n * sizeof(T)), out.data());
     return out;
+}
+
+// Settings::emitter_blocks spread over one mesh's emissive triangles by area: how many
+// shooter blocks each should be split into (0 for triangles that emit nothing). Only for
+// area lights, meshes whose emitting area is at most k_area_light_share of the scene's:
+// where most of the scene emits (a furnace, a glowing wall) there is no lamp penumbra to
+// resolve, and per-texel shots from every surface lost 0.3-0.4% of the energy of the
+// rho 0.99 furnace (tests/python/test_stability.py), which its bound does not allow.
+constexpr double k_area_light_share = 0.1;
+
+double triangle_area(const Mesh& m, size_t t) {
+    const auto& tri = m.triangles[t];
+    return 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[tri.y]) - glm::dvec3(m.positions[tri.x]),
+                                        glm::dvec3(m.positions[tri.z]) - glm::dvec3(m.positions[tri.x])));
+}
+
+std::vector<float> emitter_block_shares(const Mesh& m, int blocks, double scene_area) {
+    std::vector<float> area(m.triangle_count(), 0.0f);
+    double total = 0.0;
+    for (size_t t = 0; t < m.triangle_count() && t < m.emission.size() && blocks > 0; ++t) {
+        const glm::vec3& e = m.emission[t];
+        if (!(e.x > 0.0f || e.y > 0.0f || e.z > 0.0f)) continue;
+        area[t] = float(triangle_area(m, t));
+        total += area[t];
+    }
+    const bool area_light = total > 0.0 && total <= k_area_light_share * scene_area;
+    for (auto& a : area) a = area_light ? float(blocks * (a / total)) : 0.0f;
+    return area;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -49,9 +80,13 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_base_sizes = density_tile_sizes(scene, m_settings);
     if (m_base_sizes.empty())
         for (const auto& m : scene.meshes) m_base_sizes.emplace_back(m.triangle_count(), m_settings.tile_size);
+    double scene_area = 0.0;
+    for (const auto& m : scene.meshes)
+        for (size_t t = 0; t < m.triangle_count(); ++t) scene_area += triangle_area(m, t);
     for (const auto& m : scene.meshes) {
         m_levels.emplace_back(m.triangle_count(), 0);
         m_shot_before.emplace_back(m.triangle_count(), 0);
+        m_emitter_blocks.push_back(emitter_block_shares(m, m_settings.emitter_blocks, scene_area));
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     m_set = order_triangles(scene, m_layout);
@@ -93,6 +128,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     if (m_settings.subdivision_levels > 0)
         m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
     m_select_tris = make_program({"select_triangles.comp"});
+    m_select_tris_thread = make_program({"select_triangles_thread.comp"});
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
     m_gather = make_program({"gather.comp"});
@@ -100,6 +136,8 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
     m_cluster_build = make_program({"cluster_build.comp"});
+    m_coarse_apply = make_program({"coarse_apply.comp"});
+    m_list_args = make_program({"list_args.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     set_uniform(m_gather, "u_skip_cluster", -1);
@@ -107,7 +145,9 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg));
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
+    m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");
     build_cluster_buffers();
+    build_receiver_buffers();
     select();
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
@@ -129,10 +169,12 @@ void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<g
     m_irradiance = upload_vector(irradiance);
     m_tri_power = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(glm::vec4)), nullptr);
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
-    int largest = m_settings.tile_size;
-    for (const auto& t : m_set.tris) largest = std::max(largest, t.info.w);
-    int blocks = std::max(largest >> m_settings.shoot_level, 1);
-    m_shooters = make_buffer(GLsizeiptr(std::max(blocks * blocks, 1) * sizeof(ShooterElement)), nullptr);
+    size_t blocks = 1;
+    for (size_t i = 0; i < t; ++i) {
+        const size_t per_row = size_t(std::max(m_set.tris[i].info.w >> shoot_level_of(int(i)), 1));
+        blocks = std::max(blocks, per_row * per_row);
+    }
+    m_shooters = make_buffer(GLsizeiptr(blocks * sizeof(ShooterElement)), nullptr);
     m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_set.elems.size(), 1) * sizeof(float)), nullptr);
     m_partials = make_buffer(GLsizeiptr(partial_count() * sizeof(glm::vec4)), nullptr);
     check_gl("upload scene buffers");
@@ -150,10 +192,17 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
     m_timers.begin(Phase::Select);
-    glUseProgram(m_select_tris.id());
-    set_uniform(m_select_tris, "u_tri_count", t);
-    GLuint gx = GLuint(std::min(t, 65535)), gy = GLuint((t + int(gx) - 1) / int(gx));
-    glDispatchCompute(gx, gy, 1);
+    // Small tiles: one invocation per triangle; large ones: one workgroup per triangle.
+    const bool per_thread = m_set.elems.size() <= size_t(k_thread_select_elements) * size_t(t);
+    const Program& sum = per_thread ? m_select_tris_thread : m_select_tris;
+    glUseProgram(sum.id());
+    set_uniform(sum, "u_tri_count", t);
+    if (per_thread) {
+        dispatch_1d(size_t(t), 64);
+    } else {
+        GLuint gx = GLuint(std::min(t, 65535)), gy = GLuint((t + int(gx) - 1) / int(gx));
+        glDispatchCompute(gx, gy, 1);
+    }
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     const bool clustered = m_use_clusters && !m_clusters.ranges.empty();
     if (clustered) select_clusters();
@@ -236,7 +285,7 @@ double Engine::arrived_power() {
     return sum;
 }
 
-void Engine::gather_common(const VisibilityView& view, int skip_tri) {
+void Engine::gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
     m_timers.begin(Phase::Map);
     m_visibility->render(view, m_tris.id(), int(m_set.tris.size()));
     m_timers.begin(Phase::Gather);
@@ -260,8 +309,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri) {
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, m_tri_cluster.id());
-    dispatch_1d(m_set.elems.size(), 64);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    gather_receivers(shot);
     m_timers.end();
     m_stats.element_updates += double(m_set.elems.size());
     ++m_stats.shooter_elements;
@@ -300,7 +348,17 @@ int Engine::shoot_level_of(int tri) const {
     // (shooting from 4x the blocks per level made the Cornell room's solve 4.5x slower).
     const TriangleRef r = m_set.tri_refs[tri];
     int level = m_settings.shoot_level;
-    for (int size = m_set.tris[tri].info.w; size > m_base_sizes[r.mesh][r.triangle]; size >>= 1) ++level;
+    const int size = m_set.tris[tri].info.w;
+    for (int s = size; s > m_base_sizes[r.mesh][r.triangle]; s >>= 1) ++level;
+    // Emissive triangles: blocks per row enough for their share of emitter_blocks (about
+    // half of a tile's blocks cover the triangle), never coarser than the level above.
+    const float want = m_emitter_blocks[r.mesh][r.triangle];
+    if (want > 0.0f) {
+        const int per_row = int(std::ceil(std::sqrt(2.0f * want)));
+        int fine = 0;
+        while (fine < level && (size >> (fine + 1)) >= per_row) ++fine;
+        level = std::min(level, fine);
+    }
     return level;
 }
 
@@ -331,6 +389,8 @@ void Engine::shoot_triangle(int tri) {
     set_uniform(m_gather, "u_polygon_range", m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
     set_uniform(m_gather, "u_deferred", m_normalise ? 1 : 0);
+    const glm::vec3 e = m_scene.meshes[ref.mesh].emission[ref.triangle];
+    const bool emissive = e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;  // direct light: per texel
     for (const auto& s : build_shooters(tri, level)) {
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
@@ -348,7 +408,8 @@ void Engine::shoot_triangle(int tri) {
         for (const auto& v : poly) offsets.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
         set_uniform(m_gather, "u_block_poly", offsets);
         set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
-        gather_common(view, tri);
+        const ElementShot shot{glm::vec3(s.power) / s.pos_area.w, m_normalise, !emissive};
+        gather_common(view, tri, &shot);
         if (m_normalise) normalise_and_apply(s);
     }
 }
@@ -464,6 +525,7 @@ void Engine::rebuild_atlas() {
            resample_elements(old_set, old_layout, m_set, res, true),
            resample_elements(old_set, old_layout, m_set, irr, false));
     build_cluster_buffers();
+    build_receiver_buffers();
     select();
 }
 

@@ -26,6 +26,12 @@ struct Selection {
     float cluster_tri_power = 0.0f;  // luminance of that triangle's residual power
 };
 
+struct ElementShot {           // what the gather of an element shot needs beside its map
+    glm::vec3 radiosity{0.0f};   // unshot radiosity of the shooter element, W/m²
+    bool deferred = false;       // form factors stored for the normalisation (shot_apply.comp)
+    bool coarse = true;          // reflected light: the receiver hierarchy may serve it
+};
+
 struct ShooterElement {
     glm::vec4 pos_area, normal, power, block;  // mirrors Shooter in common.glsl
 };
@@ -58,11 +64,13 @@ private:
     void build_cluster_buffers();     // after every (re)build of the element set
     bool shoot_whole_cluster() const; // the selected cluster shoots as one element
     void shoot_cluster(int cluster);
+    void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
+    void gather_receivers(const ElementShot* shot);  // the gather dispatch(es) after a map
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
-    void gather_common(const VisibilityView& view, int skip_tri);
+    void gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot = nullptr);
     double arrived_power();
     glm::dvec3 ambient() const;
 
@@ -84,16 +92,21 @@ private:
 
     Buffer m_tris, m_elems, m_radiosity, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
     Buffer m_shot_ff, m_partials;
-    Program m_select_tris, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
+    Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
     std::unique_ptr<VisibilityPass> m_visibility;
     bool m_use_clusters = false;  // the planner's shooter_clusters decision
     ClusterSet m_clusters;
     Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
     Program m_cluster_sum, m_cluster_build;
+    bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision
+    size_t m_coarse_count = 0;
+    Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args;
+    Program m_coarse_apply, m_list_args;
     PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level
     std::vector<std::vector<char>> m_shot_before;          // refinement happens before a first shot
+    std::vector<std::vector<float>> m_emitter_blocks;      // blocks an emissive triangle wants (0: none)
     std::unique_ptr<ShadowBoundaryDetector> m_detector;
     Texture m_dummy_ldt;
 };

@@ -100,7 +100,8 @@ void Engine::shoot_cluster(int cluster) {
     set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
     set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     set_uniform(m_gather, "u_block_poly_count", 0);  // no outline: the disc term everywhere
-    gather_common(view, -1);
+    const ElementShot shot{glm::vec3(s.power) / s.pos_area.w, true};
+    gather_common(view, -1, &shot);
     normalise_and_apply(s);
     set_uniform(m_gather, "u_skip_cluster", -1);
 }

@@ -40,6 +40,8 @@ py::dict stats_dict(const Stats& s) {
     d["max_level"] = s.max_level;
     d["clusters"] = s.clusters;
     d["cluster_shots"] = s.cluster_shots;
+    d["coarse_receivers"] = s.coarse_receivers;
+    d["coarse_updates"] = s.coarse_updates;
     py::dict phase;
     for (const auto& [k, v] : s.phase_s) phase[k.c_str()] = v;
     sec["gpu_phases"] = phase;
@@ -112,7 +114,8 @@ py::object switch_value(Switch s) {
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
                        const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, bool match_maps,
-                       const std::string& form_factor, const py::object& clusters, int cluster_cells) {
+                       const std::string& form_factor, const py::object& clusters, int cluster_cells,
+                       int emitter_blocks, const py::object& hierarchy, int receiver_level) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -141,6 +144,9 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.normalize_shots = switch_arg("normalize_shots", normalize);
     s.shooter_clusters = switch_arg("shooter_clusters", clusters);
     s.cluster_cells = cluster_cells;
+    s.emitter_blocks = emitter_blocks;
+    s.receiver_hierarchy = switch_arg("receiver_hierarchy", hierarchy);
+    s.receiver_level = receiver_level;
     s.match_normal_maps = match_maps;
     s.validate();
     return s;
@@ -176,7 +182,8 @@ void bind_solver(py::module_& m) {
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
              py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
              py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
-             py::arg("cluster_cells") = 8)
+             py::arg("cluster_cells") = 8, py::arg("emitter_blocks") = 64,
+             py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -189,6 +196,9 @@ void bind_solver(py::module_& m) {
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
         .def_readonly("cluster_cells", &Settings::cluster_cells)
+        .def_readonly("emitter_blocks", &Settings::emitter_blocks)
+        .def_readonly("receiver_level", &Settings::receiver_level)
+        .def_property_readonly("receiver_hierarchy", [](const Settings& s) { return switch_value(s.receiver_hierarchy); })
         .def_property_readonly("normalize_shots", [](const Settings& s) { return switch_value(s.normalize_shots); })
         .def_property_readonly("shooter_clusters", [](const Settings& s) { return switch_value(s.shooter_clusters); })
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {

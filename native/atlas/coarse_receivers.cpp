@@ -1,0 +1,51 @@
+#include "atlas/coarse_receivers.h"
+
+#include <algorithm>
+
+namespace rb {
+
+CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
+    CoarseReceivers out;
+    out.of.assign(set.elems.size(), 0);
+    std::vector<int> slot;  // block of the current tile -> coarse index, -1 if none yet
+    for (size_t g = 0; g < set.tris.size(); ++g) {
+        const GpuTri& t = set.tris[g];
+        const int per_row = std::max(t.info.w >> level, 1);
+        slot.assign(size_t(per_row) * per_row, -1);
+        for (int i = 0; i < t.info.y; ++i) {
+            const size_t e = size_t(t.info.x + i);
+            const GpuElem& el = set.elems[e];
+            const glm::ivec2 b = glm::clamp((glm::ivec2(el.bary.z, el.bary.w) - glm::ivec2(t.tile)) >> level,
+                                            glm::ivec2(0), glm::ivec2(per_row - 1));
+            int& c = slot[size_t(b.y) * per_row + b.x];
+            if (c < 0) {
+                c = int(out.elems.size());
+                out.elems.push_back({glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, float(g)), glm::vec4(0.0f),
+                                     glm::vec4(float(b.x), float(b.y), 0.0f, 0.0f)});
+            }
+            GpuElem& ce = out.elems[size_t(c)];
+            const float a = el.pos_area.w;
+            ce.pos_area += glm::vec4(glm::vec3(el.pos_area) * a, a);
+            ce.normal += glm::vec4(glm::vec3(el.normal) * a, 0.0f);
+            ce.rho += el.rho * a;
+            ce.bary.z += 1.0f;
+            out.of[e] = c;
+        }
+    }
+    for (auto& ce : out.elems) {
+        const float a = ce.pos_area.w;
+        if (a > 0.0f) {
+            ce.pos_area = glm::vec4(glm::vec3(ce.pos_area) / a, a);
+            ce.rho /= a;
+        }
+        const glm::vec3 n(ce.normal);
+        const float len = glm::length(n);
+        // A block whose normals cancel (smooth normals folding within two texels) has no
+        // one normal: area 0 tells gather.comp to evaluate its elements one by one.
+        ce.normal = glm::vec4(len > 0.0f ? n / len : n, ce.normal.w);
+        if (!(len > 0.0f)) ce.pos_area.w = 0.0f;
+    }
+    return out;
+}
+
+}  // namespace rb

@@ -1,0 +1,25 @@
+// Receiver hierarchy (issue 10): the elements of each triangle grouped into 2^k x 2^k texel
+// blocks of its tile (the tile's mip level k), one coarse receiver per occupied block.
+// Light reflected from surfaces is smooth away from its shooter, so a reflected-light shot
+// evaluates form factor and visibility once per coarse receiver and its fine elements take
+// that value (gather.comp); receivers near the shooter, and all direct light, keep the
+// paper's per-texel evaluation.
+#pragma once
+
+#include <vector>
+
+#include "atlas/elements.h"
+
+namespace rb {
+
+struct CoarseReceivers {
+    // Same layout as the fine elements: pos_area = area-weighted centroid and summed area,
+    // normal = normalised area-weighted normal (w = global triangle), rho = area-weighted
+    // reflectance, bary = block (x, y) in the tile, fine element count, 0.
+    std::vector<GpuElem> elems;
+    std::vector<int> of;  // per fine element: its coarse receiver
+};
+
+CoarseReceivers build_coarse_receivers(const ElementSet& set, int level);
+
+}  // namespace rb

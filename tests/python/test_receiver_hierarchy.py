@@ -1,0 +1,125 @@
+"""Receiver hierarchy and emitter blocks (issue 10). Reflected light is gathered once per
+2x2-texel block away from its shooter and shared by the block's texels; direct light stays
+per texel, and emissive triangles shoot from blocks fine enough for soft penumbrae.
+Checked by physics: agreement with the per-texel gather, energy balance, direct light
+unchanged, and penumbrae against the CPU reference."""
+import numpy as np
+import pytest
+
+import radbake_core as rb
+import scenes
+from test_clusters import LUM, room_points
+
+SPLIT = 8
+
+
+def bake_room(hierarchy, **kw):
+    scene, _ = scenes.demo_room(rb, SPLIT)
+    cfg = dict(tile_size=8, target_convergence=0.95, max_iterations=100000, shooter_clusters=False)
+    cfg.update(kw)
+    return rb.bake(scene, rb.Settings(receiver_hierarchy=hierarchy, **cfg))
+
+
+@pytest.fixture(scope="module")
+def pair():
+    return bake_room(True), bake_room(False)
+
+
+def test_hierarchy_agrees_with_the_per_texel_gather(pair):
+    """Same room, same convergence: within 2% RMS of the per-texel gather at lit points of
+    every room face, per-face means within 1%, the same energy balance within 0.5%, from
+    coarse receivers that are 1/4 to 2/3 as many as the elements (tile 8: edge blocks)."""
+    on, off = pair
+    (tri, bary), st = room_points(SPLIT)
+    a, b = on.sample(0, tri, bary) @ LUM, off.sample(0, tri, bary) @ LUM
+    lit = b > 0.05 * b.max()
+    rel = a[lit] / b[lit] - 1.0
+    assert np.sqrt(np.mean(rel ** 2)) < 0.02, np.sqrt(np.mean(rel ** 2))
+    for f in range(6):
+        sel = st[:, 0] == f
+        assert abs(a[sel].mean() / b[sel].mean() - 1.0) < 0.01, (f, a[sel].mean(), b[sel].mean())
+    bal = [(r.stats["absorbed_power"] + r.stats["unshot_power"]) / r.stats["emitted_power"] for r in pair]
+    assert abs(bal[0] - bal[1]) < 0.005, bal
+    s = on.stats
+    assert s["elements"] / 4 < s["coarse_receivers"] < s["elements"] * 2 / 3
+    assert s["coarse_updates"] > 0 and off.stats["coarse_receivers"] == 0 and off.stats["coarse_updates"] == 0
+
+
+def test_direct_light_keeps_per_texel_resolution():
+    """The lamp's two triangles shoot first; after them the hierarchy has not been used, so
+    every texel of every page equals the per-texel solve's."""
+    on, off = bake_room(True, max_iterations=2), bake_room(False, max_iterations=2)
+    assert on.stats["iterations"] == off.stats["iterations"] == 2
+    assert on.stats["coarse_updates"] == 0
+    for p, q in zip(on.pages, off.pages):
+        np.testing.assert_allclose(p, q, rtol=1e-6, atol=1e-7)
+
+
+def test_near_field_of_a_reflecting_shooter_stays_per_texel(pair):
+    """Contact edges (room corners, the box on the floor) are where one value per block
+    would show: points within 0.1 m of the room's edges agree with the per-texel gather
+    within 4% RMS."""
+    on, off = pair
+    rng = np.random.default_rng(11)
+    st = np.column_stack([rng.integers(0, 6, 400), rng.uniform(0.005, 0.05, 400), rng.uniform(0.05, 0.95, 400)])
+    st[::2, 1] = 1 - st[::2, 1]  # both edges of each face
+    tri, bary = scenes.box_face_points((-1, -1, 0), (1, 1, 2), SPLIT, st)
+    a, b = on.sample(0, tri, bary) @ LUM, off.sample(0, tri, bary) @ LUM
+    lit = b > 0.05 * b.max()
+    rel = a[lit] / b[lit] - 1.0
+    assert np.sqrt(np.mean(rel ** 2)) < 0.04, np.sqrt(np.mean(rel ** 2))
+
+
+def penumbra_scene():
+    """A 1 m² lamp (two triangles) 2 m above a floor, a black 1 m² occluder at 1 m whose
+    edge at x = 0.1 casts a penumbra over x in [-0.3, 0.7] on the floor; nothing else
+    reflects, so the floor shows the direct light alone."""
+    scene = rb.Scene()
+    P, T = scenes.grid(2.0, 8)
+    floor = scene.add_mesh(P, T, reflectance=0.5, name="floor")
+    P, T = scenes.grid(0.5, 1, z=2.0, down=True)
+    scene.add_mesh(P, T, reflectance=0.0, emission=10.0, name="lamp")
+    P, T = scenes.grid(0.5, 1, z=1.0, center=(0.6, 0.0))
+    scene.add_mesh(P, T, reflectance=0.0, name="occluder")
+    return scene, P, floor
+
+
+def test_emitter_blocks_soften_penumbrae_towards_the_reference():
+    scene, _, floor = penumbra_scene()
+    Pf, Tf = scenes.grid(2.0, 8)
+    rng = np.random.default_rng(5)
+    xy = np.column_stack([rng.uniform(-0.25, 0.65, 60), rng.uniform(-0.2, 0.2, 60)])
+    tri, bary = scenes.locate(Pf, Tf, xy)
+    ref = rb.reference_solve(scene, subdivisions=4, source_samples=16).sample(floor, tri, bary) @ LUM
+    errors = {}
+    for blocks in (0, 64):
+        r = rb.bake(scene, rb.Settings(tile_size=16, emitter_blocks=blocks, target_convergence=0.999))
+        got = r.sample(floor, tri, bary) @ LUM
+        errors[blocks] = np.sqrt(np.mean((got - ref) ** 2)) / ref.max()
+    # Two point shooters make two hard shadows; 64 blocks a penumbra.
+    assert errors[64] < 0.5 * errors[0] and errors[64] < 0.03, errors
+
+
+def test_planner_and_settings_of_the_hierarchy():
+    def eff(scene, **kw):
+        return rb.bake(scene, rb.Settings(tile_size=4, shoot_level=2, max_iterations=1, **kw)).stats
+
+    small, large = rb.Scene(), rb.Scene()
+    for sc, n in ((small, 31), (large, 32)):   # 1922 and 2048 triangles
+        P, T = scenes.grid(1.0, n)
+        sc.add_mesh(P, T, reflectance=0.5)
+        sc.add_point_light((0, 0, 1), 1.0)
+    s = eff(small)
+    assert not s["effects"]["receiver_hierarchy"]["on"] and s["coarse_receivers"] == 0
+    s = eff(large)
+    assert s["effects"]["receiver_hierarchy"]["on"] and 0 < s["coarse_receivers"] <= s["elements"]
+    assert "2x2 texel block" in s["effects"]["receiver_hierarchy"]["reason"]
+    assert not eff(large, receiver_hierarchy=False)["effects"]["receiver_hierarchy"]["on"]
+    assert eff(small, receiver_hierarchy=True)["coarse_receivers"] > 0
+    with pytest.raises(ValueError, match="receiver_hierarchy must be None"):
+        rb.Settings(receiver_hierarchy=1)
+    with pytest.raises(ValueError, match="receiver_level must be in"):
+        rb.Settings(receiver_level=0)
+    with pytest.raises(ValueError, match="emitter_blocks must be in"):
+        rb.Settings(emitter_blocks=-1)
+    assert rb.Settings().emitter_blocks == 64 and rb.Settings().receiver_hierarchy is None
