@@ -32,6 +32,19 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
             out.of[e] = c;
         }
     }
+    out.ranges.assign(out.elems.size(), glm::ivec2(0));
+    for (size_t c = 0, first = 0; c < out.elems.size(); ++c) {
+        out.ranges[c] = glm::ivec2(int(first), int(out.elems[c].bary.z));
+        first += size_t(out.elems[c].bary.z);
+    }
+    out.members.assign(set.elems.size(), 0);
+    {
+        std::vector<int> fill(out.elems.size(), 0);
+        for (size_t e = 0; e < out.of.size(); ++e) {
+            const int c = out.of[e];
+            out.members[size_t(out.ranges[c].x + fill[c]++)] = int(e);
+        }
+    }
     for (auto& ce : out.elems) {
         const float a = ce.pos_area.w;
         if (a > 0.0f) {

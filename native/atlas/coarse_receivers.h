@@ -18,6 +18,8 @@ struct CoarseReceivers {
     // reflectance, bary = block (x, y) in the tile, fine element count, 0.
     std::vector<GpuElem> elems;
     std::vector<int> of;  // per fine element: its coarse receiver
+    std::vector<int> members;          // fine elements grouped by coarse receiver
+    std::vector<glm::ivec2> ranges;    // per coarse receiver: first index into members, count
 };
 
 CoarseReceivers build_coarse_receivers(const ElementSet& set, int level);

@@ -138,6 +138,10 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_cluster_build = make_program({"cluster_build.comp"});
     m_coarse_apply = make_program({"coarse_apply.comp"});
     m_list_args = make_program({"list_args.comp"});
+    m_receiver_cull = make_program({"receiver_cull.comp"});
+    m_coarse_near = make_program({"coarse_near.comp"});
+    m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
+    m_shot_scale = make_program({"shot_scale.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     set_uniform(m_gather, "u_skip_cluster", -1);
@@ -177,6 +181,7 @@ void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<g
     m_shooters = make_buffer(GLsizeiptr(blocks * sizeof(ShooterElement)), nullptr);
     m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_set.elems.size(), 1) * sizeof(float)), nullptr);
     m_partials = make_buffer(GLsizeiptr(partial_count() * sizeof(glm::vec4)), nullptr);
+    m_shot_scale_buf = make_buffer(GLsizeiptr(sizeof(glm::vec4)), nullptr);
     check_gl("upload scene buffers");
 }
 
@@ -309,7 +314,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, m_tri_cluster.id());
-    gather_receivers(shot);
+    gather_receivers(view, skip_tri, shot);
     m_timers.end();
     m_stats.element_updates += double(m_set.elems.size());
     ++m_stats.shooter_elements;
@@ -386,11 +391,12 @@ void Engine::shoot_triangle(int tri) {
     const float far = far_distance();
     const int level = shoot_level_of(tri);
     const TriangleRef ref = m_set.tri_refs[tri];
-    set_uniform(m_gather, "u_polygon_range", m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
     set_uniform(m_gather, "u_deferred", m_normalise ? 1 : 0);
     const glm::vec3 e = m_scene.meshes[ref.mesh].emission[ref.triangle];
     const bool emissive = e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;  // direct light: per texel
+    const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
+    set_uniform(m_gather, "u_polygon_range", polygon_range);
     for (const auto& s : build_shooters(tri, level)) {
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
@@ -408,7 +414,14 @@ void Engine::shoot_triangle(int tri) {
         for (const auto& v : poly) offsets.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
         set_uniform(m_gather, "u_block_poly", offsets);
         set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
-        const ElementShot shot{glm::vec3(s.power) / s.pos_area.w, m_normalise, !emissive};
+        ElementShot shot;
+        shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
+        shot.deferred = m_normalise;
+        shot.coarse = !emissive;
+        shot.normal = glm::vec3(s.normal);
+        shot.area = s.pos_area.w;
+        shot.polygon_range = polygon_range;
+        shot.block_poly = offsets;
         gather_common(view, tri, &shot);
         if (m_normalise) normalise_and_apply(s);
     }
@@ -426,26 +439,43 @@ size_t Engine::partial_count() const {
 // which high reflectances multiply by up to 1/(1-ρ).
 void Engine::normalise_and_apply(const ShooterElement& s) {
     const int n = int(m_set.elems.size());
-    const size_t groups = partial_count();
+    const bool coarse = m_last_shot_coarse;
+    const size_t half = size_t(m_settings.visibility_resolution / 2);
+    const size_t groups = coarse ? (std::max(m_coarse_count, half * half) + 255) / 256 : partial_count();
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     PhaseScope phase(m_timers, Phase::Normalise);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
-    glUseProgram(m_shot_sum.id());
-    set_uniform(m_shot_sum, "u_elem_count", n);
-    set_uniform(m_shot_sum, "u_vis_res", m_visibility->resolution());
-    set_uniform(m_shot_sum, "u_front", 1);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
+    const Program& sum = coarse ? m_shot_sum_coarse : m_shot_sum;
+    glUseProgram(sum.id());
+    if (coarse) {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
+        set_uniform(sum, "u_coarse_count", int(m_coarse_count));
+    } else {
+        set_uniform(sum, "u_elem_count", n);
+    }
+    set_uniform(sum, "u_vis_res", m_visibility->resolution());
+    set_uniform(sum, "u_front", 1);
     glBindTextureUnit(1, m_visibility->front_texture());
     glDispatchCompute(GLuint(groups), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(m_shot_scale.id());
+    set_uniform(m_shot_scale, "u_partials", int(groups));
+    set_uniform(m_shot_scale, "u_shooter_area", s.pos_area.w);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glUseProgram(m_shot_apply.id());
     set_uniform(m_shot_apply, "u_elem_count", n);
-    set_uniform(m_shot_apply, "u_partials", int(groups));
-    set_uniform(m_shot_apply, "u_shooter_area", s.pos_area.w);
+    set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
     set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     dispatch_1d(m_set.elems.size(), 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    m_last_shot_coarse = false;
 }
 
 std::vector<std::vector<int>> Engine::tile_sizes() const {

@@ -30,6 +30,12 @@ struct ElementShot {           // what the gather of an element shot needs besid
     glm::vec3 radiosity{0.0f};   // unshot radiosity of the shooter element, W/m²
     bool deferred = false;       // form factors stored for the normalisation (shot_apply.comp)
     bool coarse = true;          // reflected light: the receiver hierarchy may serve it
+    // The shooter as receiver_cull.comp needs it (gather.comp gets the same as uniforms).
+    glm::vec3 normal{0.0f};
+    float area = 0.0f;
+    int skip_cluster = -1;
+    float polygon_range = 0.0f;
+    std::vector<glm::vec3> block_poly;  // offsets from the centre; empty: the disc term only
 };
 
 struct ShooterElement {
@@ -65,7 +71,9 @@ private:
     bool shoot_whole_cluster() const; // the selected cluster shoots as one element
     void shoot_cluster(int cluster);
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
-    void gather_receivers(const ElementShot* shot);  // the gather dispatch(es) after a map
+    void gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot);  // after a map
+    void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
+    void clear_list();
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
     std::vector<ShooterElement> build_shooters(int tri, int level);
@@ -100,8 +108,10 @@ private:
     Program m_cluster_sum, m_cluster_build;
     bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision
     size_t m_coarse_count = 0;
-    Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args;
-    Program m_coarse_apply, m_list_args;
+    Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
+    Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
+    bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
+    Buffer m_shot_scale_buf;
     PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level

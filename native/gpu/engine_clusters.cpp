@@ -100,7 +100,12 @@ void Engine::shoot_cluster(int cluster) {
     set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
     set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     set_uniform(m_gather, "u_block_poly_count", 0);  // no outline: the disc term everywhere
-    const ElementShot shot{glm::vec3(s.power) / s.pos_area.w, true};
+    ElementShot shot;
+    shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
+    shot.deferred = true;
+    shot.normal = glm::vec3(s.normal);
+    shot.area = s.pos_area.w;
+    shot.skip_cluster = cluster;
     gather_common(view, -1, &shot);
     normalise_and_apply(s);
     set_uniform(m_gather, "u_skip_cluster", -1);

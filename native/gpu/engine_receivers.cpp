@@ -33,15 +33,39 @@ void Engine::build_receiver_buffers() {
     m_coarse_ff = sized(cr.elems.size(), sizeof(float), nullptr);
     m_near_list = sized(cr.of.size() + 4, sizeof(int), nullptr);  // count, 3 pad, list
     m_near_args = sized(3, sizeof(GLuint), nullptr);
+    m_coarse_members = sized(cr.members.size(), sizeof(int), cr.members.data());
+    m_coarse_ranges = sized(cr.ranges.size(), sizeof(glm::ivec2), cr.ranges.data());
     m_stats.coarse_receivers = m_coarse_count;
     check_gl("upload coarse receivers");
 }
 
+// Runs `program` over the list at binding 17, from the count the GPU wrote there
+// (list_args.comp writes the indirect dispatch arguments), so nothing is read back.
+void Engine::dispatch_list(const Program& program, int local) {
+    glUseProgram(m_list_args.id());
+    set_uniform(m_list_args, "u_local", local);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    glUseProgram(program.id());
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, m_near_args.id());
+    glDispatchComputeIndirect(0);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
+void Engine::clear_list() {
+    const GLuint zero = 0;
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    glClearNamedBufferSubData(m_near_list.id(), GL_R32UI, 0, sizeof zero, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
 // The gather program, its map and buffers are bound (gather_common). Element shots with the
-// hierarchy: gather.comp over the coarse receivers, coarse_apply.comp over the fine elements
-// (listing those near the shooter), gather.comp again over that list, dispatched from a
-// count the GPU wrote (list_args.comp), so nothing is read back.
-void Engine::gather_receivers(const ElementShot* shot) {
+// hierarchy: receiver_cull.comp lists the coarse receivers the shot can reach, gather.comp
+// runs over that list, coarse_apply.comp hands the values to the fine elements (listing
+// those near the shooter), and gather.comp runs again over that second list.
+void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
+    m_last_shot_coarse = false;
     if (!shot || !shot->coarse || m_coarse_count == 0) {
         set_uniform(m_gather, "u_coarse_pass", 0);
         dispatch_1d(m_set.elems.size(), 64);
@@ -52,37 +76,59 @@ void Engine::gather_receivers(const ElementShot* shot) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_coarse.id());
+
+    clear_list();
+    const Program& cull = m_receiver_cull;
+    glUseProgram(cull.id());
+    set_uniform(cull, "u_elem_count", int(m_coarse_count));
+    set_uniform(cull, "u_skip_tri", skip_tri);
+    set_uniform(cull, "u_skip_cluster", shot->skip_cluster);
+    set_uniform(cull, "u_origin", view.origin);
+    set_uniform(cull, "u_shooter_normal", shot->normal);
+    set_uniform(cull, "u_shooter_area", shot->area);
+    set_uniform(cull, "u_near_coarse", k_near_coarse);
+    set_uniform(cull, "u_polygon_range", shot->polygon_range);
+    if (!shot->block_poly.empty()) set_uniform(cull, "u_block_poly", shot->block_poly);
+    set_uniform(cull, "u_block_poly_count", int(shot->block_poly.size()));
+    dispatch_1d(m_coarse_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+
     set_uniform(m_gather, "u_near_coarse", k_near_coarse);
     set_uniform(m_gather, "u_coarse_pass", 1);
-    set_uniform(m_gather, "u_elem_count", int(m_coarse_count));
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_coarse.id());
-    dispatch_1d(m_coarse_count, 64);
+    set_uniform(m_gather, "u_use_list", 1);
+    dispatch_list(m_gather, 64);
     set_uniform(m_gather, "u_coarse_pass", 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-    const GLuint zero = 0;
-    glClearNamedBufferSubData(m_near_list.id(), GL_R32UI, 0, sizeof zero, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    set_uniform(m_gather, "u_elem_count", int(m_set.elems.size()));
+    m_stats.coarse_updates += double(m_coarse_count);
 
+    clear_list();
+    if (shot->deferred) {
+        // Normalised: list the near blocks' elements from the coarse receivers alone;
+        // normalise_and_apply then sums and applies everything in one pass over the texels.
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
+        glUseProgram(m_coarse_near.id());
+        set_uniform(m_coarse_near, "u_coarse_count", int(m_coarse_count));
+        dispatch_1d(m_coarse_count, 256);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        dispatch_list(m_gather, 64);
+        set_uniform(m_gather, "u_use_list", 0);
+        glUseProgram(m_gather.id());
+        m_last_shot_coarse = true;
+        return;
+    }
     glUseProgram(m_coarse_apply.id());
     set_uniform(m_coarse_apply, "u_elem_count", int(m_set.elems.size()));
     set_uniform(m_coarse_apply, "u_deferred", shot->deferred ? 1 : 0);
     set_uniform(m_coarse_apply, "u_shooter_radiosity", shot->radiosity);
     dispatch_1d(m_set.elems.size(), 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glUseProgram(m_list_args.id());
-    set_uniform(m_list_args, "u_local", 64);
-    glDispatchCompute(1, 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
 
-    glUseProgram(m_gather.id());
-    set_uniform(m_gather, "u_use_list", 1);
-    set_uniform(m_gather, "u_elem_count", int(m_set.elems.size()));
-    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, m_near_args.id());
-    glDispatchComputeIndirect(0);
-    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    dispatch_list(m_gather, 64);
     set_uniform(m_gather, "u_use_list", 0);
-    m_stats.coarse_updates += double(m_coarse_count);
+    glUseProgram(m_gather.id());
 }
 
 }  // namespace rb::gpu

@@ -32,7 +32,7 @@ import radbake_core as rb  # noqa: E402
 import scaling_scene as ss  # noqa: E402
 
 THRESHOLDS = (0.10, 0.07, 0.05)
-STOP_CONVERGENCE = 0.95  # a run ends here, at 5% RMS or at its time cap
+STOP_CONVERGENCE = 0.99  # a run ends here, at 5% RMS or at its time cap
 SETTINGS = dict(tile_size=8, shoot_level=3, ambient=True, target_convergence=0.999, max_iterations=1000000)
 
 
@@ -101,7 +101,8 @@ def main():
                              capture_output=True, text=True, check=True)
         run = json.loads(out.stdout.strip().splitlines()[-1])
         runs.append(run)
-        save_json(runs, device, load)  # a run cut short keeps what it measured        tt = [time_to(run["curve"], t) for t in THRESHOLDS]
+        save_json(runs, device, load)  # a run cut short keeps what it measured
+        tt = [time_to(run["curve"], t) for t in THRESHOLDS]
         print(f"split {split:2d} clusters {mode:3s}: {run['triangles']:7d} triangles {run['elements']:8d} elements, "
               f"to 10/7/5% RMS: {tt}, last {run['curve'][-1]}, peak {run['peak_rss'] / 1e6:.0f} MB", flush=True)
     write_outputs(runs, device, load)

@@ -1,0 +1,47 @@
+#version 450 core
+// Receiver hierarchy, pass 0 (issue 10): lists the coarse receivers an element shot can
+// reach, so that gather.comp runs over those alone. A short program on purpose: a software
+// rasteriser runs every instruction of a shader for every lane, so receivers behind the
+// shooter or facing away from it (about half of a closed room) cost a full gather each
+// when gather.comp rejects them itself. Exact: it drops only receivers to which
+// gather.comp would give a zero form factor. Writes 0 for every dropped receiver and -1
+// for those too near the shooter for one value per block (coarse_apply.comp).
+layout(local_size_x = 256) in;
+layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
+layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
+layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
+layout(std430, binding = 17) buffer List { uint list_count; uint list_pad[3]; int list[]; };
+uniform int u_elem_count;
+uniform int u_skip_tri;
+uniform int u_skip_cluster;
+uniform vec3 u_origin;
+uniform vec3 u_shooter_normal;
+uniform float u_shooter_area;
+uniform float u_near_coarse;
+uniform float u_polygon_range;
+uniform vec3 u_block_poly[8];
+uniform int u_block_poly_count;
+void main() {
+    int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+    if (c >= u_elem_count) return;
+    vec4 pa = elems[c].pos_area;
+    vec4 nt = elems[c].normal;
+    coarse_ff[c] = 0.0;
+    int tri = int(nt.w);
+    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return;
+    vec3 v = u_origin - pa.xyz;
+    float d2 = dot(v, v);
+    if (!(d2 >= u_near_coarse * pa.w && pa.w > 0.0)) {
+        coarse_ff[c] = -1.0;
+        return;
+    }
+    if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
+    if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
+        bool above = false;  // polygon form factor: zero when the whole block is below the horizon
+        for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt.xyz, v + u_block_poly[i]) > 0.0;
+        if (!above) return;
+    } else if (dot(nt.xyz, v) <= 0.0) {
+        return;  // disc form factor: zero when the shooter's centre is below the horizon
+    }
+    list[atomicAdd(list_count, 1u)] = c;
+}

@@ -1,0 +1,44 @@
+#version 450 core
+// shot_sum.comp for a shot gathered through the receiver hierarchy: Σ F_i A_i from the
+// coarse receivers (F_c times the block's area) and from the near list's fine elements, so
+// that the pass reads a fraction of the elements; the map's coverage as in shot_sum.comp.
+layout(local_size_x = 256) in;
+layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
+layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
+layout(std430, binding = 9) writeonly buffer Partials { vec4 partials[]; };
+layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
+layout(std430, binding = 17) readonly buffer List { uint list_count; uint list_pad[3]; int list[]; };
+layout(std430, binding = 21) readonly buffer Coarse { Elem coarse[]; };
+uniform int u_coarse_count;
+uniform int u_vis_res;
+uniform sampler2D u_front;
+shared vec3 s_sum[256];
+void main() {
+    uint lid = gl_LocalInvocationID.x;
+    int i = int(gl_GlobalInvocationID.x);
+    uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    vec3 acc = vec3(0.0);
+    if (i < u_coarse_count) acc.x = max(coarse_ff[i], 0.0) * coarse[i].pos_area.w;
+    for (uint k = uint(i); k < list_count; k += stride) {
+        int e = list[k];
+        acc.x += shot_ff[e] * elems[e].pos_area.w;
+    }
+    int half_res = u_vis_res / 2;  // every second texel, as shot_sum.comp
+    if (i < half_res * half_res) {
+        ivec2 t = 2 * ivec2(i % half_res, i / half_res);
+        vec2 s = texel_centre(t, u_vis_res);
+        float r2 = dot(s, s);
+        if (r2 < 1.0) {
+            float w = (1.0 - r2) / (1.0 + r2) / ((1.0 + r2) * (1.0 + r2));
+            acc.z = w;
+            if (texelFetch(u_front, t, 0).r > 0.5) acc.y = w;
+        }
+    }
+    s_sum[lid] = acc;
+    barrier();
+    for (uint k = 128u; k > 0u; k >>= 1u) {
+        if (lid < k) s_sum[lid] += s_sum[lid + k];
+        barrier();
+    }
+    if (lid == 0u) partials[gl_WorkGroupID.x] = vec4(s_sum[0], 0.0);
+}
