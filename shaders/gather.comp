@@ -161,12 +161,16 @@ float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
 uniform vec3 u_block_poly[8];  // vertices relative to the block centre u_origin
 uniform int u_block_poly_count;
 uniform float u_polygon_range;  // squared distance / block area below which to use the polygon
+// The block's element area over its outline's area: elements share their triangle's whole
+// area (elements.cpp), texels the coverage raster missed included, so the outline alone
+// would deliver ~0.2% too little per-texel block (emissive square, shoot level 0).
+uniform float u_block_poly_scale;
 
 float block_form_factor(vec3 x, vec3 n) {
     vec3 rel[8];
     vec3 c = u_origin - x;
     for (int i = 0; i < 8; ++i) rel[i] = c + u_block_poly[i];
-    return polygon_form_factor(rel, u_block_poly_count, n);
+    return u_block_poly_scale * polygon_form_factor(rel, u_block_poly_count, n);
 }
 
 void main() {

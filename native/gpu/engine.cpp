@@ -44,8 +44,8 @@ std::vector<T> read_buffer(GLuint buf, size_t n) {
 // shooter blocks each should be split into (0 for triangles that emit nothing). Only for
 // area lights, meshes whose emitting area is at most k_area_light_share of the scene's:
 // where most of the scene emits (a furnace, a glowing wall) there is no lamp penumbra to
-// resolve, and per-texel shots from every surface lost 0.3-0.4% of the energy of the
-// rho 0.99 furnace (tests/python/test_stability.py), which its bound does not allow.
+// resolve, while splitting every surface into fine blocks would multiply the shots of
+// every iteration.
 constexpr double k_area_light_share = 0.1;
 
 double triangle_area(const Mesh& m, size_t t) {
@@ -414,6 +414,11 @@ void Engine::shoot_triangle(int tri) {
         for (const auto& v : poly) offsets.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
         set_uniform(m_gather, "u_block_poly", offsets);
         set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
+        double poly_area = 0.0;  // fan from vertex 0: the outline is convex
+        for (size_t i = 2; i < offsets.size(); ++i)
+            poly_area += 0.5 * glm::length(glm::cross(glm::dvec3(offsets[i - 1] - offsets[0]), glm::dvec3(offsets[i] - offsets[0])));
+        const double ratio = poly_area > 0.0 ? double(s.pos_area.w) / poly_area : 1.0;
+        set_uniform(m_gather, "u_block_poly_scale", float(std::clamp(ratio, 0.5, 2.0)));
         ElementShot shot;
         shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
         shot.deferred = m_normalise;

@@ -123,3 +123,24 @@ def test_planner_and_settings_of_the_hierarchy():
     with pytest.raises(ValueError, match="emitter_blocks must be in"):
         rb.Settings(emitter_blocks=-1)
     assert rb.Settings().emitter_blocks == 64 and rb.Settings().receiver_hierarchy is None
+
+
+@pytest.mark.parametrize("level", [0, 1, 3])
+def test_fine_shoot_levels_deliver_the_emitters_power(level):
+    """1 m² square at 100 W/m², 1 m over a plane: the closed form at every shoot level.
+    Per-texel blocks used to deliver 0.22% too little (bias -0.22% at level 0): their
+    outlines miss the texels the coverage raster leaves out, whose area the elements share;
+    the outline's form factor is now scaled by element area / outline area."""
+    rho, m, h = 0.6, 100.0, 1.0
+    P, T = scenes.grid(3.0, 12)
+    Pe, Te = scenes.grid(0.5, 1, z=h, down=True)
+    xy = np.random.default_rng(2).uniform(-1.5, 1.5, (300, 2))
+    tri, bary = scenes.locate(P, T, xy)
+    truth = np.array([rho * m * scenes.parallel_rect_ff(x, y, h, -.5, .5, -.5, .5) for x, y in xy])
+    scene = rb.Scene()
+    plane = scene.add_mesh(P, T, reflectance=rho)
+    scene.add_mesh(Pe, Te, reflectance=0.0, emission=m)
+    r = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=level, emitter_blocks=0, max_iterations=2))
+    e = (r.sample(plane, tri, bary) @ LUM) / truth - 1.0
+    lit = truth > 0.05 * truth.max()
+    assert abs(e[lit].mean()) < 5e-4 and np.sqrt(np.mean(e[lit] ** 2)) < 2e-3, (e[lit].mean(), np.sqrt(np.mean(e[lit] ** 2)))
