@@ -1,29 +1,28 @@
 #version 450 core
-// Receiver hierarchy, pass 2 (atlas/coarse_receivers.h): every fine element takes its coarse
-// receiver's form factor (visibility included), or joins the list of elements that the full
-// gather evaluates one by one (its block was near the shooter). A separate, short program
-// on purpose: software rasterisers run every instruction of a shader for every invocation
-// (masked SIMD lanes), so a cheap path inside gather.comp would cost as much as the full one.
+// Receiver hierarchy, pass 2 of a shot without normalisation (atlas/coarse_receivers.h):
+// every fine element takes its coarse receiver's form factor (visibility included), or joins
+// the list of elements that gather.comp evaluates one by one (its block was near the
+// shooter). Normalised shots use coarse_near.comp and shot_apply.comp instead. A separate,
+// short program on purpose: software rasterisers run every instruction of a shader for
+// every invocation (masked SIMD lanes), so a cheap path inside gather.comp would cost as
+// much as the full one.
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
-layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 16) readonly buffer CoarseOf { int coarse_of[]; };
 layout(std430, binding = 17) buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
 uniform int u_elem_count;
-uniform bool u_deferred;
 uniform vec3 u_shooter_radiosity;
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;
     float f = coarse_ff[coarse_of[e]];
-    if (u_deferred) shot_ff[e] = max(f, 0.0);
     if (f < 0.0) {
         near_list[atomicAdd(near_count, 1u)] = e;
-    } else if (!u_deferred && f > 0.0) {
+    } else if (f > 0.0) {
         vec3 irr = f * u_shooter_radiosity;
         vec3 db = elems[e].rho.rgb * irr;
         radiosity[e].rgb += db;

@@ -12,15 +12,18 @@ uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds 
 layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
 uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-1: none)
 // Receiver hierarchy (atlas/coarse_receivers.h), element shots only. Pass 1 runs over the
-// coarse receivers (bound as Elems) and stores each one's form factor with visibility, or
-// -1 where its block is too near the shooter for one value to serve all its texels;
-// coarse_apply.comp hands those values to the fine elements and lists the rest, which this
-// program then evaluates as usual over the list (u_use_list).
+// coarse receivers (bound as Elems) and stores each one's form factor with visibility:
+// receiver_cull.comp has listed the coarse receivers it can reach (u_use_list) and marked
+// those too near the shooter for one value per block; coarse_apply.comp or coarse_near.comp
+// list the fine elements of those, which this program then evaluates as usual.
 layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) readonly buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
 uniform bool u_coarse_pass;   // over the coarse receivers
-uniform bool u_use_list;      // over the elements of the near list
-uniform float u_near_coarse;  // squared distance / coarse area below which texels go alone
+uniform bool u_use_list;      // over the list at binding 17 (coarse or near fine elements)
+// Emitter probe (Engine::emitter_casts_shadows): receivers the shot would reach, counted as
+// visible or occluded; nothing is written.
+layout(std430, binding = 23) buffer Probe { uint probe_lit; uint probe_occluded; };
+uniform bool u_probe;
 
 uniform int u_elem_count;
 uniform int u_mode;
@@ -192,10 +195,6 @@ void main() {
     if (u_mode == MODE_ELEMENT) {
         vec3 v = u_origin - x;
         float d2 = dot(v, v);
-        if (coarse && !(d2 >= u_near_coarse * el.pos_area.w && el.pos_area.w > 0.0)) {
-            coarse_ff[e] = -1.0;  // near the shooter (or no one normal): texel by texel
-            return;
-        }
         if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
         float f;
         if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
@@ -204,6 +203,11 @@ void main() {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
         }
         if (f <= 0.0) return;
+        if (u_probe) {  // count only: does anything shadow this emitter's light?
+            if (visible(el)) atomicAdd(probe_lit, 1u);
+            else atomicAdd(probe_occluded, 1u);
+            return;
+        }
         if (coarse) {
             if (visible(el)) coarse_ff[e] = f;
             return;

@@ -32,6 +32,7 @@ struct Stats {
     size_t clusters = 0;           // shooter clusters (0: off)
     size_t cluster_shots = 0;      // iterations that shot a whole cluster
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
+    size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)
     double coarse_updates = 0.0;   // coarse receivers gathered (beside element_updates)
     std::map<std::string, double> phase_s;  // GPU seconds per solver phase (map, gather, ...)
     double emitted_power = 0.0;    // luminance-weighted W (or lm): the emitters' power

@@ -144,6 +144,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_shot_scale = make_program({"shot_scale.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
+    m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
     set_uniform(m_gather, "u_skip_cluster", -1);
 
     m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg));
@@ -272,6 +273,9 @@ void Engine::iterate() {
             view.near_far = {0.0f, far_distance()};
             maybe_subdivide({view});
         }
+        float& blocks = m_emitter_blocks[ref.mesh][ref.triangle];
+        if (blocks > 0.0f && !m_shot_before[ref.mesh][ref.triangle] && !emitter_casts_shadows(m_selection.best))
+            blocks = 0.0f;  // no penumbra to resolve: shoot like any triangle
         m_shot_before[ref.mesh][ref.triangle] = 1;
         m_last_shooter = {ref.mesh, ref.triangle};
         shoot_triangle(m_set.global[ref.mesh][ref.triangle]);
@@ -365,6 +369,43 @@ int Engine::shoot_level_of(int tri) const {
         level = std::min(level, fine);
     }
     return level;
+}
+
+// Emitter blocks pay off only where something shadows the emitter's light (penumbrae);
+// an unoccluded area light gets the same answer from its usual blocks (emissive square:
+// 4x the time for nothing). One map from the triangle's centre and one counting gather,
+// before its first shot; only for triangles whose emitter blocks would refine the level.
+bool Engine::emitter_casts_shadows(int tri) {
+    const TriangleRef r = m_set.tri_refs[tri];
+    const float want = m_emitter_blocks[r.mesh][r.triangle];
+    m_emitter_blocks[r.mesh][r.triangle] = 0.0f;
+    const int usual = shoot_level_of(tri);
+    m_emitter_blocks[r.mesh][r.triangle] = want;
+    if (shoot_level_of(tri) >= usual) return true;  // no finer level to decide about
+    const GpuTri& t = m_set.tris[tri];
+    const glm::vec3 a(t.p[0]), b(t.p[1]), c(t.p[2]);
+    const glm::vec3 cr = glm::cross(b - a, c - a);
+    VisibilityView view;
+    view.origin = (a + b + c) / 3.0f;
+    view.frame_t = frame_from_normal(glm::normalize(cr));
+    view.near_far = {0.0f, far_distance()};
+    view.mode = k_mode_element;
+    const GLuint zero[4] = {0, 0, 0, 0};
+    glNamedBufferSubData(m_probe.id(), 0, sizeof zero, zero);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
+    set_uniform(m_gather, "u_probe", 1);
+    set_uniform(m_gather, "u_shooter_normal", glm::normalize(cr));
+    set_uniform(m_gather, "u_shooter_area", 0.5f * glm::length(cr));
+    set_uniform(m_gather, "u_block_poly_count", 0);
+    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
+    gather_common(view, tri);
+    set_uniform(m_gather, "u_probe", 0);
+    GLuint counts[2] = {0, 0};
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(m_probe.id(), 0, sizeof counts, counts);
+    ++m_stats.emitter_probes;
+    // Beyond a few receivers at silhouettes, which the neighbour check may count either way.
+    return counts[1] > std::max<GLuint>(8, (counts[0] + counts[1]) / 500);
 }
 
 std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {

@@ -78,6 +78,7 @@ private:
     void shoot_triangle(int tri);
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
+    bool emitter_casts_shadows(int tri);  // probe from its centre: is any receiver occluded?
     void gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot = nullptr);
     double arrived_power();
     glm::dvec3 ambient() const;
@@ -111,7 +112,7 @@ private:
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
-    Buffer m_shot_scale_buf;
+    Buffer m_shot_scale_buf, m_probe;
     PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level

@@ -94,7 +94,6 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     dispatch_1d(m_coarse_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 
-    set_uniform(m_gather, "u_near_coarse", k_near_coarse);
     set_uniform(m_gather, "u_coarse_pass", 1);
     set_uniform(m_gather, "u_use_list", 1);
     dispatch_list(m_gather, 64);
@@ -121,7 +120,6 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     }
     glUseProgram(m_coarse_apply.id());
     set_uniform(m_coarse_apply, "u_elem_count", int(m_set.elems.size()));
-    set_uniform(m_coarse_apply, "u_deferred", shot->deferred ? 1 : 0);
     set_uniform(m_coarse_apply, "u_shooter_radiosity", shot->radiosity);
     dispatch_1d(m_set.elems.size(), 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

@@ -41,6 +41,7 @@ py::dict stats_dict(const Stats& s) {
     d["clusters"] = s.clusters;
     d["cluster_shots"] = s.cluster_shots;
     d["coarse_receivers"] = s.coarse_receivers;
+    d["emitter_probes"] = s.emitter_probes;
     d["coarse_updates"] = s.coarse_updates;
     py::dict phase;
     for (const auto& [k, v] : s.phase_s) phase[k.c_str()] = v;

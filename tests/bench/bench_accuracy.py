@@ -63,15 +63,10 @@ def point_plane():
 
 
 def emissive_square():
-    rho, m, h = 0.6, 100.0, 1.0
-    P, T = scenes.grid(3.0, 12)
-    Pe, Te = scenes.grid(0.5, 1, z=h, down=True)
-    xy = np.random.default_rng(2).uniform(-1.5, 1.5, (300, 2))
-    tri, bary = scenes.locate(P, T, xy)
-    truth = np.array([rho * m * scenes.parallel_rect_ff(x, y, h, -.5, .5, -.5, .5) for x, y in xy])
-    return {"meshes": [_mesh("plane", P, T, rho, receiver=True),
-                       _mesh("emitter", Pe, Te, 0.0, m)],
-            "lights": [], "tri": tri, "bary": bary, "truth": lambda: truth, "bounces": 1}
+    c = scenes.emissive_square()
+    return {"meshes": [_mesh("plane", c["P"], c["T"], c["rho"], receiver=True),
+                       _mesh("emitter", c["Pe"], c["Te"], 0.0, c["exitance"])],
+            "lights": [], "tri": c["tri"], "bary": c["bary"], "truth": lambda: c["truth"], "bounces": 1}
 
 
 def cornell():

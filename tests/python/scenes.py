@@ -69,6 +69,19 @@ def parallel_rect_ff(x, y, h, x0, x1, y0, y1):
             - signed(x1 - x, y0 - y) + signed(x0 - x, y0 - y))
 
 
+def emissive_square(points=300, seed=2):
+    """A 1 m square at 100 W/m², 1 m over a 6 m plane of reflectance 0.6, with random plane
+    points and their closed-form radiosity rho M F(dA -> parallel rectangle): the emitter
+    and the plane as arrays (P, T / Pe, Te), tri, bary, truth."""
+    rho, m, h = 0.6, 100.0, 1.0
+    P, T = grid(3.0, 12)
+    Pe, Te = grid(0.5, 1, z=h, down=True)
+    xy = np.random.default_rng(seed).uniform(-1.5, 1.5, (points, 2))
+    tri, bary = locate(P, T, xy)
+    truth = np.array([rho * m * parallel_rect_ff(x, y, h, -.5, .5, -.5, .5) for x, y in xy])
+    return dict(P=P, T=T, Pe=Pe, Te=Te, rho=rho, exitance=m, tri=tri, bary=bary, truth=truth)
+
+
 def demo_room(rb, n=4):
     """A closed 2 m room (white walls, red and green side walls) with a ceiling emitter and
     a box: the built-in demo scene. Returns (scene, mesh ids)."""

@@ -8,16 +8,12 @@ import pytest
 
 import radbake_core as rb
 import scenes
-from test_clusters import LUM, room_points
-
-SPLIT = 8
+from test_clusters import LUM, SPLIT, bake, room_points
 
 
 def bake_room(hierarchy, **kw):
-    scene, _ = scenes.demo_room(rb, SPLIT)
-    cfg = dict(tile_size=8, target_convergence=0.95, max_iterations=100000, shooter_clusters=False)
-    cfg.update(kw)
-    return rb.bake(scene, rb.Settings(receiver_hierarchy=hierarchy, **cfg))
+    """The clusters tests' demo room (split 8, tile 8, to 95%), per-triangle shots."""
+    return bake(False, receiver_hierarchy=hierarchy, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -100,6 +96,25 @@ def test_emitter_blocks_soften_penumbrae_towards_the_reference():
     assert errors[64] < 0.5 * errors[0] and errors[64] < 0.03, errors
 
 
+def test_an_unoccluded_area_light_keeps_its_usual_blocks():
+    """Emitter blocks only where something shadows the lamp: each lamp triangle is probed
+    once from its centre, finds no occluded receiver, and shoots as with emitter_blocks=0
+    (the same texels), while the occluded lamp of the penumbra scene is split."""
+    case = scenes.emissive_square()
+    results = []
+    for blocks in (64, 0):
+        scene = rb.Scene()
+        scene.add_mesh(case["P"], case["T"], reflectance=case["rho"])
+        scene.add_mesh(case["Pe"], case["Te"], reflectance=0.0, emission=case["exitance"])
+        results.append(rb.bake(scene, rb.Settings(tile_size=32, emitter_blocks=blocks, max_iterations=2)))
+    assert results[0].stats["emitter_probes"] == 2 and results[1].stats["emitter_probes"] == 0
+    np.testing.assert_allclose(results[0].pages[0], results[1].pages[0], rtol=1e-6, atol=1e-6)
+    shadowed = rb.bake(penumbra_scene()[0], rb.Settings(tile_size=16, max_iterations=2))
+    assert shadowed.stats["emitter_probes"] == 2
+    plain = rb.bake(penumbra_scene()[0], rb.Settings(tile_size=16, max_iterations=2, emitter_blocks=0))
+    assert shadowed.stats["shooter_elements"] > 4 * plain.stats["shooter_elements"]
+
+
 def test_planner_and_settings_of_the_hierarchy():
     def eff(scene, **kw):
         return rb.bake(scene, rb.Settings(tile_size=4, shoot_level=2, max_iterations=1, **kw)).stats
@@ -131,15 +146,11 @@ def test_fine_shoot_levels_deliver_the_emitters_power(level):
     Per-texel blocks used to deliver 0.22% too little (bias -0.22% at level 0): their
     outlines miss the texels the coverage raster leaves out, whose area the elements share;
     the outline's form factor is now scaled by element area / outline area."""
-    rho, m, h = 0.6, 100.0, 1.0
-    P, T = scenes.grid(3.0, 12)
-    Pe, Te = scenes.grid(0.5, 1, z=h, down=True)
-    xy = np.random.default_rng(2).uniform(-1.5, 1.5, (300, 2))
-    tri, bary = scenes.locate(P, T, xy)
-    truth = np.array([rho * m * scenes.parallel_rect_ff(x, y, h, -.5, .5, -.5, .5) for x, y in xy])
+    case = scenes.emissive_square()
     scene = rb.Scene()
-    plane = scene.add_mesh(P, T, reflectance=rho)
-    scene.add_mesh(Pe, Te, reflectance=0.0, emission=m)
+    plane = scene.add_mesh(case["P"], case["T"], reflectance=case["rho"])
+    scene.add_mesh(case["Pe"], case["Te"], reflectance=0.0, emission=case["exitance"])
+    tri, bary, truth = case["tri"], case["bary"], case["truth"]
     r = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=level, emitter_blocks=0, max_iterations=2))
     e = (r.sample(plane, tri, bary) @ LUM) / truth - 1.0
     lit = truth > 0.05 * truth.max()
