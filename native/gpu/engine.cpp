@@ -318,6 +318,11 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, m_tri_cluster.id());
+    // Bound even where the pass does not touch them (coarse factors, lists, the probe's
+    // counters): no gather ever runs with a buffer block left unbound.
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
     gather_receivers(view, skip_tri, shot);
     m_timers.end();
     m_stats.element_updates += double(m_set.elems.size());
@@ -392,7 +397,6 @@ bool Engine::emitter_casts_shadows(int tri) {
     view.mode = k_mode_element;
     const GLuint zero[4] = {0, 0, 0, 0};
     glNamedBufferSubData(m_probe.id(), 0, sizeof zero, zero);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
     set_uniform(m_gather, "u_probe", 1);
     set_uniform(m_gather, "u_shooter_normal", glm::normalize(cr));
     set_uniform(m_gather, "u_shooter_area", 0.5f * glm::length(cr));
