@@ -67,7 +67,20 @@ void expect_well_formed(const rb::Photometry& p, const std::string& label) {
     for (const float v : t.values) ASSERT_TRUE(v >= 0.0f && v <= 1.0f) << label;
 }
 
-TEST(PhotometryFiles, SharedDirectoryHasTheExpectedFiles) {
+// The corpus sweep is an extra: a user's clone has no ../shared beside it, and then every
+// test here says so and is skipped (the parsers' own tests are test_photometry*.cpp).
+class PhotometryFiles : public ::testing::Test {
+protected:
+    void SetUp() override {
+        if (DIR* d = opendir(RADBAKE_PHOTOMETRY_DIR)) {
+            closedir(d);
+            return;
+        }
+        GTEST_SKIP() << "corpus sweep skipped: " << RADBAKE_PHOTOMETRY_DIR << " not found (no ../shared beside this clone)";
+    }
+};
+
+TEST_F(PhotometryFiles, SharedDirectoryHasTheExpectedFiles) {
     EXPECT_EQ(files_in("ldt").size(), 18u);
     EXPECT_EQ(files_in("ies").size(), 20u);
 }
@@ -77,7 +90,7 @@ TEST(PhotometryFiles, SharedDirectoryHasTheExpectedFiles) {
 // data are otherwise complete and consistent (its header states a light output ratio of
 // 0.5912; the integral gives 0.593 × the declared lamp lumens). So it parses, with a warning
 // naming the ignored trailer; a *truncated* copy of it must fail (see the fuzz test).
-TEST(PhotometryFiles, EveryRealFileParses) {
+TEST_F(PhotometryFiles, EveryRealFileParses) {
     for (const auto& path : all_files()) {
         SCOPED_TRACE(base(path));
         rb::Photometry p;
@@ -93,7 +106,7 @@ TEST(PhotometryFiles, EveryRealFileParses) {
     }
 }
 
-TEST(PhotometryFiles, MalformedFileTruncatedBeforeItsDataRaisesClearError) {
+TEST_F(PhotometryFiles, MalformedFileTruncatedBeforeItsDataRaisesClearError) {
     const auto path =
         std::string(RADBAKE_PHOTOMETRY_DIR) + "/ies/renderpipeline_erco_prestandard_end_ctrlz_malformed.ies";
     std::string text = slurp(path);
@@ -127,7 +140,7 @@ const char* kFluxExceptions[] = {
     "holg_tilt_include_synthetic_lm63_2002.ies", "lm63_2002_spec_example_tilt_include_typec.ies",
     "luxpy_lm63_1986_style_no_version_line.ies"};
 
-TEST(PhotometryFiles, IntegratedLumensAgreeWithDeclared) {
+TEST_F(PhotometryFiles, IntegratedLumensAgreeWithDeclared) {
     std::printf("%-58s %10s %6s %10s %7s\n", "file", "declared", "LOR", "integrated", "ratio");
     for (const auto& path : all_files()) {
         const auto p = rb::load_photometry(path);
@@ -158,7 +171,7 @@ TEST(PhotometryFiles, IntegratedLumensAgreeWithDeclared) {
 // With the automatic resolution the texture contains every angle of a regular file, so the
 // GPU-style lookup equals the piecewise-linear reading of the file; irregular grids (capped
 // at 0.25° steps, Type B resampling) stay within 1% of the peak.
-TEST(PhotometryFiles, TextureLookupReproducesTheFileGrid) {
+TEST_F(PhotometryFiles, TextureLookupReproducesTheFileGrid) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (const auto& path : all_files()) {
@@ -180,7 +193,7 @@ TEST(PhotometryFiles, TextureLookupReproducesTheFileGrid) {
     }
 }
 
-TEST(PhotometryFiles, EulumdatAndIesOfTheSameLuminaireAgree) {
+TEST_F(PhotometryFiles, EulumdatAndIesOfTheSameLuminaireAgree) {
     const std::string dir = RADBAKE_PHOTOMETRY_DIR;
     const auto a = rb::load_photometry(dir + "/ldt/luxpy_erco_trion_isym2_nc24_ng37_0to180.ldt");
     const auto b = rb::load_photometry(dir + "/ies/luxpy_erco_trion_v0to180_h0to180.ies");
@@ -192,7 +205,7 @@ TEST(PhotometryFiles, EulumdatAndIesOfTheSameLuminaireAgree) {
 
 // Random truncations and byte flips: only PhotometryError may escape, results that do parse
 // are well formed, and the whole run is bounded (seeded, fixed iteration count).
-TEST(PhotometryFiles, FuzzTruncationsAndByteFlips) {
+TEST_F(PhotometryFiles, FuzzTruncationsAndByteFlips) {
     std::mt19937 rng(20240611);
     const std::string alphabet = "0123456789-+.,eE \t\r\n[]=TILTNONEINCLUDEnaninf\x1a\xff\xe9";
     const auto start = std::chrono::steady_clock::now();

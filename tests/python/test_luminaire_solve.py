@@ -1,6 +1,8 @@
 """Luminaires in the solve (issue 3): a photometric file over a large plane gives the
 illuminance I(C, γ) cos θ / d² (eq. 15 with the LDT of paper 3.2), and rotating the
-luminaire rotates the pattern. Real files are read in place from ../shared/photometry."""
+luminaire rotates the pattern. Run with the repository's own asymmetric sample (the
+museum's wall washer, Isym 2) in every clone, and with a fully asymmetric real file (Isym 0)
+read in place from ../shared/photometry when that folder is beside the clone."""
 import os
 
 import numpy as np
@@ -9,8 +11,12 @@ import pytest
 import radbake_core as rb
 from scenes import grid, locate
 
-PHOTOMETRY = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "photometry")
-ASYMMETRIC = os.path.join(PHOTOMETRY, "ldt", "vincentb_sample_isym0_nc24_ng37.ldt")
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO_SAMPLE = os.path.join(HERE, "..", "..", "blend_samples", "museum_wallwasher.ldt")
+SHARED_FILE = os.path.join(HERE, "..", "..", "..", "shared", "photometry", "ldt", "vincentb_sample_isym0_nc24_ng37.ldt")
+ASYMMETRIC = [pytest.param(REPO_SAMPLE, id="repo_wallwasher_isym2"),
+              pytest.param(SHARED_FILE, id="shared_isym0", marks=pytest.mark.skipif(
+                  not os.path.exists(SHARED_FILE), reason="corpus extra: ../shared/photometry is not beside this clone"))]
 
 
 def expected_irradiance(phot, pos, frame, xy, photometric):
@@ -36,9 +42,10 @@ def bake_luminaire(phot, frame, photometric=False):
     return result, mid, P, T, pos
 
 
+@pytest.mark.parametrize("path", ASYMMETRIC)
 @pytest.mark.parametrize("photometric", [False, True])
-def test_asymmetric_luminaire_over_plane(photometric):
-    phot = rb.load_photometry(ASYMMETRIC)
+def test_asymmetric_luminaire_over_plane(photometric, path):
+    phot = rb.load_photometry(path)
     frame = np.array([[0, 1, 0], [0, 0, 1], [-1, 0, 0]], float)  # columns n0=-Z, r0=+X, u0=+Y
     result, mid, P, T, pos = bake_luminaire(phot, frame, photometric)
     xy = np.random.default_rng(5).uniform(-2.5, 2.5, (300, 2))
@@ -52,8 +59,9 @@ def test_asymmetric_luminaire_over_plane(photometric):
     assert result.stats["effects"]["light_distribution_textures"]["on"]
 
 
-def test_rotating_the_luminaire_rotates_the_pattern():
-    phot = rb.load_photometry(ASYMMETRIC)
+@pytest.mark.parametrize("path", ASYMMETRIC)
+def test_rotating_the_luminaire_rotates_the_pattern(path):
+    phot = rb.load_photometry(path)
     base = np.array([[0, 1, 0], [0, 0, 1], [-1, 0, 0]], float)
     rot = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]], float)  # 90° about +Z
     r0, mid, P, T, _ = bake_luminaire(phot, base)
