@@ -39,7 +39,7 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         for (const auto& r : m.reflectance) grey = grey && is_grey(r);
         for (const auto& e : m.emission) grey = grey && is_grey(e);
         grey = grey && !m.has_albedo_texture();
-        for (const auto& e : m.emission) emissive += (e.x > 0 || e.y > 0 || e.z > 0);
+        for (const auto& e : m.emission) emissive += emits(e);
         normal_mapped += m.has_normal_map();
         triangles += m.triangle_count();
         textured += m.has_albedo_texture();

@@ -13,6 +13,9 @@ namespace rb {
 
 struct Photometry;  // native/photometry/photometry.h
 
+// Whether a triangle's emission (W/m² per channel) makes it a light source.
+inline bool emits(const glm::vec3& e) { return e.x > 0.0f || e.y > 0.0f || e.z > 0.0f; }
+
 struct Mesh {
     std::string name;
     std::vector<glm::vec3> positions;   // world space, metres

@@ -58,8 +58,7 @@ std::vector<float> emitter_block_shares(const Mesh& m, int blocks, double scene_
     std::vector<float> area(m.triangle_count(), 0.0f);
     double total = 0.0;
     for (size_t t = 0; t < m.triangle_count() && t < m.emission.size() && blocks > 0; ++t) {
-        const glm::vec3& e = m.emission[t];
-        if (!(e.x > 0.0f || e.y > 0.0f || e.z > 0.0f)) continue;
+        if (!emits(m.emission[t])) continue;
         area[t] = float(triangle_area(m, t));
         total += area[t];
     }
@@ -145,7 +144,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
-    set_uniform(m_gather, "u_skip_cluster", -1);
+    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
 
     m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg));
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
@@ -181,7 +180,7 @@ void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<g
     }
     m_shooters = make_buffer(GLsizeiptr(blocks * sizeof(ShooterElement)), nullptr);
     m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_set.elems.size(), 1) * sizeof(float)), nullptr);
-    m_partials = make_buffer(GLsizeiptr(partial_count() * sizeof(glm::vec4)), nullptr);
+    m_partials = make_buffer(GLsizeiptr(partial_count(m_set.elems.size()) * sizeof(glm::vec4)), nullptr);
     m_shot_scale_buf = make_buffer(GLsizeiptr(sizeof(glm::vec4)), nullptr);
     check_gl("upload scene buffers");
 }
@@ -294,7 +293,28 @@ double Engine::arrived_power() {
     return sum;
 }
 
+// The uniforms of an element shot, by the names gather.comp and receiver_cull.comp share
+// (set_uniform ignores those a program does not have).
+void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
+    set_uniform(p, "u_deferred", shot.deferred ? 1 : 0);
+    set_uniform(p, "u_skip_cluster", shot.skip_cluster);
+    set_uniform(p, "u_shooter_normal", shot.normal);
+    set_uniform(p, "u_shooter_area", shot.area);
+    set_uniform(p, "u_shooter_radiosity", shot.radiosity);
+    set_uniform(p, "u_polygon_range", shot.polygon_range);
+    if (!shot.block_poly.empty()) set_uniform(p, "u_block_poly", shot.block_poly);
+    set_uniform(p, "u_block_poly_count", int(shot.block_poly.size()));
+    set_uniform(p, "u_block_poly_scale", shot.poly_scale);
+}
+
+// shot: an element shot (null: a lamp, whose uniforms shoot_emitter has set).
 void Engine::gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
+    if (shot) {
+        set_shot_uniforms(m_gather, *shot);
+    } else {
+        set_uniform(m_gather, "u_deferred", 0);
+        set_uniform(m_gather, "u_skip_cluster", -1);
+    }
     m_timers.begin(Phase::Map);
     m_visibility->render(view, m_tris.id(), int(m_set.tris.size()));
     m_timers.begin(Phase::Gather);
@@ -331,7 +351,6 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
 
 void Engine::shoot_emitter(const Emitter& e) {
     const std::vector<VisibilityView> views = emitter_views(e);
-    set_uniform(m_gather, "u_deferred", 0);
     if (e.kind == Emitter::Kind::Directional) {
         set_uniform(m_gather, "u_sun_dir", e.sun_dir);
         set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
@@ -356,7 +375,7 @@ void Engine::shoot_emitter(const Emitter& e) {
     }
 }
 
-int Engine::shoot_level_of(int tri) const {
+int Engine::usual_shoot_level(int tri) const {
     // Subdivision refines receivers (where the shadow boundary is), not shooters: a refined
     // tile shoots from blocks of the same world size as before, so it costs no extra shots
     // (shooting from 4x the blocks per level made the Cornell room's solve 4.5x slower).
@@ -364,6 +383,13 @@ int Engine::shoot_level_of(int tri) const {
     int level = m_settings.shoot_level;
     const int size = m_set.tris[tri].info.w;
     for (int s = size; s > m_base_sizes[r.mesh][r.triangle]; s >>= 1) ++level;
+    return level;
+}
+
+int Engine::shoot_level_of(int tri) const {
+    const TriangleRef r = m_set.tri_refs[tri];
+    const int size = m_set.tris[tri].info.w;
+    int level = usual_shoot_level(tri);
     // Emissive triangles: blocks per row enough for their share of emitter_blocks (about
     // half of a tile's blocks cover the triangle), never coarser than the level above.
     const float want = m_emitter_blocks[r.mesh][r.triangle];
@@ -381,12 +407,7 @@ int Engine::shoot_level_of(int tri) const {
 // 4x the time for nothing). One map from the triangle's centre and one counting gather,
 // before its first shot; only for triangles whose emitter blocks would refine the level.
 bool Engine::emitter_casts_shadows(int tri) {
-    const TriangleRef r = m_set.tri_refs[tri];
-    const float want = m_emitter_blocks[r.mesh][r.triangle];
-    m_emitter_blocks[r.mesh][r.triangle] = 0.0f;
-    const int usual = shoot_level_of(tri);
-    m_emitter_blocks[r.mesh][r.triangle] = want;
-    if (shoot_level_of(tri) >= usual) return true;  // no finer level to decide about
+    if (shoot_level_of(tri) >= usual_shoot_level(tri)) return true;  // no finer level to decide about
     const GpuTri& t = m_set.tris[tri];
     const glm::vec3 a(t.p[0]), b(t.p[1]), c(t.p[2]);
     const glm::vec3 cr = glm::cross(b - a, c - a);
@@ -395,14 +416,14 @@ bool Engine::emitter_casts_shadows(int tri) {
     view.frame_t = frame_from_normal(glm::normalize(cr));
     view.near_far = {0.0f, far_distance()};
     view.mode = k_mode_element;
+    ElementShot probe;  // the disc term from the centre, every texel: only counts
+    probe.coarse = false;
+    probe.normal = glm::normalize(cr);
+    probe.area = 0.5f * glm::length(cr);
     const GLuint zero[4] = {0, 0, 0, 0};
     glNamedBufferSubData(m_probe.id(), 0, sizeof zero, zero);
     set_uniform(m_gather, "u_probe", 1);
-    set_uniform(m_gather, "u_shooter_normal", glm::normalize(cr));
-    set_uniform(m_gather, "u_shooter_area", 0.5f * glm::length(cr));
-    set_uniform(m_gather, "u_block_poly_count", 0);
-    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
-    gather_common(view, tri);
+    gather_common(view, tri, &probe);
     set_uniform(m_gather, "u_probe", 0);
     GLuint counts[2] = {0, 0};
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -436,50 +457,40 @@ void Engine::shoot_triangle(int tri) {
     const float far = far_distance();
     const int level = shoot_level_of(tri);
     const TriangleRef ref = m_set.tri_refs[tri];
-    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
-    set_uniform(m_gather, "u_deferred", m_normalise ? 1 : 0);
     const glm::vec3 e = m_scene.meshes[ref.mesh].emission[ref.triangle];
-    const bool emissive = e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;  // direct light: per texel
     const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
-    set_uniform(m_gather, "u_polygon_range", polygon_range);
     for (const auto& s : build_shooters(tri, level)) {
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
         view.frame_t = frame_from_normal(glm::vec3(s.normal));
         view.near_far = {0.0f, far};
         view.mode = k_mode_element;
-        set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
-        set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
-        set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
         const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri],
                                         glm::ivec2(int(s.block.x), int(s.block.y)), level);
-        // Offsets from the block centre, in double here: the shader adds them to (centre - x),
-        // so a small block far from the origin keeps its shape in float32.
-        std::vector<glm::vec3> offsets;
-        for (const auto& v : poly) offsets.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
-        set_uniform(m_gather, "u_block_poly", offsets);
-        set_uniform(m_gather, "u_block_poly_count", int(poly.size()));
-        double poly_area = 0.0;  // fan from vertex 0: the outline is convex
-        for (size_t i = 2; i < offsets.size(); ++i)
-            poly_area += 0.5 * glm::length(glm::cross(glm::dvec3(offsets[i - 1] - offsets[0]), glm::dvec3(offsets[i] - offsets[0])));
-        const double ratio = poly_area > 0.0 ? double(s.pos_area.w) / poly_area : 1.0;
-        set_uniform(m_gather, "u_block_poly_scale", float(std::clamp(ratio, 0.5, 2.0)));
         ElementShot shot;
         shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
         shot.deferred = m_normalise;
-        shot.coarse = !emissive;
+        shot.coarse = !emits(e);  // direct light: per texel
         shot.normal = glm::vec3(s.normal);
         shot.area = s.pos_area.w;
         shot.polygon_range = polygon_range;
-        shot.block_poly = offsets;
+        // Offsets from the block centre, in double here: the shader adds them to (centre - x),
+        // so a small block far from the origin keeps its shape in float32.
+        for (const auto& v : poly) shot.block_poly.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
+        double poly_area = 0.0;  // fan from vertex 0: the outline is convex
+        const auto& o = shot.block_poly;
+        for (size_t i = 2; i < o.size(); ++i)
+            poly_area += 0.5 * glm::length(glm::cross(glm::dvec3(o[i - 1] - o[0]), glm::dvec3(o[i] - o[0])));
+        const double ratio = poly_area > 0.0 ? double(s.pos_area.w) / poly_area : 1.0;
+        shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
         gather_common(view, tri, &shot);
         if (m_normalise) normalise_and_apply(s);
     }
 }
 
-size_t Engine::partial_count() const {
+size_t Engine::partial_count(size_t receivers) const {
     const size_t half = size_t(m_settings.visibility_resolution / 2);  // shot_sum.comp samples every second texel
-    size_t items = std::max(m_set.elems.size(), half * half);
+    size_t items = std::max(receivers, half * half);
     return (items + 255) / 256;
 }
 
@@ -490,8 +501,7 @@ size_t Engine::partial_count() const {
 void Engine::normalise_and_apply(const ShooterElement& s) {
     const int n = int(m_set.elems.size());
     const bool coarse = m_last_shot_coarse;
-    const size_t half = size_t(m_settings.visibility_resolution / 2);
-    const size_t groups = coarse ? (std::max(m_coarse_count, half * half) + 255) / 256 : partial_count();
+    const size_t groups = partial_count(coarse ? m_coarse_count : m_set.elems.size());
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     PhaseScope phase(m_timers, Phase::Normalise);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());

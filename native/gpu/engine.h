@@ -30,12 +30,12 @@ struct ElementShot {           // what the gather of an element shot needs besid
     glm::vec3 radiosity{0.0f};   // unshot radiosity of the shooter element, W/m²
     bool deferred = false;       // form factors stored for the normalisation (shot_apply.comp)
     bool coarse = true;          // reflected light: the receiver hierarchy may serve it
-    // The shooter as receiver_cull.comp needs it (gather.comp gets the same as uniforms).
-    glm::vec3 normal{0.0f};
+    glm::vec3 normal{0.0f};      // shooter element normal and area
     float area = 0.0f;
-    int skip_cluster = -1;
-    float polygon_range = 0.0f;
-    std::vector<glm::vec3> block_poly;  // offsets from the centre; empty: the disc term only
+    int skip_cluster = -1;       // a cluster shot's own members receive nothing
+    float polygon_range = 0.0f;  // squared distance / area below which the outline's form factor
+    std::vector<glm::vec3> block_poly;  // outline, offsets from the centre; empty: the disc term only
+    float poly_scale = 1.0f;     // element area / outline area
 };
 
 struct ShooterElement {
@@ -63,7 +63,7 @@ private:
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     void maybe_subdivide(const std::vector<VisibilityView>& views);
     void rebuild_atlas();
-    size_t partial_count() const;
+    size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
     void normalise_and_apply(const ShooterElement& s);
     void select();
     void select_clusters();           // engine_clusters.cpp: cluster sums and arg-max
@@ -77,7 +77,9 @@ private:
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri);
     std::vector<ShooterElement> build_shooters(int tri, int level);
+    int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
+    void set_shot_uniforms(const Program& p, const ElementShot& shot);  // gather.comp, receiver_cull.comp
     bool emitter_casts_shadows(int tri);  // probe from its centre: is any receiver occluded?
     void gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot = nullptr);
     double arrived_power();

@@ -31,8 +31,7 @@ void Engine::build_cluster_buffers() {
         std::vector<bool> emissive(m_set.tris.size(), false);
         for (size_t g = 0; g < m_set.tris.size(); ++g) {
             const TriangleRef r = m_set.tri_refs[g];
-            const glm::vec3 e = m_scene.meshes[r.mesh].emission[r.triangle];
-            emissive[g] = e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;
+            emissive[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]);
         }
         m_clusters = build_clusters(m_set, emissive, m_settings.cluster_cells);
     }
@@ -93,14 +92,7 @@ void Engine::shoot_cluster(int cluster) {
     view.origin = glm::vec3(s.pos_area);
     view.frame_t = frame_from_normal(glm::vec3(s.normal));
     view.near_far = {0.0f, far_distance()};
-    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
-    set_uniform(m_gather, "u_deferred", 1);
-    set_uniform(m_gather, "u_skip_cluster", cluster);
-    set_uniform(m_gather, "u_shooter_normal", glm::vec3(s.normal));
-    set_uniform(m_gather, "u_shooter_area", s.pos_area.w);
-    set_uniform(m_gather, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-    set_uniform(m_gather, "u_block_poly_count", 0);  // no outline: the disc term everywhere
-    ElementShot shot;
+    ElementShot shot;  // no outline: the disc term everywhere
     shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
     shot.deferred = true;
     shot.normal = glm::vec3(s.normal);
@@ -108,7 +100,6 @@ void Engine::shoot_cluster(int cluster) {
     shot.skip_cluster = cluster;
     gather_common(view, -1, &shot);
     normalise_and_apply(s);
-    set_uniform(m_gather, "u_skip_cluster", -1);
 }
 
 }  // namespace rb::gpu

@@ -83,14 +83,9 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     glUseProgram(cull.id());
     set_uniform(cull, "u_elem_count", int(m_coarse_count));
     set_uniform(cull, "u_skip_tri", skip_tri);
-    set_uniform(cull, "u_skip_cluster", shot->skip_cluster);
     set_uniform(cull, "u_origin", view.origin);
-    set_uniform(cull, "u_shooter_normal", shot->normal);
-    set_uniform(cull, "u_shooter_area", shot->area);
     set_uniform(cull, "u_near_coarse", k_near_coarse);
-    set_uniform(cull, "u_polygon_range", shot->polygon_range);
-    if (!shot->block_poly.empty()) set_uniform(cull, "u_block_poly", shot->block_poly);
-    set_uniform(cull, "u_block_poly_count", int(shot->block_poly.size()));
+    set_shot_uniforms(cull, *shot);
     dispatch_1d(m_coarse_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 

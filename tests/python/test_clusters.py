@@ -19,6 +19,17 @@ def room_points(split, count=300, seed=3):
     return scenes.box_face_points((-1, -1, 0), (1, 1, 2), split, st), st
 
 
+def room_difference(a, b, st):
+    """Two solves of the demo room (split SPLIT) at the (face, s, t) points st: the RMS
+    relative difference of a from b at b's lit points, and a / b - 1 of each face's mean."""
+    tri, bary = scenes.box_face_points((-1, -1, 0), (1, 1, 2), SPLIT, st)
+    la, lb = a.sample(0, tri, bary) @ LUM, b.sample(0, tri, bary) @ LUM
+    lit = lb > 0.05 * lb.max()
+    rms = float(np.sqrt(np.mean((la[lit] / lb[lit] - 1.0) ** 2)))
+    faces = [la[st[:, 0] == f].mean() / lb[st[:, 0] == f].mean() - 1.0 for f in range(6)]
+    return rms, faces
+
+
 def bake(clusters, split=SPLIT, **kw):
     scene, _ = scenes.demo_room(rb, split)
     cfg = dict(tile_size=8, target_convergence=0.95, max_iterations=100000, cluster_cells=4)
@@ -49,14 +60,10 @@ def test_clustered_solve_agrees_with_per_triangle_shots(pair):
     solve at lit points of every room face, per-face means within 3%, in under a third
     of the iterations (measured: 285 against 1978)."""
     on, off = pair
-    (tri, bary), st = room_points(SPLIT)
-    a, b = on.sample(0, tri, bary) @ LUM, off.sample(0, tri, bary) @ LUM
-    lit = b > 0.05 * b.max()
-    rel = a[lit] / b[lit] - 1.0
-    assert np.sqrt(np.mean(rel ** 2)) < 0.05, np.sqrt(np.mean(rel ** 2))
-    for f in range(6):
-        sel = st[:, 0] == f
-        assert abs(a[sel].mean() / b[sel].mean() - 1.0) < 0.03, (f, a[sel].mean(), b[sel].mean())
+    rms, faces = room_difference(on, off, room_points(SPLIT)[1])
+    assert rms < 0.05, rms
+    for f, d in enumerate(faces):
+        assert abs(d) < 0.03, (f, d)
     assert on.stats["iterations"] < off.stats["iterations"] / 3
 
 

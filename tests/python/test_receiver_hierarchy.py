@@ -8,7 +8,7 @@ import pytest
 
 import radbake_core as rb
 import scenes
-from test_clusters import LUM, SPLIT, bake, room_points
+from test_clusters import LUM, SPLIT, bake, room_difference, room_points
 
 
 def bake_room(hierarchy, **kw):
@@ -26,14 +26,10 @@ def test_hierarchy_agrees_with_the_per_texel_gather(pair):
     every room face, per-face means within 1%, the same energy balance within 0.5%, from
     coarse receivers that are 1/4 to 2/3 as many as the elements (tile 8: edge blocks)."""
     on, off = pair
-    (tri, bary), st = room_points(SPLIT)
-    a, b = on.sample(0, tri, bary) @ LUM, off.sample(0, tri, bary) @ LUM
-    lit = b > 0.05 * b.max()
-    rel = a[lit] / b[lit] - 1.0
-    assert np.sqrt(np.mean(rel ** 2)) < 0.02, np.sqrt(np.mean(rel ** 2))
-    for f in range(6):
-        sel = st[:, 0] == f
-        assert abs(a[sel].mean() / b[sel].mean() - 1.0) < 0.01, (f, a[sel].mean(), b[sel].mean())
+    rms, faces = room_difference(on, off, room_points(SPLIT)[1])
+    assert rms < 0.02, rms
+    for f, d in enumerate(faces):
+        assert abs(d) < 0.01, (f, d)
     bal = [(r.stats["absorbed_power"] + r.stats["unshot_power"]) / r.stats["emitted_power"] for r in pair]
     assert abs(bal[0] - bal[1]) < 0.005, bal
     s = on.stats
@@ -59,11 +55,8 @@ def test_near_field_of_a_reflecting_shooter_stays_per_texel(pair):
     rng = np.random.default_rng(11)
     st = np.column_stack([rng.integers(0, 6, 400), rng.uniform(0.005, 0.05, 400), rng.uniform(0.05, 0.95, 400)])
     st[::2, 1] = 1 - st[::2, 1]  # both edges of each face
-    tri, bary = scenes.box_face_points((-1, -1, 0), (1, 1, 2), SPLIT, st)
-    a, b = on.sample(0, tri, bary) @ LUM, off.sample(0, tri, bary) @ LUM
-    lit = b > 0.05 * b.max()
-    rel = a[lit] / b[lit] - 1.0
-    assert np.sqrt(np.mean(rel ** 2)) < 0.04, np.sqrt(np.mean(rel ** 2))
+    rms, _ = room_difference(on, off, st)
+    assert rms < 0.04, rms
 
 
 def penumbra_scene():
