@@ -44,6 +44,13 @@ def effects(stats):
 
 
 def progress_line(p):
+    """One status line. Between iterations: iterations done, share of the power shot, solve
+    time. A large scene's iteration shoots many visibility maps and can take seconds, so
+    while one runs the line also says how far into it the solver is (maps shot of all)."""
     it = p.get("iteration", 0)
     conv = p.get("convergence", 0.0) or 0.0
-    return f"iteration {it}, {100.0 * conv:.1f}% shot, {p.get('elapsed_s', 0.0):.1f} s"
+    line = f"iteration {it}, {100.0 * conv:.1f}% shot, {p.get('elapsed_s', 0.0):.1f} s"
+    shot, shots = p.get("shot", 0), p.get("shots", 0)
+    if p.get("running") and shots > 1 and shot < shots:
+        line += f" (iteration {it + 1}: map {shot + 1} of {shots})"
+    return line

@@ -1,6 +1,8 @@
 #version 450 core
-// Writes (0, 0, triangle, 1): alpha 1 marks an occupied texel (element). Element positions
-// come from the texel centre on the CPU (elements.cpp), not from interpolated attributes.
+// Writes the global triangle index into an R32I page cleared to -1: an occupied texel is
+// an element. One int per texel keeps the read-back at 4 bytes per texel (issue 10: memory).
+// Element positions come from the texel centre on the CPU (elements.cpp), not from
+// interpolated attributes.
 flat in int v_tri;
-layout(location = 0) out vec4 o_occupancy;
-void main() { o_occupancy = vec4(0.0, 0.0, float(v_tri), 1.0); }
+layout(location = 0) out int o_triangle;
+void main() { o_triangle = v_tri; }

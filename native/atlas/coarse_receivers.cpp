@@ -7,6 +7,14 @@ namespace rb {
 CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
     CoarseReceivers out;
     out.of.assign(set.elems.size(), 0);
+    // At most one coarse receiver per block and per element: reserved, so that growth by
+    // doubling never holds two copies of the array (issue 10: memory).
+    size_t bound = 0;
+    for (const auto& t : set.tris) {
+        const size_t per_row = size_t(std::max(t.info.w >> level, 1));
+        bound += std::min(per_row * per_row, size_t(t.info.y));
+    }
+    out.elems.reserve(bound);
     std::vector<int> slot;  // block of the current tile -> coarse index, -1 if none yet
     for (size_t g = 0; g < set.tris.size(); ++g) {
         const GpuTri& t = set.tris[g];

@@ -132,24 +132,25 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 }
 
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<float>>& occupancy, ElementSet& set) {
+                    const std::vector<std::vector<int>>& occupancy, ElementSet& set) {
     const size_t n_tris = set.tri_refs.size();
     std::vector<std::vector<glm::ivec2>> texels(n_tris);  // occupied texels per triangle
+    size_t total = 0;
     for (size_t p = 0; p < layout.pages.size(); ++p) {
         int s = layout.pages[p].size;
         const auto& img = occupancy[p];
         for (int y = 0; y < s; ++y)
             for (int x = 0; x < s; ++x) {
-                const float* px = &img[(static_cast<size_t>(y) * s + x) * 4];
-                if (px[3] <= 0.0f) continue;
-                size_t g = static_cast<size_t>(px[2] + 0.5f);
-                if (g < n_tris) texels[g].push_back({x, y});
+                const int g = img[static_cast<size_t>(y) * s + x];
+                if (g < 0 || size_t(g) >= n_tris) continue;
+                texels[size_t(g)].push_back({x, y});
+                ++total;
             }
     }
     set.tris.resize(n_tris);
-    set.tile_owner.assign(layout.pages.size(), {});
-    for (size_t p = 0; p < layout.pages.size(); ++p)
-        set.tile_owner[p].assign(static_cast<size_t>(layout.pages[p].size) * layout.pages[p].size, -1);
+    // Exact sizes: growth by doubling would hold up to twice the element array at its peak.
+    set.elems.reserve(set.elems.size() + total);
+    set.emission.reserve(set.emission.size() + total);
     for (size_t g = 0; g < n_tris; ++g) {
         const auto [mi, ti] = set.tri_refs[g];
         const Mesh& m = scene.meshes[mi];
@@ -168,10 +169,6 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         gt.info = glm::ivec4(int(set.elems.size()), int(list.size()), tile.page, tile.size);
         gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
         set_tile_map(gt, tile, p0, p1, p2);
-        auto& owner = set.tile_owner[tile.page];
-        int ps = layout.pages[tile.page].size;
-        for (int y = tile.y0; y < tile.y0 + tile.size; ++y)
-            for (int x = tile.x0; x < tile.x0 + tile.size; ++x) owner[static_cast<size_t>(y) * ps + x] = int(g);
         const std::vector<double> areas = element_areas(tile, list, area);
         size_t k = 0;
         const bool nm = m.has_normal_map();

@@ -35,9 +35,10 @@ struct ElementSet {
     std::vector<GpuTri> tris;             // global order: sorted by page
     std::vector<TriangleRef> tri_refs;    // global -> (mesh, triangle)
     std::vector<std::vector<int>> global; // [mesh][triangle] -> global index, -1 if skipped
-    std::vector<GpuElem> elems;           // sorted by triangle
+    // Per element, sorted by triangle. The engine keeps them only while it builds its GPU
+    // buffers (issue 10: memory); the GPU copy is the one the solve reads.
+    std::vector<GpuElem> elems;
     std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
-    std::vector<std::vector<int>> tile_owner;  // per page: size² texels, global tri or -1
     double total_area = 0.0;
 };
 
@@ -51,9 +52,9 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 void set_tile_map(GpuTri& gt, const TriangleTile& tile, const glm::dvec3& p0, const glm::dvec3& p1,
                   const glm::dvec3& p2);
 
-// occupancy[page]: RGBA per texel = (-, -, global triangle, covered) from the raster pass.
+// occupancy[page]: per texel the global triangle it belongs to, -1 for none (raster pass).
 // Within a triangle, elements are in row order of their texels.
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<float>>& occupancy, ElementSet& set);
+                    const std::vector<std::vector<int>>& occupancy, ElementSet& set);
 
 }  // namespace rb

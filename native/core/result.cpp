@@ -30,6 +30,9 @@ std::vector<glm::vec3> Result::sample(int mesh, const std::vector<int>& triangle
         throw InputError("triangle_ids and barycentrics must have the same length");
     const auto& tiles = layout.tiles[mesh];
     std::vector<glm::vec3> out(triangles.size(), glm::vec3(0.0f));
+    // Points grouped by page, so that each page image is made once per call and only one
+    // is held at a time.
+    std::vector<std::vector<size_t>> by_page(pages.size());
     for (size_t k = 0; k < triangles.size(); ++k) {
         int t = triangles[k];
         if (t < 0 || t >= static_cast<int>(tiles.size()))
@@ -37,11 +40,17 @@ std::vector<glm::vec3> Result::sample(int mesh, const std::vector<int>& triangle
         glm::vec2 b = barycentrics[k];
         if (!std::isfinite(b.x) || !std::isfinite(b.y))
             throw InputError("barycentrics[" + std::to_string(k) + "] is not finite");
-        const auto& tile = tiles[t];
-        if (tile.page < 0) continue;
-        glm::vec2 q = tile.q[0] * (1.0f - b.x - b.y) + tile.q[1] * b.x + tile.q[2] * b.y;
-        const auto& page = pages[tile.page];
-        out[k] = bilinear(irradiance ? page.irradiance : page.radiosity, page.size, q);
+        if (tiles[t].page >= 0) by_page[tiles[t].page].push_back(k);
+    }
+    for (size_t p = 0; p < pages.size(); ++p) {
+        if (by_page[p].empty()) continue;
+        const std::vector<float> img = page_image(int(p), irradiance);
+        for (size_t k : by_page[p]) {
+            const auto& tile = tiles[triangles[k]];
+            glm::vec2 b = barycentrics[k];
+            glm::vec2 q = tile.q[0] * (1.0f - b.x - b.y) + tile.q[1] * b.x + tile.q[2] * b.y;
+            out[k] = bilinear(img, pages[p].size, q);
+        }
     }
     return out;
 }

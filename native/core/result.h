@@ -1,7 +1,8 @@
-// What a bake produces: atlas pages (radiosity and irradiance, float RGBA, linear), the
-// per-triangle tiles that map mesh triangles into them, and statistics.
+// What a bake produces: per-element radiosity and irradiance (linear), the per-triangle
+// tiles that map mesh triangles into atlas pages, and statistics.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -51,14 +52,26 @@ struct Stats {
 struct ResultPage {
     int mesh = 0;
     int size = 0;
-    std::vector<float> radiosity;   // size² RGBA, row 0 = v 0
-    std::vector<float> irradiance;  // size² RGBA
+    size_t first = 0, count = 0;  // its elements: [first, first + count) of Result's arrays
 };
 
+// The solve's answer is per element (one per occupied texel, paper 3); a page image is a
+// view of it, made on demand (result_pages.cpp). Holding the pages instead would cost 32
+// bytes per page texel (radiosity and irradiance RGBA float), and a page has 3-5 texels per
+// element (tile gutters, packing): more than the solve itself (issue 10, memory).
 struct Result {
     std::vector<ResultPage> pages;
     AtlasLayout layout;
+    // Per element, in page order: the displayed radiosity and irradiance (the ambient term,
+    // eqs. 4-6, added when it is on) and the element's page texel (x | y << 16).
+    std::vector<glm::vec3> radiosity, irradiance;
+    std::vector<uint32_t> texels;
+    int dilation_passes = 2;
     Stats stats;
+
+    // One page, size² RGBA (alpha 1 where a value is shown), row 0 = v 0: element values
+    // scattered to their texels, then the display-only dilation (paper 3.1).
+    std::vector<float> page_image(int page, bool irradiance) const;
 
     // Bilinear sample of the display pages (dilated) at points on mesh triangles, as a
     // renderer with GL_LINEAR filtering would see them. Skipped triangles give zero.

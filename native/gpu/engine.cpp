@@ -8,7 +8,6 @@
 #include "core/errors.h"
 #include "core/luminance.h"
 #include "core/planner.h"
-#include "gpu/post_pass.h"
 #include "gpu/preprocess_pass.h"
 #include "gpu/shader_library.h"
 #include "photometry/photometry.h"
@@ -38,6 +37,21 @@ std::vector<T> read_buffer(GLuint buf, size_t n) {
     std::vector<T> out(n);
     if (n) glGetNamedBufferSubData(buf, 0, GLsizeiptr(n * sizeof(T)), out.data());
     return out;
+}
+
+// Read-backs of per-element buffers go chunk by chunk, so that none holds a whole copy of a
+// buffer beside the GPU's (on llvmpipe that copy is host memory too: issue 10, memory).
+constexpr size_t k_readback_chunk = size_t(1) << 16;
+
+template <class F>
+void for_chunks(size_t n, F f) {
+    for (size_t first = 0; first < n; first += k_readback_chunk) f(first, std::min(k_readback_chunk, n - first));
+}
+
+template <class T>
+void read_range(GLuint buf, size_t first, size_t count, std::vector<T>& out) {
+    out.resize(count);
+    if (count) glGetNamedBufferSubData(buf, GLintptr(first * sizeof(T)), GLsizeiptr(count * sizeof(T)), out.data());
 }
 
 // Settings::emitter_blocks spread over one mesh's emissive triangles by area: how many
@@ -89,8 +103,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     m_set = order_triangles(scene, m_layout);
-    auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
-    build_elements(scene, m_layout, occupancy, m_set);
+    build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
     m_emitters = collect_emitters(scene, m_settings);
 
     bool first = true;
@@ -119,11 +132,9 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     for (const auto& e : m_emitters) m_emitter_unshot += e.power;
     m_emitted = m_emitter_unshot;
 
-    {
-        std::vector<glm::vec4> zeros(m_set.elems.size(), glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
-        // Initially B = ΔB = E (progressive radiosity starts from the emitters' exitance).
-        upload(m_set.emission, m_set.emission, zeros);
-    }
+    // Initially B = ΔB = E (progressive radiosity starts from the emitters' exitance).
+    upload(m_set.emission, m_set.emission, {});
+    std::vector<glm::vec4>().swap(m_set.emission);
     if (m_settings.subdivision_levels > 0)
         m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
     m_select_tris = make_program({"select_triangles.comp"});
@@ -152,11 +163,12 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");
     build_cluster_buffers();
     build_receiver_buffers();
+    upload_elements();
     select();
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
-    m_stats.elements = m_set.elems.size();
+    m_stats.elements = m_elem_count;
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
     m_stats.setup_s = seconds_since(t0);
 }
@@ -166,11 +178,17 @@ Engine::~Engine() = default;
 void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
                     const std::vector<glm::vec4>& irradiance) {
     const size_t t = m_set.tris.size();
+    m_elem_count = m_set.elems.size();
     m_tris = upload_vector(m_set.tris, 0);
-    m_elems = upload_vector(m_set.elems, 0);
     m_radiosity = upload_vector(radiosity);
     m_residual = upload_vector(residual);
-    m_irradiance = upload_vector(irradiance);
+    if (irradiance.empty()) {
+        m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
+        const glm::vec4 none(0.0f, 0.0f, 0.0f, 1.0f);
+        glClearNamedBufferData(m_irradiance.id(), GL_RGBA32F, GL_RGBA, GL_FLOAT, &none);
+    } else {
+        m_irradiance = upload_vector(irradiance);
+    }
     m_tri_power = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(glm::vec4)), nullptr);
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
     size_t blocks = 1;
@@ -179,10 +197,16 @@ void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<g
         blocks = std::max(blocks, per_row * per_row);
     }
     m_shooters = make_buffer(GLsizeiptr(blocks * sizeof(ShooterElement)), nullptr);
-    m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_set.elems.size(), 1) * sizeof(float)), nullptr);
-    m_partials = make_buffer(GLsizeiptr(partial_count(m_set.elems.size()) * sizeof(glm::vec4)), nullptr);
+    m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(float)), nullptr);
+    m_partials = make_buffer(GLsizeiptr(partial_count(m_elem_count) * sizeof(glm::vec4)), nullptr);
     m_shot_scale_buf = make_buffer(GLsizeiptr(sizeof(glm::vec4)), nullptr);
     check_gl("upload scene buffers");
+}
+
+void Engine::upload_elements() {
+    m_elems = upload_vector(m_set.elems, 0);
+    std::vector<GpuElem>().swap(m_set.elems);
+    check_gl("upload elements");
 }
 
 void Engine::select() {
@@ -198,7 +222,7 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
     m_timers.begin(Phase::Select);
     // Small tiles: one invocation per triangle; large ones: one workgroup per triangle.
-    const bool per_thread = m_set.elems.size() <= size_t(k_thread_select_elements) * size_t(t);
+    const bool per_thread = m_elem_count <= size_t(k_thread_select_elements) * size_t(t);
     const Program& sum = per_thread ? m_select_tris_thread : m_select_tris;
     glUseProgram(sum.id());
     set_uniform(sum, "u_tri_count", t);
@@ -287,9 +311,14 @@ void Engine::iterate() {
 
 double Engine::arrived_power() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    auto h = read_buffer<glm::vec4>(m_irradiance.id(), m_set.elems.size());
     double sum = 0.0;
-    for (size_t i = 0; i < h.size(); ++i) sum += luminance(h[i]) * m_set.elems[i].pos_area.w;
+    std::vector<glm::vec4> h;
+    std::vector<GpuElem> el;
+    for_chunks(m_elem_count, [&](size_t first, size_t count) {
+        read_range(m_irradiance.id(), first, count, h);
+        read_range(m_elems.id(), first, count, el);
+        for (size_t i = 0; i < count; ++i) sum += luminance(h[i]) * el[i].pos_area.w;
+    });
     return sum;
 }
 
@@ -319,7 +348,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     m_visibility->render(view, m_tris.id(), int(m_set.tris.size()));
     m_timers.begin(Phase::Gather);
     glUseProgram(m_gather.id());
-    set_uniform(m_gather, "u_elem_count", int(m_set.elems.size()));
+    set_uniform(m_gather, "u_elem_count", int(m_elem_count));
     set_uniform(m_gather, "u_mode", view.mode);
     set_uniform(m_gather, "u_skip_tri", skip_tri);
     set_uniform(m_gather, "u_origin", view.origin);
@@ -345,18 +374,32 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
     gather_receivers(view, skip_tri, shot);
     m_timers.end();
-    m_stats.element_updates += double(m_set.elems.size());
+    m_stats.element_updates += double(m_elem_count);
     ++m_stats.shooter_elements;
+}
+
+void Engine::begin_shots(int total) {
+    m_shots_done = 0;
+    m_shots_total = total;
+    if (m_on_shot) m_on_shot(0, total);
+}
+
+void Engine::shot_done() {
+    ++m_shots_done;
+    if (m_on_shot) m_on_shot(m_shots_done, m_shots_total);
 }
 
 void Engine::shoot_emitter(const Emitter& e) {
     const std::vector<VisibilityView> views = emitter_views(e);
     if (e.kind == Emitter::Kind::Directional) {
+        begin_shots(1);
         set_uniform(m_gather, "u_sun_dir", e.sun_dir);
         set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
         gather_common(views[0], -1);
+        shot_done();
         return;
     }
+    begin_shots(int(views.size()));
     set_uniform(m_gather, "u_intensity", e.intensity);
     set_uniform(m_gather, "u_distribution", e.distribution);
     set_uniform(m_gather, "u_axis", e.axis);
@@ -372,6 +415,7 @@ void Engine::shoot_emitter(const Emitter& e) {
     for (size_t i = 0; i < views.size(); ++i) {
         set_uniform(m_gather, "u_strict_side", i > 0 ? 1 : 0);  // the plane belongs to the first
         gather_common(views[i], -1);
+        shot_done();
     }
 }
 
@@ -459,7 +503,9 @@ void Engine::shoot_triangle(int tri) {
     const TriangleRef ref = m_set.tri_refs[tri];
     const glm::vec3 e = m_scene.meshes[ref.mesh].emission[ref.triangle];
     const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
-    for (const auto& s : build_shooters(tri, level)) {
+    const std::vector<ShooterElement> shooters = build_shooters(tri, level);
+    begin_shots(int(shooters.size()));
+    for (const auto& s : shooters) {
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
         view.frame_t = frame_from_normal(glm::vec3(s.normal));
@@ -485,6 +531,7 @@ void Engine::shoot_triangle(int tri) {
         shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
         gather_common(view, tri, &shot);
         if (m_normalise) normalise_and_apply(s);
+        shot_done();
     }
 }
 
@@ -499,9 +546,9 @@ size_t Engine::partial_count(size_t receivers) const {
 // exact form factors would sum to. Discretised form factors gain or lose up to ~1% per shot,
 // which high reflectances multiply by up to 1/(1-ρ).
 void Engine::normalise_and_apply(const ShooterElement& s) {
-    const int n = int(m_set.elems.size());
+    const int n = int(m_elem_count);
     const bool coarse = m_last_shot_coarse;
-    const size_t groups = partial_count(coarse ? m_coarse_count : m_set.elems.size());
+    const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     PhaseScope phase(m_timers, Phase::Normalise);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
@@ -533,7 +580,7 @@ void Engine::normalise_and_apply(const ShooterElement& s) {
     set_uniform(m_shot_apply, "u_elem_count", n);
     set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
     set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-    dispatch_1d(m_set.elems.size(), 256);
+    dispatch_1d(m_elem_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     m_last_shot_coarse = false;
 }
@@ -599,23 +646,25 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views) {
 
 void Engine::rebuild_atlas() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    const size_t n = m_set.elems.size();
+    const size_t n = m_elem_count;
     auto rad = read_buffer<glm::vec4>(m_radiosity.id(), n);
     auto res = read_buffer<glm::vec4>(m_residual.id(), n);
     auto irr = read_buffer<glm::vec4>(m_irradiance.id(), n);
+    m_set.elems = read_buffer<GpuElem>(m_elems.id(), n);  // resampling reads the old elements
     AtlasLayout old_layout = std::move(m_layout);
     ElementSet old_set = std::move(m_set);
     m_layout = layout_atlas(m_scene, m_settings, tile_sizes());
     m_set = order_triangles(m_scene, m_layout);
-    auto occupancy = rasterize_occupancy(m_layout, raster_corners(m_set, m_layout));
-    build_elements(m_scene, m_layout, occupancy, m_set);
+    build_elements(m_scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
     // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
     // the unshot power of every triangle is kept exactly.
     upload(resample_elements(old_set, old_layout, m_set, rad, false),
            resample_elements(old_set, old_layout, m_set, res, true),
            resample_elements(old_set, old_layout, m_set, irr, false));
+    std::vector<glm::vec4>().swap(m_set.emission);
     build_cluster_buffers();
     build_receiver_buffers();
+    upload_elements();
     select();
 }
 
@@ -630,41 +679,50 @@ Result Engine::finish() {
     auto t0 = std::chrono::steady_clock::now();
     Result result;
     const glm::dvec3 unshot_ambient = ambient();
-    glm::vec3 amb = m_settings.ambient ? glm::vec3(unshot_ambient) : glm::vec3(0.0f);
-    m_timers.begin(Phase::Post);
-    PostPass post;
-    for (size_t p = 0; p < m_layout.pages.size(); ++p) {
-        const auto& page = m_layout.pages[p];
-        int first = page.tri_begin < page.tri_end ? m_set.tris[page.tri_begin].info.x : 0;
-        int last = page.tri_begin < page.tri_end
-                       ? m_set.tris[page.tri_end - 1].info.x + m_set.tris[page.tri_end - 1].info.y
-                       : 0;
+    const glm::vec3 amb = m_settings.ambient ? glm::vec3(unshot_ambient) : glm::vec3(0.0f);
+    const size_t n = m_elem_count;
+    // The answer per element; pages are made from it on demand (core/result_pages.cpp).
+    for (const auto& page : m_layout.pages) {
         ResultPage rp;
         rp.mesh = page.mesh;
         rp.size = page.size;
-        rp.radiosity = post.page_image(page, m_set.tile_owner[p], first, last - first, m_elems.id(),
-                                       m_radiosity.id(), amb, true, m_settings.dilation_passes);
-        rp.irradiance = post.page_image(page, m_set.tile_owner[p], first, last - first, m_elems.id(),
-                                        m_irradiance.id(), amb, false, m_settings.dilation_passes);
-        result.pages.push_back(std::move(rp));
+        if (page.tri_begin < page.tri_end) {
+            const GpuTri& last = m_set.tris[page.tri_end - 1];
+            rp.first = size_t(m_set.tris[page.tri_begin].info.x);
+            rp.count = size_t(last.info.x + last.info.y) - rp.first;
+        }
+        result.pages.push_back(rp);
     }
-    m_timers.end();
+    result.dilation_passes = m_settings.dilation_passes;
+    result.radiosity.resize(n);
+    result.irradiance.resize(n);
+    result.texels.resize(n);
+    m_timers.begin(Phase::Post);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    const size_t n = m_set.elems.size();
-    auto h = read_buffer<glm::vec4>(m_irradiance.id(), n);
+    double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;
+    std::vector<GpuElem> el;
+    std::vector<glm::vec4> h, u, b;
+    for_chunks(n, [&](size_t first, size_t count) {
+        read_range(m_elems.id(), first, count, el);
+        read_range(m_irradiance.id(), first, count, h);
+        read_range(m_residual.id(), first, count, u);
+        read_range(m_radiosity.id(), first, count, b);
+        for (size_t i = 0; i < count; ++i) {
+            const double a = el[i].pos_area.w;
+            const glm::vec4 rho = el[i].rho;
+            absorbed += luminance((glm::vec4(1.0f) - rho) * h[i]) * a;
+            unshot += luminance(u[i]) * a;
+            arrived += luminance(h[i]) * a;
+            shot_radiosity += luminance(b[i]) * a;
+            // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
+            result.radiosity[first + i] = glm::vec3(b[i]) + glm::vec3(rho) * amb;
+            result.irradiance[first + i] = glm::vec3(h[i]) + amb;
+            result.texels[first + i] = uint32_t(el[i].bary.z) | (uint32_t(el[i].bary.w) << 16);
+        }
+    });
+    m_timers.end();
     m_timers.collect();
     m_stats.phase_s = m_timers.seconds();
-    auto u = read_buffer<glm::vec4>(m_residual.id(), n);
-    auto b = read_buffer<glm::vec4>(m_radiosity.id(), n);
-    double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-        double a = m_set.elems[i].pos_area.w;
-        glm::vec4 rho = m_set.elems[i].rho;
-        absorbed += luminance((glm::vec4(1.0f) - rho) * h[i]) * a;
-        unshot += luminance(u[i]) * a;
-        arrived += luminance(h[i]) * a;
-        shot_radiosity += luminance(b[i]) * a;
-    }
     m_stats.iterations = m_iterations;
     m_stats.refined_triangles = 0;
     for (const auto& lv : m_levels)

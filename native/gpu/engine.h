@@ -2,6 +2,7 @@
 // Lives on the solver's worker thread, whose EGL context must be current.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -54,10 +55,20 @@ public:
     std::pair<int, int> last_shooter() const { return m_last_shooter; }  // (mesh, tri) or (-1, light)
     const Stats& stats() const { return m_stats; }
     Result finish();             // post-process (paper 3.1) and read back
+    // Called after each visibility map and gather of an iteration with (done, total): one
+    // iteration shoots many blocks and can take seconds on a large scene, so progress must
+    // move within it (issue 10). On the engine's thread.
+    void set_shot_callback(std::function<void(int, int)> f) { m_on_shot = std::move(f); }
 
 private:
+    // Every per-triangle and per-element buffer but the elements themselves (upload_elements).
+    // irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
     void upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
                 const std::vector<glm::vec4>& irradiance);
+    // Last step of a (re)build: the elements go to the GPU and their CPU copy is freed (the
+    // solve reads the GPU's). Last, so that the CPU copy and the GPU's coexist only with the
+    // buffers the solve needs, not with the build's temporaries (issue 10: memory).
+    void upload_elements();
     std::vector<std::vector<int>> tile_sizes() const;
     float far_distance() const;  // beyond any two points of the scene: the depth range
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
@@ -83,6 +94,8 @@ private:
     bool emitter_casts_shadows(int tri);  // probe from its centre: is any receiver occluded?
     void gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot = nullptr);
     double arrived_power();
+    void begin_shots(int total);
+    void shot_done();
     glm::dvec3 ambient() const;
 
     const Scene& m_scene;
@@ -90,6 +103,7 @@ private:
     bool m_normalise = false;  // the planner's shot_normalisation decision
     AtlasLayout m_layout;
     ElementSet m_set;
+    size_t m_elem_count = 0;  // m_set.elems is emptied once uploaded
     std::vector<Emitter> m_emitters;
     size_t m_next_emitter = 0;
     double m_emitter_unshot = 0.0;
@@ -98,6 +112,8 @@ private:
     int m_iterations = 0;
     std::pair<int, int> m_last_shooter{-1, -1};
     Stats m_stats;
+    std::function<void(int, int)> m_on_shot;
+    int m_shots_done = 0, m_shots_total = 0;
     glm::dvec3 m_bounds_min{0.0}, m_bounds_max{0.0};
     glm::dvec3 m_reflectance_avg{0.0};  // area-weighted, for the interreflection factor (eq. 6)
 

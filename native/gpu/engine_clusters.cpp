@@ -98,8 +98,10 @@ void Engine::shoot_cluster(int cluster) {
     shot.normal = glm::vec3(s.normal);
     shot.area = s.pos_area.w;
     shot.skip_cluster = cluster;
+    begin_shots(1);
     gather_common(view, -1, &shot);
     normalise_and_apply(s);
+    shot_done();
 }
 
 }  // namespace rb::gpu

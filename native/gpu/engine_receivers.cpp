@@ -68,7 +68,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     m_last_shot_coarse = false;
     if (!shot || !shot->coarse || m_coarse_count == 0) {
         set_uniform(m_gather, "u_coarse_pass", 0);
-        dispatch_1d(m_set.elems.size(), 64);
+        dispatch_1d(m_elem_count, 64);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         return;
     }
@@ -94,7 +94,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     dispatch_list(m_gather, 64);
     set_uniform(m_gather, "u_coarse_pass", 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-    set_uniform(m_gather, "u_elem_count", int(m_set.elems.size()));
+    set_uniform(m_gather, "u_elem_count", int(m_elem_count));
     m_stats.coarse_updates += double(m_coarse_count);
 
     clear_list();
@@ -114,9 +114,9 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
         return;
     }
     glUseProgram(m_coarse_apply.id());
-    set_uniform(m_coarse_apply, "u_elem_count", int(m_set.elems.size()));
+    set_uniform(m_coarse_apply, "u_elem_count", int(m_elem_count));
     set_uniform(m_coarse_apply, "u_shooter_radiosity", shot->radiosity);
-    dispatch_1d(m_set.elems.size(), 256);
+    dispatch_1d(m_elem_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 
     dispatch_list(m_gather, 64);

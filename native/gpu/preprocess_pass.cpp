@@ -5,13 +5,13 @@
 
 namespace rb::gpu {
 
-std::vector<std::vector<float>> rasterize_occupancy(const AtlasLayout& layout,
+std::vector<std::vector<int>> rasterize_occupancy(const AtlasLayout& layout,
                                                     const std::vector<glm::vec4>& corners) {
     Program prog = make_program({"preprocess.vert", "preprocess.frag"});
     Buffer buf = make_buffer(GLsizeiptr(corners.size() * sizeof(glm::vec4)), corners.data(), 0);
     VertexArray vao = make_vertex_array();
     Framebuffer fbo = make_framebuffer();
-    std::vector<std::vector<float>> out(layout.pages.size());
+    std::vector<std::vector<int>> out(layout.pages.size());
     glUseProgram(prog.id());
     glBindVertexArray(vao.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, buf.id());
@@ -21,12 +21,12 @@ std::vector<std::vector<float>> rasterize_occupancy(const AtlasLayout& layout,
     glLineWidth(1.0f);  // wider lines would map several texels to one texture coordinate (3.1)
     for (size_t p = 0; p < layout.pages.size(); ++p) {
         const auto& page = layout.pages[p];
-        Texture tex = make_texture_2d(GL_RGBA32F, page.size, page.size);
+        Texture tex = make_texture_2d(GL_R32I, page.size, page.size);
         glNamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, tex.id(), 0);
         glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
         glViewport(0, 0, page.size, page.size);
-        const float zero[4] = {0, 0, 0, 0};
-        glClearBufferfv(GL_COLOR, 0, zero);
+        const GLint none[4] = {-1, -1, -1, -1};
+        glClearBufferiv(GL_COLOR, 0, none);
         set_uniform(prog, "u_page_size", glm::vec2(float(page.size)));
         GLint first = page.tri_begin * 3;
         GLsizei count = (page.tri_end - page.tri_begin) * 3;
@@ -37,8 +37,8 @@ std::vector<std::vector<float>> rasterize_occupancy(const AtlasLayout& layout,
         glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
         glDrawArrays(GL_TRIANGLES, first, count);
         glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-        out[p].resize(size_t(page.size) * page.size * 4);
-        glGetTextureImage(tex.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(out[p].size() * sizeof(float)), out[p].data());
+        out[p].resize(size_t(page.size) * page.size);
+        glGetTextureImage(tex.id(), 0, GL_RED_INTEGER, GL_INT, GLsizei(out[p].size() * sizeof(int)), out[p].data());
         check_gl("preprocess raster");
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

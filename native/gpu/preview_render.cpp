@@ -61,7 +61,8 @@ std::vector<float> render_on_this_thread(const Scene& scene, const Result& resul
         if (corners[p].empty()) continue;
         const auto& page = result.pages[p];
         Texture tex = make_texture_2d(GL_RGBA32F, page.size, page.size);
-        glTextureSubImage2D(tex.id(), 0, 0, 0, page.size, page.size, GL_RGBA, GL_FLOAT, page.radiosity.data());
+        const std::vector<float> image = result.page_image(int(p), false);
+        glTextureSubImage2D(tex.id(), 0, 0, 0, page.size, page.size, GL_RGBA, GL_FLOAT, image.data());
         glTextureParameteri(tex.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
         glTextureParameteri(tex.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
         Buffer buf = make_buffer(GLsizeiptr(corners[p].size() * sizeof(glm::vec4)), corners[p].data(), 0);

@@ -5,10 +5,26 @@
 #include <future>
 #include <tuple>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "core/errors.h"
 #include "gpu/engine.h"
 
 namespace rb::gpu {
+namespace {
+
+// glibc keeps freed heap memory below its top for reuse, so after the setup's temporaries
+// (elements built on the CPU, coarse receivers) or a finished bake's engine are freed, the
+// process would go on holding that peak; a Blender session bakes many times.
+void return_free_memory() {
+#if defined(__GLIBC__)
+    malloc_trim(0);
+#endif
+}
+
+}  // namespace
 
 GpuInfo query_gpu_info() {
     static std::once_flag once;
@@ -37,6 +53,12 @@ Solver::Solver(Scene scene, Settings settings) : m_scene(std::move(scene)), m_se
             m_context = std::make_unique<EglContext>();
             m_info = m_context->info();
             m_engine = std::make_unique<Engine>(m_scene, m_settings);
+            m_engine->set_shot_callback([this](int done, int total) {
+                std::lock_guard<std::mutex> lock(m_mutex);
+                m_progress.shot = done;
+                m_progress.shots = total;
+            });
+            return_free_memory();
         }, true);
     } catch (...) {
         submit([this] {
@@ -121,9 +143,15 @@ void Solver::run_iterations(int max_steps) {
     for (int i = 0; max_steps < 0 || i < max_steps; ++i) {
         if (should_stop()) break;
         auto t0 = std::chrono::steady_clock::now();
+        {
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_in_iteration = true;
+            m_iteration_start = t0;
+        }
         m_engine->iterate();
         m_solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::lock_guard<std::mutex> lock(m_mutex);
+        m_in_iteration = false;
         m_progress.iteration = m_engine->iterations();
         m_progress.convergence = m_engine->convergence();
         std::tie(m_progress.last_mesh, m_progress.last_index) = m_engine->last_shooter();
@@ -175,25 +203,28 @@ bool Solver::wait(double timeout_s) {
 
 Progress Solver::progress() const {
     std::lock_guard<std::mutex> lock(m_mutex);
-    return m_progress;
+    Progress p = m_progress;
+    if (m_in_iteration)
+        p.elapsed_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - m_iteration_start).count();
+    return p;
 }
 
-Result Solver::snapshot() {
+std::shared_ptr<Result> Solver::snapshot() {
     {
         std::lock_guard<std::mutex> lock(m_mutex);
         if (m_progress.running) throw InputError("snapshot: the solver is running in the background");
     }
-    if (m_result) return *m_result;
-    Result r;
+    if (m_result) return m_result;
+    auto r = std::make_shared<Result>();
     submit([this, &r] {
-        r = m_engine->finish();
-        r.stats.solve_s = m_solve_s;
-        r.stats.stop_reason = progress().stop_reason;
+        *r = m_engine->finish();
+        r->stats.solve_s = m_solve_s;
+        r->stats.stop_reason = progress().stop_reason;
     }, true);
     return r;
 }
 
-Result Solver::result() {
+std::shared_ptr<Result> Solver::result() {
     {
         std::unique_lock<std::mutex> lock(m_mutex);
         m_cv.wait(lock, [this] { return !m_progress.running; });
@@ -202,15 +233,17 @@ Result Solver::result() {
     if (!m_result) {
         submit([this] {
             if (!progress().done) run_iterations(-1);  // result() means: run to the end
-            Result r = m_engine->finish();
-            r.stats.solve_s = m_solve_s;
-            r.stats.stop_reason = progress().stop_reason;
-            r.stats.gpu = {{"vendor", m_info.vendor}, {"renderer", m_info.renderer}, {"version", m_info.version},
-                           {"device_index", std::to_string(m_info.device_index)}};
+            auto r = std::make_shared<Result>(m_engine->finish());
+            r->stats.solve_s = m_solve_s;
+            r->stats.stop_reason = progress().stop_reason;
+            r->stats.gpu = {{"vendor", m_info.vendor}, {"renderer", m_info.renderer}, {"version", m_info.version},
+                            {"device_index", std::to_string(m_info.device_index)}};
             m_result = std::move(r);
+            m_engine.reset();  // done: nothing reads its buffers again (step, start and snapshot check done)
+            return_free_memory();
         }, true);
     }
-    return *m_result;
+    return m_result;
 }
 
 }  // namespace rb::gpu

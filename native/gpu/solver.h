@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -24,13 +25,17 @@ class Engine;
 struct Progress {
     int iteration = 0;
     double convergence = 0.0;
-    double elapsed_s = 0.0;  // solve time so far
+    double elapsed_s = 0.0;  // solve time so far, the running iteration's included
     bool done = false;
     bool running = false;
     std::string stop_reason;
     std::string error;       // set when the background run failed
     // What the last iteration shot: a mesh triangle (mesh, triangle) or a light (-1, index).
     int last_mesh = -1, last_index = -1;
+    // Within the running (or, between iterations, the last) iteration: visibility maps
+    // shot so far and in all. A large scene's iteration shoots many blocks and takes
+    // seconds; these move while iteration and convergence stand still.
+    int shot = 0, shots = 0;
 };
 
 // Info about the device the context runs on (creates a short-lived context once).
@@ -48,10 +53,13 @@ public:
     void cancel();
     bool wait(double timeout_s);  // true when done
     Progress progress() const;
-    Result result();            // waits until done; post-processes once
-    // The current state as a Result (post pass included) without ending the solve: for
-    // error-versus-time curves and previews between step() calls. Not while running.
-    Result snapshot();
+    // Waits until done and reads the answer back once; the engine (its GPU buffers) is freed
+    // then. Shared, not copied: the Solver and every caller hold the same Result. If the read-
+    // back fails (out of memory), the engine is kept and result() can be called again.
+    std::shared_ptr<Result> result();
+    // The current state as a Result without ending the solve: for error-versus-time curves
+    // and previews between step() calls. Not while running.
+    std::shared_ptr<Result> snapshot();
     const GpuInfo& gpu_info() const { return m_info; }
 
 private:
@@ -65,7 +73,7 @@ private:
     GpuInfo m_info;
     std::unique_ptr<EglContext> m_context;  // worker thread only
     std::unique_ptr<Engine> m_engine;       // worker thread only
-    std::optional<Result> m_result;
+    std::shared_ptr<Result> m_result;
 
     std::thread m_thread;
     mutable std::mutex m_mutex;
@@ -75,6 +83,9 @@ private:
     std::atomic<bool> m_cancel{false};
     Progress m_progress;  // guarded by m_mutex
     double m_solve_s = 0.0;
+    // Guarded by m_mutex: when the running iteration began (elapsed_s counts it live).
+    bool m_in_iteration = false;
+    std::chrono::steady_clock::time_point m_iteration_start;
 };
 
 }  // namespace rb::gpu

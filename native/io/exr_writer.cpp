@@ -70,9 +70,12 @@ void write_exr(const std::string& path, int width, int height, const std::vector
 std::vector<std::string> write_result_exr(const Result& result, const std::string& prefix) {
     std::vector<std::string> paths;
     for (size_t p = 0; p < result.pages.size(); ++p) {
-        const auto& page = result.pages[p];
+        const int size = result.pages[p].size;
         std::string path = prefix + "_page" + std::to_string(p) + ".exr";
-        write_exr(path, page.size, page.size, page.radiosity, &page.irradiance, stats_metadata(result, int(p)));
+        // One page's images at a time (made from the per-element answer).
+        const std::vector<float> radiosity = result.page_image(int(p), false);
+        const std::vector<float> irradiance = result.page_image(int(p), true);
+        write_exr(path, size, size, radiosity, &irradiance, stats_metadata(result, int(p)));
         paths.push_back(path);
     }
     return paths;

@@ -69,6 +69,8 @@ py::dict progress_dict(const gpu::Progress& p) {
     d["stop_reason"] = p.stop_reason;
     d["error"] = p.error;
     d["last_shooter"] = py::make_tuple(p.last_mesh, p.last_index);
+    d["shot"] = p.shot;
+    d["shots"] = p.shots;
     return d;
 }
 
@@ -82,21 +84,37 @@ py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, con
     auto t = as_index_array(tris, "triangle_ids", 0);
     auto b = as_float_array(bary, "barycentrics", {long(t.size()), 2});
     std::vector<int> ti(t.begin(), t.end());
-    auto out = r.sample(mesh, ti, as_vecs<glm::vec2>(b), irr);
+    const auto bc = as_vecs<glm::vec2>(b);
+    std::vector<glm::vec3> out;
+    {
+        py::gil_scoped_release release;  // makes the page images it reads (CPU work)
+        out = r.sample(mesh, ti, bc, irr);
+    }
     py::array_t<float> a({py::ssize_t(out.size()), py::ssize_t(3)});
     std::memcpy(a.mutable_data(), out.data(), out.size() * sizeof(glm::vec3));
     return a;
 }
 
-py::list page_list(const Result& r, bool irr) {
-    py::list l;
-    for (const auto& p : r.pages) {
-        py::array_t<float> a({py::ssize_t(p.size), py::ssize_t(p.size), py::ssize_t(4)});
-        const auto& src = irr ? p.irradiance : p.radiosity;
-        std::memcpy(a.mutable_data(), src.data(), src.size() * sizeof(float));
-        l.append(a);
+// result.pages / result.irradiance_pages: a sequence that makes each page image when it is
+// indexed (Result::page_image), so reading one page never copies all of them.
+struct PageSequence {
+    std::shared_ptr<const Result> result;
+    bool irradiance = false;
+};
+
+py::array_t<float> page_array(const Result& r, long index, bool irr) {
+    const long n = long(r.pages.size());
+    if (index < 0) index += n;
+    if (index < 0 || index >= n) throw py::index_error("page index out of range");
+    std::vector<float> img;
+    {
+        py::gil_scoped_release release;
+        img = r.page_image(int(index), irr);
     }
-    return l;
+    const py::ssize_t s = r.pages[size_t(index)].size;
+    py::array_t<float> a({s, s, py::ssize_t(4)});
+    std::memcpy(a.mutable_data(), img.data(), img.size() * sizeof(float));
+    return a;
 }
 
 // None: the planner decides (Switch::Auto); True / False force the effect on / off.
@@ -212,9 +230,17 @@ void bind_solver(py::module_& m) {
             return s.units == Units::Photometric ? "photometric" : "radiometric";
         });
 
-    py::class_<Result>(m, "Result")
-        .def_property_readonly("pages", [](const Result& r) { return page_list(r, false); })
-        .def_property_readonly("irradiance_pages", [](const Result& r) { return page_list(r, true); })
+    py::class_<PageSequence>(m, "PageSequence",
+                             "Atlas pages of a Result, each (size, size, 4) float32 RGBA (row 0 = v 0), made "
+                             "when indexed; len() pages.")
+        .def("__len__", [](const PageSequence& s) { return s.result->pages.size(); })
+        .def("__getitem__", [](const PageSequence& s, long i) { return page_array(*s.result, i, s.irradiance); });
+
+    py::class_<Result, std::shared_ptr<Result>>(m, "Result")
+        .def_property_readonly("pages", [](const std::shared_ptr<Result>& r) { return PageSequence{r, false}; })
+        .def_property_readonly("irradiance_pages", [](const std::shared_ptr<Result>& r) { return PageSequence{r, true}; })
+        .def("page", [](const Result& r, long i, bool irr) { return page_array(r, i, irr); }, py::arg("index"),
+             py::arg("irradiance") = false, "One page image, (size, size, 4) float32 RGBA, row 0 = v 0.")
         .def_property_readonly("stats", [](const Result& r) { return stats_dict(r.stats); })
         .def("page_of", [](const Result& r, int mesh) {
             const auto& tiles = tiles_of(r, mesh);
@@ -271,7 +297,7 @@ void bind_solver(py::module_& m) {
     m.def("bake", [](const Scene& scene, const Settings& settings) {
         py::gil_scoped_release release;
         gpu::Solver s(scene, settings);
-        return s.result();
+        return s.result();  // the Solver's engine is freed; the Result is shared, not copied
     }, py::arg("scene"), py::arg("settings") = Settings{}, "Runs the solver to the end and returns its Result.");
 
     m.def("render_preview", [](const Scene& scene, const Result& result, const py::handle& eye, const py::handle& target,

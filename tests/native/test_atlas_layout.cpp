@@ -81,8 +81,7 @@ TEST(PreprocessRaster, PolygonPlusOutlineCoversEveryTouchedTexel) {
                 glm::vec2 d = glm::vec2(x + 0.5f, y + 0.5f) - t.q[0];
                 float u = (d.x * e2.y - d.y * e2.x) / det, v = (e1.x * d.y - e1.y * d.x) / det;
                 float w = 1 - u - v;
-                const float* px = &occ[t.page][(size_t(y) * ps + x) * 4];
-                bool covered = px[3] > 0 && int(px[2] + 0.5f) == int(g);
+                bool covered = occ[t.page][size_t(y) * ps + x] == int(g);
                 bool inside = u >= 0 && v >= 0 && w >= 0;
                 // distance (texels) of the centre outside each edge: barycentric x height
                 float l0 = glm::length(t.q[2] - t.q[1]), l1 = glm::length(t.q[2] - t.q[0]),

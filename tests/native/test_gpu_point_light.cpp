@@ -18,7 +18,7 @@ TEST(GpuPointLight, MatchesInverseSquareCosineLaw) {
     rb::Settings st;
     st.max_iterations = 1;  // the plane cannot light itself: the direct term is the answer
     rb::gpu::Solver solver(s, st);
-    rb::Result r = solver.result();
+    const rb::Result& r = *solver.result();
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> uni(-2.5f, 2.5f);
     std::vector<int> tris;
