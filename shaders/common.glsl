@@ -9,12 +9,14 @@ struct Tri {
     vec4 texel_y;   // world step of one texel along page y
 };
 
-struct Elem {
+struct Elem {        // 48 bytes: on llvmpipe every byte per element is host memory (issue 10)
     vec4 pos_area;  // world position (m), element area (m²)
     vec4 normal;    // shading normal (possibly normal-mapped), w = triangle index
-    vec4 rho;       // reflectance rgb
-    vec4 bary;      // barycentrics (u, v) on its triangle, page texel (x, y) as floats
+    vec3 rho;       // reflectance rgb
+    uint texel;     // page texel x | y << 16 (elem_texel)
 };
+
+ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0xffffu), int(el.texel >> 16)); }
 
 struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area

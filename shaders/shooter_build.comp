@@ -23,7 +23,7 @@ void main() {
     for (int i = int(lid); i < t.info.y; i += 64) {
         int e = t.info.x + i;
         Elem el = elems[e];
-        ivec2 local = ivec2(el.bary.zw) - t.tile.xy;
+        ivec2 local = elem_texel(el) - t.tile.xy;
         if ((local >> u_level) != b) continue;
         float area = el.pos_area.w;
         a += vec4(el.pos_area.xyz * area, area);

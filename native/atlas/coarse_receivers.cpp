@@ -15,7 +15,9 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
         bound += std::min(per_row * per_row, size_t(t.info.y));
     }
     out.elems.reserve(bound);
-    std::vector<int> slot;  // block of the current tile -> coarse index, -1 if none yet
+    std::vector<int> count;  // fine elements per coarse receiver
+    count.reserve(bound);
+    std::vector<int> slot;   // block of the current tile -> coarse index, -1 if none yet
     for (size_t g = 0; g < set.tris.size(); ++g) {
         const GpuTri& t = set.tris[g];
         const int per_row = std::max(t.info.w >> level, 1);
@@ -23,27 +25,27 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
         for (int i = 0; i < t.info.y; ++i) {
             const size_t e = size_t(t.info.x + i);
             const GpuElem& el = set.elems[e];
-            const glm::ivec2 b = glm::clamp((glm::ivec2(el.bary.z, el.bary.w) - glm::ivec2(t.tile)) >> level,
-                                            glm::ivec2(0), glm::ivec2(per_row - 1));
+            const glm::ivec2 b = glm::clamp((el.texel_xy() - glm::ivec2(t.tile)) >> level, glm::ivec2(0),
+                                            glm::ivec2(per_row - 1));
             int& c = slot[size_t(b.y) * per_row + b.x];
             if (c < 0) {
                 c = int(out.elems.size());
-                out.elems.push_back({glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, float(g)), glm::vec4(0.0f),
-                                     glm::vec4(float(b.x), float(b.y), 0.0f, 0.0f)});
+                out.elems.push_back({glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, float(g)), glm::vec3(0.0f), 0u});
+                count.push_back(0);
             }
             GpuElem& ce = out.elems[size_t(c)];
             const float a = el.pos_area.w;
             ce.pos_area += glm::vec4(glm::vec3(el.pos_area) * a, a);
             ce.normal += glm::vec4(glm::vec3(el.normal) * a, 0.0f);
             ce.rho += el.rho * a;
-            ce.bary.z += 1.0f;
+            ++count[size_t(c)];
             out.of[e] = c;
         }
     }
     out.ranges.assign(out.elems.size(), glm::ivec2(0));
     for (size_t c = 0, first = 0; c < out.elems.size(); ++c) {
-        out.ranges[c] = glm::ivec2(int(first), int(out.elems[c].bary.z));
-        first += size_t(out.elems[c].bary.z);
+        out.ranges[c] = glm::ivec2(int(first), count[c]);
+        first += size_t(count[c]);
     }
     out.members.assign(set.elems.size(), 0);
     {

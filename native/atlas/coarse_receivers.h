@@ -15,7 +15,7 @@ namespace rb {
 struct CoarseReceivers {
     // Same layout as the fine elements: pos_area = area-weighted centroid and summed area,
     // normal = normalised area-weighted normal (w = global triangle), rho = area-weighted
-    // reflectance, bary = block (x, y) in the tile, fine element count, 0.
+    // reflectance, texel 0 (unused).
     std::vector<GpuElem> elems;
     std::vector<int> of;  // per fine element: its coarse receiver
     std::vector<int> members;          // fine elements grouped by coarse receiver

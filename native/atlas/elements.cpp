@@ -46,6 +46,27 @@ glm::vec3 mapped_normal(const Mesh& m, size_t t, float u, float v, glm::vec3 n) 
     return glm::dot(r, r) > 1e-20f ? glm::normalize(r) : n;
 }
 
+
+// Area (texels²) of the texel square ∩ the triangle in tile space.
+double texel_coverage(const TriangleTile& tile, glm::ivec2 texel) {
+    return polygon_area(square_in_triangle(tile, glm::dvec2(texel), 1.0));
+}
+
+// Element areas (paper 3: triangle area / occupied texels, refined): each element gets the
+// part of the triangle its texel really covers, scaled so they sum to the triangle's area.
+// Equal shares gave the outline texels (about half covered, and where irradiance peaks at
+// contact edges) twice their weight, which gained ~1% energy per shot.
+std::vector<double> element_areas(const TriangleTile& tile,
+                                  const std::vector<glm::ivec2>& list, double area) {
+    std::vector<double> out(list.size(), 0.0);
+    double sum = 0.0;
+    for (size_t i = 0; i < list.size(); ++i) sum += out[i] = texel_coverage(tile, list[i]);
+    for (auto& a : out) a = sum > 0.0 ? a * area / sum : area / double(list.size());
+    return out;
+}
+
+}  // namespace
+
 // Barycentrics of the element at a texel: the texel centre's, kept a quarter texel inside
 // every edge. Outline texels (paper 3.1) have centres outside the triangle; putting them on
 // the edge itself would place them exactly on a neighbouring surface's plane at a contact
@@ -71,26 +92,6 @@ glm::vec2 element_barycentrics(const TriangleTile& tile, glm::ivec2 texel) {
         b[i] = clamped[i] ? eps[i] : (free_sum > 0.0 ? b[i] * (1.0 - fixed) / free_sum : (1.0 - fixed) / 3.0);
     return {float(b[1]), float(b[2])};
 }
-
-// Area (texels²) of the texel square ∩ the triangle in tile space.
-double texel_coverage(const TriangleTile& tile, glm::ivec2 texel) {
-    return polygon_area(square_in_triangle(tile, glm::dvec2(texel), 1.0));
-}
-
-// Element areas (paper 3: triangle area / occupied texels, refined): each element gets the
-// part of the triangle its texel really covers, scaled so they sum to the triangle's area.
-// Equal shares gave the outline texels (about half covered, and where irradiance peaks at
-// contact edges) twice their weight, which gained ~1% energy per shot.
-std::vector<double> element_areas(const TriangleTile& tile,
-                                  const std::vector<glm::ivec2>& list, double area) {
-    std::vector<double> out(list.size(), 0.0);
-    double sum = 0.0;
-    for (size_t i = 0; i < list.size(); ++i) sum += out[i] = texel_coverage(tile, list[i]);
-    for (auto& a : out) a = sum > 0.0 ? a * area / sum : area / double(list.size());
-    return out;
-}
-
-}  // namespace
 
 void set_tile_map(GpuTri& gt, const TriangleTile& tile, const glm::dvec3& p0, const glm::dvec3& p1,
                   const glm::dvec3& p2) {
@@ -185,8 +186,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
                 rho *= sample_image(m.albedo, m.albedo_width, m.albedo_height, interp(m.corner_texcoords, ti, u, v));
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
             const float elem_area = float(areas[k++]);
-            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), glm::vec4(rho, 0.0f),
-                                 glm::vec4(u, v, float(texel.x), float(texel.y))});
+            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel)});
             set.emission.emplace_back(m.emission[ti], 1.0f);
         }
     }

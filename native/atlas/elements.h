@@ -4,6 +4,7 @@
 // The structs mirror shaders/common.glsl (std430).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -23,9 +24,17 @@ struct GpuTri {
 struct GpuElem {
     glm::vec4 pos_area;
     glm::vec4 normal;  // w = global triangle index
-    glm::vec4 rho;
-    glm::vec4 bary;    // u, v, page texel x, y
+    glm::vec3 rho;
+    uint32_t texel;    // page texel x | y << 16 (pages are at most 16384 texels wide)
+    glm::ivec2 texel_xy() const { return {int(texel & 0xffffu), int(texel >> 16)}; }
 };
+static_assert(sizeof(GpuElem) == 48, "GpuElem mirrors the std430 Elem of shaders/common.glsl");
+
+inline uint32_t pack_texel(glm::ivec2 t) { return uint32_t(t.x) | (uint32_t(t.y) << 16); }
+
+// Barycentrics (u, v) of an element's position: its texel centre on the triangle, moved
+// inside by a quarter texel where the centre lies outside (outline texels).
+glm::vec2 element_barycentrics(const TriangleTile& tile, glm::ivec2 texel);
 
 struct TriangleRef {
     int mesh = 0, triangle = 0;

@@ -658,9 +658,9 @@ void Engine::rebuild_atlas() {
     build_elements(m_scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
     // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
     // the unshot power of every triangle is kept exactly.
-    upload(resample_elements(old_set, old_layout, m_set, rad, false),
-           resample_elements(old_set, old_layout, m_set, res, true),
-           resample_elements(old_set, old_layout, m_set, irr, false));
+    upload(resample_elements(old_set, old_layout, m_set, m_layout, rad, false),
+           resample_elements(old_set, old_layout, m_set, m_layout, res, true),
+           resample_elements(old_set, old_layout, m_set, m_layout, irr, false));
     std::vector<glm::vec4>().swap(m_set.emission);
     build_cluster_buffers();
     build_receiver_buffers();
@@ -709,15 +709,15 @@ Result Engine::finish() {
         read_range(m_radiosity.id(), first, count, b);
         for (size_t i = 0; i < count; ++i) {
             const double a = el[i].pos_area.w;
-            const glm::vec4 rho = el[i].rho;
-            absorbed += luminance((glm::vec4(1.0f) - rho) * h[i]) * a;
+            const glm::vec3 rho = el[i].rho;
+            absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
             unshot += luminance(u[i]) * a;
             arrived += luminance(h[i]) * a;
             shot_radiosity += luminance(b[i]) * a;
             // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
-            result.radiosity[first + i] = glm::vec3(b[i]) + glm::vec3(rho) * amb;
+            result.radiosity[first + i] = glm::vec3(b[i]) + rho * amb;
             result.irradiance[first + i] = glm::vec3(h[i]) + amb;
-            result.texels[first + i] = uint32_t(el[i].bary.z) | (uint32_t(el[i].bary.w) << 16);
+            result.texels[first + i] = el[i].texel;
         }
     });
     m_timers.end();

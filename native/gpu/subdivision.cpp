@@ -115,7 +115,7 @@ int refine_levels(const Scene& scene, const std::vector<TriangleRef>& flagged, i
 }
 
 std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasLayout& old_layout,
-                                         const ElementSet& new_set,
+                                         const ElementSet& new_set, const AtlasLayout& new_layout,
                                          const std::vector<glm::vec4>& values, bool conserve) {
     std::vector<glm::vec4> out(new_set.elems.size(), glm::vec4(0, 0, 0, 1));
     for (size_t g = 0; g < new_set.tri_refs.size(); ++g) {
@@ -131,7 +131,7 @@ std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasL
         for (int i = 0; i < ot.info.y; ++i) {
             int e = ot.info.x + i;
             const auto& el = old_set.elems[e];
-            int x = int(el.bary.z) - otile.x0, y = int(el.bary.w) - otile.y0;
+            int x = el.texel_xy().x - otile.x0, y = el.texel_xy().y - otile.y0;
             if (x >= 0 && y >= 0 && x < s && y < s) at[size_t(y) * s + x] = e;
             sum_old += glm::dvec3(values[e]) * double(el.pos_area.w);
         }
@@ -140,7 +140,8 @@ std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasL
         for (int i = 0; i < nt.info.y; ++i) {
             int e = nt.info.x + i;
             const auto& el = new_set.elems[e];
-            float u = el.bary.x, v = el.bary.y;
+            const glm::vec2 uv = element_barycentrics(new_layout.tiles[m][t], el.texel_xy());
+            const float u = uv.x, v = uv.y;
             glm::vec2 q = otile.q[0] * (1 - u - v) + otile.q[1] * u + otile.q[2] * v - glm::vec2(otile.x0, otile.y0) - 0.5f;
             int x0 = int(std::floor(q.x)), y0 = int(std::floor(q.y));
             glm::vec4 acc(0.0f);
@@ -157,7 +158,7 @@ std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasL
                 float best = 1e30f;
                 for (int k = 0; k < ot.info.y; ++k) {
                     const auto& oe = old_set.elems[ot.info.x + k];
-                    float d = glm::length(glm::vec2(oe.bary) - glm::vec2(u, v));
+                    float d = glm::length(element_barycentrics(otile, oe.texel_xy()) - glm::vec2(u, v));
                     if (d < best) best = d, acc = values[ot.info.x + k], wsum = 1.0f;
                 }
             }
