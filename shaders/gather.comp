@@ -95,6 +95,29 @@ bool passes(ivec2 q, vec4 plane, float z) {
     return z <= texelFetch(u_depth, q, 0).r + u_depth_tol;
 }
 
+// Whether what hides the receiver on its own texel lies within k_near_occluder map texels
+// (world footprint at the receiver) in front of it: a surface in contact, or the receiver's
+// own surroundings, the case the 8-neighbour test is for (paper Fig. 3: the texel centre's ray
+// meets an adjacent surface although the receiver itself is in view). An occluder farther in
+// front casts a shadow edge onto the receiver; accepting a neighbour texel there moves every
+// shadow edge one map texel toward the dark side. Measured on a 1 m² lamp over a box on a
+// floor: the penumbra 2-3x too bright with or without finer receivers, the room of the
+// scaling bench +10% on its floor.
+const float k_near_occluder = 4.0;
+bool occluder_is_near(ivec2 q, vec4 plane, float z, vec3 p) {
+    q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
+    float gap, footprint;
+    if (u_mode == MODE_DIRECTIONAL) {
+        gap = (z - texelFetch(u_depth, q, 0).r) * 2.0 / abs(u_ortho_scale.z);  // depth [0, 1] over 2 / scale
+        footprint = 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res));
+    } else {
+        z = exact_depth(q, u_vis_res, plane, u_near_far, z);
+        gap = (z - texelFetch(u_depth, q, 0).r) * (u_near_far.y - u_near_far.x);  // linear depth
+        footprint = length(p - u_origin) * 4.0 / float(u_vis_res);  // stereographic: <= 4 / res rad
+    }
+    return gap <= k_near_occluder * footprint;
+}
+
 bool visible(Elem el) {
     vec4 clip = visibility_clip(el.pos_area.xyz, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
     if (clip.w <= 0.0) return false;
@@ -106,7 +129,7 @@ bool visible(Elem el) {
     vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
     vec4 plane = vec4(u_frame_t * pn, dot(pn, el.pos_area.xyz - u_origin));  // as visibility.tese
     if (passes(texel, plane, z)) return true;  // most visible receivers pass on their own texel
-    if (u_neighbours == 0) return false;
+    if (u_neighbours == 0 || !occluder_is_near(texel, plane, z, el.pos_area.xyz)) return false;
     for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
             if ((dx != 0 || dy != 0) && passes(texel + ivec2(dx, dy), plane, z)) return true;
