@@ -31,8 +31,9 @@ sys.path.insert(0, HERE)
 import radbake_core as rb  # noqa: E402
 import scaling_scene as ss  # noqa: E402
 
-THRESHOLDS = (0.10, 0.07, 0.05)
-STOP_CONVERGENCE = 0.99  # a run ends here, at 5% RMS or at its time cap
+THRESHOLDS = (0.10, 0.05, 0.03, 0.02)
+SLOPES = (0.05, 0.03, 0.02)  # the thresholds whose log-log slopes are reported and plotted
+STOP_CONVERGENCE = 0.99  # a run ends here, at the last threshold or at its time cap
 SETTINGS = dict(tile_size=8, shoot_level=3, ambient=True, target_convergence=0.999, max_iterations=1000000)
 
 
@@ -104,7 +105,7 @@ def main():
         save_json(runs, device, load)  # a run cut short keeps what it measured
         tt = [time_to(run["curve"], t) for t in THRESHOLDS]
         print(f"split {split:2d} clusters {mode:3s}: {run['triangles']:7d} triangles {run['elements']:8d} elements, "
-              f"to 10/7/5% RMS: {tt}, last {run['curve'][-1]}, peak {run['peak_rss'] / 1e6:.0f} MB", flush=True)
+              f"to 10/5/3/2% RMS: {tt}, last {run['curve'][-1]}, peak {run['peak_rss'] / 1e6:.0f} MB", flush=True)
     write_outputs(runs, device, load)
 
 
@@ -128,7 +129,7 @@ def write_outputs(runs, device, load):
     save_json(runs, device, load)
     with open(os.path.join(RESULTS, "scaling.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["triangles", "elements", "clusters", "t_10pct", "t_7pct", "t_5pct", "final_rms", "final_s",
+        w.writerow(["triangles", "elements", "clusters"] + [f"t_{t * 100:.0f}pct" for t in THRESHOLDS] + ["final_rms", "final_s",
                     "iterations", "peak_rss_bytes_per_element", "map_s", "gather_s", "normalise_s", "select_s", "post_s"])
         for r in runs:
             c = r["curve"][-1]
@@ -139,16 +140,17 @@ def write_outputs(runs, device, load):
     lines = [f"# Scaling bench ({stamp})", "",
              f"Device: {device['renderer']} ({device['version']}), load average {load[0]:.2f} at start, "
              f"{os.cpu_count()} cores.", "",
-             "| triangles | elements | clusters | to 10% RMS | to 7% | to 5% | last RMS (s, iterations) | peak RSS B/element | map / gather / normalise / select s |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| triangles | elements | clusters | " + " | ".join(f"to {t * 100:.0f}% RMS" for t in THRESHOLDS) +
+             " | last RMS, bias (s, iterations) | peak RSS B/element | map / gather / normalise / select s |",
+             "|---|---|---|" + "---|" * len(THRESHOLDS) + "---|---|---|"]
     for r in runs:
         c = r["curve"][-1]
         ph = r["phases"]
         tt = ["%.1f s" % t if t else "—" for t in (time_to(r["curve"], t) for t in THRESHOLDS)]
         lines.append(f"| {r['triangles']} | {r['elements']} | {'on (%d)' % r['clusters_n'] if r['clusters'] else 'off'} | "
-                     f"{' | '.join(tt)} | {c['rms'] * 100:.1f}% ({c['t']:.0f} s, {c['it']}) | {r['peak_rss'] / r['elements']:.0f} | "
+                     f"{' | '.join(tt)} | {c['rms'] * 100:.1f}%, {c['bias'] * 100:+.1f}% ({c['t']:.0f} s, {c['it']}) | {r['peak_rss'] / r['elements']:.0f} | "
                      f"{ph['map']:.1f} / {ph['gather']:.1f} / {ph['normalise']:.1f} / {ph['select']:.1f} |")
-    for thr in THRESHOLDS[:2]:
+    for thr in SLOPES:
         s = slope(runs, thr)
         lines.append("")
         lines.append(f"Log-log slope of time to {thr * 100:.0f}% RMS against triangles (clusters on, >= 10 k): "
@@ -174,7 +176,7 @@ def plot(runs, device):
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     for mode, style in ((True, "-o"), (False, "--s")):
         sel = sorted((r for r in runs if r["clusters"] == mode), key=lambda r: r["triangles"])
-        for thr, colour in zip(THRESHOLDS[:2], ("tab:blue", "tab:orange")):
+        for thr, colour in zip(SLOPES, ("tab:blue", "tab:orange", "tab:green")):
             pts = [(r["triangles"], time_to(r["curve"], thr)) for r in sel]
             pts = [p for p in pts if p[1]]
             if pts:

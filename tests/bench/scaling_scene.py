@@ -66,9 +66,11 @@ def locate(split, st):
 
 def reference_truth(rb, st, cache):
     """Luminance of the CPU reference at the sample points, cached in `cache` (.npz)."""
+    settings = np.array([REFERENCE[k] for k in ("split", "box_split", "subdivisions", "source_samples")])
     if os.path.exists(cache):
         z = np.load(cache)
-        if z["st"].shape == st.shape and np.allclose(z["st"], st):
+        same = "settings" in z and np.array_equal(z["settings"], settings)
+        if same and z["st"].shape == st.shape and np.allclose(z["st"], st):
             return z["truth"], float(z["seconds"])
     t0 = time.perf_counter()
     m = scenes.box_grid_room(REFERENCE["split"], REFERENCE["box_split"])
@@ -77,5 +79,5 @@ def reference_truth(rb, st, cache):
     tri, bary = locate(REFERENCE["split"], st)
     truth = ref.sample(0, tri, bary) @ LUM
     seconds = time.perf_counter() - t0
-    np.savez(cache, st=st, truth=truth, seconds=seconds)
+    np.savez(cache, st=st, truth=truth, seconds=seconds, settings=settings)
     return truth, seconds
