@@ -4,9 +4,10 @@
 
 namespace rb {
 
-CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
+CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, int level,
+                                       const ElementAt& element) {
     CoarseReceivers out;
-    out.of.assign(set.elems.size(), 0);
+    out.of.assign(elements, 0);
     // At most one coarse receiver per block and per element: reserved, so that growth by
     // doubling never holds two copies of the array (issue 10: memory).
     size_t bound = 0;
@@ -24,7 +25,7 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
         slot.assign(size_t(per_row) * per_row, -1);
         for (int i = 0; i < t.info.y; ++i) {
             const size_t e = size_t(t.info.x + i);
-            const GpuElem& el = set.elems[e];
+            const GpuElem& el = element(e);
             const glm::ivec2 b = glm::clamp((el.texel_xy() - glm::ivec2(t.tile)) >> level, glm::ivec2(0),
                                             glm::ivec2(per_row - 1));
             int& c = slot[size_t(b.y) * per_row + b.x];
@@ -47,7 +48,7 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, int level) {
         out.ranges[c] = glm::ivec2(int(first), count[c]);
         first += size_t(count[c]);
     }
-    out.members.assign(set.elems.size(), 0);
+    out.members.assign(elements, 0);
     {
         std::vector<int> fill(out.elems.size(), 0);
         for (size_t e = 0; e < out.of.size(); ++e) {

@@ -6,6 +6,7 @@
 // paper's per-texel evaluation.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "atlas/elements.h"
@@ -22,6 +23,9 @@ struct CoarseReceivers {
     std::vector<glm::ivec2> ranges;    // per coarse receiver: first index into members, count
 };
 
-CoarseReceivers build_coarse_receivers(const ElementSet& set, int level);
+// element(e): the fine element e, asked for in increasing e (the engine reads them back from
+// the GPU a chunk at a time: its CPU copy is gone by then).
+using ElementAt = std::function<const GpuElem&(size_t)>;
+CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, int level, const ElementAt& element);
 
 }  // namespace rb

@@ -6,9 +6,11 @@
 
 #include "atlas/tile_polygon.h"
 #include "core/errors.h"
+#include "core/free_memory.h"
 #include "core/luminance.h"
 #include "core/planner.h"
 #include "gpu/preprocess_pass.h"
+#include "gpu/readback.h"
 #include "gpu/shader_library.h"
 #include "photometry/photometry.h"
 
@@ -30,28 +32,6 @@ constexpr int k_thread_select_elements = 160;
 template <class T>
 Buffer upload_vector(const std::vector<T>& v, GLbitfield flags = GL_DYNAMIC_STORAGE_BIT) {
     return make_buffer(GLsizeiptr(v.size() * sizeof(T)), v.empty() ? nullptr : v.data(), flags);
-}
-
-template <class T>
-std::vector<T> read_buffer(GLuint buf, size_t n) {
-    std::vector<T> out(n);
-    if (n) glGetNamedBufferSubData(buf, 0, GLsizeiptr(n * sizeof(T)), out.data());
-    return out;
-}
-
-// Read-backs of per-element buffers go chunk by chunk, so that none holds a whole copy of a
-// buffer beside the GPU's (on llvmpipe that copy is host memory too: issue 10, memory).
-constexpr size_t k_readback_chunk = size_t(1) << 16;
-
-template <class F>
-void for_chunks(size_t n, F f) {
-    for (size_t first = 0; first < n; first += k_readback_chunk) f(first, std::min(k_readback_chunk, n - first));
-}
-
-template <class T>
-void read_range(GLuint buf, size_t first, size_t count, std::vector<T>& out) {
-    out.resize(count);
-    if (count) glGetNamedBufferSubData(buf, GLintptr(first * sizeof(T)), GLsizeiptr(count * sizeof(T)), out.data());
 }
 
 // Settings::emitter_blocks spread over one mesh's emissive triangles by area: how many
@@ -104,6 +84,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     m_set = order_triangles(scene, m_layout);
     build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
+    return_free_memory();  // the raster's and the texel lists' temporaries, before the uploads
     m_emitters = collect_emitters(scene, m_settings);
 
     bool first = true;
@@ -161,9 +142,9 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");
+    upload_elements();
     build_cluster_buffers();
     build_receiver_buffers();
-    upload_elements();
     select();
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
@@ -662,9 +643,9 @@ void Engine::rebuild_atlas() {
            resample_elements(old_set, old_layout, m_set, m_layout, res, true),
            resample_elements(old_set, old_layout, m_set, m_layout, irr, false));
     std::vector<glm::vec4>().swap(m_set.emission);
+    upload_elements();
     build_cluster_buffers();
     build_receiver_buffers();
-    upload_elements();
     select();
 }
 
@@ -673,6 +654,14 @@ glm::dvec3 Engine::ambient() const {
     if (m_set.total_area <= 0.0) return glm::dvec3(0.0);
     glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg);
     return r * glm::dvec3(m_selection.total) / m_set.total_area;
+}
+
+void Engine::release_solve_buffers() {
+    for (Buffer* b : {&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_near_args, &m_coarse_members,
+                      &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
+                      &m_cluster_best, &m_tri_cluster})
+        b->reset();
+    m_coarse_count = 0;
 }
 
 Result Engine::finish() {

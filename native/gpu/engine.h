@@ -55,6 +55,10 @@ public:
     std::pair<int, int> last_shooter() const { return m_last_shooter; }  // (mesh, tri) or (-1, light)
     const Stats& stats() const { return m_stats; }
     Result finish();             // post-process (paper 3.1) and read back
+    // The solve is over: frees what only iterations use (coarse receivers, clusters, shot
+    // factors), so that the final read-back's Result does not add to the solve's peak.
+    // finish() still works; iterate() must not be called again.
+    void release_solve_buffers();
     // Called after each visibility map and gather of an iteration with (done, total): one
     // iteration shoots many blocks and can take seconds on a large scene, so progress must
     // move within it (issue 10). On the engine's thread.
@@ -65,9 +69,10 @@ private:
     // irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
     void upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
                 const std::vector<glm::vec4>& irradiance);
-    // Last step of a (re)build: the elements go to the GPU and their CPU copy is freed (the
-    // solve reads the GPU's). Last, so that the CPU copy and the GPU's coexist only with the
-    // buffers the solve needs, not with the build's temporaries (issue 10: memory).
+    // The elements go to the GPU and their CPU copy is freed (the solve reads the GPU's),
+    // before the clusters and coarse receivers are built: the CPU copy and the GPU's then
+    // coexist only with the per-element solve buffers, never with the build's temporaries
+    // (issue 10: memory). What reads elements after this reads them back (readback.h).
     void upload_elements();
     std::vector<std::vector<int>> tile_sizes() const;
     float far_distance() const;  // beyond any two points of the scene: the depth range

@@ -8,6 +8,7 @@
 #include "atlas/coarse_receivers.h"
 #include "core/errors.h"
 #include "gpu/engine.h"
+#include "gpu/readback.h"
 #include "gpu/shader_library.h"
 
 namespace rb::gpu {
@@ -23,18 +24,30 @@ constexpr float k_near_coarse = 16.0f;
 void Engine::build_receiver_buffers() {
     m_coarse_count = 0;
     CoarseReceivers cr;
-    if (m_use_hierarchy) cr = build_coarse_receivers(m_set, m_settings.receiver_level);
+    if (m_use_hierarchy) {
+        BufferWindow<GpuElem> window(m_elems.id(), m_elem_count);  // the CPU copy is gone
+        cr = build_coarse_receivers(m_set, m_elem_count, m_settings.receiver_level,
+                                    [&](size_t e) -> const GpuElem& { return window(e); });
+    }
     m_coarse_count = cr.elems.size();
-    auto sized = [](size_t n, size_t each, const void* data) {
-        return make_buffer(GLsizeiptr(std::max<size_t>(n, 1) * each), n ? data : nullptr, GL_DYNAMIC_STORAGE_BIT);
+    const size_t fine = cr.of.size();
+    // Each array is freed once on the GPU, so the CPU copies never all coexist with theirs.
+    auto upload_and_free = [](auto& v) {
+        Buffer b = make_buffer(GLsizeiptr(std::max<size_t>(v.size(), 1) * sizeof(v[0])), v.empty() ? nullptr : v.data(),
+                               GL_DYNAMIC_STORAGE_BIT);
+        std::remove_reference_t<decltype(v)>().swap(v);
+        return b;
     };
-    m_coarse = sized(cr.elems.size(), sizeof(GpuElem), cr.elems.data());
-    m_coarse_of = sized(cr.of.size(), sizeof(int), cr.of.data());
-    m_coarse_ff = sized(cr.elems.size(), sizeof(float), nullptr);
-    m_near_list = sized(cr.of.size() + 4, sizeof(int), nullptr);  // count, 3 pad, list
-    m_near_args = sized(3, sizeof(GLuint), nullptr);
-    m_coarse_members = sized(cr.members.size(), sizeof(int), cr.members.data());
-    m_coarse_ranges = sized(cr.ranges.size(), sizeof(glm::ivec2), cr.ranges.data());
+    auto sized = [](size_t n, size_t each) {
+        return make_buffer(GLsizeiptr(std::max<size_t>(n, 1) * each), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    };
+    m_coarse = upload_and_free(cr.elems);
+    m_coarse_of = upload_and_free(cr.of);
+    m_coarse_members = upload_and_free(cr.members);
+    m_coarse_ranges = upload_and_free(cr.ranges);
+    m_coarse_ff = sized(m_coarse_count, sizeof(float));
+    m_near_list = sized(fine + 4, sizeof(int));  // count, 3 pad, list
+    m_near_args = sized(3, sizeof(GLuint));
     m_stats.coarse_receivers = m_coarse_count;
     check_gl("upload coarse receivers");
 }

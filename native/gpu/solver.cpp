@@ -5,26 +5,11 @@
 #include <future>
 #include <tuple>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include "core/errors.h"
+#include "core/free_memory.h"
 #include "gpu/engine.h"
 
 namespace rb::gpu {
-namespace {
-
-// glibc keeps freed heap memory below its top for reuse, so after the setup's temporaries
-// (elements built on the CPU, coarse receivers) or a finished bake's engine are freed, the
-// process would go on holding that peak; a Blender session bakes many times.
-void return_free_memory() {
-#if defined(__GLIBC__)
-    malloc_trim(0);
-#endif
-}
-
-}  // namespace
 
 GpuInfo query_gpu_info() {
     static std::once_flag once;
@@ -233,6 +218,7 @@ std::shared_ptr<Result> Solver::result() {
     if (!m_result) {
         submit([this] {
             if (!progress().done) run_iterations(-1);  // result() means: run to the end
+            m_engine->release_solve_buffers();
             auto r = std::make_shared<Result>(m_engine->finish());
             r->stats.solve_s = m_solve_s;
             r->stats.stop_reason = progress().stop_reason;

@@ -153,13 +153,18 @@ SCENES = {
                 [dict(tile_size=8), dict(shoot_level=2), dict(visibility_resolution=128),
                  dict(visibility_resolution=1024), dict(target_convergence=0.9),
                  dict(target_convergence=0.999), dict(subdivision_levels=1),
-                 dict(subdivision_levels=2), dict(form_factor="disc")],
+                 dict(subdivision_levels=2), dict(form_factor="disc"),
+                 # The ambient term (eqs. 4-6) stands in for the unshot light of a closed
+                 # room, so an early stop keeps its mean: the cheap end of the curve.
+                 dict(ambient=True, target_convergence=0.9), dict(ambient=True, tile_size=8),
+                 dict(ambient=True, tile_size=8, target_convergence=0.9)],
                 [4, 16, 64, 256, 1024]),
     "office": (office, dict(tile_size=16, target_convergence=0.99),
                [dict(tile_size=8), dict(tile_size=32), dict(shoot_level=2),
                 dict(target_convergence=0.9), dict(target_convergence=0.999),
                 dict(normalize_shots=False), dict(form_factor="disc"),
-                dict(subdivision_levels=1)],
+                dict(subdivision_levels=1), dict(ambient=True, target_convergence=0.9),
+                dict(ambient=True, tile_size=8), dict(ambient=True, tile_size=8, target_convergence=0.9)],
                [4, 16, 64, 256, 1024]),
     "furnace": (furnace, dict(tile_size=16, target_convergence=0.99),
                 [dict(tile_size=8), dict(target_convergence=0.9),
@@ -350,6 +355,15 @@ def write_outputs(rows, device, host, blender, total):
     plot(rows, device)
 
 
+def _point_label(setting):
+    """The knob's value; for a point that sets several knobs, the others too (short names)."""
+    parts = setting.split(",")
+    if len(parts) == 1:
+        return setting.split("=")[1]
+    short = {"tile_size": "tile", "target_convergence": "conv"}
+    return " ".join(f"{short.get(k, k)} {v}" for k, v in (q.split("=") for q in parts[1:]))
+
+
 def plot(rows, device):
     import matplotlib
     matplotlib.use("Agg")
@@ -367,7 +381,7 @@ def plot(rows, device):
                        marker=markers[key], label=f"RadBake {key}", zorder=3)
             for r in g:
                 if key != "base":
-                    ax.annotate(r["setting"].split("=")[1].split(",")[0],
+                    ax.annotate(_point_label(r["setting"]),
                                 (r["seconds"], 100 * r["rms_rel"]), fontsize=7,
                                 xytext=(3, 3), textcoords="offset points")
         cr = sorted((r for r in rows if r["scene"] == scene and r["engine"] == "cycles"),

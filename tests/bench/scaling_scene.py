@@ -22,7 +22,7 @@ import scenes  # noqa: E402  (tests/python/scenes.py)
 LUM = np.array([0.3, 0.59, 0.11])
 EDGE = 0.15
 ROOM = ((-3, -3, 0), (3, 3, 3))
-REFERENCE = dict(split=10, box_split=2, subdivisions=3, source_samples=4)
+REFERENCE = dict(split=10, box_split=2, subdivisions=4, source_samples=4)
 
 
 def _world(face, s, t):
