@@ -133,7 +133,9 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 }
 
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<int>>& occupancy, ElementSet& set) {
+                    const std::vector<std::vector<int>>& occupancy, ElementSet& set,
+                    const ElementStream* stream) {
+    constexpr size_t k_stream_chunk = size_t(1) << 16;  // elements per chunk (whole triangles)
     const size_t n_tris = set.tri_refs.size();
     std::vector<std::vector<glm::ivec2>> texels(n_tris);  // occupied texels per triangle
     size_t total = 0;
@@ -150,8 +152,21 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
     }
     set.tris.resize(n_tris);
     // Exact sizes: growth by doubling would hold up to twice the element array at its peak.
-    set.elems.reserve(set.elems.size() + total);
-    set.emission.reserve(set.emission.size() + total);
+    size_t base = 0;  // global index of set.elems[0]: advances as chunks are streamed out
+    if (stream) {
+        stream->begin(total);
+        set.elems.reserve(k_stream_chunk);
+        set.emission.reserve(k_stream_chunk);
+    } else {
+        set.elems.reserve(set.elems.size() + total);
+        set.emission.reserve(set.emission.size() + total);
+    }
+    auto flush = [&] {
+        stream->chunk(base, set.elems, set.emission);
+        base += set.elems.size();
+        set.elems.clear();
+        set.emission.clear();
+    };
     for (size_t g = 0; g < n_tris; ++g) {
         const auto [mi, ti] = set.tri_refs[g];
         const Mesh& m = scene.meshes[mi];
@@ -167,7 +182,8 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
         gt.p[1] = glm::vec4(glm::vec3(p1), 1.0f);
         gt.p[2] = glm::vec4(glm::vec3(p2), 1.0f);
-        gt.info = glm::ivec4(int(set.elems.size()), int(list.size()), tile.page, tile.size);
+        if (stream && set.elems.size() >= k_stream_chunk) flush();
+        gt.info = glm::ivec4(int(base + set.elems.size()), int(list.size()), tile.page, tile.size);
         gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
         set_tile_map(gt, tile, p0, p1, p2);
         const std::vector<double> areas = element_areas(tile, list, area);
@@ -189,6 +205,12 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel)});
             set.emission.emplace_back(m.emission[ti], 1.0f);
         }
+        std::vector<glm::ivec2>().swap(texels[g]);  // done with it: the lists shrink as elements grow
+    }
+    if (stream) {
+        if (!set.elems.empty()) flush();
+        std::vector<GpuElem>().swap(set.elems);
+        std::vector<glm::vec4>().swap(set.emission);
     }
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -61,9 +62,20 @@ std::vector<glm::vec4> raster_corners(const ElementSet& set, const AtlasLayout& 
 void set_tile_map(GpuTri& gt, const TriangleTile& tile, const glm::dvec3& p0, const glm::dvec3& p1,
                   const glm::dvec3& p2);
 
+// Where build_elements hands its elements when they are not to be kept in the set: begin
+// gets the total before any element is made, chunk each run of whole triangles' elements
+// (first global index, elements, their emission). The engine streams them to the GPU, so
+// the CPU never holds them all beside the GPU's copy (issue 10, memory).
+struct ElementStream {
+    std::function<void(size_t total)> begin;
+    std::function<void(size_t first, const std::vector<GpuElem>& elems, const std::vector<glm::vec4>& emission)> chunk;
+};
+
 // occupancy[page]: per texel the global triangle it belongs to, -1 for none (raster pass).
-// Within a triangle, elements are in row order of their texels.
+// Within a triangle, elements are in row order of their texels. With a stream, set.elems and
+// set.emission are left empty.
 void build_elements(const Scene& scene, const AtlasLayout& layout,
-                    const std::vector<std::vector<int>>& occupancy, ElementSet& set);
+                    const std::vector<std::vector<int>>& occupancy, ElementSet& set,
+                    const ElementStream* stream = nullptr);
 
 }  // namespace rb

@@ -83,19 +83,38 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     m_set = order_triangles(scene, m_layout);
-    build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
-    return_free_memory();  // the raster's and the texel lists' temporaries, before the uploads
-    m_emitters = collect_emitters(scene, m_settings);
-
+    // The elements stream to the GPU as they are made, so their CPU copy never exists whole
+    // beside the GPU's (issue 10, memory). Initially B = ΔB = E (progressive radiosity starts
+    // from the emitters' exitance).
     bool first = true;
     glm::dvec3 rho_area(0.0);
-    for (const auto& el : m_set.elems) {
-        glm::dvec3 p(el.pos_area);
-        m_bounds_min = first ? p : glm::min(m_bounds_min, p);
-        m_bounds_max = first ? p : glm::max(m_bounds_max, p);
-        first = false;
-        rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
-    }
+    ElementStream stream;
+    stream.begin = [this](size_t total) {
+        m_elem_count = total;
+        const size_t n = std::max<size_t>(total, 1);
+        m_elems = make_buffer(GLsizeiptr(n * sizeof(GpuElem)), nullptr);
+        m_radiosity = make_buffer(GLsizeiptr(n * sizeof(glm::vec4)), nullptr);
+        m_residual = make_buffer(GLsizeiptr(n * sizeof(glm::vec4)), nullptr);
+    };
+    stream.chunk = [&](size_t at, const std::vector<GpuElem>& elems, const std::vector<glm::vec4>& emission) {
+        glNamedBufferSubData(m_elems.id(), GLintptr(at * sizeof(GpuElem)), GLsizeiptr(elems.size() * sizeof(GpuElem)),
+                             elems.data());
+        for (const Buffer* b : {&m_radiosity, &m_residual})
+            glNamedBufferSubData(b->id(), GLintptr(at * sizeof(glm::vec4)),
+                                 GLsizeiptr(emission.size() * sizeof(glm::vec4)), emission.data());
+        for (const auto& el : elems) {
+            glm::dvec3 p(el.pos_area);
+            m_bounds_min = first ? p : glm::min(m_bounds_min, p);
+            m_bounds_max = first ? p : glm::max(m_bounds_max, p);
+            first = false;
+            rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
+        }
+    };
+    build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set, &stream);
+    check_gl("upload elements");
+    return_free_memory();  // the raster's and the texel lists' temporaries
+    m_emitters = collect_emitters(scene, m_settings);
+
     for (const auto& e : m_emitters)
         if (e.kind == Emitter::Kind::Point) {
             m_bounds_min = glm::min(m_bounds_min, glm::dvec3(e.position));
@@ -113,9 +132,6 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     for (const auto& e : m_emitters) m_emitter_unshot += e.power;
     m_emitted = m_emitter_unshot;
 
-    // Initially B = ΔB = E (progressive radiosity starts from the emitters' exitance).
-    upload(m_set.emission, m_set.emission, {});
-    std::vector<glm::vec4>().swap(m_set.emission);
     if (m_settings.subdivision_levels > 0)
         m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
     m_select_tris = make_program({"select_triangles.comp"});
@@ -142,9 +158,10 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");
-    upload_elements();
     build_cluster_buffers();
     build_receiver_buffers();
+    // After the coarse receivers: their build's temporaries never coexist with these.
+    upload_solve_buffers({});
     select();
     m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
@@ -158,11 +175,15 @@ Engine::~Engine() = default;
 
 void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
                     const std::vector<glm::vec4>& irradiance) {
-    const size_t t = m_set.tris.size();
     m_elem_count = m_set.elems.size();
-    m_tris = upload_vector(m_set.tris, 0);
     m_radiosity = upload_vector(radiosity);
     m_residual = upload_vector(residual);
+    upload_solve_buffers(irradiance);
+}
+
+void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
+    const size_t t = m_set.tris.size();
+    m_tris = upload_vector(m_set.tris, 0);
     if (irradiance.empty()) {
         m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
         const glm::vec4 none(0.0f, 0.0f, 0.0f, 1.0f);

@@ -65,14 +65,16 @@ public:
     void set_shot_callback(std::function<void(int, int)> f) { m_on_shot = std::move(f); }
 
 private:
-    // Every per-triangle and per-element buffer but the elements themselves (upload_elements).
-    // irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
+    // After a rebuild (subdivision): radiosity, residual and upload_solve_buffers. The first
+    // build streams elements, radiosity and residual instead (the constructor).
     void upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
                 const std::vector<glm::vec4>& irradiance);
-    // The elements go to the GPU and their CPU copy is freed (the solve reads the GPU's),
-    // before the clusters and coarse receivers are built: the CPU copy and the GPU's then
-    // coexist only with the per-element solve buffers, never with the build's temporaries
-    // (issue 10: memory). What reads elements after this reads them back (readback.h).
+    // The triangles and every per-element buffer but elements, radiosity and residual, for
+    // m_elem_count elements. irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
+    void upload_solve_buffers(const std::vector<glm::vec4>& irradiance);
+    // After a rebuild: the elements go to the GPU and their CPU copy is freed (the solve
+    // reads the GPU's), before the clusters and coarse receivers are built. What reads
+    // elements after this reads them back (readback.h).
     void upload_elements();
     std::vector<std::vector<int>> tile_sizes() const;
     float far_distance() const;  // beyond any two points of the scene: the depth range
