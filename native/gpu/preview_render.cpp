@@ -85,6 +85,11 @@ std::vector<float> render_preview(const Scene& scene, const Result& result, cons
         throw InputError("camera size must be in [1, 8192]");
     if (result.layout.tiles.size() != scene.meshes.size())
         throw InputError("result does not belong to this scene (mesh count differs)");
+    for (size_t m = 0; m < scene.meshes.size(); ++m)
+        if (result.layout.tiles[m].size() != scene.meshes[m].triangle_count())
+            throw InputError("result does not belong to this scene (mesh " + std::to_string(m) + " has " +
+                             std::to_string(scene.meshes[m].triangle_count()) + " triangles, the result " +
+                             std::to_string(result.layout.tiles[m].size()) + ")");
     std::vector<float> out;
     std::exception_ptr error;
     // Own thread, own context: the caller's GL state (Blender's) is never touched.

@@ -1,6 +1,8 @@
 #include "gpu/solver.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <future>
 #include <tuple>
@@ -182,7 +184,11 @@ void Solver::cancel() { m_cancel = true; }
 
 bool Solver::wait(double timeout_s) {
     std::unique_lock<std::mutex> lock(m_mutex);
-    auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(timeout_s, 0.0));
+    // Bounded: now + inf (or any span past the clock's range) overflows the time point, and
+    // the wait would never end. NaN waits not at all.
+    const double span = std::isnan(timeout_s) ? 0.0 : std::clamp(timeout_s, 0.0, 1e7);
+    auto until = std::chrono::steady_clock::now() +
+                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(span));
     return m_cv.wait_until(lock, until, [this] { return m_progress.done && !m_progress.running; });
 }
 

@@ -10,6 +10,7 @@
 #include <ImfStringAttribute.h>
 
 #include "core/errors.h"
+#include "io/atomic_file.h"
 
 namespace rb {
 namespace {
@@ -59,9 +60,15 @@ void write_exr(const std::string& path, int width, int height, const std::vector
         const char* irr_names[] = {"irradiance.R", "irradiance.G", "irradiance.B"};
         if (irradiance)
             for (int c = 0; c < 3; ++c) fb.insert(irr_names[c], Imf::Slice(Imf::FLOAT, base(*irradiance, c), xs, ys));
-        Imf::OutputFile file(path.c_str(), header);
-        file.setFrameBuffer(fb);
-        file.writePixels(height);
+        AtomicFile out(path);
+        {
+            Imf::OutputFile file(out.temp_path().c_str(), header);
+            file.setFrameBuffer(fb);
+            file.writePixels(height);
+        }  // closed (and flushed) here; OpenEXR throws on a failed write
+        out.commit();
+    } catch (const InputError&) {
+        throw;
     } catch (const std::exception& e) {
         throw InputError("cannot write EXR " + path + ": " + e.what());
     }

@@ -1,12 +1,15 @@
 #include "io/preview.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include <png.h>
 
+#include "io/atomic_file.h"
 #include "core/errors.h"
 
 namespace rb {
@@ -64,8 +67,9 @@ std::vector<unsigned char> tonemap(const std::vector<float>& rgba, int width, in
 }
 
 void write_png(const std::string& path, int width, int height, const std::vector<unsigned char>& rgba8) {
-    std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), &std::fclose);
-    if (!f) throw InputError("cannot open " + path + " for writing");
+    AtomicFile out(path);
+    std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(out.temp_path().c_str(), "wb"), &std::fclose);
+    if (!f) throw InputError("cannot open " + path + " for writing: " + std::strerror(errno));
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
     png_infop info = png ? png_create_info_struct(png) : nullptr;
     if (!png || !info || setjmp(png_jmpbuf(png))) {
@@ -79,6 +83,12 @@ void write_png(const std::string& path, int width, int height, const std::vector
     for (int y = 0; y < height; ++y) png_write_row(png, const_cast<png_bytep>(&rgba8[size_t(y) * width * 4]));
     png_write_end(png, nullptr);
     png_destroy_write_struct(&png, &info);
+    // Every byte reached the disk (a full disk shows here, not before), then into place.
+    const bool written = std::fflush(f.get()) == 0 && !std::ferror(f.get());
+    const int err = errno;
+    const bool closed = std::fclose(f.release()) == 0;
+    if (!written || !closed) throw InputError("cannot write PNG " + path + ": " + std::strerror(written ? errno : err));
+    out.commit();
 }
 
 void write_preview_png(const std::vector<float>& rgba, int width, int height, const std::string& path,

@@ -130,15 +130,27 @@ void skip_tilt_block(NumberStream& s) {
 
 void read_tilt_file(const std::string& tilt, const std::string& directory, int tilt_line,
                     const std::string& name) {
+    // Only a file next to the IES file (LM-63: TILT=<filename>): a folder part ('..', an
+    // absolute path) would let a luminaire file name any readable file on the machine.
+    if (tilt.empty() || tilt == "." || tilt == ".." || tilt.find_first_of("/\\") != std::string::npos ||
+        tilt.find('\0') != std::string::npos)
+        throw PhotometryError(name, tilt_line,
+                              "TILT=<file> must name a file next to the IES file, without folders");
     const std::string path = directory + "/" + tilt;
     std::ifstream probe(path, std::ios::binary);
     if (!probe)
         throw PhotometryError(name, tilt_line,
                               "TILT=" + tilt + ": expected the tilt file next to the IES file, "
                               "but '" + path + "' cannot be opened");
-    const std::string text = pd::read_file(path);
-    NumberStream s(pd::split_lines(text), 0, path);
-    skip_tilt_block(s);
+    const std::string text = pd::read_file(path);  // its errors name the path, not content
+    try {
+        NumberStream s(pd::split_lines(text), 0, path);
+        skip_tilt_block(s);
+    } catch (const PhotometryError& e) {
+        // The reason, never the file's content: it is not the luminaire file the user named.
+        throw PhotometryError(name, tilt_line, "TILT=" + tilt + ": not a valid tilt block (its line " +
+                                                   std::to_string(e.line()) + ")");
+    }
 }
 
 struct IesHeader {

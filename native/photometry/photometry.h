@@ -63,4 +63,8 @@ Photometry parse_ies(const std::string& text, const std::string& name,
 // Dispatches on the extension (.ldt / .ies, case-insensitive) or on the content.
 Photometry load_photometry(const std::string& path);
 
+// Files larger than this are refused (PhotometryError) before they are read: real EULUMDAT
+// and IES files are kilobytes to hundreds of kilobytes.
+constexpr size_t k_max_photometry_bytes = size_t(16) << 20;
+
 }  // namespace rb

@@ -5,18 +5,32 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/stat.h>
+
 #include "core/errors.h"
 #include "photometry/detail.h"
+#include "photometry/photometry.h"
 
 namespace rb::photometry_detail {
 
 std::string read_file(const std::string& path) {
+    // A path with a NUL would be cut there by the C library: another file than was named.
+    if (path.find('\0') != std::string::npos) throw PhotometryError("<path>", 0, "the path contains a NUL byte");
+    // Only regular files, of bounded size: a FIFO would block forever, /dev/zero grow until
+    // memory runs out, and no real luminaire file comes near the limit (the largest of the
+    // corpus in ../shared/photometry is under 1 MB).
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) throw PhotometryError(path, 0, "cannot open the file for reading");
+    if (!S_ISREG(st.st_mode)) throw PhotometryError(path, 0, "not a regular file");
+    if (st.st_size > off_t(k_max_photometry_bytes))
+        throw PhotometryError(path, 0, "the file is " + std::to_string(st.st_size) + " bytes; photometric files are "
+                                       "limited to " + std::to_string(k_max_photometry_bytes) + " bytes");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw PhotometryError(path, 0, "cannot open the file for reading");
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    if (in.bad()) throw PhotometryError(path, 0, "read error");
-    return buffer.str();
+    std::string text(size_t(st.st_size), '\0');
+    in.read(text.data(), std::streamsize(text.size()));
+    if (in.bad() || size_t(in.gcount()) != text.size()) throw PhotometryError(path, 0, "read error");
+    return text;
 }
 
 std::vector<std::string_view> split_lines(std::string_view text) {

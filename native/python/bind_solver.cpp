@@ -1,4 +1,8 @@
 // Settings, Solver (background worker with its own EGL context), Result, bake(), gpu_info().
+#include <chrono>
+#include <limits>
+#include <memory>
+
 #include <pybind11/stl.h>
 
 #include "core/errors.h"
@@ -83,7 +87,13 @@ const std::vector<TriangleTile>& tiles_of(const Result& r, int mesh) {
 py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, const py::handle& bary, bool irr) {
     auto t = as_index_array(tris, "triangle_ids", 0);
     auto b = as_float_array(bary, "barycentrics", {long(t.size()), 2});
-    std::vector<int> ti(t.begin(), t.end());
+    std::vector<int> ti(t.size());
+    for (size_t k = 0; k < t.size(); ++k) {
+        // Checked before narrowing: 2^32 would otherwise become triangle 0.
+        if (t[k] < 0 || t[k] > std::numeric_limits<int>::max())
+            throw InputError("triangle_ids[" + std::to_string(k) + "] = " + std::to_string(t[k]) + " is out of range");
+        ti[k] = int(t[k]);
+    }
     const auto bc = as_vecs<glm::vec2>(b);
     std::vector<glm::vec3> out;
     {
@@ -93,6 +103,42 @@ py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, con
     py::array_t<float> a({py::ssize_t(out.size()), py::ssize_t(3)});
     std::memcpy(a.mutable_data(), out.data(), out.size() * sizeof(glm::vec3));
     return a;
+}
+
+// Waits with the GIL released, in slices, checking Python's signals between them: Ctrl-C
+// (KeyboardInterrupt) cancels the solve, waits for it to stop and raises. A wait that held
+// the GIL released to its end could not be interrupted at all. Returns whether done.
+bool wait_interruptibly(gpu::Solver& s, double timeout_s) {
+    constexpr double k_slice_s = 0.1;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (;;) {
+        const double left = timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        bool done;
+        {
+            py::gil_scoped_release release;
+            done = s.wait(left > 0.0 ? std::min(k_slice_s, left) : 0.0);  // NaN: once, at once
+        }
+        if (done || !(left > k_slice_s)) return done;
+        if (PyErr_CheckSignals() != 0) {
+            s.cancel();
+            {
+                py::gil_scoped_release release;
+                s.wait(1e7);  // the running iteration ends, then the worker stops
+            }
+            throw py::error_already_set();
+        }
+    }
+}
+
+// Runs the solve to the end interruptibly (in the background, waited for in slices), then
+// returns its Result.
+std::shared_ptr<Result> result_interruptibly(gpu::Solver& s) {
+    if (!s.progress().done) {
+        s.start();
+        wait_interruptibly(s, std::numeric_limits<double>::infinity());
+    }
+    py::gil_scoped_release release;
+    return s.result();
 }
 
 // result.pages / result.irradiance_pages: a sequence that makes each page image when it is
@@ -287,17 +333,22 @@ void bind_solver(py::module_& m) {
         .def("step", &gpu::Solver::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
         .def("start", &gpu::Solver::start, py::call_guard<py::gil_scoped_release>())
         .def("cancel", &gpu::Solver::cancel)
-        .def("wait", &gpu::Solver::wait, py::arg("timeout_s"), py::call_guard<py::gil_scoped_release>())
+        .def("wait", &wait_interruptibly, py::arg("timeout_s"),
+             "True when done; Ctrl-C cancels the solve and raises KeyboardInterrupt.")
         .def_property_readonly("done", [](const gpu::Solver& s) { return s.progress().done; })
         .def_property_readonly("progress", [](const gpu::Solver& s) { return progress_dict(s.progress()); })
-        .def("result", &gpu::Solver::result, py::call_guard<py::gil_scoped_release>())
+        .def("result", &result_interruptibly,
+             "Runs to the end if needed (Ctrl-C cancels and raises KeyboardInterrupt) and returns the Result.")
         .def("snapshot", &gpu::Solver::snapshot, py::call_guard<py::gil_scoped_release>(),
              "The current state as a Result without ending the solve (between step() calls).");
 
     m.def("bake", [](const Scene& scene, const Settings& settings) {
-        py::gil_scoped_release release;
-        gpu::Solver s(scene, settings);
-        return s.result();  // the Solver's engine is freed; the Result is shared, not copied
+        std::unique_ptr<gpu::Solver> s;
+        {
+            py::gil_scoped_release release;
+            s = std::make_unique<gpu::Solver>(scene, settings);
+        }
+        return result_interruptibly(*s);  // the engine is freed; the Result is shared, not copied
     }, py::arg("scene"), py::arg("settings") = Settings{}, "Runs the solver to the end and returns its Result.");
 
     m.def("render_preview", [](const Scene& scene, const Result& result, const py::handle& eye, const py::handle& target,

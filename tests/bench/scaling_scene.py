@@ -1,9 +1,9 @@
 """Scene family and ground truth of bench_scaling.py (not a test).
 
 scenes.box_grid_room(split): the same closed room with 16 boxes for every split, so one CPU
-reference (room split 10, box split 2, 3x3 elements per triangle: 17.7k elements; against
-split 10 / box split 1 / 2x2 it differs by 1.5% RMS, and it absorbs 99.5% of the emitted
-power) serves every tessellation.
+reference (room split 10, box split 2, 4x4 elements per triangle: 31.5 k elements, 833 s on
+2 cores; against 3x3 it differs by 0.68% RMS, bias -0.08%; 3x3 against split 10 / box
+split 1 / 2x2: 1.5%) serves every tessellation.
 Sample points: on the room's six faces, at least EDGE m from every edge where the lighting
 is discontinuous (room corners, box footprints on the floor, the lamp's outline on the
 ceiling): there the error is the texel size's, whatever the solver does, and it would

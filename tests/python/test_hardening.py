@@ -1,0 +1,145 @@
+"""Hostile or careless input gets a clear error, never a crash, a hang or a wrong file
+(issue 14, first items): a Result used with another scene, waits that never end or cannot
+be interrupted, photometry paths that are not regular files or too large, NUL bytes in
+paths, out-of-range triangle ids, and output files that a failed write would truncate."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import radbake_core as rb
+import scenes
+from scenes import grid
+
+
+def _plane_bake():
+    scene = rb.Scene()
+    P, T = grid(1.0, 2)
+    mid = scene.add_mesh(P, T, reflectance=0.5)
+    scene.add_point_light((0, 0, 1), 2.0)
+    return scene, mid, rb.bake(scene, rb.Settings(max_iterations=1, tile_size=8))
+
+
+def test_render_preview_refuses_a_result_of_another_scene():
+    _, _, result = _plane_bake()
+    bigger = rb.Scene()
+    P, T = grid(1.0, 5)  # same mesh count, more triangles: used to read tiles out of bounds
+    bigger.add_mesh(P, T, reflectance=0.5)
+    with pytest.raises(ValueError, match="triangles"):
+        rb.render_preview(bigger, result, (0, -3, 2), (0, 0, 0), width=32, height=24)
+
+
+def test_waits_of_any_length_end():
+    scene, _, _ = _plane_bake()
+    solver = rb.Solver(scene, rb.Settings(max_iterations=2, tile_size=8))
+    solver.start()
+    t0 = time.perf_counter()
+    assert solver.wait(float("inf")) is True  # used to overflow the deadline and spin forever
+    assert solver.wait(1e300) is True
+    assert solver.wait(float("nan")) is True  # done: NaN waits not at all
+    assert time.perf_counter() - t0 < 60
+
+
+def _long_solver():
+    scene, _ = scenes.demo_room(rb, 6)
+    return rb.Solver(scene, rb.Settings(tile_size=8, max_iterations=10 ** 6, target_convergence=0.999999))
+
+
+@pytest.mark.parametrize("call", ["wait", "result"])
+def test_ctrl_c_cancels_a_blocking_call(call):
+    solver = _long_solver()
+    if call == "wait":
+        solver.start()
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        solver.wait(float("inf")) if call == "wait" else solver.result()
+    timer.join()
+    assert time.perf_counter() - t0 < 30
+    p = solver.progress
+    assert p["done"] and p["stop_reason"] == "cancelled"
+    result = solver.result()  # what was solved until then is kept
+    assert result.stats["stop_reason"] == "cancelled" and result.stats["iterations"] >= 1
+
+
+def test_photometry_reads_only_regular_files_of_bounded_size(tmp_path):
+    fifo = tmp_path / "lamp.ldt"
+    os.mkfifo(fifo)
+    with pytest.raises(rb.PhotometryError, match="not a regular file"):
+        rb.load_photometry(str(fifo))  # used to block forever
+    with pytest.raises(rb.PhotometryError, match="not a regular file"):
+        rb.load_photometry("/dev/zero")  # used to grow until out of memory
+    big = tmp_path / "big.ies"
+    with open(big, "wb") as f:
+        f.truncate(17 << 20)  # sparse: no disk used
+    with pytest.raises(rb.PhotometryError, match="limited to 16777216 bytes"):
+        rb.load_photometry(str(big))
+    with pytest.raises(rb.PhotometryError, match="NUL"):
+        rb.load_photometry(str(tmp_path / "a.ldt") + "\0.ies")
+
+
+def test_output_paths_with_nul_are_refused(tmp_path):
+    _, _, result = _plane_bake()
+    with pytest.raises(ValueError, match="NUL"):
+        result.save_exr(str(tmp_path / "bake") + "\0x")
+    with pytest.raises(ValueError, match="NUL"):
+        rb.save_png(np.zeros((4, 4, 3), np.float32), str(tmp_path / "a.png") + "\0b")
+    assert os.listdir(tmp_path) == []
+
+
+def test_outputs_are_replaced_whole_and_failures_leave_no_temporaries(tmp_path):
+    _, _, result = _plane_bake()
+    png = tmp_path / "view.png"
+    png.write_bytes(b"previous")
+    rb.save_png(np.full((8, 8, 3), 0.5, np.float32), str(png))
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    paths = result.save_exr(str(tmp_path / "bake"))
+    assert open(paths[0], "rb").read(4) == b"\x76\x2f\x31\x01"
+    assert sorted(os.listdir(tmp_path)) == sorted(["view.png"] + [os.path.basename(p) for p in paths])
+    # A target that cannot be replaced (a non-empty folder): the error says why, and neither
+    # the folder nor a temporary file is left behind changed.
+    blocker = tmp_path / "blocked.png"
+    blocker.mkdir()
+    (blocker / "keep").write_text("x")
+    with pytest.raises(ValueError, match="blocked.png"):
+        rb.save_png(np.zeros((4, 4, 3), np.float32), str(blocker))
+    assert (blocker / "keep").read_text() == "x"
+    assert not [n for n in os.listdir(tmp_path) if ".tmp-" in n]
+
+
+def test_sample_rejects_triangle_ids_past_int_range():
+    _, mid, result = _plane_bake()
+    with pytest.raises(ValueError, match="out of range"):
+        result.sample(mid, np.array([2 ** 32], np.int64), np.array([[0.2, 0.2]]))
+    good = result.sample(mid, np.array([0], np.int64), np.array([[0.2, 0.2]]))
+    assert np.all(np.isfinite(good)) and good[0, 0] > 0
+
+
+def _ies(tilt):
+    return ("IESNA:LM-63-2002\n[TEST] pytest\nTILT=" + tilt + "\n"
+            "1 1000 1 3 1 1 2 0 0 0\n1 1 100\n0 45 90\n0\n100 80 10\n")
+
+
+def test_tilt_files_only_next_to_the_ies_file_and_their_content_never_echoed(tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("root:hunter2:0:0\n")
+    lamp_dir = tmp_path / "lamps"
+    lamp_dir.mkdir()
+    for tilt in ("../secret.txt", str(secret), "..", "sub/x.tlt"):
+        (lamp_dir / "a.ies").write_text(_ies(tilt))
+        with pytest.raises(rb.PhotometryError, match="without folders") as e:
+            rb.load_photometry(str(lamp_dir / "a.ies"))
+        assert "hunter2" not in str(e.value)
+    (lamp_dir / "bad.tlt").write_text("root:hunter2:0:0\n")
+    (lamp_dir / "a.ies").write_text(_ies("bad.tlt"))
+    with pytest.raises(rb.PhotometryError, match="not a valid tilt block") as e:
+        rb.load_photometry(str(lamp_dir / "a.ies"))
+    assert "hunter2" not in str(e.value)
+    (lamp_dir / "good.tlt").write_text("1\n2\n0 90\n1 1\n")
+    (lamp_dir / "a.ies").write_text(_ies("good.tlt"))
+    p = rb.load_photometry(str(lamp_dir / "a.ies"))  # a real tilt file next to it still loads
+    assert p.intensity(0.0, 0.0) > 0
