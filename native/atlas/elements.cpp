@@ -65,6 +65,15 @@ std::vector<double> element_areas(const TriangleTile& tile,
     return out;
 }
 
+// The direction of n whatever its finite magnitude (a normal of length 1e20 overflowed the
+// float dot product and normalised to zero: a black receiver); fallback where n has none
+// (shorter than 1e-10).
+glm::vec3 direction_or(glm::vec3 n, glm::vec3 fallback) {
+    const float m = std::max({std::fabs(n.x), std::fabs(n.y), std::fabs(n.z)});
+    if (!(m > 1e-10f) || !std::isfinite(m)) return fallback;
+    return glm::normalize(n / m);
+}
+
 }  // namespace
 
 // Barycentrics of the element at a texel: the texel centre's, kept a quarter texel inside
@@ -193,9 +202,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             glm::vec2 uv = element_barycentrics(tile, texel);
             float u = uv.x, v = uv.y;
             glm::dvec3 x = p0 * double(1.0f - u - v) + p1 * double(u) + p2 * double(v);
-            glm::vec3 n = m.corner_normals.empty() ? face_n : interp(m.corner_normals, ti, u, v);
-            if (glm::dot(n, n) <= 1e-20f) n = face_n;
-            n = glm::normalize(n);
+            glm::vec3 n = m.corner_normals.empty() ? face_n : direction_or(interp(m.corner_normals, ti, u, v), face_n);
             if (nm) n = mapped_normal(m, ti, u, v, n);
             glm::vec3 rho = m.reflectance[ti];
             if (m.has_albedo_texture())

@@ -1,5 +1,6 @@
 // Settings, Solver (background worker with its own EGL context), Result, bake(), gpu_info().
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -378,6 +379,8 @@ void bind_solver(py::module_& m) {
         auto a = as_float_array(image, "image", {-1, -1, -1});
         long c = long(a.shape(2));
         if (c != 3 && c != 4) throw InputError("image must have 3 or 4 channels");
+        if (!(std::isfinite(exposure) && exposure > 0.0f))
+            throw InputError("exposure must be a finite number > 0, got " + std::to_string(exposure));
         std::vector<float> rgba(size_t(a.shape(0)) * a.shape(1) * 4, 1.0f);
         for (size_t i = 0; i < size_t(a.shape(0) * a.shape(1)); ++i)
             for (long k = 0; k < c; ++k) rgba[i * 4 + k] = a.data()[i * c + k];

@@ -143,3 +143,26 @@ def test_tilt_files_only_next_to_the_ies_file_and_their_content_never_echoed(tmp
     (lamp_dir / "a.ies").write_text(_ies("good.tlt"))
     p = rb.load_photometry(str(lamp_dir / "a.ies"))  # a real tilt file next to it still loads
     assert p.intensity(0.0, 0.0) > 0
+
+
+def test_huge_normals_keep_their_direction():
+    # A normal of length 1e20 used to overflow the float dot product, normalise to zero and
+    # make a black receiver; its direction is what shading uses.
+    P, T = grid(1.0, 2)
+    values = []
+    for scale in (1.0, 1e20, 1e30):
+        scene = rb.Scene()
+        mid = scene.add_mesh(P, T, reflectance=0.5, normals=np.tile([0.0, 0.0, scale], (len(P), 1)))
+        scene.add_point_light((0.1, 0.2, 1.0), 2.0)
+        r = rb.bake(scene, rb.Settings(max_iterations=1, tile_size=8))
+        values.append(r.sample(mid, np.array([0, 3, 5]), np.array([[0.3, 0.3]] * 3)))
+    assert values[0].min() > 0.1
+    np.testing.assert_allclose(values[1], values[0], rtol=1e-6)
+    np.testing.assert_allclose(values[2], values[0], rtol=1e-6)
+
+
+@pytest.mark.parametrize("exposure", [float("nan"), -1.0, 0.0, float("inf")])
+def test_save_png_refuses_exposures_that_make_no_picture(tmp_path, exposure):
+    with pytest.raises(ValueError, match="exposure"):
+        rb.save_png(np.full((4, 4, 3), 0.5, np.float32), str(tmp_path / "a.png"), exposure=exposure)
+    assert os.listdir(tmp_path) == []
