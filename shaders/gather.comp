@@ -88,31 +88,32 @@ float distribution(vec3 d) {
 // The receiver's depth at texel q is its own plane's along q's centre ray, the number the
 // map stores when q shows this surface (exact_depth), so a visible receiver matches to
 // float rounding; its own distance where the plane gives none (grazing, orthographic).
-// passes: whether texel q shows the receiver (plane, own depth z) or something behind it.
-bool passes(ivec2 q, vec4 plane, float z) {
+// depths_at: at texel q, the receiver's depth (plane, own depth z) and the map's.
+vec2 depths_at(ivec2 q, vec4 plane, float z) {
     q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
     if (u_mode != MODE_DIRECTIONAL) z = exact_depth(q, u_vis_res, plane, u_near_far, z);
-    return z <= texelFetch(u_depth, q, 0).r + u_depth_tol;
+    return vec2(z, texelFetch(u_depth, q, 0).r);
 }
 
-// Whether what hides the receiver on its own texel lies within k_near_occluder map texels
-// (world footprint at the receiver) in front of it: a surface in contact, or the receiver's
-// own surroundings, the case the 8-neighbour test is for (paper Fig. 3: the texel centre's ray
-// meets an adjacent surface although the receiver itself is in view). An occluder farther in
-// front casts a shadow edge onto the receiver; accepting a neighbour texel there moves every
-// shadow edge one map texel toward the dark side. Measured on a 1 m² lamp over a box on a
-// floor: the penumbra 2-3x too bright with or without finer receivers, the room of the
-// scaling bench +10% on its floor.
+// Whether the texel shows the receiver or something behind it.
+bool passes(vec2 d) { return d.x <= d.y + u_depth_tol; }
+
+// Whether what hides the receiver on its own texel (depths own) lies within k_near_occluder
+// map texels (world footprint at the receiver p) in front of it: a surface in contact, or
+// the receiver's own surroundings, the case the 8-neighbour test is for (paper Fig. 3: the
+// texel centre's ray meets an adjacent surface although the receiver itself is in view). An
+// occluder farther in front casts a shadow edge onto the receiver; accepting a neighbour
+// texel there moves every shadow edge one map texel toward the dark side. Measured on a 1 m²
+// lamp over a box on a floor: the penumbra 2-3x too bright with or without finer receivers,
+// the room of the scaling bench +10% on its floor.
 const float k_near_occluder = 4.0;
-bool occluder_is_near(ivec2 q, vec4 plane, float z, vec3 p) {
-    q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
+bool occluder_is_near(vec2 own, vec3 p) {
     float gap, footprint;
     if (u_mode == MODE_DIRECTIONAL) {
-        gap = (z - texelFetch(u_depth, q, 0).r) * 2.0 / abs(u_ortho_scale.z);  // depth [0, 1] over 2 / scale
+        gap = (own.x - own.y) * 2.0 / abs(u_ortho_scale.z);  // depth [0, 1] over 2 / scale
         footprint = 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res));
     } else {
-        z = exact_depth(q, u_vis_res, plane, u_near_far, z);
-        gap = (z - texelFetch(u_depth, q, 0).r) * (u_near_far.y - u_near_far.x);  // linear depth
+        gap = (own.x - own.y) * (u_near_far.y - u_near_far.x);  // linear depth
         footprint = length(p - u_origin) * 4.0 / float(u_vis_res);  // stereographic: <= 4 / res rad
     }
     return gap <= k_near_occluder * footprint;
@@ -128,11 +129,12 @@ bool visible(Elem el) {
     vec3 p0 = tris[ti].p[0].xyz;
     vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
     vec4 plane = vec4(u_frame_t * pn, dot(pn, el.pos_area.xyz - u_origin));  // as visibility.tese
-    if (passes(texel, plane, z)) return true;  // most visible receivers pass on their own texel
-    if (u_neighbours == 0 || !occluder_is_near(texel, plane, z, el.pos_area.xyz)) return false;
+    vec2 own = depths_at(texel, plane, z);
+    if (passes(own)) return true;  // most visible receivers pass on their own texel
+    if (u_neighbours == 0 || !occluder_is_near(own, el.pos_area.xyz)) return false;
     for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-            if ((dx != 0 || dy != 0) && passes(texel + ivec2(dx, dy), plane, z)) return true;
+            if ((dx != 0 || dy != 0) && passes(depths_at(texel + ivec2(dx, dy), plane, z))) return true;
     return false;
 }
 

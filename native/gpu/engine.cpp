@@ -10,7 +10,7 @@
 #include "core/luminance.h"
 #include "core/planner.h"
 #include "gpu/preprocess_pass.h"
-#include "gpu/readback.h"
+#include "gpu/buffer_io.h"
 #include "gpu/shader_library.h"
 #include "photometry/photometry.h"
 
@@ -29,10 +29,6 @@ constexpr float k_polygon_range = 1e4f;
 // (select_triangles_thread.comp) rather than one workgroup (tile 16 has ~150).
 constexpr int k_thread_select_elements = 160;
 
-template <class T>
-Buffer upload_vector(const std::vector<T>& v, GLbitfield flags = GL_DYNAMIC_STORAGE_BIT) {
-    return make_buffer(GLsizeiptr(v.size() * sizeof(T)), v.empty() ? nullptr : v.data(), flags);
-}
 
 // Settings::emitter_blocks spread over one mesh's emissive triangles by area: how many
 // shooter blocks each should be split into (0 for triangles that emit nothing). Only for

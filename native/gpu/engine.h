@@ -74,7 +74,7 @@ private:
     void upload_solve_buffers(const std::vector<glm::vec4>& irradiance);
     // After a rebuild: the elements go to the GPU and their CPU copy is freed (the solve
     // reads the GPU's), before the clusters and coarse receivers are built. What reads
-    // elements after this reads them back (readback.h).
+    // elements after this reads them back (buffer_io.h).
     void upload_elements();
     std::vector<std::vector<int>> tile_sizes() const;
     float far_distance() const;  // beyond any two points of the scene: the depth range

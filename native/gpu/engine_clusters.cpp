@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "core/errors.h"
+#include "gpu/buffer_io.h"
 #include "gpu/engine.h"
 #include "gpu/shader_library.h"
 
@@ -16,12 +17,6 @@ namespace {
 // at least this share of the cluster's unshot power: a triangle lit by a lamp keeps its
 // full resolution; a cluster whose light is spread over many triangles shoots once.
 constexpr float k_alone_share = 0.5f;
-
-template <class T>
-Buffer upload_ints(const std::vector<T>& v) {
-    return make_buffer(GLsizeiptr(std::max<size_t>(v.size(), 1) * sizeof(T)), v.empty() ? nullptr : v.data(),
-                       GL_DYNAMIC_STORAGE_BIT);
-}
 
 }  // namespace
 
@@ -35,9 +30,9 @@ void Engine::build_cluster_buffers() {
         }
         m_clusters = build_clusters(m_set, emissive, m_settings.cluster_cells);
     }
-    m_cluster_tris = upload_ints(m_clusters.tris);
-    m_cluster_ranges = upload_ints(m_clusters.ranges);
-    m_tri_cluster = upload_ints(m_clusters.tri_cluster);
+    m_cluster_tris = upload_vector(m_clusters.tris);
+    m_cluster_ranges = upload_vector(m_clusters.ranges);
+    m_tri_cluster = upload_vector(m_clusters.tri_cluster);
     const size_t c = std::max<size_t>(m_clusters.ranges.size(), 1);
     m_cluster_power = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
     m_cluster_best = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);

@@ -8,7 +8,7 @@
 #include "atlas/coarse_receivers.h"
 #include "core/errors.h"
 #include "gpu/engine.h"
-#include "gpu/readback.h"
+#include "gpu/buffer_io.h"
 #include "gpu/shader_library.h"
 
 namespace rb::gpu {
@@ -33,21 +33,17 @@ void Engine::build_receiver_buffers() {
     const size_t fine = cr.of.size();
     // Each array is freed once on the GPU, so the CPU copies never all coexist with theirs.
     auto upload_and_free = [](auto& v) {
-        Buffer b = make_buffer(GLsizeiptr(std::max<size_t>(v.size(), 1) * sizeof(v[0])), v.empty() ? nullptr : v.data(),
-                               GL_DYNAMIC_STORAGE_BIT);
+        Buffer b = upload_vector(v);
         std::remove_reference_t<decltype(v)>().swap(v);
         return b;
-    };
-    auto sized = [](size_t n, size_t each) {
-        return make_buffer(GLsizeiptr(std::max<size_t>(n, 1) * each), nullptr, GL_DYNAMIC_STORAGE_BIT);
     };
     m_coarse = upload_and_free(cr.elems);
     m_coarse_of = upload_and_free(cr.of);
     m_coarse_members = upload_and_free(cr.members);
     m_coarse_ranges = upload_and_free(cr.ranges);
-    m_coarse_ff = sized(m_coarse_count, sizeof(float));
-    m_near_list = sized(fine + 4, sizeof(int));  // count, 3 pad, list
-    m_near_args = sized(3, sizeof(GLuint));
+    m_coarse_ff = make_buffer(GLsizeiptr(m_coarse_count * sizeof(float)), nullptr);
+    m_near_list = make_buffer(GLsizeiptr((fine + 4) * sizeof(int)), nullptr);  // count, 3 pad, list
+    m_near_args = make_buffer(GLsizeiptr(3 * sizeof(GLuint)), nullptr);
     m_stats.coarse_receivers = m_coarse_count;
     check_gl("upload coarse receivers");
 }

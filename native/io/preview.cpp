@@ -9,8 +9,8 @@
 
 #include <png.h>
 
-#include "io/atomic_file.h"
 #include "core/errors.h"
+#include "io/atomic_file.h"
 
 namespace rb {
 namespace {

@@ -66,16 +66,17 @@ def run_one(split):
     phase("result", lambda: state.update(result=state["solver"].result()))
     r = state["result"]
 
+    texels = []
+
     def pages():
         for k in range(len(r.pages)):
-            r.pages[k]  # made, converted, dropped
+            texels.append(r.pages[k].shape[0] ** 2)  # made, converted, dropped
     phase("pages", pages)
     phase("sample", lambda: r.sample(0, tri, bary))
     with tempfile.TemporaryDirectory() as d:
         phase("save_exr", lambda: r.save_exr(os.path.join(d, "bake")))
     stats = r.stats
-    texels = int(sum(p.shape[0] * p.shape[1] for p in (r.pages[k] for k in range(len(r.pages)))))
-    return dict(split=split, triangles=stats["triangles"], elements=stats["elements"], texels=texels,
+    return dict(split=split, triangles=stats["triangles"], elements=stats["elements"], texels=sum(texels),
                 base=base, peak=peaks, held=held, overall_peak=max(peaks.values()))
 
 

@@ -1,5 +1,5 @@
-// Read-backs of GPU buffers. Per-element buffers are read chunk by chunk, so that no read-
-// back holds a whole copy beside the GPU's (on llvmpipe the GPU's is host memory too;
+// Vectors to GPU buffers and back. Per-element buffers are read chunk by chunk, so that no
+// read-back holds a whole copy beside the GPU's (on llvmpipe the GPU's is host memory too;
 // issue 10, memory).
 #pragma once
 
@@ -11,6 +11,12 @@
 namespace rb::gpu {
 
 constexpr size_t k_readback_chunk = size_t(1) << 16;
+
+// A buffer holding v (make_buffer gives an empty one a word of storage).
+template <class T>
+Buffer upload_vector(const std::vector<T>& v, GLbitfield flags = GL_DYNAMIC_STORAGE_BIT) {
+    return make_buffer(GLsizeiptr(v.size() * sizeof(T)), v.empty() ? nullptr : v.data(), flags);
+}
 
 template <class T>
 std::vector<T> read_buffer(GLuint buf, size_t n) {
