@@ -35,6 +35,18 @@ class RadBakeSettings(bpy.types.PropertyGroup):
     collection: PointerProperty(name="Collection", type=bpy.types.Collection)
     preview: BoolProperty(name="Preview in Materials", default=True,
                           description="Add nodes that show the bake in the objects' materials")
+    pack_lightmaps: BoolProperty(
+        name="Pack Lightmaps", default=False,
+        description="Store the lightmap EXRs inside the .blend (it can then be moved alone); "
+                    "otherwise they are files in //radbake/<blend name>/")
+    exr_depth: EnumProperty(
+        name="EXR Depth", default='32',
+        items=[('32', "Float (32-bit)", "Full float: the solver's values exactly"),
+               ('16', "Half (16-bit)", "Half float: half the size, ~3 significant digits")])
+    exr_codec: EnumProperty(
+        name="EXR Codec", default='ZIP',
+        items=[('ZIP', "ZIP", "Lossless, good on smooth lightmaps"),
+               ('PIZ', "PIZ", "Lossless wavelet, often smaller on noisy images")])
     last_report: StringProperty(name="Last Bake", default="")
 
 
@@ -46,7 +58,19 @@ class RadBakeLightSettings(bpy.types.PropertyGroup):
                                     description="Multiplies the file's intensities")
 
 
-CLASSES = (RadBakeSettings, RadBakeLightSettings)
+class RadBakeObjectSettings(bpy.types.PropertyGroup):
+    # The two roles a lightmapper gives an object: it may receive a lightmap, and it may take
+    # part in the light transport (cast shadows, bounce light) without receiving one.
+    bake_target: BoolProperty(
+        name="Bake Lightmap", default=True,
+        description="Receive a lightmap when the scene's object choice includes this object")
+    light_transport: BoolProperty(
+        name="Casts Shadows and Bounces Light", default=True,
+        description="Take part in the light transport of every bake (off: RadBake ignores "
+                    "the object entirely)")
+
+
+CLASSES = (RadBakeSettings, RadBakeLightSettings, RadBakeObjectSettings)
 
 
 def register():
@@ -54,9 +78,11 @@ def register():
         bpy.utils.register_class(cls)
     bpy.types.Scene.radbake = PointerProperty(type=RadBakeSettings)
     bpy.types.Light.radbake = PointerProperty(type=RadBakeLightSettings)
+    bpy.types.Object.radbake = PointerProperty(type=RadBakeObjectSettings)
 
 
 def unregister():
+    del bpy.types.Object.radbake
     del bpy.types.Light.radbake
     del bpy.types.Scene.radbake
     for cls in reversed(CLASSES):

@@ -90,6 +90,7 @@ def _export_one(ob, ob_eval, me, desc):
     m = np.array(ob_eval.matrix_world, dtype=np.float64)
     mat3, offset = m[:3, :3], m[:3, 3]
     flip = np.linalg.det(mat3) < 0.0
+    layout_loops, layout_corners = tri_loops, _mesh_corners(ob.data, tri_verts)
     if flip:
         # Negative scale mirrors the winding; swap corners so the front side stays front.
         tri_loops, tri_verts = tri_loops[:, [0, 2, 1]], tri_verts[:, [0, 2, 1]]
@@ -101,10 +102,10 @@ def _export_one(ob, ob_eval, me, desc):
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-20)
 
     receiver = _receiver_topology_ok(ob, me, desc)
-    rmap = ReceiverMap(object_name=ob.name, loop_count=len(me.loops), tri_loops=tri_loops,
-                       tri_polys=tri_polys, tri_corners=world[tri_verts],
+    rmap = ReceiverMap(object_name=ob.name, loop_count=len(me.loops), tri_loops=layout_loops,
+                       tri_polys=tri_polys, tri_corners=layout_corners,
                        tri_part=np.zeros(len(tri_loops), dtype=np.int64),
-                       tri_local=np.zeros(len(tri_loops), dtype=np.int64))
+                       tri_local=np.zeros(len(tri_loops), dtype=np.int64), flipped=bool(flip))
     slots = [s.material for s in ob_eval.material_slots]
     for part_no, slot in enumerate(np.unique(tri_mats)):
         sel = np.nonzero(tri_mats == slot)[0]
@@ -117,6 +118,16 @@ def _export_one(ob, ob_eval, me, desc):
         desc.meshes.append(md)
     if receiver:
         desc.receivers.append(rmap)
+
+
+def _mesh_corners(mesh, tri_verts):
+    """(T,3,3) corners in the original mesh's coordinates (not the object's, not evaluated)."""
+    n = len(mesh.vertices)
+    if n == 0 or tri_verts.max(initial=-1) >= n:
+        return np.zeros(tri_verts.shape + (3,))
+    co = np.empty(n * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3).astype(np.float64)[tri_verts]
 
 
 def _receiver_topology_ok(ob, me, desc):

@@ -47,12 +47,18 @@ class ReceiverMap:
     """How one Blender object's loop triangles map to core meshes, for the importer."""
     object_name: str
     loop_count: int
-    tri_loops: np.ndarray                  # (T,3) loop index of each corner
+    tri_loops: np.ndarray                  # (T,3) loop index of each corner (mesh order)
     tri_polys: np.ndarray                  # (T,) polygon index of each triangle
-    tri_corners: np.ndarray                # (T,3,3) world positions of the corners
+    # (T,3,3) the corners in the *mesh's own* coordinates and loop order: the lightmap's
+    # chart layout is made from these alone, so every object that uses one mesh (linked
+    # duplicates, mirrored or not) gets the same charts through the one shared UV layer.
+    tri_corners: np.ndarray
     tri_part: np.ndarray                   # (T,) index into parts
     tri_local: np.ndarray                  # (T,) triangle index inside its part
     parts: List[int] = field(default_factory=list)   # MeshDesc indices of this object
+    # The exported triangles have corners 1 and 2 swapped (mirroring transform): a chart
+    # barycentric (u, v) is (v, u) on the core's triangle.
+    flipped: bool = False
 
 
 @dataclass

@@ -51,7 +51,10 @@ def _sample(result, mids, rmap, lay):
         if len(sel) == 0:
             continue
         tri = rmap.tri_local[lay.texel_tri[sel]].astype(np.int64)
-        value = np.asarray(result.sample(mids[mesh_index], tri, lay.texel_bary[sel]))
+        bary = lay.texel_bary[sel]
+        if rmap.flipped:
+            bary = np.ascontiguousarray(bary[:, ::-1])
+        value = np.asarray(result.sample(mids[mesh_index], tri, bary))
         rgba[lay.texel_index[sel], :3] = value
         rgba[lay.texel_index[sel], 3] = 1.0
     return rgba.reshape(lay.height, lay.width, 4)
