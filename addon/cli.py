@@ -63,7 +63,7 @@ def _bake_file(tag, path, args, many):
         settings.preview = False
     log(f"{tag}: exporting")
     job = BakeJob(bpy.context, settings)
-    log(f"{tag}: baking {job.desc.triangle_count()} triangles, {len(job.desc.lights)} lamps")
+    log(f"{tag}: baking {job.desc.triangle_count()} triangles, {job.desc.lamp_count} lamps")
     job.start()
     while not job.wait(args.progress_seconds):
         log(f"{tag}: {report.progress_line(job.progress())}")

@@ -16,7 +16,9 @@ def candidate_lights(context):
 
 def export_lights(objects, desc, temp_dir):
     for ob in objects:
+        before = (len(desc.lights), len(desc.meshes))
         _export_one(ob, desc, temp_dir)
+        desc.lamp_count += (len(desc.lights), len(desc.meshes)) != before
 
 
 def _frame(ob):

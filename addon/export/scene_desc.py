@@ -68,6 +68,7 @@ class SceneDesc:
     receivers: List[ReceiverMap] = field(default_factory=list)
     warnings: List[str] = field(default_factory=list)
     defaulted_materials: List[str] = field(default_factory=list)
+    lamp_count: int = 0      # the user's lamp objects exported (area lamps become meshes)
 
     def triangle_count(self):
         return sum(len(m.triangles) for m in self.meshes)
