@@ -30,7 +30,11 @@ class BakeJob:
                                                                                settings)
         finally:
             export.cleanup(self.desc)
-        self.preview = bool(getattr(settings, "preview", True))
+        self.output = importer.OutputOptions(
+            preview=bool(getattr(settings, "preview", True)),
+            pack=bool(getattr(settings, "pack_lightmaps", False)),
+            half=getattr(settings, "exr_depth", "32") == "16",
+            codec=str(getattr(settings, "exr_codec", "ZIP")).lower())
 
     def start(self):
         self.solver.start()
@@ -53,7 +57,7 @@ class BakeJob:
         """Write the result into the Blender scene; returns the report lines."""
         result = self.solver.result()
         written, warnings = importer.import_results(self.desc, result, self.mids,
-                                                    self.chart_size, self.preview)
+                                                    self.chart_size, self.output)
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]

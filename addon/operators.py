@@ -1,7 +1,7 @@
 """radbake.bake (modal, Esc cancels) and radbake.clear."""
 import bpy
 
-from . import importer, report
+from . import importer, missing_lightmaps, report
 from .bake_job import BakeError, BakeJob
 
 POLL_SECONDS = 0.25
@@ -84,6 +84,7 @@ class RADBAKE_OT_bake(bpy.types.Operator):
         for line in lines:
             self.report({'WARNING'} if line.startswith("warning") else {'INFO'}, line)
         context.scene.radbake.last_report = "\n".join(lines)
+        missing_lightmaps.check()
         return {'FINISHED'}
 
 
@@ -96,6 +97,7 @@ class RADBAKE_OT_clear(bpy.types.Operator):
     def execute(self, context):
         counts = importer.clear_results()
         context.scene.radbake.last_report = ""
+        missing_lightmaps.check()
         self.report({'INFO'}, "RadBake: removed " + ", ".join(f"{v} {k.replace('_', ' ')}"
                                                                for k, v in counts.items()))
         return {'FINISHED'}

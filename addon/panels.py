@@ -1,7 +1,7 @@
 """Render Properties ▸ RadBake, and Light Properties ▸ RadBake (photometric file)."""
 import bpy
 
-from . import core_loader
+from . import core_loader, missing_lightmaps
 
 
 class RADBAKE_PT_render(bpy.types.Panel):
@@ -31,6 +31,15 @@ class RADBAKE_PT_render(bpy.types.Panel):
         if s.selection == 'COLLECTION':
             layout.prop(s, "collection")
         layout.prop(s, "preview")
+        col = layout.column(align=True)
+        col.prop(s, "pack_lightmaps")
+        row = col.row(align=True)
+        row.prop(s, "exr_depth", text="")
+        row.prop(s, "exr_codec", text="")
+        if not s.pack_lightmaps:
+            col.label(text="Lightmaps: " + (_folder_text() if bpy.data.filepath
+                                            else "packed (the .blend is not saved yet)"))
+        _draw_missing(layout)
         row = layout.row(align=True)
         row.enabled = ok
         row.operator("radbake.bake", icon='RENDER_STILL')
@@ -55,6 +64,23 @@ class RADBAKE_PT_light(bpy.types.Panel):
         self.layout.prop(props, "photometry_scale")
 
 
+def _folder_text():
+    from .importer import output_paths
+    return output_paths.relative_folder(bpy.data.filepath) + "/"
+
+
+def _draw_missing(layout):
+    gone = missing_lightmaps.missing()
+    if not gone:
+        return
+    box = layout.box()
+    box.alert = True
+    box.label(text=f"{len(gone)} lightmap file(s) missing: bake again or pack them",
+              icon='ERROR')
+    for name, path in gone[:4]:
+        box.label(text=f"{name}: {path}")
+
+
 def _wrap(text, width):
     words, line, out = text.split(), "", []
     for w in words:
@@ -68,4 +94,14 @@ def _wrap(text, width):
 
 CLASSES = (RADBAKE_PT_render, RADBAKE_PT_light)
 
-register, unregister = bpy.utils.register_classes_factory(CLASSES)
+_register_classes, _unregister_classes = bpy.utils.register_classes_factory(CLASSES)
+
+
+def register():
+    _register_classes()
+    missing_lightmaps.register()
+
+
+def unregister():
+    missing_lightmaps.unregister()
+    _unregister_classes()

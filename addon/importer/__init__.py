@@ -1,16 +1,49 @@
-"""Solver result -> UV layer "RadBake", image "RadBake_<object>", optional preview nodes."""
+"""Solver result -> UV layer "RadBake", image "RadBake_<object>", optional preview nodes.
+
+Three phases, so a failure leaves the scene as it was: (1) lay out and sample every object and
+write its EXR under a temporary name — nothing in Blender changes; (2) rename the files into
+place; (3) only then touch datablocks (UV layer, image, preview nodes).
+"""
 import os
 
 import bpy
 import numpy as np
 
-from . import charts, images, names, preview, uvs
+from .. import core_loader
+from . import charts, images, names, output_paths, preview, uvs
+from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
 
-def import_results(desc, result, mids, chart_size, with_preview=True):
+def import_results(desc, result, mids, chart_size, options):
     """Write the bake onto every receiver object; returns (objects written, warnings)."""
-    written, warnings = [], []
-    owners = {}
+    warnings = []
+    targets = _targets(desc, warnings)
+    staged = images.StagedFiles(core_loader.load(), bpy.data.filepath, options)
+    loop_uvs = {}
+    try:
+        metadata = _metadata(result)
+        for ob, rmap in targets:
+            lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
+                                rmap.loop_count, chart_size)
+            staged.write(ob.name, _sample(result, mids, rmap, lay),
+                         dict(metadata, **{"radbake:object": ob.name}))
+            loop_uvs[ob.name] = lay.loop_uv
+            del lay                   # one object's texel lists at a time
+        staged.commit()
+    except BaseException:
+        staged.discard()
+        raise
+    try:
+        written, orphans = _apply(targets, loop_uvs, staged, options, warnings)
+    finally:
+        staged.cleanup()
+    for path in orphans:              # files of an earlier bake that now packs
+        os.remove(path)
+    return written, warnings
+
+
+def _targets(desc, warnings):
+    out = []
     for rmap in desc.receivers:
         ob = bpy.data.objects.get(rmap.object_name)
         if ob is None or ob.type != 'MESH' or len(ob.data.loops) != rmap.loop_count:
@@ -20,13 +53,18 @@ def import_results(desc, result, mids, chart_size, with_preview=True):
         if names.UV_LAYER not in ob.data.uv_layers and len(ob.data.uv_layers) >= 8:
             warnings.append(f"{ob.name}: its mesh already has 8 UV maps, not written")
             continue
-        lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
-                            rmap.loop_count, chart_size)
-        rgba = _sample(result, mids, rmap, lay)
-        uvs.write_uv_layer(ob.data, lay.loop_uv)
-        img = images.write_image(ob.name, rgba)
-        images.store_image(img, ob.name)
-        if with_preview:
+        out.append((ob, rmap))
+    return out
+
+
+def _apply(targets, loop_uvs, staged, options, warnings):
+    written, orphans, owners = [], [], {}
+    for ob, _ in targets:
+        uvs.write_uv_layer(ob.data, loop_uvs[ob.name])
+        img, orphan = images.load_image(ob.name, staged)
+        if orphan:
+            orphans.append(orphan)
+        if options.preview:
             for slot in ob.material_slots:
                 if slot.material is None:
                     continue
@@ -39,7 +77,20 @@ def import_results(desc, result, mids, chart_size, with_preview=True):
         if len(users) > 1:   # one image node per material: it can show one object's bake
             warnings.append(f"material {mat} is shared by {', '.join(users)}: its preview "
                             f"shows {users[0]}'s bake (give each object its own material)")
-    return written, warnings
+    return written, orphans
+
+
+def _metadata(result):
+    """Header attributes of every lightmap EXR: how it was made, in which units."""
+    stats = dict(result.stats)
+    md = {"radbake:units": "lm/m2" if stats.get("units") == "photometric" else "W/m2",
+          "radbake:quantity": "radiosity (exitance)"}
+    for key in ("iterations", "shot_fraction", "stop_reason", "elements"):
+        if key in stats:
+            md[f"radbake:{key}"] = str(stats[key])
+    for key, value in (stats.get("gpu") or {}).items():
+        md[f"radbake:gpu_{key}"] = str(value)
+    return md
 
 
 def _sample(result, mids, rmap, lay):
@@ -63,8 +114,9 @@ def _sample(result, mids, rmap, lay):
 def clear_results(object_names=None):
     """Remove what RadBake made (all of it, or only for the named objects).
 
-    Only datablocks and nodes carrying RadBake's names/markers are touched, and the EXR
-    files RadBake wrote; returns a count per kind.
+    Only datablocks and nodes carrying RadBake's names/markers are touched, and only the EXR
+    files this .blend's bakes wrote inside its own output folder (output_paths.owned_file:
+    a path stored in the .blend is never followed anywhere else); returns a count per kind.
     """
     counts = {"uv_layers": 0, "images": 0, "materials": 0, "files": 0}
     wanted = None if object_names is None else set(object_names)
@@ -81,14 +133,27 @@ def clear_results(object_names=None):
         counts["uv_layers"] += uvs.remove_uv_layer(mesh)
     for mat in materials:
         counts["materials"] += preview.remove_preview(mat)
+    blend = bpy.data.filepath
     for img in [i for i in bpy.data.images if i.get(names.IMAGE_MARKER) is not None]:
         if wanted is not None and img[names.IMAGE_MARKER] not in wanted:
             continue
-        path = img.get(names.IMAGE_FILE_MARKER)
-        if path and os.path.basename(os.path.dirname(path)) == names.IMAGE_DIR \
-                and os.path.isfile(path):
+        path = images.owned_file_of(img, blend)
+        if path is not None:
             os.remove(path)
             counts["files"] += 1
         bpy.data.images.remove(img)
         counts["images"] += 1
+    _remove_empty_folder(blend)
     return counts
+
+
+def _remove_empty_folder(blend):
+    """//radbake/<blend name>/ and //radbake/ go once nothing is left in them."""
+    if not blend:
+        return
+    for path in (output_paths.folder(blend), os.path.dirname(output_paths.folder(blend))):
+        try:
+            if os.path.isdir(path) and not os.path.islink(path) and not os.listdir(path):
+                os.rmdir(path)
+        except OSError:
+            pass

@@ -72,12 +72,14 @@ def test_saved_file_writes_exr():
     bpy.ops.wm.save_as_mainfile(filepath=os.path.join(tmp, "box.blend"))
     bpy.context.scene.radbake.preset = "fast"
     expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake")
-    exr = os.path.join(tmp, "radbake", "RadBake_room.exr")
-    expect(os.path.isfile(exr), "EXR written next to the .blend")
     img = next(i for i in bpy.data.images if i.get("radbake_object") == "room")
-    expect(img.filepath == "//radbake/RadBake_room.exr" and img.packed_file is None, img.filepath)
+    expect(img.filepath.startswith("//radbake/box/RadBake_room_") and img.packed_file is None,
+           img.filepath)
+    exr = bpy.path.abspath(img.filepath)
+    expect(os.path.isfile(exr), "EXR written in //radbake/<blend name>/")
     bpy.ops.radbake.clear()
     expect(not os.path.exists(exr), "Clear Bake removed the EXR it wrote")
+    expect(not os.path.exists(os.path.join(tmp, "radbake")), "and its emptied folders")
 
 
 def test_unsaved_file_packs_images():
