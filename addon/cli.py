@@ -1,7 +1,12 @@
-"""Batch bakes: see cli_args.USAGE.  One log line per step, exit code 1 on any failure."""
+"""Batch bakes: see cli_args.USAGE.  One log line per step, exit code 1 on any failure.
+
+A file that fails is one 'FAILED: reason' line and the batch goes on with the next one.
+"""
+import contextlib
 import os
 import sys
 import time
+import traceback
 
 import bpy
 
@@ -19,29 +24,38 @@ def main(argv=None):
     """Entry point; exits Blender with status 1 when any file fails (0 otherwise)."""
     try:
         args = cli_args.parse(sys.argv if argv is None else argv)
+        files = ([bpy.data.filepath] if bpy.data.filepath else []) + list(args.blends)
+        if not files:
+            raise cli_args.CliError("no .blend file given (open one before --python-expr "
+                                    "or list them after --)")
+        targets = cli_args.plan(files, args)
     except cli_args.CliError as e:
         log(f"error: {e}\nusage: {cli_args.USAGE}")
         sys.exit(1)
     _ensure_registered()
-    bpy.context.preferences.filepaths.save_version = 0   # no .blend1 backups in batch output
-    files = ([bpy.data.filepath] if bpy.data.filepath else []) + [os.path.abspath(p)
-                                                                  for p in args.blends]
-    if not files:
-        log("error: no .blend file given (open one before --python-expr or list them after --)")
-        sys.exit(1)
-    failed = []
-    for n, path in enumerate(files, 1):
+    failed = 0
+    for n, (path, target) in enumerate(zip(map(os.path.abspath, files), targets), 1):
         tag = f"[{n}/{len(files)}] {os.path.basename(path)}"
         try:
-            if os.path.abspath(bpy.data.filepath) != os.path.abspath(path):
+            if os.path.abspath(bpy.data.filepath) != path:
                 bpy.ops.wm.open_mainfile(filepath=path)
-            _bake_file(tag, path, args, many=len(files) > 1)
-        except BakeError as e:
-            log(f"{tag}: FAILED: {e}")
-            failed.append(path)
-    log(f"done: {len(files) - len(failed)} baked, {len(failed)} failed")
+            _bake_file(tag, path, target, args, many=len(files) > 1)
+        except (BakeError, RuntimeError, OSError) as e:
+            # RuntimeError is how bpy.ops report errors (a corrupt .blend, a failed save).
+            log(f"{tag}: FAILED: {_reason(e)}")
+            failed += 1
+        except Exception as e:           # a bug: say which file, show where, go on
+            log(f"{tag}: FAILED: unexpected {type(e).__name__}: {_reason(e)}")
+            traceback.print_exc()
+            failed += 1
+    log(f"done: {len(files) - failed} baked, {failed} failed")
     if failed:
         sys.exit(1)
+
+
+def _reason(e):
+    text = " ".join(str(e).split()) or type(e).__name__
+    return text[len("Error: "):] if text.startswith("Error: ") else text
 
 
 def _ensure_registered():
@@ -53,14 +67,24 @@ def _ensure_registered():
         raise RuntimeError(f"could not enable the add-on {__package__!r}")
 
 
-def _bake_file(tag, path, args, many):
-    settings = bpy.context.scene.radbake
+def _bake_file(tag, path, target, args, many):
+    scene = bpy.context.scene
+    settings = scene.radbake
+    png = cli_args.render_path(args.render, path, many)
+    # Checks that need the open file, before the bake and before anything is saved.
+    if png and scene.camera is None:
+        raise BakeError("--render needs a camera in the scene")
+    if png and not settings.preview:
+        raise BakeError("--render shows the preview materials, but the scene's RadBake "
+                        "'Preview in Materials' is off")
     if args.preset != "scene":
         settings.preset = args.preset
     if args.time_limit is not None:
         settings.time_limit_s = args.time_limit
     if args.no_preview:
         settings.preview = False
+    if args.pack:
+        settings.pack_lightmaps = True
     log(f"{tag}: exporting")
     job = BakeJob(bpy.context, settings)
     log(f"{tag}: baking {job.desc.triangle_count()} triangles, {job.desc.lamp_count} lamps")
@@ -68,30 +92,69 @@ def _bake_file(tag, path, args, many):
     while not job.wait(args.progress_seconds):
         log(f"{tag}: {report.progress_line(job.progress())}")
     log(f"{tag}: {report.progress_line(job.progress())}")
-    if args.output:
-        os.makedirs(args.output, exist_ok=True)
-        target = os.path.join(os.path.abspath(args.output), os.path.basename(path))
-        # Save first so //radbake/ (the images' folder) is next to the output file.
-        bpy.ops.wm.save_as_mainfile(filepath=target, relative_remap=True)
-    else:
-        target = path
-    for line in job.finish():
-        log(f"{tag}: {line}")
-    bpy.ops.wm.save_mainfile(filepath=target)
+    _finish_and_save(tag, job, path, target)
     log(f"{tag}: saved {target}")
-    png = cli_args.render_path(args.render, path, many)
     if png:
         _render(tag, png)
+
+
+def _finish_and_save(tag, job, path, target):
+    """Write the bake into the scene and save it to target.
+
+    finish() writes the lightmaps relative to bpy.data.filepath, so the file is first saved
+    as the target (the images then land next to it).  If anything fails before the final
+    save, a target this run created is removed and one it overwrote is put back, so no
+    half-baked copy is left; the input is only ever written with --in-place.
+    """
+    if target == path:                       # --in-place: one save, with Blender's .blend1
+        for line in job.finish():
+            log(f"{tag}: {line}")
+        with _save_versions(max(1, _versions())):
+            bpy.ops.wm.save_mainfile(filepath=target)
+        return
+    existed = os.path.exists(target)
+    # With backups on, an existing target (an earlier bake) is kept as target.blend1.
+    with _save_versions(max(1, _versions())):
+        bpy.ops.wm.save_as_mainfile(filepath=target, relative_remap=True)
+    try:
+        for line in job.finish():
+            log(f"{tag}: {line}")
+        # This save overwrites our own unbaked copy: a backup of that would be useless and
+        # would replace the earlier bake's .blend1, so it is the one save without one.
+        with _save_versions(0):
+            bpy.ops.wm.save_mainfile(filepath=target)
+    except BaseException:
+        backup = target + "1"
+        if not existed:
+            _remove(target)
+        elif os.path.isfile(backup):
+            os.replace(backup, target)
+        raise
+
+
+def _versions():
+    return bpy.context.preferences.filepaths.save_version
+
+
+@contextlib.contextmanager
+def _save_versions(n):
+    prefs = bpy.context.preferences.filepaths
+    old = prefs.save_version
+    prefs.save_version = n
+    try:
+        yield
+    finally:
+        prefs.save_version = old
+
+
+def _remove(path):
+    with contextlib.suppress(FileNotFoundError):
+        os.remove(path)
 
 
 def _render(tag, png):
     """Camera view with the preview materials (pure emission = the bake) through Cycles."""
     scene = bpy.context.scene
-    if scene.camera is None:
-        raise BakeError("--render needs a camera in the scene")
-    if not scene.radbake.preview:
-        raise BakeError("--render shows the preview materials; do not combine with "
-                        "--no-preview")
     scene.render.engine = 'CYCLES'
     scene.cycles.samples = 16
     scene.cycles.use_denoising = False

@@ -1,11 +1,24 @@
-"""Command line of the batch bake (the arguments after Blender's "--").  bpy-free."""
+"""Command line of the batch bake (the arguments after Blender's "--") and the checks that
+can run before anything is opened or baked.  bpy-free."""
 import argparse
+import math
 import os
+import tempfile
 
 from . import presets
 
-USAGE = ('blender -b scene.blend --python-exit-code 1 --python-expr '
-         '"import radbake.cli; radbake.cli.main()" -- [options] [more.blend ...]')
+USAGE = ('blender -b [scene.blend] --python-exit-code 1 --python-expr '
+         '"import radbake.cli; radbake.cli.main()" -- [--output DIR | --in-place] '
+         '[--pack] [--preset P] [--time-limit S] [--no-preview] [--render PNG] '
+         '[--progress-seconds S] [more.blend ...]')
+
+EPILOG = ("Each input a/x.blend is saved as a/x_baked.blend (the input is never touched), as "
+          "DIR/x.blend with --output DIR, or over a/x.blend with --in-place (Blender keeps the "
+          "original as a/x.blend1).  Lightmaps go to radbake/<saved name>/ next to the saved "
+          "file, or into it with --pack.  A file that fails is reported as 'FAILED: reason' and the batch "
+          "goes on; the exit code is 1 if any failed.  Blender itself quits when the file "
+          "before --python-expr cannot be read: list every file after -- to have a corrupt "
+          "one reported and skipped.")
 
 
 class CliError(Exception):
@@ -18,23 +31,29 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser():
-    p = _Parser(prog="radbake.cli", usage=USAGE,
+    p = _Parser(prog="radbake.cli", usage=USAGE, epilog=EPILOG,
                 description="Bake every given .blend with RadBake and save the results.")
     p.add_argument("blends", nargs="*", help="more .blend files to bake after the open one")
-    p.add_argument("--output", metavar="DIR",
-                   help="save baked .blend files and images here (default: in place)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--output", metavar="DIR",
+                       help="save the baked files here under their own names "
+                            "(default: <name>_baked.blend next to each input)")
+    where.add_argument("--in-place", action="store_true",
+                       help="save over each input; Blender keeps the original as .blend1")
+    p.add_argument("--pack", action="store_true",
+                   help="pack the lightmap EXRs into the saved .blend instead of radbake/")
     p.add_argument("--preset", choices=sorted(presets.PRESETS) + ["scene"], default="scene",
                    help="quality preset (default: the scene's own RadBake settings)")
     p.add_argument("--time-limit", type=float, default=None, metavar="S",
-                   help="stop each bake after S seconds")
+                   help="stop each bake after S seconds (finite, >= 0; 0 = no limit)")
     p.add_argument("--no-preview", action="store_true",
                    help="do not add preview nodes to the materials")
     p.add_argument("--render", metavar="PNG",
                    help="render the camera view lit by the bake to this PNG "
-                        "(Cycles, preview materials); with several files, the file's name "
-                        "is appended")
-    p.add_argument("--progress-seconds", type=float, default=2.0,
-                   help="seconds between progress lines")
+                        "(Cycles, preview materials; the scene needs a camera); with several "
+                        "files, the file's name is appended")
+    p.add_argument("--progress-seconds", type=float, default=2.0, metavar="S",
+                   help="seconds between progress lines (finite, > 0; default 2)")
     return p
 
 
@@ -43,12 +62,92 @@ def parse(argv):
     if "--" in argv:
         argv = argv[argv.index("--") + 1:]
     args = parser().parse_args(argv)
-    for path in args.blends:
-        if not path.endswith(".blend"):
-            raise CliError(f"{path!r} is not a .blend file")
-        if not os.path.isfile(path):
-            raise CliError(f"{path!r} does not exist")
+    # argparse's float() takes "nan" and "inf": a NaN limit would be ignored by every
+    # comparison and job.wait(inf) never returns, so refuse them here.
+    if args.time_limit is not None and not (math.isfinite(args.time_limit)
+                                            and args.time_limit >= 0):
+        raise CliError(f"--time-limit must be a finite number of seconds >= 0, "
+                       f"not {args.time_limit}")
+    if not (math.isfinite(args.progress_seconds) and args.progress_seconds > 0):
+        raise CliError(f"--progress-seconds must be a finite number of seconds > 0, "
+                       f"not {args.progress_seconds}")
+    for path in args.blends:             # plan() checks them again with the open file
+        _check_input(os.path.abspath(path))
+    if args.render and args.no_preview:
+        raise CliError("--render shows the preview materials; do not combine it with "
+                       "--no-preview")
     return args
+
+
+def target_path(path, args):
+    """Where the baked copy of the input `path` is saved."""
+    if args.in_place:
+        return path
+    if args.output:
+        return os.path.join(os.path.abspath(args.output), os.path.basename(path))
+    root = os.path.splitext(path)[0]
+    return root + "_baked.blend"
+
+
+def plan(files, args):
+    """Check every input and output before the first bake; returns the target of each input.
+
+    Raises CliError naming the first problem found.
+    """
+    files = [os.path.abspath(f) for f in files]
+    for path in files:
+        _check_input(path)
+    targets = [target_path(p, args) for p in files]
+    _check_unique(files, targets, "saved as")
+    pngs = [render_path(args.render, p, len(files) > 1) for p in files]
+    if args.render:
+        _check_unique(files, [os.path.abspath(p) for p in pngs], "rendered to")
+    inputs = {os.path.realpath(p): p for p in files}
+    if not args.in_place:
+        for path, target in zip(files, targets):
+            clash = inputs.get(os.path.realpath(target))
+            if clash:
+                raise CliError(f"{path} would be saved over the input {clash} "
+                               f"(use --in-place to save over inputs)")
+    folders = {os.path.dirname(t) for t in targets}
+    folders |= {os.path.dirname(os.path.abspath(p)) for p in pngs if p}
+    for folder in sorted(folders):
+        _check_writable(folder)
+    return targets
+
+
+def _check_input(path):
+    if not path.endswith(".blend"):
+        raise CliError(f"{path} is not a .blend file")
+    if not os.path.exists(path):
+        raise CliError(f"{path} does not exist")
+    if not os.path.isfile(path):
+        raise CliError(f"{path} is not a regular file")
+    try:
+        with open(path, "rb") as f:
+            f.read(1)
+    except OSError as e:
+        raise CliError(f"{path} cannot be read: {e.strerror or e}") from None
+
+
+def _check_unique(files, outputs, verb):
+    seen = {}
+    for path, out in zip(files, outputs):
+        key = os.path.realpath(out)
+        if key in seen:
+            raise CliError(f"{seen[key]} and {path} would both be {verb} {out}")
+        seen[key] = path
+
+
+def _check_writable(folder):
+    """Create the folder if needed and prove a file can be made (and removed) in it."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".radbake_probe_", dir=folder)
+        os.close(fd)
+        os.remove(probe)
+    except OSError as e:
+        raise CliError(f"cannot write to {folder}: {e.strerror or e}") from None
 
 
 def render_path(template, blend_path, many):
