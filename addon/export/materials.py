@@ -1,8 +1,10 @@
 """Blender materials -> reflectance, emission, albedo texture, normal map.
 
 Read from the node tree the way Cycles would shade a Lambertian surface: the BSDF linked to
-the active Material Output.  Anything the add-on cannot read falls back to a stated default
-and the material is listed in the bake report (never guessed silently).
+the Material Output Cycles uses.  RadBake's own preview nodes are never read: a rebake reads
+the material as Cycles would render it with the preview removed.  Anything the add-on cannot
+read falls back to a stated default and the material is listed in the bake report (never
+guessed silently).
 """
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
@@ -10,6 +12,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from . import units
+from ..importer import names
 from .texture_math import srgb_to_linear
 
 DEFAULT_REFLECTANCE = (0.5, 0.5, 0.5)   # unreadable material: mid grey, listed in the report
@@ -56,7 +59,7 @@ def _read(mat):
     if not mat.use_nodes or mat.node_tree is None:
         info.reflectance = _clamp(tuple(mat.diffuse_color[:3]), info)
         return info
-    shader = _surface_node(mat.node_tree)
+    shader = _surface_node(mat)
     if shader is None:
         _fallback(info, "no shader on the Material Output")
         return info
@@ -64,17 +67,42 @@ def _read(mat):
     return info
 
 
-def _surface_node(tree):
-    outputs = [n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL']
-    active = [n for n in outputs if n.is_active_output and n.target in {'ALL', 'CYCLES'}]
-    out = (active or outputs or [None])[0]
+def _ours(node):
+    return node.name.startswith(names.NODE_PREFIX)
+
+
+def _output_node(mat):
+    """The Material Output Cycles renders with RadBake's preview taken away.
+
+    Cycles prefers an output targeting Cycles to one targeting All, and among those the
+    active one, else the first.  While the preview's output is active, the user's "active"
+    one is the output the preview remembered (mat[PREV_OUTPUT_KEY]), as Clear Bake restores.
+    """
+    outputs = [n for n in mat.node_tree.nodes if n.type == 'OUTPUT_MATERIAL' and not _ours(n)]
+    preview_active = any(n.type == 'OUTPUT_MATERIAL' and _ours(n) and n.is_active_output
+                         for n in mat.node_tree.nodes)
+    remembered = mat.get(names.PREV_OUTPUT_KEY) if preview_active else None
+
+    def active(n):
+        return n.name == remembered if preview_active else n.is_active_output
+
+    cycles = [n for n in outputs if n.target in {'ALL', 'CYCLES'}]
+    if cycles:
+        # max() keeps the first of equals: node order breaks ties as in Cycles.
+        return max(cycles, key=lambda n: (n.target == 'CYCLES', active(n)))
+    return outputs[0] if outputs else None
+
+
+def _surface_node(mat):
+    out = _output_node(mat)
     if out is None or not out.inputs['Surface'].is_linked:
         return None
     return _follow(out.inputs['Surface'])
 
 
 def _follow(socket):
-    """The node feeding a socket, through reroutes; None when unlinked."""
+    """The node feeding a socket, through reroutes; None when unlinked or fed by one of
+    RadBake's own nodes (the bake must never read its own result back)."""
     if not socket.is_linked:
         return None
     node = socket.links[0].from_node
@@ -82,7 +110,7 @@ def _follow(socket):
         if not node.inputs[0].is_linked:
             return None
         node = node.inputs[0].links[0].from_node
-    return node
+    return None if _ours(node) else node
 
 
 def _read_shader(node, info, weight):
