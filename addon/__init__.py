@@ -11,9 +11,9 @@ bl_info = {
     "category": "Render",
 }
 
-from . import operators, panels, properties  # noqa: E402  (bl_info must come first)
+from . import operators, panel_object, panels, properties  # noqa: E402  (bl_info first)
 
-_MODULES = (properties, operators, panels)
+_MODULES = (properties, operators, panels, panel_object)
 
 
 def register():

@@ -1,22 +1,28 @@
 """Blender scene -> SceneDesc.  The only module the operators call for export."""
 import shutil
 
-from . import lights, meshes
+from . import lights, meshes, objects
 from .scene_desc import ExportError, SceneDesc, to_core  # noqa: F401  (re-exported)
 
 
 def export_scene(context, settings):
-    """Read the chosen objects and every visible lamp; raises ExportError if nothing to bake.
+    """Everything a render includes lights and shadows the bake; the chosen objects receive
+    it (objects.py decides both).  Raises ExportError if nothing to bake.
 
     Reads only: the Blender scene is never changed here (evaluated meshes are temporary).
     """
     desc = SceneDesc()
     desc.temp_dir = lights.make_temp_dir()
     try:
-        meshes.export_meshes(context, meshes.candidate_objects(context, settings), desc)
+        lamps = []
+        for item in objects.transport(context, settings, desc):
+            if item.ob.type == 'LIGHT':
+                lamps.append(item)        # the original lamp and a matrix: safe to keep
+            else:
+                meshes.export_surface(item, desc)
         if not desc.receivers:
             raise ExportError("nothing to bake: no visible mesh objects were chosen")
-        lights.export_lights(lights.candidate_lights(context), desc, desc.temp_dir)
+        lights.export_lights(lamps, desc, desc.temp_dir)
         if not desc.has_emitters():
             raise ExportError("nothing to bake: the scene has no lamps and no emissive "
                               "materials")

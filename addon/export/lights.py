@@ -5,32 +5,32 @@ import tempfile
 import bpy
 import numpy as np
 
-from . import area_shapes, units
+from . import area_shapes, objects, units
 from .scene_desc import ExportError, LightDesc, MeshDesc
 
 
 def candidate_lights(context):
-    return [o for o in context.view_layer.objects
-            if o.type == 'LIGHT' and o.visible_get() and not o.hide_render]
+    """Every lamp a render would light with, hidden in the viewport or instanced too
+    (objects.Item: the original lamp object and its world matrix)."""
+    return objects.lamps(context)
 
 
-def export_lights(objects, desc, temp_dir):
-    for ob in objects:
+def export_lights(items, desc, temp_dir):
+    for item in items:
         before = (len(desc.lights), len(desc.meshes))
-        _export_one(ob, desc, temp_dir)
+        _export_one(item.ob, item.matrix, desc, temp_dir)
         desc.lamp_count += (len(desc.lights), len(desc.meshes)) != before
 
 
-def _frame(ob):
+def _frame(m):
     """Position, nadir (-Z), C0 (+X), C90 (+Y) of a lamp in world space, unit vectors."""
-    m = np.array(ob.matrix_world, dtype=np.float64)
     axes = [m[:3, i] / max(np.linalg.norm(m[:3, i]), 1e-20) for i in range(3)]
     return tuple(m[:3, 3]), -axes[2], axes[0], axes[1]
 
 
-def _export_one(ob, desc, temp_dir):
+def _export_one(ob, m, desc, temp_dir):
     lamp = ob.data
-    pos, nadir, c0, c90 = _frame(ob)
+    pos, nadir, c0, c90 = _frame(m)
     colour = tuple(lamp.color)
     path = photometry_path(ob, temp_dir)
     if path:
@@ -53,14 +53,13 @@ def _export_one(ob, desc, temp_dir):
         desc.lights.append(LightDesc(kind="sun", name=ob.name, direction=tuple(nadir),
                                      value=units.sun_irradiance(lamp.energy, colour)))
     elif lamp.type == 'AREA':
-        desc.meshes.append(_area_mesh(ob, lamp, colour))
+        desc.meshes.append(_area_mesh(ob, m, lamp, colour))
     else:
         desc.warnings.append(f"lamp {ob.name}: type {lamp.type} is not supported, skipped")
 
 
-def _area_mesh(ob, lamp, colour):
+def _area_mesh(ob, m, lamp, colour):
     p, tris, _ = area_shapes.shape_triangles(lamp.shape, lamp.size, lamp.size_y)
-    m = np.array(ob.matrix_world, dtype=np.float64)
     world = p @ m[:3, :3].T + m[:3, 3]
     if np.linalg.det(m[:3, :3]) < 0.0:
         tris = tris[:, [0, 2, 1]]

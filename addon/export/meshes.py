@@ -1,36 +1,31 @@
-"""Blender mesh objects -> MeshDesc (world space, loop triangles, per-corner normals).
+"""Surfaces in the light transport -> MeshDesc (world space, loop triangles, corner normals).
 
-Each object is split by material slot, so every core mesh has one material (one albedo
-texture, one normal map).  The ReceiverMap keeps the loop of every exported corner so the
-importer can write the result back onto the object's own mesh.
+Each surface is split by material slot, so every core mesh has one material (one albedo
+texture, one normal map).  A bake target also gets a ReceiverMap, which keeps the loop of
+every exported corner so the importer can write the result back onto the object's own mesh;
+everything else (instances, objects that are not targets) only casts shadows and bounces
+light.  Which objects these are is objects.py's decision.
 """
 import numpy as np
 
 from . import materials
+from ..importer import names
 from .scene_desc import MeshDesc, ReceiverMap
 
 
-def candidate_objects(context, settings):
-    """Objects the user chose to bake (default: every visible, renderable mesh)."""
-    scene_objects = context.view_layer.objects
-    if settings.selection == 'SELECTED':
-        obs = [o for o in scene_objects if o.select_get()]
-    elif settings.selection == 'COLLECTION' and settings.collection is not None:
-        obs = list(settings.collection.all_objects)
-    else:
-        obs = list(scene_objects)
-    return [o for o in obs if o.type == 'MESH' and o.visible_get() and not o.hide_render]
-
-
-def export_meshes(context, objects, desc):
-    depsgraph = context.evaluated_depsgraph_get()
-    for ob in objects:
-        ob_eval = ob.evaluated_get(depsgraph)
-        me = ob_eval.to_mesh()
-        try:
-            _export_one(ob, ob_eval, me, desc)
-        finally:
-            ob_eval.to_mesh_clear()
+def export_surface(item, desc):
+    """Add one objects.Item's surface to desc (temporary evaluated mesh, cleared after)."""
+    me = item.ob_eval.to_mesh()
+    if me is None:
+        return
+    try:
+        exported = _export_one(item, me, desc)
+    finally:
+        item.ob_eval.to_mesh_clear()
+    if exported and item.instance:
+        desc.instance_count += 1
+    elif exported and not item.target:
+        desc.transport_only.append(item.name)
 
 
 def _corner_normals(me):
@@ -61,7 +56,10 @@ def _loop_triangles(me):
 def _uv_per_loop(me, uv_name):
     layer = me.uv_layers.get(uv_name) if uv_name else None
     if layer is None:
-        layer = next((l for l in me.uv_layers if l.active_render), None)
+        # Never RadBake's own layer: a mesh without UVs gets it as its render layer, and a
+        # rebake must read the scene as the first bake did.
+        layer = next((l for l in me.uv_layers if l.active_render
+                      and l.name != names.UV_LAYER), None)
     if layer is None:
         return None, None
     uv = np.empty(len(me.loops) * 2, dtype=np.float32)
@@ -83,14 +81,16 @@ def _tangents_per_loop(me, uv_name, mat3, flip):
     return np.concatenate([t, s[:, None]], axis=1)
 
 
-def _export_one(ob, ob_eval, me, desc):
+def _export_one(item, me, desc):
+    """Returns whether the surface had triangles."""
+    ob = item.ob
     tri_loops, tri_verts, tri_polys, tri_mats = _loop_triangles(me)
     if len(tri_loops) == 0:
-        return
-    m = np.array(ob_eval.matrix_world, dtype=np.float64)
+        return False
+    m = item.matrix
     mat3, offset = m[:3, :3], m[:3, 3]
     flip = np.linalg.det(mat3) < 0.0
-    layout_loops, layout_corners = tri_loops, _mesh_corners(ob.data, tri_verts)
+    layout_loops, layout_verts = tri_loops, tri_verts
     if flip:
         # Negative scale mirrors the winding; swap corners so the front side stays front.
         tri_loops, tri_verts = tri_loops[:, [0, 2, 1]], tri_verts[:, [0, 2, 1]]
@@ -101,23 +101,29 @@ def _export_one(ob, ob_eval, me, desc):
     normals = _corner_normals(me) @ normal_mat.T
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-20)
 
-    receiver = _receiver_topology_ok(ob, me, desc)
-    rmap = ReceiverMap(object_name=ob.name, loop_count=len(me.loops), tri_loops=layout_loops,
-                       tri_polys=tri_polys, tri_corners=layout_corners,
-                       tri_part=np.zeros(len(tri_loops), dtype=np.int64),
-                       tri_local=np.zeros(len(tri_loops), dtype=np.int64), flipped=bool(flip))
-    slots = [s.material for s in ob_eval.material_slots]
+    rmap = None
+    if item.target and _receiver_topology_ok(ob, me, desc):
+        rmap = ReceiverMap(object_name=ob.name, loop_count=len(me.loops),
+                           tri_loops=layout_loops, tri_polys=tri_polys,
+                           tri_corners=_mesh_corners(ob.data, layout_verts),
+                           tri_part=np.zeros(len(tri_loops), dtype=np.int64),
+                           tri_local=np.zeros(len(tri_loops), dtype=np.int64),
+                           flipped=bool(flip))
+    slots = [s.material for s in item.ob_eval.material_slots]
     for part_no, slot in enumerate(np.unique(tri_mats)):
         sel = np.nonzero(tri_mats == slot)[0]
         mat = slots[slot] if 0 <= slot < len(slots) else None
         info = materials.read_material(mat, desc)
-        md = _mesh_part(ob, me, info, sel, tri_loops, tri_verts, world, normals, mat3, flip)
-        rmap.tri_part[sel] = part_no
-        rmap.tri_local[sel] = np.arange(len(sel))
-        rmap.parts.append(len(desc.meshes))
+        md = _mesh_part(item.name, me, info, sel, tri_loops, tri_verts, world, normals,
+                        mat3, flip)
+        if rmap is not None:
+            rmap.tri_part[sel] = part_no
+            rmap.tri_local[sel] = np.arange(len(sel))
+            rmap.parts.append(len(desc.meshes))
         desc.meshes.append(md)
-    if receiver:
+    if rmap is not None:
         desc.receivers.append(rmap)
+    return True
 
 
 def _mesh_corners(mesh, tri_verts):
@@ -139,10 +145,10 @@ def _receiver_topology_ok(ob, me, desc):
     return False
 
 
-def _mesh_part(ob, me, info, sel, tri_loops, tri_verts, world, normals, mat3, flip):
+def _mesh_part(label, me, info, sel, tri_loops, tri_verts, world, normals, mat3, flip):
     loops = tri_loops[sel]
     used, inverse = np.unique(tri_verts[sel], return_inverse=True)
-    md = MeshDesc(name=f"{ob.name}/{info.name}", positions=world[used],
+    md = MeshDesc(name=f"{label}/{info.name}", positions=world[used],
                   triangles=inverse.reshape(-1, 3).astype(np.int32),
                   reflectance=info.reflectance, emission=info.emission,
                   normals=normals[loops])

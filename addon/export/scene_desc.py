@@ -69,6 +69,10 @@ class SceneDesc:
     warnings: List[str] = field(default_factory=list)
     defaulted_materials: List[str] = field(default_factory=list)
     lamp_count: int = 0      # the user's lamp objects exported (area lamps become meshes)
+    # In the light transport without a lightmap: instances (collection, geometry-nodes,
+    # particle), and the names of objects that are not bake targets.
+    instance_count: int = 0
+    transport_only: List[str] = field(default_factory=list)
 
     def triangle_count(self):
         return sum(len(m.triangles) for m in self.meshes)

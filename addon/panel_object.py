@@ -1,0 +1,28 @@
+"""Object Properties ▸ RadBake: the two roles an object can have in a bake."""
+import bpy
+
+
+class RADBAKE_PT_object(bpy.types.Panel):
+    bl_label = "RadBake"
+    bl_space_type = 'PROPERTIES'
+    bl_region_type = 'WINDOW'
+    bl_context = "object"
+
+    @classmethod
+    def poll(cls, context):
+        ob = context.object
+        return ob is not None and ob.type == 'MESH'
+
+    def draw(self, context):
+        props = context.object.radbake
+        col = self.layout.column()
+        col.prop(props, "light_transport")
+        row = col.row()
+        # An object RadBake ignores cannot receive a lightmap either.
+        row.active = props.light_transport
+        row.prop(props, "bake_target")
+
+
+CLASSES = (RADBAKE_PT_object,)
+
+register, unregister = bpy.utils.register_classes_factory(CLASSES)
