@@ -62,6 +62,9 @@ class BakeJob:
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
         lines += [f"warning: {w}" for w in self.desc.warnings + warnings]
+        if self.desc.instance_count:
+            lines.append(f"{self.desc.instance_count} instance(s) cast shadows and bounce "
+                         f"light (instances receive no lightmap)")
         if self.desc.defaulted_materials:
             lines.append("materials read with the default reflectance: "
                          + ", ".join(self.desc.defaulted_materials))

@@ -92,8 +92,11 @@ def photometry_path(ob, temp_dir):
     if node.mode == 'INTERNAL':
         if node.ies is None:
             raise ExportError(f"lamp {ob.name}: its IES Texture node has no text block")
-        path = os.path.join(temp_dir, f"{_safe(ob.name)}.ies")
-        with open(path, "w", encoding="utf-8") as f:
+        # A file of its own per lamp: names like "a/b" and "a?b" are one name once made
+        # file-safe, and must not read each other's distribution.
+        fd, path = tempfile.mkstemp(dir=temp_dir, prefix=_safe(ob.name)[:40] + "_",
+                                    suffix=".ies")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(node.ies.as_string())
         return path
     path = bpy.path.abspath(node.filepath)

@@ -111,6 +111,33 @@ def test_unreadable_material_defaults_and_clamp():
     expect(any("clamped" in x for x in desc.warnings), "clamp warned")
 
 
+def test_internal_ies_texts_never_share_a_file():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    harness.addon()
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    texts = {}
+    for i, name in enumerate(("a/b", "a?b", "a_b")):
+        lamp = bpy.data.objects.new(name, bpy.data.lights.new(name, 'POINT'))
+        lamp.location = (i, 0.0, 1.0)
+        lamp.data.use_nodes = True
+        node = lamp.data.node_tree.nodes.new("ShaderNodeTexIES")
+        node.mode = 'INTERNAL'
+        node.ies = bpy.data.texts.new(f"ies{i}")
+        node.ies.write(f"IESNA:LM-63-2002\n[TEST] lamp {i}\n")
+        texts[name] = node.ies.as_string()
+        bpy.context.scene.collection.objects.link(lamp)
+    desc = export.export_scene(bpy.context, bpy.context.scene.radbake)
+    try:
+        paths = {l.name: l.photometry_path for l in desc.lights}
+        expect(len(set(paths.values())) == 3, f"shared files: {paths}")
+        for name, path in paths.items():
+            with open(path, encoding="utf-8") as f:
+                expect(f.read() == texts[name], f"{name} reads another lamp's IES text")
+    finally:
+        export.cleanup(desc)
+    expect(not any(os.path.exists(p) for p in paths.values()), "temporary IES files removed")
+
+
 def test_nothing_to_bake_and_missing_file():
     bpy.ops.wm.read_factory_settings(use_empty=True)
     harness.addon()
