@@ -4,9 +4,9 @@
 layout(local_size_x = 1024) in;
 layout(std430, binding = 5) readonly buffer TriPower { vec4 tri_power[]; };
 layout(std430, binding = 6) writeonly buffer Selection {
-    vec4 sel_total;       // unshot power rgb, luminance
+    vec4 sel_total;       // unshot power rgb, capture-weighted luminance
     ivec4 sel_best;       // triangle index (-1 if none), unused
-    vec4 sel_best_power;  // rgb, luminance
+    vec4 sel_best_power;  // rgb, capture-weighted luminance
 };
 uniform int u_tri_count;
 shared vec4 s_total[1024];

@@ -1,11 +1,13 @@
 #version 450 core
 // Shooter selection, first reduction (paper 3): residual power of every triangle =
-// occupied-only average residual luminance x triangle area = sum of residual x element area.
+// occupied-only average residual luminance x triangle area = sum of residual x element area,
+// weighed by the share of it that will land on the scene (capture_store.comp).
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
+layout(std430, binding = 24) readonly buffer Capture { float capture[]; };
 uniform int u_tri_count;
 shared vec3 s_sum[64];
 void main() {
@@ -24,5 +26,7 @@ void main() {
         if (lid < s) s_sum[lid] += s_sum[lid + s];
         barrier();
     }
-    if (lid == 0u) tri_power[tri] = vec4(s_sum[0], luminance(s_sum[0]));
+    // rgb: the unshot power (convergence, ambient term); w: its luminance weighed by the
+    // capture, which the arg-max ranks by.
+    if (lid == 0u) tri_power[tri] = vec4(s_sum[0], luminance(s_sum[0]) * capture[tri]);
 }

@@ -34,6 +34,7 @@ struct Stats {
     size_t cluster_shots = 0;      // iterations that shot a whole cluster
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)
+    int sun_map_resolution = 0;    // edge of the parallel lights' orthographic map (0: none)
     double coarse_updates = 0.0;   // coarse receivers gathered (beside element_updates)
     std::map<std::string, double> phase_s;  // GPU seconds per solver phase (map, gather, ...)
     double emitted_power = 0.0;    // luminance-weighted W (or lm): the emitters' power

@@ -145,6 +145,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
+    m_capture_store = make_program({"capture_store.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
@@ -158,8 +159,9 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     build_receiver_buffers();
     // After the coarse receivers: their build's temporaries never coexist with these.
     upload_solve_buffers({});
+    seed_capture();
     select();
-    m_emitted += m_selection.total.w;  // the meshes' emitted power: nothing is shot yet
+    m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_elem_count;
@@ -188,6 +190,9 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
         m_irradiance = upload_vector(irradiance);
     }
     m_tri_power = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(glm::vec4)), nullptr);
+    m_capture = make_buffer(GLsizeiptr(std::max<size_t>(t, 1) * sizeof(float)), nullptr);
+    const float whole = 1.0f;  // unknown until the triangle shoots: all of it may land
+    glClearNamedBufferData(m_capture.id(), GL_R32F, GL_RED, GL_FLOAT, &whole);
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
     size_t blocks = 1;
     for (size_t i = 0; i < t; ++i) {
@@ -218,6 +223,7 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 24, m_capture.id());
     m_timers.begin(Phase::Select);
     // Small tiles: one invocation per triangle; large ones: one workgroup per triangle.
     const bool per_thread = m_elem_count <= size_t(k_thread_select_elements) * size_t(t);
@@ -254,13 +260,31 @@ void Engine::select() {
     check_gl("shooter selection");
 }
 
+// A parallel light's orthographic map spans the whole scene, so at the hemisphere maps'
+// resolution one of its texels can be many elements wide (a 40 m open scene at 512: 11 cm
+// against 4-8 cm texels), and the outline of every sun patch through a window moves by it
+// (+5.5% mean irradiance on a house's floor). Its texel follows the elements' size instead:
+// the sun is shot once, so the larger map costs one render.
+VisibilityPass& Engine::sun_pass() {
+    if (!m_sun_visibility) {
+        const double element = m_elem_count > 0 ? std::sqrt(m_set.total_area / double(m_elem_count)) : 1.0;
+        const double wanted = double(far_distance()) / std::max(element, 1e-9);
+        int res = m_settings.visibility_resolution;
+        while (res < k_max_sun_resolution && double(res) < wanted) res *= 2;
+        m_sun_visibility = std::make_unique<VisibilityPass>(res);
+        m_stats.sun_map_resolution = res;
+    }
+    return *m_sun_visibility;
+}
+
 bool Engine::has_work() const {
     return m_next_emitter < m_emitters.size() || (m_selection.best >= 0 && m_selection.best_power.w > 0.0f);
 }
 
 double Engine::convergence() const {
     if (m_emitted <= 0.0) return 1.0;
-    double unshot = std::max(0.0, double(m_selection.total.w)) + m_emitter_unshot;
+    // All unshot power, wherever it would go (.w is the capture-weighted rank sum).
+    double unshot = std::max(0.0, double(luminance(glm::vec3(m_selection.total)))) + m_emitter_unshot;
     return std::clamp(1.0 - unshot / m_emitted, 0.0, 1.0);
 }
 
@@ -273,6 +297,7 @@ void Engine::iterate() {
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
             shoot_emitter(e);
+            m_sun_visibility.reset();  // its map is large; another sun makes its own
             m_emitted += arrived_power() - before - e.power;  // replace the bound by what arrived
         } else {
             shoot_emitter(e);
@@ -343,7 +368,8 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
         set_uniform(m_gather, "u_skip_cluster", -1);
     }
     m_timers.begin(Phase::Map);
-    m_visibility->render(view, m_tris.id(), int(m_set.tris.size()));
+    VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass() : *m_visibility;
+    pass.render(view, m_tris.id(), int(m_set.tris.size()));
     m_timers.begin(Phase::Gather);
     glUseProgram(m_gather.id());
     set_uniform(m_gather, "u_elem_count", int(m_elem_count));
@@ -353,12 +379,12 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     set_uniform(m_gather, "u_frame_t", view.frame_t);
     set_uniform(m_gather, "u_near_far", view.near_far);
     set_uniform(m_gather, "u_ortho_scale", view.ortho_scale);
-    set_uniform(m_gather, "u_vis_res", m_visibility->resolution());
+    set_uniform(m_gather, "u_vis_res", pass.resolution());
     set_uniform(m_gather, "u_depth_tol", float(m_settings.depth_tolerance));
     set_uniform(m_gather, "u_neighbours", m_settings.neighbour_check ? 1 : 0);
     set_uniform(m_gather, "u_depth", 0);
     set_uniform(m_gather, "u_ldt", 1);
-    glBindTextureUnit(0, m_visibility->depth_texture());
+    glBindTextureUnit(0, pass.depth_texture());
     for (int b = 0; b <= 4; ++b) {
         GLuint ids[] = {m_tris.id(), m_elems.id(), m_radiosity.id(), m_residual.id(), m_irradiance.id()};
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, ids[b]);
@@ -529,6 +555,7 @@ void Engine::shoot_triangle(int tri) {
         shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
         gather_common(view, tri, &shot);
         if (m_normalise) normalise_and_apply(s);
+        record_capture(tri, -1, m_normalise);
         shot_done();
     }
 }
@@ -663,6 +690,7 @@ void Engine::rebuild_atlas() {
     upload_elements();
     build_cluster_buffers();
     build_receiver_buffers();
+    seed_capture();  // new triangles: their shares are not measured yet
     select();
 }
 

@@ -83,6 +83,10 @@ private:
     void rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
     void normalise_and_apply(const ShooterElement& s);
+    // engine_capture.cpp: the covered share of the last shot's map becomes the shooter's
+    // capture (tri >= 0, or every member of cluster >= 0); `summed`: shot_sum/shot_scale ran.
+    void record_capture(int tri, int cluster, bool summed);
+    void seed_capture();  // the clusters' ray-cast prior (atlas/capture_prior.h), before any shot
     void select();
     void select_clusters();           // engine_clusters.cpp: cluster sums and arg-max
     void build_cluster_buffers();     // after every (re)build of the element set
@@ -128,6 +132,9 @@ private:
     Buffer m_shot_ff, m_partials;
     Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
     std::unique_ptr<VisibilityPass> m_visibility;
+    std::unique_ptr<VisibilityPass> m_sun_visibility;  // sun_pass(): while a parallel light shoots
+    VisibilityPass& sun_pass();
+    static constexpr int k_max_sun_resolution = 4096;  // 84 MB of depth + coverage at most
     bool m_use_clusters = false;  // the planner's shooter_clusters decision
     ClusterSet m_clusters;
     Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
@@ -136,8 +143,10 @@ private:
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
+    Program m_capture_store;
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
     Buffer m_shot_scale_buf, m_probe;
+    Buffer m_capture;  // float per triangle: share of its reflected light that lands (1 until shot)
     PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level

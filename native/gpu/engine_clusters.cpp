@@ -96,6 +96,7 @@ void Engine::shoot_cluster(int cluster) {
     begin_shots(1);
     gather_common(view, -1, &shot);
     normalise_and_apply(s);
+    record_capture(-1, cluster, true);
     shot_done();
 }
 

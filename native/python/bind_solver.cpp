@@ -33,6 +33,7 @@ py::dict stats_dict(const Stats& s) {
     d["unshot_power"] = s.unshot_power;
     d["absorbed_power"] = s.absorbed_power;
     d["arrived_power"] = s.arrived_power;
+    d["sun_map_resolution"] = s.sun_map_resolution;
     d["ambient"] = py::make_tuple(s.ambient.x, s.ambient.y, s.ambient.z);
     d["units"] = s.units;
     d["estimated_error"] = s.estimated_error;
