@@ -7,7 +7,8 @@ counts.  For every scene and count this bakes Cycles' DIFFUSE pass (Direct + Ind
 Color) on the "RadBake" UV layer at the atlas resolution, times bpy.ops.object.bake, and
 writes the irradiance E = pi V (addon/export/units.py) at the sample points, interpolated
 bilinearly from baked texels only.  Units: RadBake exitance M -> emission strength M/pi;
-point light intensity I (W/sr) -> Blender power 4 pi I.
+point light intensity I (W/sr) -> Blender power 4 pi I; sun (optional "sun_lights":
+direction of travel, irradiance W/m²) -> sun strength = irradiance, angle 0.
 """
 import json
 import math
@@ -145,6 +146,17 @@ def bake_scene(sc):
         data.shadow_soft_size = 0.0
         ob = bpy.data.objects.new(f"point{i}", data)
         ob.location = lamp["position"]
+        scene.collection.objects.link(ob)
+    for i, sun in enumerate(sc.get("sun_lights", [])):
+        # Blender's sun shines along its local -Z; strength is the irradiance (W/m²) on a
+        # surface facing it (units.sun_irradiance); angle 0: a hard shadow like RadBake's.
+        from mathutils import Vector
+        data = bpy.data.lights.new(f"sun{i}", 'SUN')
+        data.energy = sun["irradiance"]
+        data.angle = 0.0
+        ob = bpy.data.objects.new(f"sun{i}", data)
+        ob.rotation_euler = Vector((0.0, 0.0, -1.0)).rotation_difference(
+            Vector(sun["direction"])).to_euler()
         scene.collection.objects.link(ob)
     h, w = sc["page"]
     img = bpy.data.images.new("target", w, h, alpha=True, float_buffer=True)

@@ -1,0 +1,113 @@
+"""Open, sun-lit scene (issue 10, goal 1): shot fraction and interior brightness against
+Cycles, over time, at several sizes. Not a test.
+
+    PYTHONPATH=build/python /usr/bin/python3 tests/bench/bench_open.py [--densities 1.6,3.5,7]
+
+Scene: open_scene.py (a house on a 40 m ground under a low sun, ~4100 density² triangles,
+the same geometry at every density). Reference: Cycles (Blender's, CPU) baking the DIFFUSE
+pass (direct + indirect, 64 diffuse bounces, world black) on the interior floor and ceiling,
+once (the geometry, so the truth, is the same for every density). RadBake runs with the
+scaling bench's settings (tile 8, shoot level 3, ambient off: the ambient term assumes a
+closed scene), stepping the solver and sampling the same points after 1, 2, 3, 5, ...
+iterations. Writes results/open.{md,json}.
+"""
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+RESULTS = os.path.join(HERE, "results")
+sys.path.insert(0, HERE)
+import open_scene as osc  # noqa: E402
+import radbake_core as rb  # noqa: E402
+
+LUM = np.array([0.3, 0.59, 0.11])
+SETTINGS = dict(tile_size=8, shoot_level=3, ambient=False, target_convergence=0.999, max_iterations=1000000)
+
+
+def cycles_truth(samples=64):
+    ms = osc.meshes(1.6)
+    tri, bary, _ = osc.sample_points(ms[0])
+    uvs = osc.interior_uvs(ms[0])
+    meshes = [dict(name=m["name"], positions=m["P"].tolist(), triangles=m["T"].tolist(), rho=m["rho"].tolist(),
+                   emission=np.zeros((len(m["T"]), 3)).tolist(), uvs=uvs.tolist() if i == 0 else None)
+              for i, m in enumerate(ms)]
+    spec = {"scenes": [dict(name="open", bounces=64, samples=[samples], tile=256, page=[256, 512],
+                            uvs_receiver=uvs.tolist(), sample_tri=tri.tolist(), sample_bary=bary.tolist(),
+                            meshes=meshes, point_lights=[],
+                            sun_lights=[dict(direction=osc.SUN_DIR.tolist(), irradiance=osc.SUN_IRRADIANCE)])]}
+    spec_path, out_path = "/tmp/radbake_open_spec.json", "/tmp/radbake_open_cycles.json"
+    with open(spec_path, "w") as f:
+        json.dump(spec, f)
+    subprocess.run(["blender", "-b", "--factory-startup", "--python", os.path.join(HERE, "cycles_bake.py"), "--",
+                    spec_path, out_path], check=True, capture_output=True)
+    with open(out_path) as f:
+        out = json.load(f)["open"][0]
+    return np.asarray(out["irradiance"]) @ LUM, out["seconds"]
+
+
+def run(density, truth, cap_s):
+    ms = osc.meshes(density)
+    tri, bary, ceiling = osc.sample_points(ms[0])
+    t0 = time.perf_counter()
+    solver = rb.Solver(osc.add_to(rb, ms), rb.Settings(**SETTINGS))
+    curve, step, paused = [], 1, 0.0
+    while True:
+        more = solver.step(step)
+        p0 = time.perf_counter()
+        r = solver.snapshot()
+        e = r.sample_irradiance(0, tri, bary) @ LUM
+        paused += time.perf_counter() - p0
+        wall = time.perf_counter() - t0 - paused
+        curve.append(dict(t=wall, it=r.stats["iterations"], conv=r.stats["shot_fraction"],
+                          floor=float(e[~ceiling].mean() / truth[~ceiling].mean() - 1.0),
+                          ceiling=float(e[ceiling].mean() / truth[ceiling].mean() - 1.0)))
+        if not more or wall > cap_s:
+            break
+        step = max(step + 1, int(step * 1.4))
+    return dict(density=density, triangles=r.stats["triangles"], elements=r.stats["elements"],
+                clusters=r.stats["clusters"], sun_map=r.stats["sun_map_resolution"], curve=curve)
+
+
+def at(curve, conv):
+    return next((c for c in curve if c["conv"] >= conv), None)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--densities", default="1.6,3.5,7")
+    ap.add_argument("--cap", type=float, default=300.0)
+    args = ap.parse_args()
+    truth, cycles_s = cycles_truth()
+    runs = [run(float(d), truth, args.cap) for d in args.densities.split(",")]
+    gpu = rb.gpu_info()
+    lines = ["# Open sun-lit scene: interior against Cycles (bench_open.py)", "",
+             f"Device: {gpu.get('renderer', '?')} ({gpu.get('version', '?')}), {platform.node()}, "
+             f"load {os.getloadavg()[0]:.2f} at the end. Cycles (CPU, 64 samples, 64 bounces): {cycles_s:.1f} s; "
+             f"interior means floor {truth[:: 2].mean():.2f}, ceiling {truth[1:: 2].mean():.2f} W/m².", "",
+             "| triangles | clusters | sun map | first snapshot at >= 95% shot | floor / ceiling there | "
+             "at the end (shot, time) | floor / ceiling at the end |", "|---|---|---|---|---|---|---|"]
+    for r in runs:
+        c95, end = at(r["curve"], 0.95), r["curve"][-1]
+        t95 = f"{c95['t']:.1f} s ({100 * c95['conv']:.1f}%)" if c95 else "not reached"
+        f95 = f"{100 * c95['floor']:+.1f}% / {100 * c95['ceiling']:+.1f}%" if c95 else "-"
+        lines.append(f"| {r['triangles']} | {r['clusters']} | {r['sun_map']} | {t95} | {f95} | "
+                     f"{100 * end['conv']:.2f}%, {end['t']:.1f} s | "
+                     f"{100 * end['floor']:+.1f}% / {100 * end['ceiling']:+.1f}% |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    os.makedirs(RESULTS, exist_ok=True)
+    with open(os.path.join(RESULTS, "open.md"), "w") as f:
+        f.write(text)
+    with open(os.path.join(RESULTS, "open.json"), "w") as f:
+        json.dump(dict(runs=runs, cycles_s=cycles_s, gpu=gpu), f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
