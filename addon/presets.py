@@ -6,7 +6,10 @@ triangle too, for previews and tests on software OpenGL.
 """
 
 PRESETS = {
-    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=400),
+    # "fast" keeps the grid's shooter clusters unsplit (Settings.cluster_splits): several
+    # times fewer shots on large scenes, light near big clusters a few per cent off.
+    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=400,
+                     cluster_splits=0),
     "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=5000),
     # "high" also refines tiles at shadow boundaries (paper 4), one level.
     "high":     dict(tile_size=64, shoot_level=4, target_convergence=0.995,

@@ -16,6 +16,7 @@ shared vec4 s_a[256];
 shared vec4 s_b[256];
 shared vec4 s_c[256];
 shared float s_d[256];
+shared float s_e[256];
 shared int s_i[256];
 void reduce_sums(uint lid) {
     for (uint s = 128u; s > 0u; s >>= 1u) {
@@ -31,6 +32,7 @@ void main() {
     uint lid = gl_LocalInvocationID.x;
     ivec4 r = cluster_ranges[u_cluster];
     vec4 pos = vec4(0.0), nrm = vec4(0.0), pw = vec4(0.0);  // pw.w: total area
+    float sq = 0.0;  // Σ B_i² A_i (luminance): the area the power is spread over, below
     for (int k = 0; k < r.y; ++k) {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
         for (int i = int(lid); i < info.y; i += 256) {
@@ -41,13 +43,20 @@ void main() {
             pos += vec4(el.pos_area.xyz * w, w);
             nrm += vec4(el.normal.xyz * w, 1.0);
             pw += vec4(p, el.pos_area.w);
+            float b = luminance(residual[e].rgb);
+            sq += b * b * el.pos_area.w;
         }
     }
+    s_e[lid] = sq;
     s_a[lid] = pos;
     s_b[lid] = nrm;
     s_c[lid] = pw;
     barrier();
     reduce_sums(lid);
+    for (uint s = 128u; s > 0u; s >>= 1u) {
+        if (lid < s) s_e[lid] += s_e[lid + s];
+        barrier();
+    }
     vec3 centre = s_a[0].w > 0.0 ? s_a[0].xyz / s_a[0].w : vec3(0.0);
     float best = 3.0e38;
     int index = -1;
@@ -74,7 +83,13 @@ void main() {
     if (lid == 0u) {
         Shooter sh;
         float len = length(s_b[0].xyz);
-        sh.pos_area = s_i[0] >= 0 ? vec4(elems[s_i[0]].pos_area.xyz, s_c[0].w) : vec4(0.0);
+        // The disc it shoots as has the area its power is spread over, (Σ B A)² / Σ B² A
+        // (the whole area when its residual is uniform, the lit part when a lamp lit only
+        // part of it): with the whole area, eq. 2's regulariser (π r² + A) dimmed every
+        // receiver within a few cluster sizes (a wall beside a spot-lit floor: -14%).
+        float p = s_a[0].w;
+        float spread = s_e[0] > 0.0 ? min(s_c[0].w, p * p / s_e[0]) : s_c[0].w;
+        sh.pos_area = s_i[0] >= 0 ? vec4(elems[s_i[0]].pos_area.xyz, spread) : vec4(0.0);
         sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
         sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
         sh.block = vec4(-1.0);

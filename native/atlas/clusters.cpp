@@ -50,6 +50,8 @@ ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& emissi
     double cell = std::max({extent.x, extent.y, extent.z}) / double(std::max(cells, 1));
     cell = cell > 0.0 ? cell : 1.0;
     const int last = std::clamp(cells, 1, 4096) - 1;  // the far corner belongs to the last cell
+    out.origin = lo;
+    out.cell = cell;
     std::unordered_map<uint64_t, int> ids;
     std::vector<std::vector<int>> members;
     for (size_t g = 0; g < n; ++g) {
@@ -76,6 +78,7 @@ ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& emissi
     }
     out.tris.reserve(n);
     for (const auto& m : members) {
+        out.parents.emplace_back(int(out.ranges.size()), 1, int(m.size()), 0);
         out.ranges.emplace_back(int(out.tris.size()), int(m.size()), 0, 0);
         out.tris.insert(out.tris.end(), m.begin(), m.end());
     }

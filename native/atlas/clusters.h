@@ -19,6 +19,11 @@ struct ClusterSet {
     std::vector<int> tris;            // global triangle indices, grouped by cluster
     std::vector<glm::ivec4> ranges;   // per cluster: first index into tris, count, -, -
     std::vector<int> tri_cluster;     // per global triangle: its cluster
+    // Per parent (a cluster before cluster_probe.cpp split it): first child cluster, count,
+    // triangles; children are contiguous. build_clusters makes one parent per cluster.
+    std::vector<glm::ivec4> parents;
+    glm::dvec3 origin{0.0};           // the grid's corner and cell edge (cluster_probe.cpp
+    double cell = 1.0;                // splits cells of it in halves)
 };
 
 // cells: grid cells along the longest extent of the triangles' bounding box (cubic cells

@@ -101,7 +101,8 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
             why = (on ? "on" : "off") + std::string(" (shooter_clusters = ") + (on ? "True" : "False") + "), " + why;
         else
             why += on ? ": reflected light shoots from clusters of nearly coplanar triangles (" +
-                            std::to_string(settings.cluster_cells) + " cells along the scene)"
+                            std::to_string(settings.cluster_cells) + " cells along the scene, split up to " +
+                            std::to_string(settings.cluster_splits) + " times near what they light)"
                       : ": below " + std::to_string(k_cluster_triangles) + " every triangle shoots on its own";
         plan.push_back({"shooter_clusters", on, why});
     }

@@ -36,6 +36,7 @@ void Settings::validate() const {
     if (!(subdivision_lower >= 0.0 && subdivision_lower <= subdivision_upper && subdivision_upper <= 1.0))
         throw InputError("subdivision thresholds must satisfy 0 <= lower <= upper <= 1");
     if (cluster_cells < 1 || cluster_cells > 4096) throw InputError("cluster_cells must be in [1, 4096], got " + std::to_string(cluster_cells));
+    if (cluster_splits < 0 || cluster_splits > 8) throw InputError("cluster_splits must be in [0, 8], got " + std::to_string(cluster_splits));
     if (emitter_blocks < 0 || emitter_blocks > 65536)
         throw InputError("emitter_blocks must be in [0, 65536], got " + std::to_string(emitter_blocks));
     if (receiver_level < 1 || receiver_level > 4)

@@ -65,6 +65,12 @@ struct Settings {
     // k_cluster_triangles triangles (planner.cpp); small scenes keep per-triangle shots.
     Switch shooter_clusters = Switch::Auto;
     int cluster_cells = 8;
+    // Clusters near what they light are split into half-size cells up to this many times
+    // (atlas/cluster_probe.h): a cluster shot is one disc from one point, right only a few
+    // radii away. 0 keeps the grid's clusters: faster, but receivers near a large cluster
+    // get its light as if from its centre (an interior lit through windows by the ground:
+    // +10% at 51 k triangles, against Cycles).
+    int cluster_splits = 3;
     // Emissive triangles shoot direct light, whose penumbrae are only as soft as the shooter
     // is finely split: each area light (an emissive mesh whose emitting area is at most a
     // tenth of the scene's) shoots from about this many blocks over its emitting area (never

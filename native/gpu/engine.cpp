@@ -139,6 +139,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
     m_cluster_build = make_program({"cluster_build.comp"});
+    m_parent_sum = make_program({"parent_sum.comp"});
     m_coarse_apply = make_program({"coarse_apply.comp"});
     m_list_args = make_program({"list_args.comp"});
     m_receiver_cull = make_program({"receiver_cull.comp"});
@@ -240,7 +241,7 @@ void Engine::select() {
     const bool clustered = m_use_clusters && !m_clusters.ranges.empty();
     if (clustered) select_clusters();
     glUseProgram(m_select_max.id());
-    set_uniform(m_select_max, "u_tri_count", clustered ? int(m_clusters.ranges.size()) : t);
+    set_uniform(m_select_max, "u_tri_count", clustered ? int(m_clusters.parents.size()) : t);
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     m_timers.end();
@@ -251,7 +252,7 @@ void Engine::select() {
     m_selection.cluster = -1;
     if (clustered && m_selection.best >= 0) {
         glm::vec4 best;
-        glGetNamedBufferSubData(m_cluster_best.id(), GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
+        glGetNamedBufferSubData(m_parent_best.id(), GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
         m_selection.cluster = m_selection.best;
         m_selection.best = glm::floatBitsToInt(best.x);
         m_selection.cluster_tri_power = best.y;
@@ -305,7 +306,7 @@ void Engine::iterate() {
     } else if (shoot_whole_cluster()) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
         m_last_shooter = {ref.mesh, ref.triangle};
-        shoot_cluster(m_selection.cluster);
+        shoot_parent(m_selection.cluster);
     } else if (m_selection.best >= 0 && m_selection.best_power.w > 0.0f) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
         if (m_detector && !m_shot_before[ref.mesh][ref.triangle]) {

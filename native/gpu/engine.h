@@ -25,6 +25,7 @@ struct Selection {
     glm::vec4 best_power{0.0f};  // of the best triangle, or of the best cluster when clustered
     int cluster = -1;             // cluster of highest residual power (clusters on), best = its brightest triangle
     float cluster_tri_power = 0.0f;  // luminance of that triangle's residual power
+    // (when clustered, `cluster` is a parent of ClusterSet::parents: its children shoot)
 };
 
 struct ElementShot {           // what the gather of an element shot needs beside its map
@@ -86,12 +87,14 @@ private:
     // engine_capture.cpp: the covered share of the last shot's map becomes the shooter's
     // capture (tri >= 0, or every member of cluster >= 0); `summed`: shot_sum/shot_scale ran.
     void record_capture(int tri, int cluster, bool summed);
-    void seed_capture();  // the clusters' ray-cast prior (atlas/capture_prior.h), before any shot
+    void seed_capture();  // the clusters' ray-cast prior (atlas/cluster_probe.h), before any shot
+    std::vector<float> m_cluster_capture;  // per cluster, from the probe
     void select();
     void select_clusters();           // engine_clusters.cpp: cluster sums and arg-max
     void build_cluster_buffers();     // after every (re)build of the element set
     bool shoot_whole_cluster() const; // the selected cluster shoots as one element
-    void shoot_cluster(int cluster);
+    void shoot_cluster(int cluster);  // one cluster from one map (no progress report)
+    void shoot_parent(int parent);    // every child of a parent cluster, one map each
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot);  // after a map
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
@@ -138,7 +141,8 @@ private:
     bool m_use_clusters = false;  // the planner's shooter_clusters decision
     ClusterSet m_clusters;
     Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
-    Program m_cluster_sum, m_cluster_build;
+    Buffer m_parent_ranges, m_parent_power, m_parent_best;  // parent_sum.comp
+    Program m_cluster_sum, m_cluster_build, m_parent_sum;
     bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;

@@ -3,8 +3,8 @@
 // analogue: the cosine-weighted covered part of the hemisphere, shot_sum.comp). Selection
 // weighs unshot power by it, so in a sun-lit open scene the ground and the roof, which
 // reflect most of their light into the sky, no longer outrank the interior they barely
-// light, and the convergence figure counts power that will still arrive somewhere.
-#include "atlas/capture_prior.h"
+// light. Before a cluster's first shot its share comes from the rays of
+// atlas/cluster_probe.h.
 #include "gpu/buffer_io.h"
 #include "gpu/engine.h"
 #include "gpu/shader_library.h"
@@ -13,9 +13,8 @@ namespace rb::gpu {
 
 void Engine::seed_capture() {
     if (!m_use_clusters || m_clusters.ranges.empty()) return;  // every capture stays 1
-    const std::vector<float> prior = cluster_capture_prior(m_set, m_clusters, far_distance());
     std::vector<float> per_tri(m_set.tris.size(), 1.0f);
-    for (size_t t = 0; t < per_tri.size(); ++t) per_tri[t] = prior[size_t(m_clusters.tri_cluster[t])];
+    for (size_t t = 0; t < per_tri.size(); ++t) per_tri[t] = m_cluster_capture[size_t(m_clusters.tri_cluster[t])];
     glNamedBufferSubData(m_capture.id(), 0, GLsizeiptr(per_tri.size() * sizeof(float)), per_tri.data());
     check_gl("capture prior");
 }

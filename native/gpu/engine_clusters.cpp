@@ -5,6 +5,7 @@
 // planar patch than a block's, where the disc term alone gains or loses a few per cent).
 #include <algorithm>
 
+#include "atlas/cluster_probe.h"
 #include "core/errors.h"
 #include "gpu/buffer_io.h"
 #include "gpu/engine.h"
@@ -28,7 +29,11 @@ void Engine::build_cluster_buffers() {
             const TriangleRef r = m_set.tri_refs[g];
             emissive[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]);
         }
-        m_clusters = build_clusters(m_set, emissive, m_settings.cluster_cells);
+        ClusterProbe probe = probe_clusters(m_set, build_clusters(m_set, emissive, m_settings.cluster_cells),
+                                            far_distance(), m_settings.cluster_splits);
+        m_clusters = std::move(probe.clusters);
+        m_cluster_capture = std::move(probe.capture);
+        m_stats.cluster_splits = size_t(probe.splits);
     }
     m_cluster_tris = upload_vector(m_clusters.tris);
     m_cluster_ranges = upload_vector(m_clusters.ranges);
@@ -36,6 +41,10 @@ void Engine::build_cluster_buffers() {
     const size_t c = std::max<size_t>(m_clusters.ranges.size(), 1);
     m_cluster_power = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
     m_cluster_best = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
+    m_parent_ranges = upload_vector(m_clusters.parents);
+    const size_t p = std::max<size_t>(m_clusters.parents.size(), 1);
+    m_parent_power = make_buffer(GLsizeiptr(p * sizeof(glm::vec4)), nullptr);
+    m_parent_best = make_buffer(GLsizeiptr(p * sizeof(glm::vec4)), nullptr);
     m_stats.clusters = m_clusters.ranges.size();
     check_gl("upload shooter clusters");
 }
@@ -54,13 +63,34 @@ void Engine::select_clusters() {
     GLuint gx = GLuint(std::min(c, 65535)), gy = GLuint((c + int(gx) - 1) / int(gx));
     glDispatchCompute(gx, gy, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_cluster_power.id());
+    const int parents = int(m_clusters.parents.size());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_parent_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_parent_power.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 27, m_parent_best.id());
+    glUseProgram(m_parent_sum.id());
+    set_uniform(m_parent_sum, "u_parent_count", parents);
+    gx = GLuint(std::min(parents, 65535));
+    gy = GLuint((parents + int(gx) - 1) / int(gx));
+    glDispatchCompute(gx, gy, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_parent_power.id());
 }
 
 bool Engine::shoot_whole_cluster() const {
     const int c = m_selection.cluster;
-    return c >= 0 && m_clusters.ranges[c].y > 1 &&
+    return c >= 0 && m_clusters.parents[c].z > 1 &&
            m_selection.cluster_tri_power < k_alone_share * m_selection.best_power.w;
+}
+
+// A parent's children shoot one after the other, each from its own map: near what they
+// light they are small (atlas/cluster_probe.h), in the open there is one child.
+void Engine::shoot_parent(int parent) {
+    const glm::ivec4 r = m_clusters.parents[parent];
+    begin_shots(r.y);
+    for (int c = r.x; c < r.x + r.y; ++c) {
+        shoot_cluster(c);
+        shot_done();
+    }
 }
 
 void Engine::shoot_cluster(int cluster) {
@@ -93,11 +123,9 @@ void Engine::shoot_cluster(int cluster) {
     shot.normal = glm::vec3(s.normal);
     shot.area = s.pos_area.w;
     shot.skip_cluster = cluster;
-    begin_shots(1);
     gather_common(view, -1, &shot);
     normalise_and_apply(s);
     record_capture(-1, cluster, true);
-    shot_done();
 }
 
 }  // namespace rb::gpu

@@ -34,6 +34,7 @@ py::dict stats_dict(const Stats& s) {
     d["absorbed_power"] = s.absorbed_power;
     d["arrived_power"] = s.arrived_power;
     d["sun_map_resolution"] = s.sun_map_resolution;
+    d["cluster_splits"] = s.cluster_splits;
     d["ambient"] = py::make_tuple(s.ambient.x, s.ambient.y, s.ambient.z);
     d["units"] = s.units;
     d["estimated_error"] = s.estimated_error;
@@ -182,7 +183,7 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
                        const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, bool match_maps,
                        const std::string& form_factor, const py::object& clusters, int cluster_cells,
-                       int emitter_blocks, const py::object& hierarchy, int receiver_level) {
+                       int cluster_splits, int emitter_blocks, const py::object& hierarchy, int receiver_level) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -211,6 +212,7 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.normalize_shots = switch_arg("normalize_shots", normalize);
     s.shooter_clusters = switch_arg("shooter_clusters", clusters);
     s.cluster_cells = cluster_cells;
+    s.cluster_splits = cluster_splits;
     s.emitter_blocks = emitter_blocks;
     s.receiver_hierarchy = switch_arg("receiver_hierarchy", hierarchy);
     s.receiver_level = receiver_level;
@@ -249,7 +251,7 @@ void bind_solver(py::module_& m) {
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
              py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
              py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
-             py::arg("cluster_cells") = 8, py::arg("emitter_blocks") = 64,
+             py::arg("cluster_cells") = 8, py::arg("cluster_splits") = 3, py::arg("emitter_blocks") = 64,
              py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
@@ -263,6 +265,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
         .def_readonly("cluster_cells", &Settings::cluster_cells)
+        .def_readonly("cluster_splits", &Settings::cluster_splits)
         .def_readonly("emitter_blocks", &Settings::emitter_blocks)
         .def_readonly("receiver_level", &Settings::receiver_level)
         .def_property_readonly("receiver_hierarchy", [](const Settings& s) { return switch_value(s.receiver_hierarchy); })

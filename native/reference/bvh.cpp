@@ -73,6 +73,49 @@ int Bvh::build(int first, int count) {
     return index;
 }
 
+double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) const {
+    double best = std::numeric_limits<double>::infinity();
+    if (m_nodes.empty()) return best;
+    const glm::dvec3 d = b - a;
+    const glm::dvec3 inv_d = 1.0 / d;
+    const double t0 = kSegmentEpsilon;
+    double t1 = 1.0 - kSegmentEpsilon;
+    int stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const Node& node = m_nodes[stack[--top]];
+        if (!box_hit(node.lo, node.hi, a, inv_d, t0, t1)) continue;
+        if (node.count > 0) {
+            for (int i = node.first; i < node.first + node.count; ++i) {
+                if (m_triangles[i].id == ignore) continue;
+                const double t = hit_t(m_triangles[i], a, d);
+                if (t >= t0 && t <= t1) t1 = best = t;  // later boxes must beat it
+            }
+            continue;
+        }
+        const int left = static_cast<int>(&node - m_nodes.data()) + 1;
+        stack[top++] = node.first;
+        stack[top++] = left;
+    }
+    return best;
+}
+
+double Bvh::hit_t(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d) const {
+    const glm::dvec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
+    const glm::dvec3 p = glm::cross(d, e2);
+    const double det = glm::dot(e1, p);
+    if (det == 0.0) return -1.0;
+    const double inv = 1.0 / det;
+    const glm::dvec3 s = o - t.p0;
+    const double u = glm::dot(s, p) * inv;
+    if (u < 0.0 || u > 1.0) return -1.0;
+    const glm::dvec3 q = glm::cross(s, e1);
+    const double v = glm::dot(d, q) * inv;
+    if (v < 0.0 || u + v > 1.0) return -1.0;
+    return glm::dot(e2, q) * inv;
+}
+
 // Möller–Trumbore (1997), two-sided, edges inclusive.
 bool Bvh::hits(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d, double t0,
                double t1) const {

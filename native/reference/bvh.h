@@ -26,6 +26,10 @@ public:
     // of every triangle block; edges are inclusive so closed meshes never leak.
     bool occluded(const glm::dvec3& a, const glm::dvec3& b, int ignore_a, int ignore_b) const;
 
+    // The segment parameter t in [eps, 1 - eps] of the nearest crossing triangle other than
+    // `ignore`, or infinity (the shooter clusters' proximity probe, atlas/cluster_probe.h).
+    double closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) const;
+
     size_t size() const { return m_triangles.size(); }
 
     static constexpr double kSegmentEpsilon = 1e-7;
@@ -39,6 +43,7 @@ private:
     int build(int first, int count);
     bool hits(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d, double t0,
               double t1) const;
+    double hit_t(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d) const;  // -1: none
 
     std::vector<BvhTriangle> m_triangles;
     std::vector<Node> m_nodes;

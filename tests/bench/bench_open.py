@@ -8,7 +8,8 @@ the same geometry at every density). Reference: Cycles (Blender's, CPU) baking t
 pass (direct + indirect, 64 diffuse bounces, world black) on the interior floor and ceiling,
 once (the geometry, so the truth, is the same for every density). RadBake runs with the
 scaling bench's settings (tile 8, shoot level 3, ambient off: the ambient term assumes a
-closed scene), stepping the solver and sampling the same points after 1, 2, 3, 5, ...
+closed scene), with clusters split near what they light (cluster_splits 3, the default)
+and not (0), stepping the solver and sampling the same points after 1, 2, 3, 5, ...
 iterations. Writes results/open.{md,json}.
 """
 import argparse
@@ -52,11 +53,11 @@ def cycles_truth(samples=64):
     return np.asarray(out["irradiance"]) @ LUM, out["seconds"]
 
 
-def run(density, truth, cap_s):
+def run(density, splits, truth, cap_s):
     ms = osc.meshes(density)
     tri, bary, ceiling = osc.sample_points(ms[0])
     t0 = time.perf_counter()
-    solver = rb.Solver(osc.add_to(rb, ms), rb.Settings(**SETTINGS))
+    solver = rb.Solver(osc.add_to(rb, ms), rb.Settings(cluster_splits=splits, **SETTINGS))
     curve, step, paused = [], 1, 0.0
     while True:
         more = solver.step(step)
@@ -71,7 +72,7 @@ def run(density, truth, cap_s):
         if not more or wall > cap_s:
             break
         step = max(step + 1, int(step * 1.4))
-    return dict(density=density, triangles=r.stats["triangles"], elements=r.stats["elements"],
+    return dict(density=density, splits=splits, triangles=r.stats["triangles"], elements=r.stats["elements"],
                 clusters=r.stats["clusters"], sun_map=r.stats["sun_map_resolution"], curve=curve)
 
 
@@ -83,21 +84,24 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--densities", default="1.6,3.5,7")
     ap.add_argument("--cap", type=float, default=300.0)
+    ap.add_argument("--splits", default="3,0", help="cluster_splits values to compare")
     args = ap.parse_args()
     truth, cycles_s = cycles_truth()
-    runs = [run(float(d), truth, args.cap) for d in args.densities.split(",")]
+    runs = [run(float(d), int(s), truth, args.cap) for s in args.splits.split(",")
+            for d in args.densities.split(",")]
     gpu = rb.gpu_info()
     lines = ["# Open sun-lit scene: interior against Cycles (bench_open.py)", "",
              f"Device: {gpu.get('renderer', '?')} ({gpu.get('version', '?')}), {platform.node()}, "
              f"load {os.getloadavg()[0]:.2f} at the end. Cycles (CPU, 64 samples, 64 bounces): {cycles_s:.1f} s; "
              f"interior means floor {truth[:: 2].mean():.2f}, ceiling {truth[1:: 2].mean():.2f} W/m².", "",
-             "| triangles | clusters | sun map | first snapshot at >= 95% shot | floor / ceiling there | "
-             "at the end (shot, time) | floor / ceiling at the end |", "|---|---|---|---|---|---|---|"]
+             "| triangles | cluster_splits | clusters | sun map | first snapshot at >= 95% shot | "
+             "floor / ceiling there | at the end (shot, time) | floor / ceiling at the end |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in runs:
         c95, end = at(r["curve"], 0.95), r["curve"][-1]
         t95 = f"{c95['t']:.1f} s ({100 * c95['conv']:.1f}%)" if c95 else "not reached"
         f95 = f"{100 * c95['floor']:+.1f}% / {100 * c95['ceiling']:+.1f}%" if c95 else "-"
-        lines.append(f"| {r['triangles']} | {r['clusters']} | {r['sun_map']} | {t95} | {f95} | "
+        lines.append(f"| {r['triangles']} | {r['splits']} | {r['clusters']} | {r['sun_map']} | {t95} | {f95} | "
                      f"{100 * end['conv']:.2f}%, {end['t']:.1f} s | "
                      f"{100 * end['floor']:+.1f}% / {100 * end['ceiling']:+.1f}% |")
     text = "\n".join(lines) + "\n"

@@ -1,0 +1,151 @@
+#include "atlas/cluster_probe.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <random>
+
+#include "reference/bvh.h"
+
+namespace rb {
+namespace {
+
+constexpr double k_near_radii = 2.0;  // split when the nearest tenth of the rays ends closer
+constexpr int k_near_share = 32;      // ... the rays / k_near_share-th nearest hit (2 of 64:
+                                      // a cluster that sees a wall in a few rays is near it)
+
+glm::dvec3 corner(const GpuTri& t, int c) { return glm::dvec3(t.p[c]); }
+
+void frame(const glm::dvec3& n, glm::dvec3& u, glm::dvec3& v) {
+    u = std::fabs(n.x) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+    u = glm::normalize(glm::cross(u, n));
+    v = glm::cross(n, u);
+}
+
+struct Work {
+    std::vector<int> tris;
+    int level = 0;
+};
+
+struct Probe {
+    float capture = 1.0f;
+    double near = std::numeric_limits<double>::infinity();  // the k-th nearest hit distance
+    double radius = 0.0;
+};
+
+Probe probe(const ElementSet& set, const reference::Bvh& bvh, const std::vector<int>& tris, double reach,
+            int rays, uint32_t seed) {
+    Probe p;
+    std::vector<double> cdf(tris.size());
+    double total = 0.0;
+    glm::dvec3 centre(0.0);
+    for (size_t i = 0; i < tris.size(); ++i) {
+        const GpuTri& t = set.tris[size_t(tris[i])];
+        const double a = 0.5 * glm::length(glm::cross(corner(t, 1) - corner(t, 0), corner(t, 2) - corner(t, 0)));
+        total += a;
+        cdf[i] = total;
+        centre += a * (corner(t, 0) + corner(t, 1) + corner(t, 2)) / 3.0;
+    }
+    if (!(total > 0.0)) return p;
+    centre /= total;
+    for (int g : tris)
+        for (int c = 0; c < 3; ++c) p.radius = std::max(p.radius, glm::length(corner(set.tris[size_t(g)], c) - centre));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    std::vector<double> hits;
+    for (int k = 0; k < rays; ++k) {
+        const size_t i = std::min(size_t(std::lower_bound(cdf.begin(), cdf.end(), uni(rng) * total) - cdf.begin()),
+                                  cdf.size() - 1);
+        const int g = tris[i];
+        const GpuTri& t = set.tris[size_t(g)];
+        const glm::dvec3 a = corner(t, 0), b = corner(t, 1), d = corner(t, 2);
+        glm::dvec3 n = glm::cross(b - a, d - a);
+        if (glm::dot(n, n) <= 0.0) continue;
+        n = glm::normalize(n);
+        double s = uni(rng), q = uni(rng);
+        if (s + q > 1.0) s = 1.0 - s, q = 1.0 - q;
+        // Lifted off the plane a little, so coplanar neighbours never catch a grazing ray.
+        const glm::dvec3 x = a + s * (b - a) + q * (d - a) + 1e-6 * reach * n;
+        const double r = std::sqrt(uni(rng)), phi = 6.283185307179586 * uni(rng);  // Malley
+        glm::dvec3 u, v;
+        frame(n, u, v);
+        const glm::dvec3 dir = r * std::cos(phi) * u + r * std::sin(phi) * v + std::sqrt(std::max(0.0, 1.0 - r * r)) * n;
+        const double th = bvh.closest_hit(x, x + reach * dir, g);
+        if (std::isfinite(th)) hits.push_back(th * reach);
+    }
+    p.capture = std::clamp(float(hits.size()) / float(std::max(rays, 1)), 0.02f, 1.0f);
+    const size_t k = size_t(std::max(1, rays / k_near_share));
+    if (hits.size() >= k) {
+        std::nth_element(hits.begin(), hits.begin() + long(k - 1), hits.end());
+        p.near = hits[k - 1];
+    }
+    return p;
+}
+
+// The members of a cluster by the half-size cell of their centroid.
+std::vector<std::vector<int>> split(const ElementSet& set, const ClusterSet& c, const Work& w) {
+    const double cell = c.cell / double(1 << (w.level + 1));
+    std::map<uint64_t, std::vector<int>> parts;
+    for (int g : w.tris) {
+        const GpuTri& t = set.tris[size_t(g)];
+        const glm::dvec3 centre = (corner(t, 0) + corner(t, 1) + corner(t, 2)) / 3.0;
+        const glm::ivec3 q = glm::max(glm::ivec3(glm::floor((centre - c.origin) / cell)), 0);
+        parts[uint64_t(q.x & 0x1fffff) | uint64_t(q.y & 0x1fffff) << 21 | uint64_t(q.z & 0x1fffff) << 42].push_back(g);
+    }
+    std::vector<std::vector<int>> out;
+    for (auto& [k, v] : parts) out.push_back(std::move(v));
+    return out;
+}
+
+// Splits one parent cluster where it is near what it lights; appends its children (contiguous).
+void refine(const ElementSet& set, const reference::Bvh& bvh, const ClusterSet& base, std::vector<int> tris,
+            float far, int max_splits, int rays, uint32_t& seed, ClusterProbe& out) {
+    ClusterSet& res = out.clusters;
+    const int first_child = int(res.ranges.size());
+    const int count = int(tris.size());
+    std::vector<Work> work{{std::move(tris), 0}};
+    while (!work.empty()) {
+        Work w = std::move(work.back());
+        work.pop_back();
+        const Probe p = probe(set, bvh, w.tris, double(far), rays, seed++ * 2654435761u);
+        if (w.level < max_splits && w.tris.size() > 1 && p.near < k_near_radii * p.radius) {
+            ++out.splits;
+            for (auto& part : split(set, base, w)) work.push_back({std::move(part), w.level + 1});
+            continue;
+        }
+        const int id = int(res.ranges.size());
+        res.ranges.emplace_back(int(res.tris.size()), int(w.tris.size()), 0, 0);
+        for (int g : w.tris) {
+            res.tris.push_back(g);
+            res.tri_cluster[size_t(g)] = id;
+        }
+        out.capture.push_back(p.capture);
+    }
+    res.parents.emplace_back(first_child, int(res.ranges.size()) - first_child, count, 0);
+}
+
+}  // namespace
+
+ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, float far, int max_splits, int rays) {
+    ClusterProbe out;
+    if (clusters.ranges.empty()) {
+        out.clusters = std::move(clusters);
+        return out;
+    }
+    std::vector<reference::BvhTriangle> tris(set.tris.size());
+    for (size_t g = 0; g < set.tris.size(); ++g)
+        tris[g] = {corner(set.tris[g], 0), corner(set.tris[g], 1), corner(set.tris[g], 2), int(g)};
+    const reference::Bvh bvh(std::move(tris));
+    out.clusters.origin = clusters.origin;
+    out.clusters.cell = clusters.cell;
+    out.clusters.tri_cluster.assign(set.tris.size(), -1);
+    uint32_t seed = 12345u;
+    for (const auto& r : clusters.ranges)
+        refine(set, bvh, clusters, std::vector<int>(clusters.tris.begin() + r.x, clusters.tris.begin() + r.x + r.y),
+               far, max_splits, rays, seed, out);
+    return out;
+}
+
+}  // namespace rb

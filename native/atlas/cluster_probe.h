@@ -1,0 +1,29 @@
+// Shooter clusters, second step (issue 10): rays cast from every cluster against the whole
+// scene (cosine-distributed, from area-weighted points on its triangles) say two things
+// before anything is shot:
+// - how near the surfaces it lights are: a cluster shoots from one point as one disc, which
+//   is only right for receivers a few cluster radii away; where the nearest few of its
+//   rays end closer than two radii (a ground patch in front of a window, a floor around a
+//   box), it is split into the 8 half-size cells of its grid cell, up to 3 times, so
+//   clusters are small near geometry and large in the open;
+// - its capture: the share of its reflected light that lands on the scene at all, which
+//   ranks its first shots (engine_capture.cpp measures it exactly after each shot).
+#pragma once
+
+#include <vector>
+
+#include "atlas/clusters.h"
+#include "atlas/elements.h"
+
+namespace rb {
+
+struct ClusterProbe {
+    ClusterSet clusters;          // refined
+    std::vector<float> capture;   // per refined cluster, in [0.02, 1]
+    int splits = 0;               // clusters split
+};
+
+ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, float far, int max_splits = 3,
+                            int rays = 64);
+
+}  // namespace rb
