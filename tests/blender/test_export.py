@@ -82,6 +82,9 @@ def test_street_lamps():
     p = disk.positions[disk.triangles]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
     expect(abs(area - math.pi * 0.25 ** 2) < 1e-9, f"disk lamp area {area}")
+    # The log's lamp count is the user's lamps, the area lamp (exported as a mesh) included.
+    lamps = [o for o in bpy.context.view_layer.objects if o.type == 'LIGHT']
+    expect(desc.lamp_count == len(lamps) == 5, f"{desc.lamp_count} lamps counted of {len(lamps)}")
 
 
 def test_normal_map_export():
