@@ -67,10 +67,11 @@ struct Settings {
     int cluster_cells = 8;
     // Clusters near what they light are split into half-size cells up to this many times
     // (atlas/cluster_probe.h): a cluster shot is one disc from one point, right only a few
-    // radii away. 0 keeps the grid's clusters: faster, but receivers near a large cluster
-    // get its light as if from its centre (an interior lit through windows by the ground:
-    // +10% at 51 k triangles, against Cycles).
-    int cluster_splits = 3;
+    // radii away. 0 (default) keeps the grid's clusters: receivers near a large cluster get
+    // its light as if from its centre (a house's ceiling lit through windows by the ground:
+    // +10.5% at 51 k triangles against Cycles; 3 splits: +2.6%), but 3 splits cost ~10x the
+    // shots (bench_open.py: 18 s -> 404 s to 99.9% there), so only the "high" preset asks.
+    int cluster_splits = 0;
     // Emissive triangles shoot direct light, whose penumbrae are only as soft as the shooter
     // is finely split: each area light (an emissive mesh whose emitting area is at most a
     // tenth of the scene's) shoots from about this many blocks over its emitting area (never

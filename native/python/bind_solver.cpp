@@ -251,7 +251,7 @@ void bind_solver(py::module_& m) {
              py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
              py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
              py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
-             py::arg("cluster_cells") = 8, py::arg("cluster_splits") = 3, py::arg("emitter_blocks") = 64,
+             py::arg("cluster_cells") = 8, py::arg("cluster_splits") = 0, py::arg("emitter_blocks") = 64,
              py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)

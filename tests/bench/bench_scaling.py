@@ -34,8 +34,7 @@ import scaling_scene as ss  # noqa: E402
 THRESHOLDS = (0.10, 0.05, 0.03, 0.02)
 SLOPES = (0.05, 0.03, 0.02)  # the thresholds whose log-log slopes are reported and plotted
 STOP_CONVERGENCE = 0.99  # a run ends here, at the last threshold or at its time cap
-# cluster_splits=0: the grid's clusters as measured for the README's table (before clusters
-# were split near what they light; bench_open.py compares both).
+# cluster_splits=0 (the default): the grid's clusters; bench_open.py compares 3 splits.
 SETTINGS = dict(tile_size=8, shoot_level=3, ambient=True, target_convergence=0.999, max_iterations=1000000,
                 cluster_splits=int(os.environ.get("RADBAKE_CLUSTER_SPLITS", "0")))
 
