@@ -101,6 +101,8 @@ double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) co
     return best;
 }
 
+// Möller–Trumbore (1997), two-sided, edges inclusive: the segment parameter, -1 for none
+// (t0 > 0 in every caller, so -1 never passes as a hit).
 double Bvh::hit_t(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d) const {
     const glm::dvec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
     const glm::dvec3 p = glm::cross(d, e2);
@@ -116,21 +118,10 @@ double Bvh::hit_t(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d
     return glm::dot(e2, q) * inv;
 }
 
-// Möller–Trumbore (1997), two-sided, edges inclusive.
+// Möller–Trumbore (1997), two-sided, edges inclusive (hit_t above).
 bool Bvh::hits(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d, double t0,
                double t1) const {
-    const glm::dvec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
-    const glm::dvec3 p = glm::cross(d, e2);
-    const double det = glm::dot(e1, p);
-    if (det == 0.0) return false;  // segment parallel to the triangle's plane
-    const double inv = 1.0 / det;
-    const glm::dvec3 s = o - t.p0;
-    const double u = glm::dot(s, p) * inv;
-    if (u < 0.0 || u > 1.0) return false;
-    const glm::dvec3 q = glm::cross(s, e1);
-    const double v = glm::dot(d, q) * inv;
-    if (v < 0.0 || u + v > 1.0) return false;
-    const double tt = glm::dot(e2, q) * inv;
+    const double tt = hit_t(t, o, d);
     return tt >= t0 && tt <= t1;
 }
 
