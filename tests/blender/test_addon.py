@@ -78,6 +78,20 @@ def test_manifest_and_bl_info():
     expect(manifest["id"] == "radbake" and manifest["type"] == "add-on", str(manifest))
     expect(tuple(int(x) for x in manifest["version"].split(".")) == rb_addon.bl_info["version"],
            "manifest and bl_info versions differ")
+    # Blender 4.2+'s `extension validate` (blender_ext.py, strict): terse texts are stripped,
+    # at most 64 characters and end alphanumeric (or with a closing bracket); the 0.1.0
+    # tagline (67) and files reason (73) failed it while this test only compared ids.
+    terse = {"tagline": manifest["tagline"]}
+    terse.update({f"permissions.{k}": v for k, v in manifest.get("permissions", {}).items()})
+    for key, text in terse.items():
+        expect(text == text.strip() and 0 < len(text) <= 64, f"{key}: {len(text)} characters")
+        expect(text[-1].isalnum() or text[-1] in ")]}", f"{key} ends with punctuation: {text!r}")
+    addon_tags = {"3D View", "Add Curve", "Add Mesh", "Animation", "Bake", "Camera", "Compositing",
+                  "Development", "Game Engine", "Geometry Nodes", "Grease Pencil", "Import-Export",
+                  "Lighting", "Material", "Modeling", "Mesh", "Node", "Object", "Paint", "Physics",
+                  "Pipeline", "Render", "Rigging", "Scene", "Sculpt", "Sequencer", "System",
+                  "Text Editor", "Tracking", "User Interface", "UV"}
+    expect(set(manifest["tags"]) <= addon_tags, f"unknown tags {set(manifest['tags']) - addon_tags}")
 
 
 harness.run(globals())
