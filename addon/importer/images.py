@@ -79,9 +79,10 @@ class StagedFiles:
         return output_paths.relative_file(self.blend, object_name)
 
 
-def find_image(object_name):
+def find_image(object_name, exclude=None):
+    """The lightmap image of an object (other than `exclude`), or None."""
     for img in bpy.data.images:
-        if img.get(names.IMAGE_MARKER) == object_name:
+        if img != exclude and img.get(names.IMAGE_MARKER) == object_name:
             return img
     return None
 
@@ -103,7 +104,7 @@ def load_image(object_name, staged):
     img[names.IMAGE_MARKER] = object_name
     img[names.IMAGE_FILE_MARKER] = "" if staged.packing else stored
     img.use_fake_user = True         # the lightmap outlives a save even without users
-    old = find_image_except(object_name, img)
+    old = find_image(object_name, exclude=img)
     orphan = None
     if old is not None:
         previous = owned_file_of(old, staged.blend)
@@ -116,13 +117,6 @@ def load_image(object_name, staged):
     else:
         img.name = names.image_name(object_name)
     return img, orphan
-
-
-def find_image_except(object_name, img):
-    for other in bpy.data.images:
-        if other != img and other.get(names.IMAGE_MARKER) == object_name:
-            return other
-    return None
 
 
 def owned_file_of(img, blend_path):

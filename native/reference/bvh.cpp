@@ -73,10 +73,11 @@ int Bvh::build(int first, int count) {
     return index;
 }
 
-double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) const {
-    double best = std::numeric_limits<double>::infinity();
-    if (m_nodes.empty()) return best;
-    const glm::dvec3 d = b - a;
+// Visits the leaf triangles of every node the segment a + t d, t in [eps, t1], crosses;
+// visit(triangle, d, t0, t1) may shorten t1 (a nearer hit) and returns true to stop.
+template <class Visit>
+void Bvh::walk(const glm::dvec3& a, const glm::dvec3& d, Visit visit) const {
+    if (m_nodes.empty()) return;
     const glm::dvec3 inv_d = 1.0 / d;
     const double t0 = kSegmentEpsilon;
     double t1 = 1.0 - kSegmentEpsilon;
@@ -87,22 +88,27 @@ double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) co
         const Node& node = m_nodes[stack[--top]];
         if (!box_hit(node.lo, node.hi, a, inv_d, t0, t1)) continue;
         if (node.count > 0) {
-            for (int i = node.first; i < node.first + node.count; ++i) {
-                if (m_triangles[i].id == ignore) continue;
-                const double t = hit_t(m_triangles[i], a, d);
-                if (t >= t0 && t <= t1) t1 = best = t;  // later boxes must beat it
-            }
+            for (int i = node.first; i < node.first + node.count; ++i)
+                if (visit(m_triangles[i], d, t0, t1)) return;
             continue;
         }
         const int left = static_cast<int>(&node - m_nodes.data()) + 1;
         stack[top++] = node.first;
         stack[top++] = left;
     }
+}
+
+double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) const {
+    double best = std::numeric_limits<double>::infinity();
+    walk(a, b - a, [&](const BvhTriangle& t, const glm::dvec3& d, double t0, double& t1) {
+        if (t.id == ignore) return false;
+        const double th = hit_t(t, a, d);
+        if (th >= t0 && th <= t1) t1 = best = th;  // later boxes must beat it
+        return false;
+    });
     return best;
 }
 
-// Möller–Trumbore (1997), two-sided, edges inclusive: the segment parameter, -1 for none
-// (t0 > 0 in every caller, so -1 never passes as a hit).
 double Bvh::hit_t(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d) const {
     const glm::dvec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
     const glm::dvec3 p = glm::cross(d, e2);
@@ -126,29 +132,12 @@ bool Bvh::hits(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d, d
 }
 
 bool Bvh::occluded(const glm::dvec3& a, const glm::dvec3& b, int ignore_a, int ignore_b) const {
-    if (m_nodes.empty()) return false;
-    const glm::dvec3 d = b - a;
-    const glm::dvec3 inv_d = 1.0 / d;
-    const double t0 = kSegmentEpsilon, t1 = 1.0 - kSegmentEpsilon;
-    int stack[64];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-        const Node& node = m_nodes[stack[--top]];
-        if (!box_hit(node.lo, node.hi, a, inv_d, t0, t1)) continue;
-        if (node.count > 0) {
-            for (int i = node.first; i < node.first + node.count; ++i) {
-                const BvhTriangle& t = m_triangles[i];
-                if (t.id == ignore_a || t.id == ignore_b) continue;
-                if (hits(t, a, d, t0, t1)) return true;
-            }
-            continue;
-        }
-        const int left = static_cast<int>(&node - m_nodes.data()) + 1;
-        stack[top++] = node.first;
-        stack[top++] = left;
-    }
-    return false;
+    bool blocked = false;
+    walk(a, b - a, [&](const BvhTriangle& t, const glm::dvec3& d, double t0, double& t1) {
+        if (t.id == ignore_a || t.id == ignore_b) return false;
+        return blocked = hits(t, a, d, t0, t1);  // any hit ends the walk
+    });
+    return blocked;
 }
 
 }  // namespace rb::reference

@@ -44,6 +44,8 @@ private:
     bool hits(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d, double t0,
               double t1) const;
     double hit_t(const BvhTriangle& t, const glm::dvec3& o, const glm::dvec3& d) const;  // -1: none
+    template <class Visit>
+    void walk(const glm::dvec3& a, const glm::dvec3& d, Visit visit) const;
 
     std::vector<BvhTriangle> m_triangles;
     std::vector<Node> m_nodes;
