@@ -16,7 +16,7 @@ shared vec4 s_a[256];
 shared vec4 s_b[256];
 shared vec4 s_c[256];
 shared float s_d[256];
-shared float s_e[256];
+shared float s_e[256];  // Σ B_i² A_i (luminance): the area the power is spread over, below
 shared int s_i[256];
 void reduce_sums(uint lid) {
     for (uint s = 128u; s > 0u; s >>= 1u) {
@@ -24,6 +24,7 @@ void reduce_sums(uint lid) {
             s_a[lid] += s_a[lid + s];
             s_b[lid] += s_b[lid + s];
             s_c[lid] += s_c[lid + s];
+            s_e[lid] += s_e[lid + s];
         }
         barrier();
     }
@@ -32,7 +33,7 @@ void main() {
     uint lid = gl_LocalInvocationID.x;
     ivec4 r = cluster_ranges[u_cluster];
     vec4 pos = vec4(0.0), nrm = vec4(0.0), pw = vec4(0.0);  // pw.w: total area
-    float sq = 0.0;  // Σ B_i² A_i (luminance): the area the power is spread over, below
+    float sq = 0.0;
     for (int k = 0; k < r.y; ++k) {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
         for (int i = int(lid); i < info.y; i += 256) {
@@ -43,8 +44,7 @@ void main() {
             pos += vec4(el.pos_area.xyz * w, w);
             nrm += vec4(el.normal.xyz * w, 1.0);
             pw += vec4(p, el.pos_area.w);
-            float b = luminance(residual[e].rgb);
-            sq += b * b * el.pos_area.w;
+            if (el.pos_area.w > 0.0) sq += w * w / el.pos_area.w;  // B² A with B = w / A
         }
     }
     s_e[lid] = sq;
@@ -53,10 +53,6 @@ void main() {
     s_c[lid] = pw;
     barrier();
     reduce_sums(lid);
-    for (uint s = 128u; s > 0u; s >>= 1u) {
-        if (lid < s) s_e[lid] += s_e[lid + s];
-        barrier();
-    }
     vec3 centre = s_a[0].w > 0.0 ? s_a[0].xyz / s_a[0].w : vec3(0.0);
     float best = 3.0e38;
     int index = -1;

@@ -1,7 +1,7 @@
 #version 450 core
 // Shooter selection, first reduction (paper 3): residual power of every triangle =
 // occupied-only average residual luminance x triangle area = sum of residual x element area,
-// weighed by the share of it that will land on the scene (capture_store.comp).
+// weighed by the share of it that will land on the scene (capture, Engine::seed_capture).
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };

@@ -1,6 +1,6 @@
 #version 450 core
 // Shooter selection, first pass, for small tiles: one invocation per triangle sums its
-// elements' unshot power, weighed by its capture, (select_triangles.comp gives each triangle a 64-wide workgroup,
+// elements' unshot power (select_triangles.comp gives each triangle a 64-wide workgroup,
 // which suits large tiles; at 8-16 texels most of its lanes idle, and a software
 // rasteriser pays for every lane: 24 ms of a 96 ms iteration at 10 k triangles, tile 8).
 layout(local_size_x = 64) in;
@@ -8,7 +8,7 @@ layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
-layout(std430, binding = 24) readonly buffer Capture { float capture[]; };  // capture_store.comp
+layout(std430, binding = 24) readonly buffer Capture { float capture[]; };  // Engine::seed_capture
 uniform int u_tri_count;
 void main() {
     int tri = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);

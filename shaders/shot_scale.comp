@@ -5,7 +5,7 @@
 // partials, 16 loads per element per shot.
 layout(local_size_x = 256) in;
 layout(std430, binding = 9) readonly buffer Partials { vec4 partials[]; };
-layout(std430, binding = 22) writeonly buffer Scale { float shot_scale; float covered; };
+layout(std430, binding = 22) writeonly buffer Scale { float shot_scale; };
 uniform int u_partials;
 uniform float u_shooter_area;
 shared vec3 s_sum[256];
@@ -21,8 +21,7 @@ void main() {
     }
     if (lid == 0u) {
         float taken = s_sum[0].x / max(u_shooter_area, 1e-30);  // Σ F_i A_i / A_s
-        float cover = s_sum[0].z > 0.0 ? s_sum[0].y / s_sum[0].z : 0.0;
-        shot_scale = taken > 0.0 ? clamp(cover / taken, 0.5, 2.0) : 1.0;
-        covered = cover;  // capture_store.comp
+        float covered = s_sum[0].z > 0.0 ? s_sum[0].y / s_sum[0].z : 0.0;
+        shot_scale = taken > 0.0 ? clamp(covered / taken, 0.5, 2.0) : 1.0;
     }
 }

@@ -7,7 +7,7 @@
 //   box), it is split into the 8 half-size cells of its grid cell, up to 3 times, so
 //   clusters are small near geometry and large in the open;
 // - its capture: the share of its reflected light that lands on the scene at all, which
-//   ranks its first shots (engine_capture.cpp measures it exactly after each shot).
+//   ranks its shots (Engine::seed_capture).
 #pragma once
 
 #include <vector>

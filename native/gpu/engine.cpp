@@ -146,7 +146,6 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
-    m_capture_store = make_program({"capture_store.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
@@ -252,7 +251,8 @@ void Engine::select() {
     m_selection.cluster = -1;
     if (clustered && m_selection.best >= 0) {
         glm::vec4 best;
-        glGetNamedBufferSubData(m_parent_best.id(), GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
+        const GLuint best_of = clusters_split() ? m_parent_best.id() : m_cluster_best.id();
+        glGetNamedBufferSubData(best_of, GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
         m_selection.cluster = m_selection.best;
         m_selection.best = glm::floatBitsToInt(best.x);
         m_selection.cluster_tri_power = best.y;
@@ -556,7 +556,6 @@ void Engine::shoot_triangle(int tri) {
         shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
         gather_common(view, tri, &shot);
         if (m_normalise) normalise_and_apply(s);
-        record_capture(tri, -1, m_normalise);
         shot_done();
     }
 }

@@ -84,9 +84,6 @@ private:
     void rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
     void normalise_and_apply(const ShooterElement& s);
-    // engine_capture.cpp: the covered share of the last shot's map becomes the shooter's
-    // capture (tri >= 0, or every member of cluster >= 0); `summed`: shot_sum/shot_scale ran.
-    void record_capture(int tri, int cluster, bool summed);
     void seed_capture();  // the clusters' ray-cast prior (atlas/cluster_probe.h), before any shot
     std::vector<float> m_cluster_capture;  // per cluster, from the probe
     void select();
@@ -95,6 +92,8 @@ private:
     bool shoot_whole_cluster() const; // the selected cluster shoots as one element
     void shoot_cluster(int cluster);  // one cluster from one map (no progress report)
     void shoot_parent(int parent);    // every child of a parent cluster, one map each
+    // A parent has children of its own (cluster_splits split one): select over parents.
+    bool clusters_split() const { return m_clusters.parents.size() != m_clusters.ranges.size(); }
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot);  // after a map
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
@@ -147,7 +146,6 @@ private:
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
-    Program m_capture_store;
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
     Buffer m_shot_scale_buf, m_probe;
     Buffer m_capture;  // float per triangle: share of its reflected light that lands (1 until shot)

@@ -63,6 +63,10 @@ void Engine::select_clusters() {
     GLuint gx = GLuint(std::min(c, 65535)), gy = GLuint((c + int(gx) - 1) / int(gx));
     glDispatchCompute(gx, gy, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    if (!clusters_split()) {  // one child per parent: the clusters' sums are the parents'
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_cluster_power.id());
+        return;
+    }
     const int parents = int(m_clusters.parents.size());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_parent_ranges.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_parent_power.id());
@@ -74,6 +78,21 @@ void Engine::select_clusters() {
     glDispatchCompute(gx, gy, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_parent_power.id());
+}
+
+// Capture (issue 10, open scenes): the share of a cluster's reflected light that lands on the
+// scene, from the rays of atlas/cluster_probe.h (both faces block, so a closed scene gets 1
+// everywhere). Selection weighs unshot power by it, so in a sun-lit open scene the ground and
+// roof, which reflect most of their light into the sky, no longer outrank the interior they
+// barely light. (Measuring it again from every shot's map was tried: the map's front-face
+// coverage reads a few per cent short in closed rooms, and ranking by that noise cost the
+// demo room 17% more iterations to 99%, on top of the measuring.)
+void Engine::seed_capture() {
+    if (!m_use_clusters || m_clusters.ranges.empty()) return;  // every capture stays 1
+    std::vector<float> per_tri(m_set.tris.size(), 1.0f);
+    for (size_t t = 0; t < per_tri.size(); ++t) per_tri[t] = m_cluster_capture[size_t(m_clusters.tri_cluster[t])];
+    glNamedBufferSubData(m_capture.id(), 0, GLsizeiptr(per_tri.size() * sizeof(float)), per_tri.data());
+    check_gl("capture prior");
 }
 
 bool Engine::shoot_whole_cluster() const {
@@ -125,7 +144,6 @@ void Engine::shoot_cluster(int cluster) {
     shot.skip_cluster = cluster;
     gather_common(view, -1, &shot);
     normalise_and_apply(s);
-    record_capture(-1, cluster, true);
 }
 
 }  // namespace rb::gpu
