@@ -149,28 +149,6 @@ float point_falloff(float d2, float cos_i, float area) {
     return cos_i / d2 * g;
 }
 
-// Exact point-to-polygon form factor (Lambert's contour integral) of a convex polygon
-// (vertices relative to the receiver), clipped to the receiver's front half space.
-float polygon_form_factor(vec3 src[8], int n_src, vec3 n) {
-    vec3 poly[9];
-    int count = 0;
-    for (int i = 0; i < n_src; ++i) {  // Sutherland-Hodgman against dot(n, r) >= 0
-        vec3 a = src[i], b = src[(i + 1) % n_src];
-        float da = dot(n, a), db = dot(n, b);
-        if (da >= 0.0) poly[count++] = a;
-        if ((da >= 0.0) != (db >= 0.0)) poly[count++] = a + (b - a) * (da / (da - db));
-    }
-    float sum = 0.0;
-    for (int i = 0; i < count; ++i) {
-        vec3 a = poly[i], b = poly[(i + 1) % count];
-        vec3 g = cross(a, b);
-        float gl = length(g);
-        if (gl <= 0.0) continue;
-        sum += atan(gl, dot(a, b)) * dot(n, g) / gl;
-    }
-    return abs(sum) / (2.0 * PI);
-}
-
 // Disc approximation (eq. 2) for one source patch of area a at offset v from the receiver.
 float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
     float d2 = dot(v, v);
@@ -194,11 +172,51 @@ uniform float u_polygon_range;  // squared distance / block area below which to 
 // would deliver ~0.2% too little per-texel block (emissive square, shoot level 0).
 uniform float u_block_poly_scale;
 
+// Lambert's term of one contour edge a -> b (vertices relative to the receiver).
+float edge_term(vec3 a, vec3 b, vec3 n) {
+    vec3 g = cross(a, b);
+    float gl = length(g);
+    return gl > 0.0 ? atan(gl, dot(a, b)) * dot(n, g) / gl : 0.0;
+}
+
+// Exact point-to-polygon form factor (Lambert's contour integral) of the convex polygon
+// c + u_block_poly[i] (c: block centre relative to the receiver), clipped to the receiver's
+// front half space dot(n, r) >= 0. The clipped contour is walked edge by edge without being
+// stored: a convex polygon leaves the half space at most once (exit) and re-enters once
+// (entry), and the clipped contour closes with the chord exit -> entry. A stored, dynamically
+// indexed polygon (Sutherland-Hodgman into vec3[9]) made llvmpipe spill every lane's array
+// to memory: the gather ran ~1.7x slower than with this walk.
+float polygon_form_factor(vec3 c, vec3 n) {
+    float sum = 0.0;
+    vec3 a = c + u_block_poly[0];
+    float da = dot(n, a);
+    vec3 exit_p = vec3(0.0), entry_p = vec3(0.0);
+    bool clipped = false;
+    for (int i = 0; i < u_block_poly_count; ++i) {
+        vec3 b = c + u_block_poly[(i + 1) % u_block_poly_count];
+        float db = dot(n, b);
+        if (da >= 0.0 && db >= 0.0) {
+            sum += edge_term(a, b, n);
+        } else if ((da >= 0.0) != (db >= 0.0)) {
+            vec3 p = a + (b - a) * (da / (da - db));
+            if (da >= 0.0) {
+                sum += edge_term(a, p, n);
+                exit_p = p;
+            } else {
+                sum += edge_term(p, b, n);
+                entry_p = p;
+            }
+            clipped = true;
+        }
+        a = b;
+        da = db;
+    }
+    if (clipped) sum += edge_term(exit_p, entry_p, n);
+    return abs(sum) / (2.0 * PI);
+}
+
 float block_form_factor(vec3 x, vec3 n) {
-    vec3 rel[8];
-    vec3 c = u_origin - x;
-    for (int i = 0; i < 8; ++i) rel[i] = c + u_block_poly[i];
-    return u_block_poly_scale * polygon_form_factor(rel, u_block_poly_count, n);
+    return u_block_poly_scale * polygon_form_factor(u_origin - x, n);
 }
 
 void main() {
