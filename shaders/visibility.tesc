@@ -27,7 +27,12 @@ void main() {
     if (gl_InvocationID != 0) return;
     if (u_mode == MODE_DIRECTIONAL) {  // orthographic: linear, nothing to split
         gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 1.0;
-        gl_TessLevelInner[0] = 1.0;
+        // Coverage is decided by the boundary chords alone (depth is exact per texel,
+    // visibility.frag), so the interior needs no grid: inner level 1 (the spec rounds it up
+    // to one centre vertex) fans the split edges to the centre, 3L sub-triangles for edges
+    // of L segments instead of ~L^2. Same maps (Cornell room 1.87% RMS either way), and the
+    // vertex stages, which llvmpipe runs on one thread, were 80% of a 128-texel map.
+    gl_TessLevelInner[0] = 1.0;
         return;
     }
     vec3 w[3];
@@ -46,5 +51,10 @@ void main() {
     gl_TessLevelOuter[0] = edge_level(w[1], w[2]);
     gl_TessLevelOuter[1] = edge_level(w[2], w[0]);
     gl_TessLevelOuter[2] = edge_level(w[0], w[1]);
-    gl_TessLevelInner[0] = max(gl_TessLevelOuter[0], max(gl_TessLevelOuter[1], gl_TessLevelOuter[2]));
+    // Coverage is decided by the boundary chords alone (depth is exact per texel,
+    // visibility.frag), so the interior needs no grid: inner level 1 (the spec rounds it up
+    // to one centre vertex) fans the split edges to the centre, 3L sub-triangles for edges
+    // of L segments instead of ~L^2. Same maps (Cornell room 1.87% RMS either way), and the
+    // vertex stages, which llvmpipe runs on one thread, were 80% of a 128-texel map.
+    gl_TessLevelInner[0] = 1.0;
 }
