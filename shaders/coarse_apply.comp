@@ -8,7 +8,6 @@
 // much as the full one.
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
@@ -25,7 +24,6 @@ void main() {
     } else if (f > 0.0) {
         vec3 irr = f * u_shooter_radiosity;
         vec3 db = elems[e].rho.rgb * irr;
-        radiosity[e].rgb += db;
         residual[e].rgb += db;
         irradiance[e].rgb += irr;
     }

@@ -4,7 +4,6 @@
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  // deferred shots
@@ -279,7 +278,6 @@ void main() {
     }
     if (!visible(el)) return;
     vec3 db = el.rho.rgb * irr;
-    radiosity[e].rgb += db;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;
 }

@@ -8,7 +8,6 @@
 // its own (shot_ff) where that receiver was near the shooter (-1).
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 2) buffer Radiosity { vec4 radiosity[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
@@ -26,7 +25,6 @@ void main() {
     if (f <= 0.0) return;
     vec3 irr = f * shot_scale * u_shooter_radiosity;
     vec3 db = elems[e].rho.rgb * irr;
-    radiosity[e].rgb += db;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;
 }

@@ -89,15 +89,13 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         m_elem_count = total;
         const size_t n = std::max<size_t>(total, 1);
         m_elems = make_buffer(GLsizeiptr(n * sizeof(GpuElem)), nullptr);
-        m_radiosity = make_buffer(GLsizeiptr(n * sizeof(glm::vec4)), nullptr);
         m_residual = make_buffer(GLsizeiptr(n * sizeof(glm::vec4)), nullptr);
     };
     stream.chunk = [&](size_t at, const std::vector<GpuElem>& elems, const std::vector<glm::vec4>& emission) {
         glNamedBufferSubData(m_elems.id(), GLintptr(at * sizeof(GpuElem)), GLsizeiptr(elems.size() * sizeof(GpuElem)),
                              elems.data());
-        for (const Buffer* b : {&m_radiosity, &m_residual})
-            glNamedBufferSubData(b->id(), GLintptr(at * sizeof(glm::vec4)),
-                                 GLsizeiptr(emission.size() * sizeof(glm::vec4)), emission.data());
+        glNamedBufferSubData(m_residual.id(), GLintptr(at * sizeof(glm::vec4)),
+                             GLsizeiptr(emission.size() * sizeof(glm::vec4)), emission.data());
         for (const auto& el : elems) {
             glm::dvec3 p(el.pos_area);
             m_bounds_min = first ? p : glm::min(m_bounds_min, p);
@@ -171,10 +169,8 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
 
 Engine::~Engine() = default;
 
-void Engine::upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
-                    const std::vector<glm::vec4>& irradiance) {
+void Engine::upload(const std::vector<glm::vec4>& residual, const std::vector<glm::vec4>& irradiance) {
     m_elem_count = m_set.elems.size();
-    m_radiosity = upload_vector(radiosity);
     m_residual = upload_vector(residual);
     upload_solve_buffers(irradiance);
 }
@@ -386,10 +382,10 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     set_uniform(m_gather, "u_depth", 0);
     set_uniform(m_gather, "u_ldt", 1);
     glBindTextureUnit(0, pass.depth_texture());
-    for (int b = 0; b <= 4; ++b) {
-        GLuint ids[] = {m_tris.id(), m_elems.id(), m_radiosity.id(), m_residual.id(), m_irradiance.id()};
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, ids[b]);
-    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, m_tri_cluster.id());
     // Bound even where the pass does not touch them (coarse factors, lists, the probe's
@@ -672,7 +668,6 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views) {
 void Engine::rebuild_atlas() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     const size_t n = m_elem_count;
-    auto rad = read_buffer<glm::vec4>(m_radiosity.id(), n);
     auto res = read_buffer<glm::vec4>(m_residual.id(), n);
     auto irr = read_buffer<glm::vec4>(m_irradiance.id(), n);
     m_set.elems = read_buffer<GpuElem>(m_elems.id(), n);  // resampling reads the old elements
@@ -683,8 +678,7 @@ void Engine::rebuild_atlas() {
     build_elements(m_scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
     // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
     // the unshot power of every triangle is kept exactly.
-    upload(resample_elements(old_set, old_layout, m_set, m_layout, rad, false),
-           resample_elements(old_set, old_layout, m_set, m_layout, res, true),
+    upload(resample_elements(old_set, old_layout, m_set, m_layout, res, true),
            resample_elements(old_set, old_layout, m_set, m_layout, irr, false));
     std::vector<glm::vec4>().swap(m_set.emission);
     upload_elements();
@@ -707,6 +701,15 @@ void Engine::release_solve_buffers() {
                       &m_cluster_best, &m_tri_cluster})
         b->reset();
     m_coarse_count = 0;
+}
+
+// Every shot adds rho * E to an element's radiosity and E to its irradiance (gather.comp,
+// shot_apply.comp, coarse_apply.comp), so the solve keeps only the irradiance and the
+// radiosity is its triangle's emission plus rho times that: 16 bytes per element less in
+// the solve's buffers (issue 10: on llvmpipe they are host memory).
+glm::vec3 Engine::shot_radiosity_of(const GpuElem& el, const glm::vec3& irradiance) const {
+    const TriangleRef r = m_set.tri_refs[size_t(el.normal.w)];
+    return m_scene.meshes[r.mesh].emission[r.triangle] + el.rho * irradiance;
 }
 
 Result Engine::finish() {
@@ -735,21 +738,21 @@ Result Engine::finish() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;
     std::vector<GpuElem> el;
-    std::vector<glm::vec4> h, u, b;
+    std::vector<glm::vec4> h, u;
     for_chunks(n, [&](size_t first, size_t count) {
         read_range(m_elems.id(), first, count, el);
         read_range(m_irradiance.id(), first, count, h);
         read_range(m_residual.id(), first, count, u);
-        read_range(m_radiosity.id(), first, count, b);
         for (size_t i = 0; i < count; ++i) {
             const double a = el[i].pos_area.w;
             const glm::vec3 rho = el[i].rho;
+            const glm::vec3 b = shot_radiosity_of(el[i], glm::vec3(h[i]));
             absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
             unshot += luminance(u[i]) * a;
             arrived += luminance(h[i]) * a;
-            shot_radiosity += luminance(b[i]) * a;
+            shot_radiosity += luminance(b) * a;
             // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
-            result.radiosity[first + i] = glm::vec3(b[i]) + rho * amb;
+            result.radiosity[first + i] = b + rho * amb;
             result.irradiance[first + i] = glm::vec3(h[i]) + amb;
             result.texels[first + i] = el[i].texel;
         }

@@ -66,11 +66,12 @@ public:
     void set_shot_callback(std::function<void(int, int)> f) { m_on_shot = std::move(f); }
 
 private:
-    // After a rebuild (subdivision): radiosity, residual and upload_solve_buffers. The first
-    // build streams elements, radiosity and residual instead (the constructor).
-    void upload(const std::vector<glm::vec4>& radiosity, const std::vector<glm::vec4>& residual,
-                const std::vector<glm::vec4>& irradiance);
-    // The triangles and every per-element buffer but elements, radiosity and residual, for
+    // After a rebuild (subdivision): residual and upload_solve_buffers. The first build
+    // streams elements and residual instead (the constructor).
+    void upload(const std::vector<glm::vec4>& residual, const std::vector<glm::vec4>& irradiance);
+    // Radiosity of an element from its irradiance (the solve keeps no radiosity buffer).
+    glm::vec3 shot_radiosity_of(const GpuElem& el, const glm::vec3& irradiance) const;
+    // The triangles and every per-element buffer but elements and residual, for
     // m_elem_count elements. irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
     void upload_solve_buffers(const std::vector<glm::vec4>& irradiance);
     // After a rebuild: the elements go to the GPU and their CPU copy is freed (the solve
@@ -130,7 +131,7 @@ private:
     glm::dvec3 m_bounds_min{0.0}, m_bounds_max{0.0};
     glm::dvec3 m_reflectance_avg{0.0};  // area-weighted, for the interreflection factor (eq. 6)
 
-    Buffer m_tris, m_elems, m_radiosity, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
+    Buffer m_tris, m_elems, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
     Buffer m_shot_ff, m_partials;
     Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
     std::unique_ptr<VisibilityPass> m_visibility;
