@@ -9,7 +9,8 @@ Scenes and their ground truth:
   emissive_square  1 m square, exitance 100 W/m², 1 m over a 6 m plane, rho=0.6:
                    B = rho M F(dA -> parallel rectangle) (closed form)
   cornell          scenes.demo_room(rb, 2): white room, red/green walls, ceiling lamp, box;
-                   CPU reference solver (subdivisions=6, source_samples=4), room surface
+                   CPU reference solver (subdivisions=10, source_samples=4), room surface
+                   (6x6 differs from 10x10 by 0.50% RMS, 8x8 by 0.33%)
   furnace          closed 2 m cube, every face E=1, rho=0.5: B = E/(1-rho) (RadBake only:
                    Cycles' answer would be the bounce-limited path sum, not a comparison of
                    lighting)
@@ -82,7 +83,7 @@ def cornell():
     meshes = [_mesh("room", P, T, rho, receiver=True),
               _mesh("lamp", Pe, Te, 0.0, (40.0, 36.0, 30.0)),
               _mesh("block", Pb, Tb, 0.7)]
-    return _reference_scene(meshes, len(T), 3, 64, subdivisions=6, source_samples=4)
+    return _reference_scene(meshes, len(T), 3, 64, subdivisions=10, source_samples=4)
 
 
 def _reference_scene(meshes, tri_count, seed, bounces, **solve):
@@ -157,14 +158,20 @@ SCENES = {
                  # The ambient term (eqs. 4-6) stands in for the unshot light of a closed
                  # room, so an early stop keeps its mean: the cheap end of the curve.
                  dict(ambient=True, target_convergence=0.9), dict(ambient=True, tile_size=8),
-                 dict(ambient=True, tile_size=8, target_convergence=0.9)],
+                 dict(ambient=True, tile_size=8, target_convergence=0.9),
+                 # A 128-texel map is as accurate here as 512 at a third of the map's cost.
+                 dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
+                 dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.8),
+                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.8)],
                 [4, 16, 64, 256, 1024]),
     "office": (office, dict(tile_size=16, target_convergence=0.99),
                [dict(tile_size=8), dict(tile_size=32), dict(shoot_level=2),
                 dict(target_convergence=0.9), dict(target_convergence=0.999),
                 dict(normalize_shots=False), dict(form_factor="disc"),
                 dict(subdivision_levels=1), dict(ambient=True, target_convergence=0.9),
-                dict(ambient=True, tile_size=8), dict(ambient=True, tile_size=8, target_convergence=0.9)],
+                dict(ambient=True, tile_size=8), dict(ambient=True, tile_size=8, target_convergence=0.9),
+                dict(visibility_resolution=128), dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
+                dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.9)],
                [4, 16, 64, 256, 1024]),
     "furnace": (furnace, dict(tile_size=16, target_convergence=0.99),
                 [dict(tile_size=8), dict(target_convergence=0.9),
