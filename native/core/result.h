@@ -35,6 +35,7 @@ struct Stats {
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)
+    size_t coarse_reshots = 0;     // triangle shots made one level coarser (Settings::coarse_reshots)
     int sun_map_resolution = 0;    // edge of the parallel lights' orthographic map (0: none)
     double coarse_updates = 0.0;   // coarse receivers gathered (beside element_updates)
     std::map<std::string, double> phase_s;  // GPU seconds per solver phase (map, gather, ...)

@@ -79,6 +79,15 @@ struct Settings {
     // lamp of two triangles otherwise shoots from two points: the box-grid room's floor was
     // 19% RMS from the reference with 2 blocks, 7% with 64 (tests/bench/bench_scaling.py).
     int emitter_blocks = 64;
+    // Re-shots one mip level coarser (issue 10): a triangle's first shot carries the light it
+    // received straight from the emitters, with its sharp structure (the patch under a lamp,
+    // shadow edges), from the usual blocks; what it gathers after that is reflected light,
+    // smooth across the triangle, and shoots from blocks of twice the edge (a quarter of the
+    // maps and gathers) as long as it holds no more than its first shot did. Cornell room
+    // (bench_accuracy.py), 256-texel maps, ambient, 97%: 994 -> 566 block shots, 2.46 s ->
+    // 1.38 s, RMS 1.65% -> 1.77% against the 10x10 CPU reference. Emissive triangles and
+    // tiles already shot as one block are unchanged.
+    bool coarse_reshots = true;
     // Receiver hierarchy (issue 10, atlas/coarse_receivers.h): reflected-light shots gather
     // once per 2^receiver_level x 2^receiver_level texel block of each tile and the block's
     // texels share that value, except near the shooter; direct light stays per texel.

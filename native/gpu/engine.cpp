@@ -75,6 +75,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     for (const auto& m : scene.meshes) {
         m_levels.emplace_back(m.triangle_count(), 0);
         m_shot_before.emplace_back(m.triangle_count(), 0);
+        m_first_shot.emplace_back(m.triangle_count(), 0.0f);
         m_emitter_blocks.push_back(emitter_block_shares(m, m_settings.emitter_blocks, scene_area));
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
@@ -321,7 +322,11 @@ void Engine::iterate() {
             blocks = 0.0f;  // no penumbra to resolve: shoot like any triangle
         m_shot_before[ref.mesh][ref.triangle] = 1;
         m_last_shooter = {ref.mesh, ref.triangle};
-        shoot_triangle(m_set.global[ref.mesh][ref.triangle]);
+        float& first = m_first_shot[ref.mesh][ref.triangle];
+        const float now = m_selection.best_power.w;
+        const bool coarser = m_settings.coarse_reshots && first > 0.0f && now <= first;
+        if (first <= 0.0f) first = now;
+        shoot_triangle(m_set.global[ref.mesh][ref.triangle], coarser);
     } else {
         return;
     }
@@ -518,11 +523,15 @@ std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
     return out;
 }
 
-void Engine::shoot_triangle(int tri) {
+void Engine::shoot_triangle(int tri, bool coarser) {
     const float far = far_distance();
-    const int level = shoot_level_of(tri);
+    int level = shoot_level_of(tri);
     const TriangleRef ref = m_set.tri_refs[tri];
     const glm::vec3 e = m_scene.meshes[ref.mesh].emission[ref.triangle];
+    if (coarser && !emits(e) && (m_set.tris[tri].info.w >> level) > 1) {  // not yet one block
+        ++level;
+        ++m_stats.coarse_reshots;
+    }
     const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
     const std::vector<ShooterElement> shooters = build_shooters(tri, level);
     begin_shots(int(shooters.size()));

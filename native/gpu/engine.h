@@ -100,7 +100,7 @@ private:
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
     void clear_list();
     void shoot_emitter(const Emitter& e);
-    void shoot_triangle(int tri);
+    void shoot_triangle(int tri, bool coarser);  // coarser: a re-shot one level up (Settings::coarse_reshots)
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
@@ -154,6 +154,7 @@ private:
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level
     std::vector<std::vector<char>> m_shot_before;          // refinement happens before a first shot
+    std::vector<std::vector<float>> m_first_shot;          // ranked power of a triangle's first shot (0: none yet)
     std::vector<std::vector<float>> m_emitter_blocks;      // blocks an emissive triangle wants (0: none)
     std::unique_ptr<ShadowBoundaryDetector> m_detector;
     Texture m_dummy_ldt;

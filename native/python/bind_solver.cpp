@@ -49,6 +49,7 @@ py::dict stats_dict(const Stats& s) {
     d["cluster_shots"] = s.cluster_shots;
     d["coarse_receivers"] = s.coarse_receivers;
     d["emitter_probes"] = s.emitter_probes;
+    d["coarse_reshots"] = s.coarse_reshots;
     d["coarse_updates"] = s.coarse_updates;
     py::dict phase;
     for (const auto& [k, v] : s.phase_s) phase[k.c_str()] = v;
@@ -183,7 +184,8 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
                        py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
                        const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, bool match_maps,
                        const std::string& form_factor, const py::object& clusters, int cluster_cells,
-                       int cluster_splits, int emitter_blocks, const py::object& hierarchy, int receiver_level) {
+                       int cluster_splits, int emitter_blocks, const py::object& hierarchy, int receiver_level,
+                       bool coarse_reshots) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -216,6 +218,7 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.emitter_blocks = emitter_blocks;
     s.receiver_hierarchy = switch_arg("receiver_hierarchy", hierarchy);
     s.receiver_level = receiver_level;
+    s.coarse_reshots = coarse_reshots;
     s.match_normal_maps = match_maps;
     s.validate();
     return s;
@@ -252,7 +255,8 @@ void bind_solver(py::module_& m) {
              py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
              py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
              py::arg("cluster_cells") = 8, py::arg("cluster_splits") = 0, py::arg("emitter_blocks") = 64,
-             py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1)
+             py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1,
+             py::arg("coarse_reshots") = true)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -268,6 +272,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("cluster_splits", &Settings::cluster_splits)
         .def_readonly("emitter_blocks", &Settings::emitter_blocks)
         .def_readonly("receiver_level", &Settings::receiver_level)
+        .def_readonly("coarse_reshots", &Settings::coarse_reshots)
         .def_property_readonly("receiver_hierarchy", [](const Settings& s) { return switch_value(s.receiver_hierarchy); })
         .def_property_readonly("normalize_shots", [](const Settings& s) { return switch_value(s.normalize_shots); })
         .def_property_readonly("shooter_clusters", [](const Settings& s) { return switch_value(s.shooter_clusters); })

@@ -634,13 +634,16 @@ def test_high_reflectance_furnace_with_normalised_shots(rho):
     """The same furnace as above with Settings(normalize_shots=True): every element shot is
     scaled to the front-facing coverage of its visibility map, so no shot gains or loses
     energy and 1/(1-rho) has nothing to amplify. Tolerances: mean 1%, every point 10%
-    (the run is time-limited, so the last shots' local noise remains), balance 0.1%."""
+    (the run stops at 1500 shots, so the last shots' local noise remains), balance 0.1%.
+    The stop is a shot count, not a time: the balance drifts by ~5e-7 per shot at rho 0.999
+    (float32 sums; 0.99947 / 0.99924 / 0.99902 after 1000 / 1500 / 2000 shots), so a time
+    limit made the bound depend on how fast the machine shoots."""
     want = 1.0 / (1.0 - rho)
     scene = rb.Scene()
     P, T = box((-1, -1, -1), (1, 1, 1), 1)
     mid = scene.add_mesh(P, T, reflectance=rho, emission=1.0)
-    settings = rb.Settings(tile_size=8, target_convergence=0.9999, max_iterations=3000,
-                           time_limit_s=8.0, ambient=True, normalize_shots=True)
+    settings = rb.Settings(tile_size=8, target_convergence=0.9999, max_iterations=1500,
+                           time_limit_s=60.0, ambient=True, normalize_shots=True)
     result = rb.bake(scene, settings)
     got = result.sample(mid, *random_points(np.random.default_rng(6), len(T), 60))
     s = result.stats
