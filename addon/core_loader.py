@@ -1,12 +1,18 @@
 """Lazy import of the native module radbake_core.  bpy-free.
 
 Loaded on first use (not at register time), so the add-on registers and its panel can say in
-words why baking is unavailable when the module is missing or built for another Python.
+words why baking is unavailable: no module in the add-on, a module built for another Python,
+a system library it needs that is missing or too old (issue 12).
 """
+import importlib.machinery
+import os
+import platform
+import re
 import sys
 
 _core = None
 _error = None
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 class CoreUnavailable(RuntimeError):
@@ -24,7 +30,7 @@ def load():
         try:
             import radbake_core as core          # developer: build/python on sys.path
         except ImportError:
-            _error = _explain(first)
+            _error = explain(first, HERE)
             raise CoreUnavailable(_error) from None
     _core = core
     return core
@@ -39,13 +45,47 @@ def status():
         return False, str(e)
 
 
-def _explain(err):
+def _python_of(filename):
+    """'3.11' for radbake_core.cpython-311-x86_64-linux-gnu.so; None when the name says none."""
+    m = re.search(r"\.cpython-(\d)(\d+)", filename)
+    return f"{m.group(1)}.{m.group(2)}" if m else None
+
+
+def explain(err, folder):
+    """Why `import radbake_core` failed, from the files in `folder` and the loader's message."""
     py = f"{sys.version_info.major}.{sys.version_info.minor}"
-    text = str(err)
-    if "No module named" in text or "cannot import name" in text:
-        why = ("the native module radbake_core is not installed next to the add-on. "
-               "Install build/radbake-addon.zip (Preferences ▸ Add-ons ▸ Install); it "
-               "contains the module")
-    else:
-        why = f"the native module radbake_core failed to load ({text})"
-    return f"{why}. It must be built for this Blender's Python {py}."
+    suffixes = importlib.machinery.EXTENSION_SUFFIXES
+    try:
+        present = sorted(f for f in os.listdir(folder)
+                         if f.startswith("radbake_core.") and f.endswith((".so", ".pyd")))
+    except OSError:
+        present = []
+    # '.so' is among the suffixes, so a file tagged for another CPython also "ends right".
+    loadable = [f for f in present if any(f.endswith(s) for s in suffixes)
+                and _python_of(f) in (None, py)]
+    text = " ".join(str(err).split())
+    if not present:
+        return (f"the native module radbake_core is not in the add-on's folder ({folder}). "
+                f"Install the RadBake package built for this platform and Python {py}; it "
+                f"contains the module")
+    if not loadable:
+        built = ", ".join(f"Python {_python_of(f) or '?'} ({f})" for f in present)
+        return (f"the add-on's native module was built for {built}, but this Blender runs "
+                f"Python {py} (it loads files ending {suffixes[0]}). Install the RadBake "
+                f"package built for Python {py}")
+    missing = re.search(r"(\S+\.so[\w.]*): cannot open shared object file", text)
+    if missing:
+        return (f"the native module {loadable[0]} needs the system library {missing.group(1)}, "
+                f"which is not installed on this system (or not the version it was built "
+                f"against). Install it, or a RadBake package that bundles its libraries")
+    glibc = re.search(r"version [`']?(GLIBC_[\d.]+)'? not found", text)
+    if glibc:
+        have = "-".join(platform.libc_ver()) or "unknown"
+        return (f"the native module {loadable[0]} needs {glibc.group(1)} or newer; this system "
+                f"has {have}. Install a RadBake package built for an older glibc")
+    symbol = re.search(r"undefined symbol: (\S+)", text)
+    if symbol:
+        return (f"the native module {loadable[0]} was built against other versions of its "
+                f"libraries (undefined symbol {symbol.group(1)}). Install the RadBake package "
+                f"built for this system")
+    return f"the native module {loadable[0]} failed to load for Python {py}: {text}"
