@@ -161,8 +161,13 @@ SCENES = {
                  dict(ambient=True, tile_size=8, target_convergence=0.9),
                  # A 128-texel map is as accurate here as 512 at a third of the map's cost.
                  dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.97),
+                 # Re-shots from the usual blocks (the default shoots them one level coarser).
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.97, coarse_reshots=False),
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.98),
                  dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.8),
-                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.8)],
+                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.8),
+                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.75)],
                 [4, 16, 64, 256, 1024]),
     "office": (office, dict(tile_size=16, target_convergence=0.99),
                [dict(tile_size=8), dict(tile_size=32), dict(shoot_level=2),
@@ -171,6 +176,7 @@ SCENES = {
                 dict(subdivision_levels=1), dict(ambient=True, target_convergence=0.9),
                 dict(ambient=True, tile_size=8), dict(ambient=True, tile_size=8, target_convergence=0.9),
                 dict(visibility_resolution=128), dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
+                dict(ambient=True, visibility_resolution=128, target_convergence=0.97, coarse_reshots=False),
                 dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.9)],
                [4, 16, 64, 256, 1024]),
     "furnace": (furnace, dict(tile_size=16, target_convergence=0.99),
@@ -382,7 +388,7 @@ def plot(rows, device):
         for r in rr:
             key = r["setting"].split("=")[0] if r["setting"] != "base" else "base"
             groups.setdefault(key, []).append(r)
-        markers = dict(zip(groups, "o^sDvP*X"))
+        markers = {k: "o^sDvP*Xhp<>"[i % 12] for i, k in enumerate(groups)}
         for key, g in groups.items():
             ax.scatter([r["seconds"] for r in g], [100 * r["rms_rel"] for r in g],
                        marker=markers[key], label=f"RadBake {key}", zorder=3)
