@@ -53,6 +53,16 @@ def main(argv=None):
         sys.exit(1)
 
 
+def command(argv):
+    """`blender -c radbake [options] [file.blend ...]` (Blender 4.2+, registered by the
+    add-on with bpy.utils.register_cli_command): the same batch; returns its exit code."""
+    try:
+        main(["--", *argv])
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 1
+    return 0
+
+
 def _reason(e):
     text = " ".join(str(e).split()) or type(e).__name__
     return text[len("Error: "):] if text.startswith("Error: ") else text

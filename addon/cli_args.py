@@ -7,10 +7,11 @@ import tempfile
 
 from . import presets
 
-USAGE = ('blender -b [scene.blend] --python-exit-code 1 --python-expr '
-         '"import radbake.cli; radbake.cli.main()" -- [--output DIR | --in-place] '
-         '[--pack] [--preset P] [--time-limit S] [--no-preview] [--render PNG] '
-         '[--progress-seconds S] [more.blend ...]')
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] '
+            '[--no-preview] [--render PNG] [--progress-seconds S]')
+USAGE = (f'blender -b -c radbake {_OPTIONS} scene.blend [more.blend ...]   (Blender 4.2+), or '
+         f'blender -b [scene.blend] --python-exit-code 1 --python-expr '
+         f'"import radbake.cli; radbake.cli.main()" -- {_OPTIONS} [more.blend ...]')
 
 EPILOG = ("Each input a/x.blend is saved as a/x_baked.blend (the input is never touched), as "
           "DIR/x.blend with --output DIR, or over a/x.blend with --in-place (Blender keeps the "

@@ -238,4 +238,39 @@ def test_cli_fails_on_bad_file_and_empty_scene():
     expect(rc != 0 and any("nothing to bake" in l for l in lines), str(lines))
 
 
+
+
+def test_blender_command_and_python_expr_bake_the_same():
+    """Blender 4.2+: `blender -b -c radbake ... a.blend` (registered by the add-on) bakes as
+    the --python-expr path does, same exit code and the same lightmap values. Before 4.2
+    Blender has no such command: the add-on must not register one."""
+    if not hasattr(bpy.utils, "register_cli_command"):
+        r = subprocess.run([bpy.app.binary_path, "-b", "-c", "radbake"], capture_output=True,
+                           text=True, timeout=120)
+        expect("radbake:" not in r.stdout, "a radbake command ran on a Blender without commands")
+        return
+    results = []
+    for how in ("command", "expr"):
+        src = _sample("cornell_box.blend", f"cmd_{how}")
+        out = os.path.join(os.path.dirname(src), "out")
+        if how == "command":
+            cmd = [bpy.app.binary_path, "-b", "-c", "radbake", "--preset", "fast", "--output", out, src]
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+            rc, log = r.returncode, r.stdout + r.stderr
+            print("\n".join(l for l in r.stdout.splitlines() if l.startswith("radbake:")))
+        else:
+            rc, _, log = _cli(src, "--preset", "fast", "--output", out)
+        expect(rc == 0, f"{how}: exit code {rc}\n{log[-2000:]}")
+        expect("radbake: done: 1 baked, 0 failed" in log, f"{how}: no 'done' line")
+        images = _baked_images(os.path.join(out, "cornell_box.blend"))
+        results.append({i.name: float(np.mean(np.asarray(i.pixels[:]).reshape(-1, 4)[:, :3])) for i in images})
+    expect(results[0].keys() == results[1].keys(), f"different images {results}")
+    for name, v in results[0].items():
+        expect(abs(v / results[1][name] - 1.0) < 1e-6, f"{name}: command {v} vs expr {results[1][name]}")
+    # A failing run through the command returns its exit code to the shell.
+    r = subprocess.run([bpy.app.binary_path, "-b", "-c", "radbake", "/nonexistent.blend"],
+                       capture_output=True, text=True, timeout=120)
+    expect(r.returncode == 1, f"exit code {r.returncode} for a missing file")
+
+
 harness.run(globals())
