@@ -48,7 +48,8 @@ def _export_one(ob, m, desc, temp_dir):
                                      direction=tuple(nadir),
                                      value=units.point_intensity(lamp.energy, colour),
                                      spot_size=float(lamp.spot_size),
-                                     spot_blend=float(lamp.spot_blend)))
+                                     spot_blend=float(lamp.spot_blend),
+                                     spot_cosine=units.spot_cosine_falloff(bpy.app.version)))
     elif lamp.type == 'SUN':
         desc.lights.append(LightDesc(kind="sun", name=ob.name, direction=tuple(nadir),
                                      value=units.sun_irradiance(lamp.energy, colour)))
@@ -67,7 +68,7 @@ def _area_mesh(ob, m, lamp, colour):
     # One-sided emitter, reflectance 0: it shines like the lamp and reflects nothing back.
     return MeshDesc(name=f"{ob.name}/area lamp", positions=world, triangles=tris,
                     reflectance=(0.0, 0.0, 0.0),
-                    emission=units.area_exitance(lamp.energy, area, colour))
+                    emission=units.area_exitance(lamp.energy, area, colour, bpy.app.version))
 
 
 def photometry_path(ob, temp_dir):

@@ -36,6 +36,7 @@ class LightDesc:
     value: Tuple[float, float, float] = (0.0, 0.0, 0.0)      # W/sr (point, spot), W/m² (sun)
     spot_size: float = 0.0                 # full cone angle, radians
     spot_blend: float = 0.0
+    spot_cosine: bool = True               # Cycles <= 3.6: spot also scaled by cos to its axis
     photometry_path: str = ""              # luminaire: .ldt / .ies file
     orientation: Optional[np.ndarray] = None  # 3x3, columns nadir, C0, C90
     scale: float = 1.0
@@ -117,7 +118,8 @@ def _add_light(rb, scene, light):
         scene.add_point_light(light.position, np.asarray(light.value), name=light.name)
     elif light.kind == "spot":
         scene.add_spot_light(light.position, light.direction, np.asarray(light.value),
-                             light.spot_size, light.spot_blend, name=light.name)
+                             light.spot_size, light.spot_blend, name=light.name,
+                             cosine_falloff=light.spot_cosine)
     elif light.kind == "sun":
         scene.add_directional_light(light.direction, np.asarray(light.value), name=light.name)
     elif light.kind == "luminaire":

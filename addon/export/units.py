@@ -15,12 +15,17 @@ Point and spot lamp, power P [W] (Blender's "Power"):
     Cycles models the point as a sphere of radius r with radiance P / (4 π² r²); its intensity
     is radiance × projected area π r² = P / (4π).  Measured: P = 1000 W at 1 m gave
     V = 25.32 against P / (4 π²) = 25.33.  => intensity I = P / (4π) W/sr (a spot has the
-    same on-axis intensity; its cone only masks).
+    same on-axis intensity; its cone masks, and up to Blender 3.6 Cycles also scales it
+    by the cosine to the axis, 4.x no longer: spot_cosine_falloff).
 Area lamp, power P [W], area A [m²] (object scale included):
     Cycles evaluates radiance L = P / (4 A) (eval_fac = 0.25 / area), so the Lambertian
     exitance is M = π L = π P / (4 A) — the lamp radiates π/4·P in total, not P.
     Measured: 1000 W, 0.1 m square at 1 m gave V = 79.27 against P / (4π) = 79.58
     (the 0.4 % is the finite lamp size).  => emission = π P / (4 A) W/m².
+    Blender 4.0 and later: radiance L = P / (π A), the lamp radiates P (its versioning
+    multiplies the Power of older files by π/4 to keep their renders): emission = P / A.
+    Measured on Debian's Blender 4.3 (test_units_cycles.py): the 3.x formula read
+    0.7853 = π/4 of Cycles 4.3.
 Sun, strength S [W/m²]:
     Cycles' sun strength is the irradiance on a surface facing it.  => irradiance = S W/m².
 Emission shader / Principled emission, colour C, strength S:
@@ -41,12 +46,18 @@ def point_intensity(power_w, color=(1.0, 1.0, 1.0)):
     return tuple(k * c for c in color)
 
 
-def area_exitance(power_w, area_m2, color=(1.0, 1.0, 1.0)):
-    """Area lamp power P (W) over its world area A (m²) -> Lambertian exitance π P / (4 A)."""
+def area_exitance(power_w, area_m2, color=(1.0, 1.0, 1.0), blender=(3, 4, 0)):
+    """Area lamp power P (W) over its world area A (m²) -> Lambertian exitance: π P / (4 A)
+    before Blender 4.0, P / A from 4.0 on (blender: bpy.app.version)."""
     if area_m2 <= 0.0:
         return (0.0, 0.0, 0.0)
-    k = math.pi * power_w / (4.0 * area_m2)
+    k = (power_w if tuple(blender) >= (4, 0, 0) else math.pi * power_w / 4.0) / area_m2
     return tuple(k * c for c in color)
+
+
+def spot_cosine_falloff(blender):
+    """Whether Cycles scales a spot by the cosine to its axis (Blender before 4.0)."""
+    return tuple(blender) < (4, 0, 0)
 
 
 def sun_irradiance(strength, color=(1.0, 1.0, 1.0)):

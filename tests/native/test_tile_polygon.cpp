@@ -3,6 +3,7 @@
 // (areas sum to its area, nothing outside it), at every shoot level.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
