@@ -11,8 +11,6 @@ import shutil
 import subprocess
 import sys
 
-import pytest
-
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
 PY = f"{sys.version_info.major}.{sys.version_info.minor}"
@@ -76,9 +74,8 @@ def test_old_glibc_is_named_with_the_version_seen():
     spec = importlib.util.spec_from_file_location("rb_loader_glibc", os.path.join(REPO, "addon", "core_loader.py"))
     loader = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(loader)
-    folder = os.path.join(REPO, "build", "python")
-    if not any(f.endswith(SUFFIX) for f in os.listdir(folder)):
-        pytest.fail(f"the test needs the built module in {folder}")
+    import radbake_core                      # the built module: a folder that holds one
+    folder = os.path.dirname(radbake_core.__file__)
     err = ImportError("/lib/x86_64-linux-gnu/libc.so.6: version `GLIBC_2.38' not found "
                       "(required by radbake_core.so)")
     msg = loader.explain(err, folder)
