@@ -3,6 +3,7 @@
 // (FORMATS.md 1.3 and 2.2); both parsers fold through here.
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "photometry/detail.h"
 
@@ -15,6 +16,30 @@ bool same_angle(double a, double b) {
     const double d = std::fabs(wrap_360(a) - wrap_360(b));
     return std::min(d, 360.0 - d) < kAngleTol;
 }
+
+// The first stored plane (in file order) at angle src, or the last one when none is there,
+// by binary search over the wrapped angles. An IES file may store 100 000 planes: a linear
+// search per output plane made the expansion quadratic (80-115 s for a valid 1.5 MB file).
+class PlaneIndex {
+public:
+    explicit PlaneIndex(const std::vector<double>& stored_c) {
+        for (size_t k = 0; k < stored_c.size(); ++k) m_by_angle.emplace_back(wrap_360(stored_c[k]), k);
+        std::sort(m_by_angle.begin(), m_by_angle.end());
+    }
+    size_t find(double src) const {
+        const double w = wrap_360(src);
+        size_t best = m_by_angle.empty() ? 0 : m_by_angle.size() - 1, found = best + 1;
+        for (const double centre : {w, w + 360.0, w - 360.0}) {  // 359.9999999 and 0 are one angle
+            auto it = std::lower_bound(m_by_angle.begin(), m_by_angle.end(), std::make_pair(centre - kAngleTol, size_t(0)));
+            for (; it != m_by_angle.end() && it->first < centre + kAngleTol; ++it)
+                if (same_angle(it->first, w)) found = std::min(found, it->second);
+        }
+        return found <= best ? found : best;
+    }
+
+private:
+    std::vector<std::pair<double, size_t>> m_by_angle;
+};
 }  // namespace
 
 double wrap_360(double c_deg) {
@@ -73,10 +98,9 @@ void expand_c_planes(CSymmetry s, const std::vector<double>& stored_c,
 
     p.c_deg = unique;
     p.candela.resize(unique.size() * n_gamma);
+    const PlaneIndex index(stored_c);
     for (size_t j = 0; j < unique.size(); ++j) {
-        const double src = fold_c(s, unique[j]);
-        size_t k = 0;
-        while (k + 1 < stored_c.size() && !same_angle(stored_c[k], src)) ++k;
+        const size_t k = index.find(fold_c(s, unique[j]));
         std::copy_n(stored.begin() + static_cast<long>(k * n_gamma), n_gamma,
                     p.candela.begin() + static_cast<long>(j * n_gamma));
     }

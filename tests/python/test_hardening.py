@@ -4,6 +4,8 @@ be interrupted, photometry paths that are not regular files or too large, NUL by
 paths, out-of-range triangle ids, and output files that a failed write would truncate."""
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -166,3 +168,32 @@ def test_save_png_refuses_exposures_that_make_no_picture(tmp_path, exposure):
     with pytest.raises(ValueError, match="exposure"):
         rb.save_png(np.full((4, 4, 3), 0.5, np.float32), str(tmp_path / "a.png"), exposure=exposure)
     assert os.listdir(tmp_path) == []
+
+
+def test_ies_with_100000_horizontal_angles_expands_in_linear_time(tmp_path):
+    """LM-63 allows 100 000 horizontal angles; each output plane used to search the stored
+    ones linearly (80-115 s for this valid 1.5 MB file). Loaded in a child process with a
+    60 s guard (a hang, not a timing: it takes well under a second now), every plane keeps
+    its own candela values."""
+    nh = 100000
+    hz = [360.0 * i / (nh - 1) for i in range(nh)]
+    cd = [(100 + i % 7, 50 + i % 5) for i in range(nh)]
+    path = tmp_path / "many_planes.ies"
+    path.write_text("IESNA:LM-63-2002\n[TEST] pytest\nTILT=NONE\n"
+                    f"1 -1 1 2 {nh} 1 2 0 0 0\n1 1 100\n0 90\n"
+                    + "\n".join(f"{h:.6f}" for h in hz) + "\n"
+                    + "\n".join(f"{a} {b}" for a, b in cd) + "\n")
+    code = ("import sys, numpy as np, radbake_core as rb\n"
+            f"p = rb.load_photometry({str(path)!r})\n"
+            "print(p.c_deg.size, p.candela.shape)\n"
+            "np.save(sys.argv[1], p.candela)\n")
+    out = tmp_path / "candela.npy"
+    r = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=60,
+                       env=dict(os.environ))
+    assert r.returncode == 0, r.stderr
+    candela = np.load(out)
+    want = np.array(cd, float)
+    print(r.stdout.strip())
+    # 0 and 360 are one plane: the full circle keeps the first nh - 1 planes in file order.
+    assert candela.shape[0] == nh - 1
+    np.testing.assert_array_equal(candela, want[:nh - 1])
