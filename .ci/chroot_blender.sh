@@ -1,0 +1,89 @@
+#!/bin/sh
+# The add-on and the module on a newer Debian's Blender (issue 12): a debootstrap chroot of
+# SUITE (trixie: Blender 4.3, Python 3.13, GCC 14; sid: Blender 5.x, Python 3.14), cached in
+# $RADBAKE_CHROOTS (default /var/cache/radbake-chroots) under a name keyed by the suite and
+# the package list, so a second run on the same machine reuses it. Inside: the module is
+# built for that Python, ctest and pytest run, `extension validate` checks the zip, the
+# Blender tests run with the add-on installed as a user installs it, and the zip installed
+# as an extension (`extension install-file`) bakes through both batch paths.
+# Usage: sh .ci/chroot_blender.sh [SUITE]   (root or sudo; non-zero exit on any failure)
+set -u
+SUITE=${1:-trixie}
+REPO=$(cd "$(dirname "$0")/.." && pwd)
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+PKGS="blender python3 cmake g++ make pkg-config libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
+libglm-dev pybind11-dev libopenexr-dev libgtest-dev libpng-dev python3-dev python3-numpy python3-pytest"
+KEY=$(echo "$SUITE $PKGS" | sha1sum | cut -c1-12)
+CACHE=${RADBAKE_CHROOTS:-/var/cache/radbake-chroots}
+ROOT=$CACHE/$SUITE-$KEY
+START=$(date +%s)
+say() { echo "chroot_blender[$SUITE]: $*"; }
+
+if [ ! -f "$ROOT/.radbake-ready" ]; then
+  say "creating $ROOT (first run on this machine: downloads ~700 MB, writes ~2.3 GB)"
+  command -v debootstrap > /dev/null || $SUDO apt-get install -y -qq debootstrap > /dev/null
+  $SUDO rm -rf "$ROOT"
+  $SUDO mkdir -p "$ROOT"
+  $SUDO debootstrap --variant=minbase --include=blender,python3 "$SUITE" "$ROOT" \
+      http://deb.debian.org/debian > "$CACHE/$SUITE-$KEY.log" 2>&1 \
+    || { tail -n 20 "$CACHE/$SUITE-$KEY.log"; say "debootstrap failed"; exit 1; }
+  $SUDO cp /etc/resolv.conf "$ROOT/etc/resolv.conf"
+  $SUDO chroot "$ROOT" sh -c "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+      --no-install-recommends $(echo $PKGS)" >> "$CACHE/$SUITE-$KEY.log" 2>&1 \
+    || { tail -n 20 "$CACHE/$SUITE-$KEY.log"; say "installing the packages failed"; exit 1; }
+  $SUDO touch "$ROOT/.radbake-ready"
+  say "created in $(( $(date +%s) - START )) s"
+fi
+
+# The repository and the kernel's file systems, for the run only.
+mounts=""
+unmount() { for m in $mounts; do $SUDO umount -l "$m" 2>/dev/null; done; }
+trap unmount EXIT INT TERM
+for d in proc sys dev dev/pts; do
+  $SUDO mount --bind "/$d" "$ROOT/$d" && mounts="$ROOT/$d $mounts"
+done
+$SUDO mkdir -p "$ROOT/repo"
+$SUDO mount --bind "$REPO" "$ROOT/repo" && mounts="$ROOT/repo $mounts"
+
+$SUDO chroot "$ROOT" sh -s "$SUITE" <<'EOF'
+set -u
+SUITE=$1
+B=/tmp/radbake-build
+status=0
+say() { echo "chroot_blender[$SUITE]: $*"; }
+cd /repo
+say "$(blender --version 2>/dev/null | head -n 1), $(python3 --version)"
+cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3 > /tmp/build.log 2>&1 \
+  && cmake --build $B -j"$(nproc)" >> /tmp/build.log 2>&1 || { tail -n 40 /tmp/build.log; say "build failed"; exit 1; }
+(cd $B && ctest -j1 > /tmp/ctest.log 2>&1) || { status=1; tail -n 40 /tmp/ctest.log; }
+say "ctest: $(grep 'tests passed' /tmp/ctest.log)"
+PYTHONPATH=$B/python python3 -m pytest -q -p no:cacheprovider tests/python > /tmp/pytest.log 2>&1 || { status=1; tail -n 40 /tmp/pytest.log; }
+say "pytest: $(tail -n 1 /tmp/pytest.log)"
+if ! blender --command extension validate $B/radbake-addon.zip > /tmp/validate.log 2>&1; then
+  status=1; cat /tmp/validate.log
+fi
+say "extension validate: $(grep -c 'Success' /tmp/validate.log) success line(s)"
+sh tests/blender/run_all.sh $B/radbake-addon.zip > /tmp/blender.log 2>&1 || { status=1; grep -E "^FAIL|Error" /tmp/blender.log | tail -n 40; }
+say "blender tests: $(tail -n 1 /tmp/blender.log)"
+# Installed as an extension, exactly as a user would: both batch paths bake the sample.
+T=$(mktemp -d /tmp/radbake-ext.XXXXXX)
+export BLENDER_USER_CONFIG=$T/config BLENDER_USER_SCRIPTS=$T/scripts BLENDER_USER_EXTENSIONS=$T/ext
+mkdir -p "$T/config" "$T/scripts" "$T/ext" "$T/a" "$T/b"
+blender -b --command extension install-file -r user_default -e $B/radbake-addon.zip > "$T/install.log" 2>&1 \
+  || { status=1; cat "$T/install.log"; }
+cp blend_samples/cornell_box.blend "$T/in.blend"
+blender -b -c radbake --preset fast --output "$T/a" "$T/in.blend" > "$T/cmd.log" 2>&1 || { status=1; tail -n 20 "$T/cmd.log"; }
+blender -b "$T/in.blend" --python-exit-code 1 --python-expr "import radbake.cli; radbake.cli.main()" -- \
+  --preset fast --output "$T/b" > "$T/expr.log" 2>&1 || { status=1; tail -n 20 "$T/expr.log"; }
+for d in a b; do
+  n=$(find "$T/$d/radbake" -name '*.exr' 2>/dev/null | wc -l)
+  [ -f "$T/$d/in.blend" ] && [ "$n" -gt 0 ] || { status=1; say "extension install: nothing baked into $T/$d"; }
+done
+say "extension install: -c radbake and --python-expr each saved $(find "$T/a/radbake" -name '*.exr' | wc -l) lightmaps"
+rm -rf "$T"
+exit $status
+EOF
+rc=$?
+say "took $(( $(date +%s) - START )) s, $( [ $rc -eq 0 ] && echo 'all passed' || echo 'FAILED')"
+exit $rc
