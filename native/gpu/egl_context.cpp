@@ -1,8 +1,12 @@
 #include "gpu/egl_context.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <epoxy/gl.h>
 
@@ -50,9 +54,27 @@ int choose_device(const std::vector<EGLDeviceEXT>& devices) {
     return 0;
 }
 
+// The process that first initialised EGL. The GL driver's threads and its display state do
+// not survive fork(): a forked child's first context waited forever (issue 14; Python's
+// multiprocessing forks by default on Linux). Checked before any EGL call.
+std::atomic<pid_t> g_egl_pid{0};
+
+void refuse_forked_child() {
+    const pid_t self = getpid();
+    pid_t first = 0;
+    if (g_egl_pid.compare_exchange_strong(first, self) || first == self) return;
+    throw GpuError("EGL context", "this process was forked (fork(), or multiprocessing's default 'fork' start "
+                                  "method) from process " + std::to_string(first) +
+                                  ", which had already used the GPU; the GL driver does not survive fork, "
+                                  "and a context here would wait forever. Start the worker processes with "
+                                  "multiprocessing.get_context('spawn') (or 'forkserver'), or fork before "
+                                  "the parent uses radbake_core");
+}
+
 }  // namespace
 
 EglContext::EglContext() {
+    refuse_forked_child();
     if (!epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration") &&
         !epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_base"))
         throw GpuError("eglQueryDevicesEXT", "EGL_EXT_device_enumeration is not available");

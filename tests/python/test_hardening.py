@@ -197,3 +197,37 @@ def test_ies_with_100000_horizontal_angles_expands_in_linear_time(tmp_path):
     # 0 and 360 are one plane: the full circle keeps the first nh - 1 planes in file order.
     assert candela.shape[0] == nh - 1
     np.testing.assert_array_equal(candela, want[:nh - 1])
+
+
+def _child_bake(queue):
+    try:
+        scene = rb.Scene()
+        P, T = grid(1.0, 2)
+        mid = scene.add_mesh(P, T, reflectance=0.5)
+        scene.add_point_light((0, 0, 1), 2.0)
+        r = rb.bake(scene, rb.Settings(max_iterations=1, tile_size=8))
+        queue.put(("ok", float(r.sample(mid, np.array([0], np.int64), np.array([[0.3, 0.3]]))[0, 0])))
+    except Exception as e:  # noqa: BLE001 (the parent checks what it was)
+        queue.put((type(e).__name__, str(e)))
+
+
+@pytest.mark.parametrize("method", ["fork", "spawn"])
+def test_worker_processes_get_a_bake_or_a_clear_error_never_a_hang(method):
+    """After the parent used the GPU, a forked child's first context used to wait forever.
+    Now a forked child gets a GpuError naming the remedy; a spawned child bakes."""
+    import multiprocessing
+    rb.gpu_info()                                   # the parent has used the GPU
+    ctx = multiprocessing.get_context(method)
+    queue = ctx.Queue()
+    proc = ctx.Process(target=_child_bake, args=(queue,))
+    proc.start()
+    proc.join(120)
+    if proc.is_alive():
+        proc.kill()
+        pytest.fail(f"the {method}ed child hung")
+    kind, what = queue.get(timeout=10)
+    print(method, kind, what)
+    if method == "fork":
+        assert kind == "GpuError" and "spawn" in what and "fork" in what
+    else:
+        assert kind == "ok" and what > 0
