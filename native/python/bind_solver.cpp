@@ -175,17 +175,26 @@ Switch switch_arg(const char* name, const py::object& v) {
                      py::repr(v).cast<std::string>());
 }
 
+// A yes/no setting: True or False (numpy's bool too), nothing else. pybind11's bool cast took
+// None as False and 2 as True (issue 14: neighbour_check=None silently turned the test off).
+bool bool_arg(const char* name, const py::object& v) {
+    if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
+    const std::string type = py::str(py::type::of(v).attr("__name__")).cast<std::string>();
+    if (type == "bool_") return v.attr("__bool__")().cast<bool>();  // numpy.bool_
+    throw InputError(std::string(name) + " must be True or False, got " + py::repr(v).cast<std::string>());
+}
+
 py::object switch_value(Switch s) {
     if (s == Switch::Auto) return py::none();
     return py::bool_(s == Switch::On);
 }
 
 Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
-                       py::object time_limit, int vis_res, double tol, bool neighbours, bool ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, bool match_maps,
+                       py::object time_limit, int vis_res, double tol, const py::object& neighbours, const py::object& ambient,
+                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, const py::object& match_maps,
                        const std::string& form_factor, const py::object& clusters, int cluster_cells,
                        int cluster_splits, int emitter_blocks, const py::object& hierarchy, int receiver_level,
-                       bool coarse_reshots) {
+                       const py::object& coarse_reshots) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -195,8 +204,8 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.time_limit_s = time_limit.is_none() ? 0.0 : time_limit.cast<double>();
     s.visibility_resolution = vis_res;
     s.depth_tolerance = tol;
-    s.neighbour_check = neighbours;
-    s.ambient = ambient;
+    s.neighbour_check = bool_arg("neighbour_check", neighbours);
+    s.ambient = bool_arg("ambient", ambient);
     if (units == "radiometric") s.units = Units::Radiometric;
     else if (units == "photometric") s.units = Units::Photometric;
     else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
@@ -218,8 +227,8 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.emitter_blocks = emitter_blocks;
     s.receiver_hierarchy = switch_arg("receiver_hierarchy", hierarchy);
     s.receiver_level = receiver_level;
-    s.coarse_reshots = coarse_reshots;
-    s.match_normal_maps = match_maps;
+    s.coarse_reshots = bool_arg("coarse_reshots", coarse_reshots);
+    s.match_normal_maps = bool_arg("match_normal_maps", match_maps);
     s.validate();
     return s;
 }
@@ -266,6 +275,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("depth_tolerance", &Settings::depth_tolerance)
         .def_readonly("neighbour_check", &Settings::neighbour_check)
         .def_readonly("ambient", &Settings::ambient)
+        .def_readonly("match_normal_maps", &Settings::match_normal_maps)
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
         .def_readonly("cluster_cells", &Settings::cluster_cells)

@@ -231,3 +231,13 @@ def test_worker_processes_get_a_bake_or_a_clear_error_never_a_hang(method):
         assert kind == "GpuError" and "spawn" in what and "fork" in what
     else:
         assert kind == "ok" and what > 0
+
+
+@pytest.mark.parametrize("name", ["neighbour_check", "ambient", "match_normal_maps", "coarse_reshots"])
+def test_yes_no_settings_take_only_booleans(name):
+    """None, 2 or "yes" were cast to a bool (neighbour_check=None turned the test off)."""
+    for bad in (None, 2, 0, "yes", 1.0):
+        with pytest.raises(ValueError, match=name):
+            rb.Settings(**{name: bad})
+    for good in (True, False, np.bool_(True)):
+        assert getattr(rb.Settings(**{name: good}), name) == bool(good)
