@@ -179,8 +179,11 @@ Switch switch_arg(const char* name, const py::object& v) {
 // None as False and 2 as True (issue 14: neighbour_check=None silently turned the test off).
 bool bool_arg(const char* name, const py::object& v) {
     if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
-    const std::string type = py::str(py::type::of(v).attr("__name__")).cast<std::string>();
-    if (type == "bool_") return v.attr("__bool__")().cast<bool>();  // numpy.bool_
+    const py::handle type = py::type::of(v);
+    const std::string module = py::str(type.attr("__module__")).cast<std::string>();
+    const std::string type_name = py::str(type.attr("__name__")).cast<std::string>();
+    if (module == "numpy" && (type_name == "bool_" || type_name == "bool"))  // numpy 1.x bool_, 2.x bool
+        return v.attr("__bool__")().cast<bool>();
     throw InputError(std::string(name) + " must be True or False, got " + py::repr(v).cast<std::string>());
 }
 
