@@ -45,6 +45,12 @@ for d in proc sys dev dev/pts; do
 done
 $SUDO mkdir -p "$ROOT/repo"
 $SUDO mount --bind "$REPO" "$ROOT/repo" && mounts="$ROOT/repo $mounts"
+# The photometry corpus beside the clone, when there is one, as /repo/../shared: the corpus
+# sweep then runs on this Python too (a clone without it skips those tests, saying so).
+if [ -d "$REPO/../shared" ]; then
+  $SUDO mkdir -p "$ROOT/shared"
+  $SUDO mount --bind -o ro "$REPO/../shared" "$ROOT/shared" && mounts="$ROOT/shared $mounts"
+fi
 
 $SUDO chroot "$ROOT" sh -s "$SUITE" <<'EOF'
 set -u
