@@ -74,7 +74,6 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         for (size_t t = 0; t < m.triangle_count(); ++t) scene_area += triangle_area(m, t);
     for (const auto& m : scene.meshes) {
         m_levels.emplace_back(m.triangle_count(), 0);
-        m_shot_before.emplace_back(m.triangle_count(), 0);
         m_first_shot.emplace_back(m.triangle_count(), 0.0f);
         m_emitter_blocks.push_back(emitter_block_shares(m, m_settings.emitter_blocks, scene_area));
     }
@@ -306,7 +305,10 @@ void Engine::iterate() {
         shoot_parent(m_selection.cluster);
     } else if (m_selection.best >= 0 && m_selection.best_power.w > 0.0f) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
-        if (m_detector && !m_shot_before[ref.mesh][ref.triangle]) {
+        float& first_power = m_first_shot[ref.mesh][ref.triangle];  // 0 until the triangle first shoots
+        const bool first_time = first_power <= 0.0f;
+        const float now = m_selection.best_power.w;  // read before a subdivision selects again
+        if (m_detector && first_time) {
             // Paper 4: subdivision is decided before a triangle shoots for the first time,
             // from its centre (the shooter is small against the scene).
             const GpuTri& t = m_set.tris[m_selection.best];
@@ -318,14 +320,11 @@ void Engine::iterate() {
             maybe_subdivide({view});
         }
         float& blocks = m_emitter_blocks[ref.mesh][ref.triangle];
-        if (blocks > 0.0f && !m_shot_before[ref.mesh][ref.triangle] && !emitter_casts_shadows(m_selection.best))
+        if (blocks > 0.0f && first_time && !emitter_casts_shadows(m_selection.best))
             blocks = 0.0f;  // no penumbra to resolve: shoot like any triangle
-        m_shot_before[ref.mesh][ref.triangle] = 1;
         m_last_shooter = {ref.mesh, ref.triangle};
-        float& first = m_first_shot[ref.mesh][ref.triangle];
-        const float now = m_selection.best_power.w;
-        const bool coarser = m_settings.coarse_reshots && first > 0.0f && now <= first;
-        if (first <= 0.0f) first = now;
+        const bool coarser = m_settings.coarse_reshots && !first_time && now <= first_power;
+        if (first_time) first_power = now;
         shoot_triangle(m_set.global[ref.mesh][ref.triangle], coarser);
     } else {
         return;

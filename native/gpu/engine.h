@@ -153,8 +153,9 @@ private:
     PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level
-    std::vector<std::vector<char>> m_shot_before;          // refinement happens before a first shot
-    std::vector<std::vector<float>> m_first_shot;          // ranked power of a triangle's first shot (0: none yet)
+    // Ranked power of a triangle's first shot, 0 until it shoots: refinement and the emitter
+    // probe happen before the first shot, re-shots may go coarser (Settings::coarse_reshots).
+    std::vector<std::vector<float>> m_first_shot;
     std::vector<std::vector<float>> m_emitter_blocks;      // blocks an emissive triangle wants (0: none)
     std::unique_ptr<ShadowBoundaryDetector> m_detector;
     Texture m_dummy_ldt;
