@@ -20,7 +20,7 @@ ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0xffffu), int(el.texel >
 
 struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area
-    vec4 normal;    // area-weighted normal (normalised), w = element count
+    vec4 normal;    // area-weighted normal (normalised), w = length of the area-weighted sum
     vec4 power;     // unshot power rgb (W), w = luminance
     vec4 block;     // x, y: page texel of the block's corner (its outline: atlas/tile_polygon.cpp)
 };

@@ -48,7 +48,9 @@ void main() {
         Shooter sh;
         sh.pos_area = area > 0.0 ? vec4(s_a[0].xyz / area, area) : vec4(0.0);
         float len = length(s_b[0].xyz);
-        sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
+        // w: the length of the area-weighted normal sum, so that sibling blocks merge exactly
+        // (gpu/shooters.cpp).
+        sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), len);
         sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
         // Its corner texel: the gather's exact form factor integrates the block's outline.
         sh.block = vec4(vec2(t.tile.xy + (b << u_level)), 0.0, 0.0);

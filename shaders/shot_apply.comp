@@ -14,6 +14,10 @@ layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 16) readonly buffer CoarseOf { int coarse_of[]; };
 layout(std430, binding = 22) readonly buffer Scale { float shot_scale; };
+// Shot cache (gpu/shot_cache.h): the row this block's later shots replay (row_apply.comp).
+layout(std430, binding = 28) writeonly buffer Row { float row[]; };
+uniform bool u_store_row;
+uniform bool u_normalised;  // false: a shot deferred only to store its row, scale 1
 uniform int u_elem_count;
 uniform bool u_from_coarse;
 uniform vec3 u_shooter_radiosity;
@@ -22,8 +26,10 @@ void main() {
     if (e >= u_elem_count) return;
     float f = u_from_coarse ? coarse_ff[coarse_of[e]] : -1.0;
     if (f < 0.0) f = shot_ff[e];
+    f = f > 0.0 ? f * (u_normalised ? shot_scale : 1.0) : 0.0;
+    if (u_store_row) row[e] = f;
     if (f <= 0.0) return;
-    vec3 irr = f * shot_scale * u_shooter_radiosity;
+    vec3 irr = f * u_shooter_radiosity;
     vec3 db = elems[e].rho.rgb * irr;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;

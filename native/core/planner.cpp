@@ -125,6 +125,17 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
     return plan;
 }
 
+EffectDecision plan_shot_cache(const Settings& settings, size_t elements, size_t blocks) {
+    const double mb = double(blocks) * double(elements) * sizeof(float) / (1024.0 * 1024.0);
+    const std::string need = count(blocks, "shooter blocks") + " x " + count(elements, "elements") + " = " +
+                             fixed(mb, mb < 10.0 ? 1 : 0) + " MB of form-factor rows";
+    if (settings.shot_cache_mb <= 0) return {"shot_cache", false, "off (shot_cache_mb = 0)"};
+    if (mb > double(settings.shot_cache_mb))
+        return {"shot_cache", false,
+                need + " > shot_cache_mb = " + std::to_string(settings.shot_cache_mb) + ": every shot renders its map"};
+    return {"shot_cache", true, need + ": a block's later shots replay its first shot's row"};
+}
+
 bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name) {
     for (const auto& e : plan)
         if (e.name == name) return e.on;

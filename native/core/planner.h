@@ -15,6 +15,11 @@ namespace rb {
 // included), which sets how often a watt is re-shot, 1/(1-rho), and so how much a per-shot
 // error is multiplied (the engine computes it for the ambient term, eq. 6).
 std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance);
+// The shot cache (gpu/shot_cache.h): on when the form-factor rows of every shooter block
+// (`blocks`, an upper bound) over `elements` receivers fit Settings::shot_cache_mb, so that
+// every re-shot replays its row; off where they do not (a partly filled cache would still
+// cost its whole budget in memory for the few triangles it holds).
+EffectDecision plan_shot_cache(const Settings& settings, size_t elements, size_t blocks);
 bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name);
 
 }  // namespace rb

@@ -35,6 +35,8 @@ struct Stats {
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)
+    size_t replayed_shots = 0;     // element shots replayed from stored form-factor rows (shot cache)
+    size_t shot_cache_rows = 0, shot_cache_bytes = 0;  // rows stored at most, and their bytes
     size_t coarse_reshots = 0;     // triangle shots made one level coarser (Settings::coarse_reshots)
     int sun_map_resolution = 0;    // edge of the parallel lights' orthographic map (0: none)
     double coarse_updates = 0.0;   // coarse receivers gathered (beside element_updates)

@@ -1,5 +1,6 @@
 #include "core/settings.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/errors.h"
@@ -41,7 +42,19 @@ void Settings::validate() const {
         throw InputError("emitter_blocks must be in [0, 65536], got " + std::to_string(emitter_blocks));
     if (receiver_level < 1 || receiver_level > 4)
         throw InputError("receiver_level must be in [1, 4], got " + std::to_string(receiver_level));
+    if (!(merge_tolerance >= 0.0 && merge_tolerance <= 1.0))
+        throw InputError("merge_tolerance must be in [0, 1] (0: off), got " + std::to_string(merge_tolerance));
+    if (reflected_resolution != 0 && (reflected_resolution < 16 || reflected_resolution > 8192))
+        throw InputError("reflected_resolution must be 0 (half of visibility_resolution) or in [16, 8192], got " +
+                         std::to_string(reflected_resolution));
+    if (shot_cache_mb < 0 || shot_cache_mb > (1 << 20))
+        throw InputError("shot_cache_mb must be in [0, 1048576] (0: off), got " + std::to_string(shot_cache_mb));
     if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");
+}
+
+int Settings::reflected_map_resolution() const {
+    if (reflected_resolution > 0) return reflected_resolution;
+    return std::max(std::min(64, visibility_resolution), visibility_resolution / 2);
 }
 
 }  // namespace rb

@@ -88,6 +88,27 @@ struct Settings {
     // 1.38 s, RMS 1.65% -> 1.77% against the 10x10 CPU reference. Emissive triangles and
     // tiles already shot as one block are unchanged.
     bool coarse_reshots = true;
+    // Shot cache (issue 10, gpu/shot_cache.h): a shooter block's form factors to every
+    // element (visibility included) are fixed by the geometry, so its first shot stores them
+    // and its later shots replay them: one pass over the elements instead of a map and a
+    // gather, and re-shots keep the first shot's blocks (coarse_reshots is not needed for
+    // them). On when the rows of every block fit this many MiB (planner: "shot_cache");
+    // 0 = off. Small scenes only: the rows grow with blocks x elements.
+    int shot_cache_mb = 256;
+    // Adaptive substructuring (issue 10, gpu/shooters.h): the 2x2 sibling blocks of a
+    // reflecting triangle's shot whose unshot radiosities all lie within this fraction of
+    // their mean shoot as their parent block (a quarter of the maps and gathers); 0 = off.
+    // Emissive triangles keep their blocks (those are for penumbrae). Cornell room
+    // (bench_accuracy.py, 256-texel maps, 98%): 0.1: 426 -> 353 block shots, RMS 1.66% -> 1.71%;
+    // 0.2: 311, 1.94%; 0.5: 201, 2.51%.
+    double merge_tolerance = 0.1;
+    // Visibility map edge for shots of reflected light (0: half of visibility_resolution, at
+    // least 64). Direct light - lamps, suns, emissive triangles - has the sharp shadows the
+    // map resolution is for; reflected light comes from large, dim, many shooters whose
+    // shadows are soft. Cornell room, 256-texel maps: reflected shots at 128 texels cost
+    // 0.49 -> 0.39 s of map time for RMS 1.70% -> 1.71%.
+    int reflected_resolution = 0;
+    int reflected_map_resolution() const;  // the edge in use
     // Receiver hierarchy (issue 10, atlas/coarse_receivers.h): reflected-light shots gather
     // once per 2^receiver_level x 2^receiver_level texel block of each tile and the block's
     // texels share that value, except near the shooter; direct light stays per texel.

@@ -135,6 +135,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_gather = make_program({"gather.comp"});
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
+    m_row_apply = make_program({"row_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
     m_cluster_build = make_program({"cluster_build.comp"});
     m_parent_sum = make_program({"parent_sum.comp"});
@@ -145,6 +146,8 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
+    if (m_settings.reflected_map_resolution() != m_settings.visibility_resolution)
+        m_reflected_visibility = std::make_unique<VisibilityPass>(m_settings.reflected_map_resolution());
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
@@ -157,6 +160,12 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     build_receiver_buffers();
     // After the coarse receivers: their build's temporaries never coexist with these.
     upload_solve_buffers({});
+    {
+        EffectDecision cache = plan_shot_cache(m_settings, m_elem_count, shooter_block_count());
+        m_use_cache = cache.on;
+        m_stats.effects.push_back(std::move(cache));
+    }
+    reset_shot_cache();
     seed_capture();
     select();
     m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
@@ -323,7 +332,9 @@ void Engine::iterate() {
         if (blocks > 0.0f && first_time && !emitter_casts_shadows(m_selection.best))
             blocks = 0.0f;  // no penumbra to resolve: shoot like any triangle
         m_last_shooter = {ref.mesh, ref.triangle};
-        const bool coarser = m_settings.coarse_reshots && !first_time && now <= first_power;
+        // Re-shots whose blocks are all stored replay them at the usual level (shot cache).
+        const bool coarser = m_settings.coarse_reshots && !first_time && now <= first_power &&
+                             !m_tri_cached[size_t(m_set.global[ref.mesh][ref.triangle])];
         if (first_time) first_power = now;
         shoot_triangle(m_set.global[ref.mesh][ref.triangle], coarser);
     } else {
@@ -369,7 +380,10 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
         set_uniform(m_gather, "u_skip_cluster", -1);
     }
     m_timers.begin(Phase::Map);
-    VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass() : *m_visibility;
+    VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
+                           : (shot && shot->coarse && m_reflected_visibility) ? *m_reflected_visibility
+                                                                               : *m_visibility;
+    m_last_pass = &pass;
     pass.render(view, m_tris.id(), int(m_set.tris.size()));
     m_timers.begin(Phase::Gather);
     glUseProgram(m_gather.id());
@@ -516,9 +530,8 @@ std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     auto all = read_buffer<ShooterElement>(m_shooters.id(), size_t(per_row * per_row));
     std::vector<ShooterElement> out;
-    for (const auto& s : all)
-        if (s.pos_area.w > 0.0f && s.power.w > 0.0f && glm::dot(glm::vec3(s.normal), glm::vec3(s.normal)) > 0.0f)
-            out.push_back(s);
+    for (const auto& s : all)  // blocks without power stay: they keep their siblings apart
+        if (s.pos_area.w > 0.0f && glm::dot(glm::vec3(s.normal), glm::vec3(s.normal)) > 0.0f) out.push_back(s);
     return out;
 }
 
@@ -532,19 +545,36 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         ++m_stats.coarse_reshots;
     }
     const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
-    const std::vector<ShooterElement> shooters = build_shooters(tri, level);
+    const GpuTri& gt = m_set.tris[tri];
+    const float tolerance = emits(e) ? 0.0f : float(m_settings.merge_tolerance);  // emitters: blocks for penumbrae
+    std::vector<LevelledShooter> shooters =
+        merge_uniform_blocks(build_shooters(tri, level), level, glm::ivec2(gt.tile.x, gt.tile.y), gt.info.w, tolerance);
+    shooters.erase(std::remove_if(shooters.begin(), shooters.end(),
+                                  [](const LevelledShooter& l) { return !(l.s.power.w > 0.0f); }),
+                   shooters.end());
     begin_shots(int(shooters.size()));
-    for (const auto& s : shooters) {
+    bool all_stored = m_use_cache && level == shoot_level_of(tri);
+    for (const auto& [s, s_level] : shooters) {
+        const uint64_t key = ShotCache::key(tri, s_level, int(s.block.x), int(s.block.y));
+        if (m_use_cache) {
+            if (const GLuint row = m_cache.find(key)) {
+                replay_shot(s, row);
+                shot_done();
+                continue;
+            }
+        }
+        const GLuint row = m_use_cache ? m_cache.store(key) : 0;
+        all_stored = all_stored && row != 0;
         VisibilityView view;
         view.origin = glm::vec3(s.pos_area);
         view.frame_t = frame_from_normal(glm::vec3(s.normal));
         view.near_far = {0.0f, far};
         view.mode = k_mode_element;
         const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri],
-                                        glm::ivec2(int(s.block.x), int(s.block.y)), level);
+                                        glm::ivec2(int(s.block.x), int(s.block.y)), s_level);
         ElementShot shot;
         shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
-        shot.deferred = m_normalise;
+        shot.deferred = m_normalise || row != 0;  // a stored row is written by shot_apply.comp
         shot.coarse = !emits(e);  // direct light: per texel
         shot.normal = glm::vec3(s.normal);
         shot.area = s.pos_area.w;
@@ -559,9 +589,40 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         const double ratio = poly_area > 0.0 ? double(s.pos_area.w) / poly_area : 1.0;
         shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
         gather_common(view, tri, &shot);
-        if (m_normalise) normalise_and_apply(s);
+        if (shot.deferred) normalise_and_apply(s, m_normalise, row);
         shot_done();
     }
+    if (all_stored) m_tri_cached[size_t(tri)] = 1;
+    m_stats.shot_cache_rows = std::max(m_stats.shot_cache_rows, m_cache.rows());
+    m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());
+}
+
+void Engine::replay_shot(const ShooterElement& s, GLuint row) {
+    PhaseScope phase(m_timers, Phase::Replay);
+    glUseProgram(m_row_apply.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, row);
+    set_uniform(m_row_apply, "u_elem_count", int(m_elem_count));
+    set_uniform(m_row_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+    dispatch_1d(m_elem_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    ++m_stats.replayed_shots;
+}
+
+size_t Engine::shooter_block_count() const {
+    size_t blocks = 0;
+    for (size_t t = 0; t < m_set.tris.size(); ++t) {
+        const size_t per_row = size_t(std::max(m_set.tris[t].info.w >> shoot_level_of(int(t)), 1));
+        blocks += per_row * per_row;
+    }
+    return blocks;
+}
+
+void Engine::reset_shot_cache() {
+    m_cache.reset(m_elem_count, m_use_cache ? size_t(m_settings.shot_cache_mb) << 20 : 0);
+    m_tri_cached.assign(m_set.tris.size(), 0);
 }
 
 size_t Engine::partial_count(size_t receivers) const {
@@ -574,30 +635,48 @@ size_t Engine::partial_count(size_t receivers) const {
 // weighted part of the hemisphere the (tessellated) visibility map shows covered: what the
 // exact form factors would sum to. Discretised form factors gain or lose up to ~1% per shot,
 // which high reflectances multiply by up to 1/(1-ρ).
-void Engine::normalise_and_apply(const ShooterElement& s) {
+void Engine::normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row) {
     const int n = int(m_elem_count);
     const bool coarse = m_last_shot_coarse;
     const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
-    if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
+    if (normalise && groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     PhaseScope phase(m_timers, Phase::Normalise);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
-    const Program& sum = coarse ? m_shot_sum_coarse : m_shot_sum;
-    glUseProgram(sum.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, row ? row : m_shot_ff.id());  // unwritten without a row
     if (coarse) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
+    }
+    if (normalise) shot_scale(s, coarse, groups);
+    glUseProgram(m_shot_apply.id());
+    set_uniform(m_shot_apply, "u_elem_count", n);
+    set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
+    set_uniform(m_shot_apply, "u_normalised", normalise ? 1 : 0);
+    set_uniform(m_shot_apply, "u_store_row", row ? 1 : 0);
+    set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+    dispatch_1d(m_elem_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    m_last_shot_coarse = false;
+}
+
+// The normalisation scale of the shot just gathered (shot_sum*.comp, shot_scale.comp) into
+// binding 22.
+void Engine::shot_scale(const ShooterElement& s, bool coarse, size_t groups) {
+    const Program& sum = coarse ? m_shot_sum_coarse : m_shot_sum;
+    glUseProgram(sum.id());
+    if (coarse) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
         set_uniform(sum, "u_coarse_count", int(m_coarse_count));
     } else {
-        set_uniform(sum, "u_elem_count", n);
+        set_uniform(sum, "u_elem_count", int(m_elem_count));
     }
-    set_uniform(sum, "u_vis_res", m_visibility->resolution());
+    set_uniform(sum, "u_vis_res", m_last_pass->resolution());  // the map of the shot just gathered
     set_uniform(sum, "u_front", 1);
-    glBindTextureUnit(1, m_visibility->front_texture());
+    glBindTextureUnit(1, m_last_pass->front_texture());
     glDispatchCompute(GLuint(groups), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glUseProgram(m_shot_scale.id());
@@ -605,13 +684,6 @@ void Engine::normalise_and_apply(const ShooterElement& s) {
     set_uniform(m_shot_scale, "u_shooter_area", s.pos_area.w);
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glUseProgram(m_shot_apply.id());
-    set_uniform(m_shot_apply, "u_elem_count", n);
-    set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
-    set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-    dispatch_1d(m_elem_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    m_last_shot_coarse = false;
 }
 
 std::vector<std::vector<int>> Engine::tile_sizes() const {
@@ -692,6 +764,7 @@ void Engine::rebuild_atlas() {
     upload_elements();
     build_cluster_buffers();
     build_receiver_buffers();
+    reset_shot_cache();  // element indices changed: every stored row is stale
     seed_capture();  // new triangles: their shares are not measured yet
     select();
 }

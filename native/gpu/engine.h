@@ -14,6 +14,8 @@
 #include "gpu/emitters.h"
 #include "gpu/gl_handles.h"
 #include "gpu/phase_timers.h"
+#include "gpu/shooters.h"
+#include "gpu/shot_cache.h"
 #include "gpu/subdivision.h"
 #include "gpu/visibility_pass.h"
 
@@ -38,10 +40,6 @@ struct ElementShot {           // what the gather of an element shot needs besid
     float polygon_range = 0.0f;  // squared distance / area below which the outline's form factor
     std::vector<glm::vec3> block_poly;  // outline, offsets from the centre; empty: the disc term only
     float poly_scale = 1.0f;     // element area / outline area
-};
-
-struct ShooterElement {
-    glm::vec4 pos_area, normal, power, block;  // mirrors Shooter in common.glsl
 };
 
 class Engine {
@@ -84,7 +82,13 @@ private:
     void maybe_subdivide(const std::vector<VisibilityView>& views);
     void rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
-    void normalise_and_apply(const ShooterElement& s);
+    // The deferred shot just gathered: scaled to its map's covered hemisphere when
+    // `normalise`, applied, and its row written to `row` when that is not 0 (the shot cache).
+    void normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row);
+    void shot_scale(const ShooterElement& s, bool coarse, size_t groups);  // binding 22
+    void replay_shot(const ShooterElement& s, GLuint row);  // a stored row times s's radiosity
+    void reset_shot_cache();  // after every (re)build of the element set
+    size_t shooter_block_count() const;  // blocks of every triangle at its shoot level, at most
     void seed_capture();  // the clusters' ray-cast prior (atlas/cluster_probe.h), before any shot
     std::vector<float> m_cluster_capture;  // per cluster, from the probe
     void select();
@@ -134,7 +138,14 @@ private:
     Buffer m_tris, m_elems, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
     Buffer m_shot_ff, m_partials;
     Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
-    std::unique_ptr<VisibilityPass> m_visibility;
+    Program m_row_apply;
+    bool m_use_cache = false;  // the planner's shot_cache decision
+    ShotCache m_cache;
+    std::vector<char> m_tri_cached;  // per triangle: every block of its last full-level shot is stored
+    std::unique_ptr<VisibilityPass> m_visibility;  // direct light: lamps, emissive triangles
+    // Reflected light (Settings::reflected_resolution); null where it is the same edge.
+    std::unique_ptr<VisibilityPass> m_reflected_visibility;
+    VisibilityPass* m_last_pass = nullptr;  // the map of the last gather (normalisation reads it)
     std::unique_ptr<VisibilityPass> m_sun_visibility;  // sun_pass(): while a parallel light shoots
     VisibilityPass& sun_pass();
     static constexpr int k_max_sun_resolution = 4096;  // 84 MB of depth + coverage at most

@@ -143,7 +143,7 @@ void Engine::shoot_cluster(int cluster) {
     shot.area = s.pos_area.w;
     shot.skip_cluster = cluster;
     gather_common(view, -1, &shot);
-    normalise_and_apply(s);
+    normalise_and_apply(s, true, 0);  // cluster shots are always normalised, never stored
 }
 
 }  // namespace rb::gpu

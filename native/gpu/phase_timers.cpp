@@ -46,7 +46,7 @@ void PhaseTimers::collect() {
 }
 
 std::map<std::string, double> PhaseTimers::seconds() const {
-    static const char* names[] = {"map", "gather", "normalise", "select", "shooters", "post"};
+    static const char* names[] = {"map", "gather", "normalise", "select", "shooters", "post", "replay"};
     std::map<std::string, double> out;
     for (size_t i = 0; i < m_seconds.size(); ++i) out[names[i]] = m_seconds[i];
     return out;

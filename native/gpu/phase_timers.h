@@ -19,7 +19,7 @@
 
 namespace rb::gpu {
 
-enum class Phase { Map, Gather, Normalise, Select, Shooters, Post, Count };
+enum class Phase { Map, Gather, Normalise, Select, Shooters, Post, Replay, Count };
 
 class PhaseTimers {
 public:

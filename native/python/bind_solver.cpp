@@ -50,6 +50,9 @@ py::dict stats_dict(const Stats& s) {
     d["coarse_receivers"] = s.coarse_receivers;
     d["emitter_probes"] = s.emitter_probes;
     d["coarse_reshots"] = s.coarse_reshots;
+    d["replayed_shots"] = s.replayed_shots;
+    d["shot_cache_rows"] = s.shot_cache_rows;
+    d["shot_cache_bytes"] = s.shot_cache_bytes;
     d["coarse_updates"] = s.coarse_updates;
     py::dict phase;
     for (const auto& [k, v] : s.phase_s) phase[k.c_str()] = v;
@@ -197,7 +200,8 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
                        const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, const py::object& match_maps,
                        const std::string& form_factor, const py::object& clusters, int cluster_cells,
                        int cluster_splits, int emitter_blocks, const py::object& hierarchy, int receiver_level,
-                       const py::object& coarse_reshots) {
+                       const py::object& coarse_reshots, int shot_cache_mb, double merge_tolerance,
+                       int reflected_resolution) {
     Settings s;
     s.tile_size = tile_size;
     s.shoot_level = shoot_level;
@@ -231,6 +235,9 @@ Settings make_settings(int tile_size, int shoot_level, int max_page_size, int ma
     s.receiver_hierarchy = switch_arg("receiver_hierarchy", hierarchy);
     s.receiver_level = receiver_level;
     s.coarse_reshots = bool_arg("coarse_reshots", coarse_reshots);
+    s.shot_cache_mb = shot_cache_mb;
+    s.merge_tolerance = merge_tolerance;
+    s.reflected_resolution = reflected_resolution;
     s.match_normal_maps = bool_arg("match_normal_maps", match_maps);
     s.validate();
     return s;
@@ -268,7 +275,8 @@ void bind_solver(py::module_& m) {
              py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
              py::arg("cluster_cells") = 8, py::arg("cluster_splits") = 0, py::arg("emitter_blocks") = 64,
              py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1,
-             py::arg("coarse_reshots") = true)
+             py::arg("coarse_reshots") = true, py::arg("shot_cache_mb") = 256,
+             py::arg("merge_tolerance") = 0.1, py::arg("reflected_resolution") = 0)
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)
@@ -286,6 +294,10 @@ void bind_solver(py::module_& m) {
         .def_readonly("emitter_blocks", &Settings::emitter_blocks)
         .def_readonly("receiver_level", &Settings::receiver_level)
         .def_readonly("coarse_reshots", &Settings::coarse_reshots)
+        .def_readonly("shot_cache_mb", &Settings::shot_cache_mb)
+        .def_readonly("merge_tolerance", &Settings::merge_tolerance)
+        .def_readonly("reflected_resolution", &Settings::reflected_resolution)
+        .def_property_readonly("reflected_map_resolution", &Settings::reflected_map_resolution)
         .def_property_readonly("receiver_hierarchy", [](const Settings& s) { return switch_value(s.receiver_hierarchy); })
         .def_property_readonly("normalize_shots", [](const Settings& s) { return switch_value(s.normalize_shots); })
         .def_property_readonly("shooter_clusters", [](const Settings& s) { return switch_value(s.shooter_clusters); })

@@ -115,7 +115,7 @@ def test_snapshot_between_steps_and_phase_times():
     (tri, bary), _ = room_points(4, 50)
     assert np.all(np.isfinite(second.sample(0, tri, bary)))
     ph = final.stats["seconds"]["gpu_phases"]
-    assert set(ph) == {"map", "gather", "normalise", "select", "shooters", "post"}
+    assert set(ph) == {"map", "gather", "normalise", "select", "shooters", "post", "replay"}
     assert ph["map"] > 0 and ph["gather"] > 0 and ph["select"] > 0 and ph["normalise"] > 0
     total = final.stats["seconds"]["solve"] + final.stats["seconds"]["post"] + final.stats["seconds"]["setup"]
     assert sum(ph.values()) <= total * 1.05 + 0.05, (ph, total)

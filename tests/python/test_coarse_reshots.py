@@ -5,7 +5,8 @@ out from blocks of twice the edge. Checked against the CPU reference in the demo
 the coarse re-shots cost far fewer block shots and stay as close to the reference as the
 fine ones (within 0.5 points of RMS; measured 3.68% against 3.78% at these points, where the
 6x6 reference itself is ~0.5% from a 10x10 one), with the same energy balance within 0.5%
-(measured 1.0133 against 1.0119)."""
+(measured 1.0133 against 1.0119). The shot cache (which replays re-shots at the usual
+level) and merged blocks are off here: this is the path of scenes too large for the cache."""
 import numpy as np
 
 import radbake_core as rb
@@ -23,7 +24,7 @@ def test_coarse_reshots_cost_fewer_shots_for_the_same_answer():
     runs = {}
     for coarse in (False, True):
         r = rb.bake(scene, rb.Settings(tile_size=16, visibility_resolution=256, target_convergence=0.99,
-                                       coarse_reshots=coarse))
+                                       coarse_reshots=coarse, shot_cache_mb=0, merge_tolerance=0.0))
         got = r.sample(ids["room"], tri, bary) @ LUM
         rms = float(np.sqrt(np.mean((got[lit] / truth[lit] - 1.0) ** 2)))
         runs[coarse] = (rms, r.stats)

@@ -40,8 +40,10 @@ def test_map_counts_of_every_iteration_add_up_to_the_engines_count():
         per_iteration.append(p["shots"])
         total += p["shots"]
     stats = solver.result().stats
-    # Every map the engine rendered for a shot (the emitter probes are not shots).
-    assert total == stats["shooter_elements"] - stats["emitter_probes"]
+    # Every map the engine rendered for a shot (the emitter probes are not shots), and every
+    # shot replayed from the shot cache.
+    assert stats["replayed_shots"] > 0
+    assert total == stats["shooter_elements"] - stats["emitter_probes"] + stats["replayed_shots"]
     # The point light shoots a hemicube-like set of views, the lamp's triangles several
     # blocks each (tile 16, shoot level 2: 4 x 4 texel blocks): iterations differ.
     assert max(per_iteration) >= 4 and len(set(per_iteration)) > 1, per_iteration
