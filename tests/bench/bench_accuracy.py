@@ -162,12 +162,18 @@ SCENES = {
                  # A 128-texel map is as accurate here as 512 at a third of the map's cost.
                  dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
                  dict(ambient=True, visibility_resolution=256, target_convergence=0.97),
-                 # Re-shots from the usual blocks (the default shoots them one level coarser).
-                 dict(ambient=True, visibility_resolution=256, target_convergence=0.97, coarse_reshots=False),
+                 # Without the shot cache, merged blocks and the half-resolution reflected-light
+                 # map: the path of scenes too large for the cache (re-shots one level coarser).
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.97, shot_cache_mb=0,
+                      merge_tolerance=0.0, reflected_resolution=256),
                  dict(ambient=True, visibility_resolution=256, target_convergence=0.98),
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.98, merge_tolerance=0.2),
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.99),
                  dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.8),
-                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.8),
-                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.75)],
+                 # Tile 8 converges to ~4.5% (its discretisation): the 5% end of the curve.
+                 dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.95),
+                 dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.97),
+                 dict(ambient=True, visibility_resolution=64, shoot_level=4, target_convergence=0.8)],
                 [4, 16, 64, 256, 1024]),
     "office": (office, dict(tile_size=16, target_convergence=0.99),
                [dict(tile_size=8), dict(tile_size=32), dict(shoot_level=2),
@@ -176,7 +182,8 @@ SCENES = {
                 dict(subdivision_levels=1), dict(ambient=True, target_convergence=0.9),
                 dict(ambient=True, tile_size=8), dict(ambient=True, tile_size=8, target_convergence=0.9),
                 dict(visibility_resolution=128), dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
-                dict(ambient=True, visibility_resolution=128, target_convergence=0.97, coarse_reshots=False),
+                dict(ambient=True, visibility_resolution=128, target_convergence=0.97, shot_cache_mb=0,
+                     merge_tolerance=0.0, reflected_resolution=128),
                 dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.9)],
                [4, 16, 64, 256, 1024]),
     "furnace": (furnace, dict(tile_size=16, target_convergence=0.99),

@@ -105,8 +105,10 @@ def main():
                 f"{platform.node()} ({os.cpu_count()} CPUs), device: {device}, "
                 f"fastest of {args.repeat} run(s) per case.\n\n")
         f.write(table + "\n\n")
-        f.write("Element updates = receiver texels updated summed over shooter elements "
-                "(stats['element_updates']); throughput = updates / solve seconds. Ratios are "
+        f.write("Element updates = receiver texels updated summed over shooter elements that "
+                "rendered a map and gathered (stats['element_updates']; shots replayed from the "
+                "shot cache update every element from a stored row and are not counted: "
+                "stats['replayed_shots']); throughput = updates / solve seconds. Ratios are "
                 "against the first row, measured in the same run.\n")
 
 
