@@ -221,7 +221,11 @@ def main():
     ap.add_argument("--no-cycles", action="store_true")
     ap.add_argument("--scenes", default=",".join(SCENES))
     ap.add_argument("--keep", help="folder to keep the Cycles spec/output JSON in")
+    ap.add_argument("--replot", action="store_true", help="the plots again from results/accuracy.csv")
     args = ap.parse_args()
+    if args.replot:
+        replot()
+        return
     gpu = rb.gpu_info()
     device = f"{gpu.get('renderer')} ({gpu.get('vendor')}, GL {gpu.get('version')})"
     print("device:", gpu, flush=True)
@@ -380,8 +384,21 @@ def _point_label(setting):
     parts = setting.split(",")
     if len(parts) == 1:
         return setting.split("=")[1]
-    short = {"tile_size": "tile", "target_convergence": "conv"}
+    short = {"tile_size": "tile", "target_convergence": "conv", "visibility_resolution": "map",
+             "merge_tolerance": "merge", "reflected_resolution": "refl", "shot_cache_mb": "cache"}
     return " ".join(f"{short.get(k, k)} {v}" for k, v in (q.split("=") for q in parts[1:]))
+
+
+def replot():
+    import re
+    with open(os.path.join(RESULTS, "accuracy.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r["seconds"], r["rms_rel"] = float(r["seconds"]), float(r["rms_rel"])
+        r["samples"] = int(r["samples"]) if r["samples"] else None
+    with open(os.path.join(RESULTS, "accuracy.md")) as f:
+        m = re.search(r"RadBake device: (.*?);", f.read())
+    plot(rows, m.group(1) if m else "unknown device")
 
 
 def plot(rows, device):
