@@ -103,9 +103,9 @@ struct Settings {
     // 0.2: 311, 1.94%; 0.5: 201, 2.51%.
     double merge_tolerance = 0.1;
     // Visibility map edge for shots of reflected light (0: half of visibility_resolution, at
-    // least 64). Direct light - lamps, suns, emissive triangles - has the sharp shadows the
-    // map resolution is for; reflected light comes from large, dim, many shooters whose
-    // shadows are soft. Cornell room, 256-texel maps: reflected shots at 128 texels cost
+    // least 64) from triangles. Direct light - lamps, suns, emissive triangles - has the sharp
+    // shadows the map resolution is for; reflected light comes from large, dim, many shooters
+    // whose shadows are soft. Cluster shots keep the full map (engine.h, ElementShot). Cornell room, 256-texel maps: reflected shots at 128 texels cost
     // 0.49 -> 0.39 s of map time for RMS 1.70% -> 1.71%.
     int reflected_resolution = 0;
     int reflected_map_resolution() const;  // the edge in use

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "atlas/tile_polygon.h"
 #include "core/errors.h"
 #include "core/free_memory.h"
+#include "core/limits.h"
 #include "core/luminance.h"
 #include "core/planner.h"
 #include "gpu/preprocess_pass.h"
@@ -114,6 +116,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
             m_bounds_min = glm::min(m_bounds_min, glm::dvec3(e.position));
             m_bounds_max = glm::max(m_bounds_max, glm::dvec3(e.position));
         }
+    check_extent();
     if (m_set.total_area > 0.0) m_reflectance_avg = rho_area / m_set.total_area;
     // A parallel light's power is what reaches the scene; until it is shot, count the most it
     // can deliver (irradiance over the bounding sphere's cross-section) so that convergence
@@ -168,6 +171,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     reset_shot_cache();
     seed_capture();
     select();
+    check_finite("before the first shot");
     m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
@@ -342,6 +346,33 @@ void Engine::iterate() {
     }
     ++m_iterations;
     select();
+    check_finite("after the shot");
+}
+
+// float32 holds the solve only within the bounds of core/limits.h; the scene's scale is
+// known once its elements are (their bounds).
+void Engine::check_extent() const {
+    if (m_elem_count == 0) return;
+    const double extent = glm::length(m_bounds_max - m_bounds_min);
+    if (extent > k_max_scene_extent || extent < k_min_scene_extent) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "the scene spans %g m; the solve runs in float32 and needs %g to %g m (check the scene's "
+                      "unit scale)",
+                      extent, k_min_scene_extent, k_max_scene_extent);
+        throw InputError(buf);
+    }
+}
+
+// The unshot power went non-finite: the solve left float32's range. The input bounds make
+// this unreachable for inputs this engine accepts; if it happens all the same, stop with a
+// reason rather than finish with Inf pages and NaN statistics.
+void Engine::check_finite(const char* when) const {
+    const glm::vec4 t = m_selection.total;
+    if (std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.z) && std::isfinite(t.w)) return;
+    throw InputError(std::string("the solve left float32's range ") + when + " (iteration " +
+                     std::to_string(m_iterations) + "): unshot power is not finite; lower the emission or "
+                     "intensity, or bring the scene's scale nearer to metres");
 }
 
 double Engine::arrived_power() {
@@ -381,7 +412,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     }
     m_timers.begin(Phase::Map);
     VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
-                           : (shot && shot->coarse && m_reflected_visibility) ? *m_reflected_visibility
+                           : (shot && shot->coarse && !shot->full_map && m_reflected_visibility) ? *m_reflected_visibility
                                                                                : *m_visibility;
     m_last_pass = &pass;
     pass.render(view, m_tris.id(), int(m_set.tris.size()));
@@ -833,6 +864,10 @@ Result Engine::finish() {
             arrived += luminance(h[i]) * a;
             shot_radiosity += luminance(b) * a;
             // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
+            if (!std::isfinite(b.x + b.y + b.z) || !std::isfinite(h[i].x + h[i].y + h[i].z))
+                throw InputError("the solve left float32's range: element " + std::to_string(first + i) +
+                                 " has a non-finite radiosity; lower the emission or intensity, or bring the "
+                                 "scene's scale nearer to metres");
             result.radiosity[first + i] = b + rho * amb;
             result.irradiance[first + i] = glm::vec3(h[i]) + amb;
             result.texels[first + i] = el[i].texel;

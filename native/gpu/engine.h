@@ -34,6 +34,10 @@ struct ElementShot {           // what the gather of an element shot needs besid
     glm::vec3 radiosity{0.0f};   // unshot radiosity of the shooter element, W/m²
     bool deferred = false;       // form factors stored for the normalisation (shot_apply.comp)
     bool coarse = true;          // reflected light: the receiver hierarchy may serve it
+    // A cluster shot: one disc for many triangles, normalised to its map's coverage, so that
+    // coverage sets its whole energy: the full-resolution map (the half-resolution one of
+    // reflected light cost the demo room's clustered balance 0.984 -> 0.980).
+    bool full_map = false;
     glm::vec3 normal{0.0f};      // shooter element normal and area
     float area = 0.0f;
     int skip_cluster = -1;       // a cluster shot's own members receive nothing
@@ -77,6 +81,8 @@ private:
     // elements after this reads them back (buffer_io.h).
     void upload_elements();
     std::vector<std::vector<int>> tile_sizes() const;
+    void check_extent() const;                 // core/limits.h: throws InputError
+    void check_finite(const char* when) const;  // the selection's unshot power: throws InputError
     float far_distance() const;  // beyond any two points of the scene: the depth range
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     void maybe_subdivide(const std::vector<VisibilityView>& views);

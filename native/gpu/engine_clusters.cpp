@@ -142,6 +142,7 @@ void Engine::shoot_cluster(int cluster) {
     shot.normal = glm::vec3(s.normal);
     shot.area = s.pos_area.w;
     shot.skip_cluster = cluster;
+    shot.full_map = true;
     gather_common(view, -1, &shot);
     normalise_and_apply(s, true, 0);  // cluster shots are always normalised, never stored
 }

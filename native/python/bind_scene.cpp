@@ -1,10 +1,13 @@
 // radbake_core.Scene: meshes, point/spot/directional lights and luminaires, all validated
 // on entry so that nothing bad reaches the GPU.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <pybind11/stl.h>
 
 #include "core/errors.h"
+#include "core/limits.h"
 #include "core/scene.h"
 #include "photometry/photometry.h"
 #include "python/bindings.h"
@@ -13,14 +16,21 @@
 namespace rb::py_bind {
 namespace {
 
+std::string number(double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", x);
+    return buf;
+}
+
 void check_range(const std::vector<glm::vec3>& v, const char* name, float lo, float hi, bool hi_open) {
     for (size_t i = 0; i < v.size(); ++i)
         for (int c = 0; c < 3; ++c) {
             float x = v[i][c];
             if (x < lo || (hi_open ? x >= hi : x > hi))
-                throw InputError(std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string(x) +
-                                 " is outside " + (hi_open ? "[" + std::to_string(lo) + ", " + std::to_string(hi) + ")"
-                                                           : "[" + std::to_string(lo) + ", inf)"));
+                throw InputError(std::string(name) + "[" + std::to_string(i) + "] = " + number(x) + " is outside [" +
+                                 number(lo) + ", " + (std::isinf(hi) ? std::string("inf") : number(hi)) +
+                                 (hi_open ? ")" : "]") +
+                                 (std::isinf(hi) || hi_open ? "" : " (limit: the solve runs in float32)"));
         }
 }
 
@@ -66,7 +76,7 @@ int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles,
     m.reflectance = per_row_rgb(reflectance, "reflectance", nt);
     check_range(m.reflectance, "reflectance", 0.0f, 1.0f, true);
     m.emission = emission.is_none() ? std::vector<glm::vec3>(nt, glm::vec3(0.0f)) : per_row_rgb(emission, "emission", nt);
-    check_range(m.emission, "emission", 0.0f, INFINITY, false);
+    check_range(m.emission, "emission", 0.0f, float(k_max_light), false);
     if (!normals.is_none()) read_corner_normals(m, normals, nv, nt);
     if (!texcoords.is_none()) m.corner_texcoords = as_vecs<glm::vec2>(as_float_array(texcoords, "texcoords", {long(nt), 3, 2}));
     if (!albedo_texture.is_none()) {
@@ -89,6 +99,16 @@ int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles,
 glm::vec3 non_negative(const py::handle& v, const char* name) {
     glm::vec3 x = as_vec3(v, name);
     if (x.x < 0 || x.y < 0 || x.z < 0) throw InputError(std::string(name) + " must be >= 0");
+    return x;
+}
+
+// A light's intensity or irradiance: >= 0 and at most k_max_light (core/limits.h).
+glm::vec3 light_value(const py::handle& v, const char* name) {
+    glm::vec3 x = non_negative(v, name);
+    const float peak = std::max(x.x, std::max(x.y, x.z));
+    if (double(peak) > k_max_light)
+        throw InputError(std::string(name) + " = " + number(peak) + " is above " + number(k_max_light) +
+                         " (limit: the solve runs in float32)");
     return x;
 }
 
@@ -118,7 +138,7 @@ void bind_scene(py::module_& m) {
              py::arg("normal_map") = py::none(), py::arg("normal_map_strength") = 1.0f,
              "Adds a mesh; returns its id. Emission is Lambertian exitance (W/m²) from the front side.")
         .def("add_point_light", [](Scene& s, const py::handle& pos, const py::handle& intensity, const std::string& name) {
-            s.point_lights.push_back({name, as_vec3(pos, "position"), non_negative(intensity, "intensity")});
+            s.point_lights.push_back({name, as_vec3(pos, "position"), light_value(intensity, "intensity")});
             return int(s.point_lights.size()) - 1;
         }, py::arg("position"), py::arg("intensity"), py::arg("name") = "")
         .def("add_spot_light", [](Scene& s, const py::handle& pos, const py::handle& dir, const py::handle& intensity,
@@ -127,7 +147,7 @@ void bind_scene(py::module_& m) {
             if (!(blend >= 0.0f && blend <= 1.0f)) throw InputError("spot_blend must be in [0, 1]");
             glm::vec3 d = as_vec3(dir, "direction");
             if (!(glm::length(d) > 0.0f)) throw InputError("direction must be non-zero");
-            s.spot_lights.push_back({name, as_vec3(pos, "position"), glm::normalize(d), non_negative(intensity, "intensity"), size, blend, cosine});
+            s.spot_lights.push_back({name, as_vec3(pos, "position"), glm::normalize(d), light_value(intensity, "intensity"), size, blend, cosine});
             return int(s.spot_lights.size()) - 1;
         }, py::arg("position"), py::arg("direction"), py::arg("intensity"), py::arg("spot_size"),
            py::arg("spot_blend") = 0.15f, py::arg("name") = "", py::arg("cosine_falloff") = true,
@@ -135,7 +155,7 @@ void bind_scene(py::module_& m) {
         .def("add_directional_light", [](Scene& s, const py::handle& dir, const py::handle& irr, const std::string& name) {
             glm::vec3 d = as_vec3(dir, "direction");
             if (!(glm::length(d) > 0.0f)) throw InputError("direction must be non-zero");
-            s.directional_lights.push_back({name, glm::normalize(d), non_negative(irr, "irradiance")});
+            s.directional_lights.push_back({name, glm::normalize(d), light_value(irr, "irradiance")});
             return int(s.directional_lights.size()) - 1;
         }, py::arg("direction"), py::arg("irradiance"), py::arg("name") = "")
         .def("add_luminaire", [](Scene& s, const py::handle& pos, std::shared_ptr<Photometry> phot,
@@ -149,6 +169,10 @@ void bind_scene(py::module_& m) {
             l.photometry = phot;
             l.scale = scale;
             l.color = non_negative(color, "color");
+            const double peak = phot->ldt.imax * double(scale) * std::max(l.color.x, std::max(l.color.y, l.color.z));
+            if (peak > k_max_light)
+                throw InputError("the luminaire's peak intensity " + number(peak) + " cd (file x scale x color) is above " +
+                                 number(k_max_light) + " (limit: the solve runs in float32)");
             s.luminaires.push_back(l);
             return int(s.luminaires.size()) - 1;
         }, py::arg("position"), py::arg("photometry"), py::arg("orientation") = py::none(), py::arg("scale") = 1.0f,
