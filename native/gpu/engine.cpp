@@ -813,6 +813,7 @@ void Engine::release_solve_buffers() {
                       &m_cluster_best, &m_tri_cluster})
         b->reset();
     m_coarse_count = 0;
+    m_cache.reset(0, 0);  // the stored rows: up to shot_cache_mb
 }
 
 // Every shot adds rho * E to an element's radiosity and E to its irradiance (gather.comp,
@@ -863,11 +864,11 @@ Result Engine::finish() {
             unshot += luminance(u[i]) * a;
             arrived += luminance(h[i]) * a;
             shot_radiosity += luminance(b) * a;
-            // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
             if (!std::isfinite(b.x + b.y + b.z) || !std::isfinite(h[i].x + h[i].y + h[i].z))
                 throw InputError("the solve left float32's range: element " + std::to_string(first + i) +
                                  " has a non-finite radiosity; lower the emission or intensity, or bring the "
                                  "scene's scale nearer to metres");
+            // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
             result.radiosity[first + i] = b + rho * amb;
             result.irradiance[first + i] = glm::vec3(h[i]) + amb;
             result.texels[first + i] = el[i].texel;

@@ -158,3 +158,20 @@ def bad_inputs():
     yield "direction", lambda s: s.add_directional_light((np.nan, 0, -1), (1, 1, 1))
     yield "irradiance", lambda s: s.add_directional_light((0, 0, -1), (1, np.inf, 1))
     yield "irradiance", lambda s: s.add_directional_light((0, 0, -1), (1, -1, 1))
+
+
+def demo_room_error():
+    """The demo room (faces split 2) and a function giving a Result's RMS relative error of
+    luminance at 300 random room points against the 6x6 CPU reference, where the reference
+    is above 5% of its maximum (the speed levers' tests: same answer, fewer shots)."""
+    import scenes
+    scene, ids = scenes.demo_room(rb, 2)
+    tri, bary = random_points(np.random.default_rng(7), 48, 300)
+    lum = np.array([0.3, 0.59, 0.11])
+    truth = rb.reference_solve(scene, subdivisions=6, source_samples=4).sample(ids["room"], tri, bary) @ lum
+    lit = truth > 0.05 * truth.max()
+
+    def rms(result):
+        got = result.sample(ids["room"], tri, bary) @ lum
+        return float(np.sqrt(np.mean((got[lit] / truth[lit] - 1.0) ** 2)))
+    return scene, rms

@@ -7,26 +7,17 @@ fine ones (within 0.5 points of RMS; measured 3.68% against 3.78% at these point
 6x6 reference itself is ~0.5% from a 10x10 one), with the same energy balance within 0.5%
 (measured 1.0133 against 1.0119). The shot cache (which replays re-shots at the usual
 level) and merged blocks are off here: this is the path of scenes too large for the cache."""
-import numpy as np
-
 import radbake_core as rb
-import scenes
-from stability_helpers import energy_balance, random_points
-
-LUM = np.array([0.3, 0.59, 0.11])
+from stability_helpers import demo_room_error, energy_balance
 
 
 def test_coarse_reshots_cost_fewer_shots_for_the_same_answer():
-    scene, ids = scenes.demo_room(rb, 2)
-    tri, bary = random_points(np.random.default_rng(7), 48, 300)
-    truth = rb.reference_solve(scene, subdivisions=6, source_samples=4).sample(ids["room"], tri, bary) @ LUM
-    lit = truth > 0.05 * truth.max()
+    scene, error = demo_room_error()
     runs = {}
     for coarse in (False, True):
         r = rb.bake(scene, rb.Settings(tile_size=16, visibility_resolution=256, target_convergence=0.99,
                                        coarse_reshots=coarse, shot_cache_mb=0, merge_tolerance=0.0))
-        got = r.sample(ids["room"], tri, bary) @ LUM
-        rms = float(np.sqrt(np.mean((got[lit] / truth[lit] - 1.0) ** 2)))
+        rms = error(r)
         runs[coarse] = (rms, r.stats)
         print(f"coarse_reshots={coarse}: RMS {100 * rms:.2f}%, {r.stats['shooter_elements']} block shots, "
               f"{r.stats['coarse_reshots']} coarse, {r.stats['iterations']} iterations, "

@@ -13,9 +13,8 @@ import pytest
 
 import radbake_core as rb
 import scenes
-from stability_helpers import energy_balance, random_points
+from stability_helpers import demo_room_error, energy_balance
 
-LUM = np.array([0.3, 0.59, 0.11])
 # Re-shots at the usual level and no merging: the cache is then the only difference.
 EXACT = dict(tile_size=16, visibility_resolution=128, target_convergence=0.99, coarse_reshots=False,
              merge_tolerance=0.0)
@@ -69,15 +68,11 @@ def test_subdivision_drops_the_rows_of_the_old_elements():
 
 
 def test_merged_blocks_keep_the_answer_with_fewer_shots():
-    scene, ids = scenes.demo_room(rb, 2)
-    tri, bary = random_points(np.random.default_rng(7), 48, 300)
-    truth = rb.reference_solve(scene, subdivisions=6, source_samples=4).sample(ids["room"], tri, bary) @ LUM
-    lit = truth > 0.05 * truth.max()
+    scene, rms = demo_room_error()
     runs = {}
     for tol in (0.0, 0.1):
         r = _bake(scene, tile_size=16, visibility_resolution=256, target_convergence=0.99, merge_tolerance=tol)
-        got = r.sample(ids["room"], tri, bary) @ LUM
-        runs[tol] = (float(np.sqrt(np.mean((got[lit] / truth[lit] - 1.0) ** 2))), r.stats)
+        runs[tol] = (rms(r), r.stats)
         print(f"merge_tolerance={tol}: RMS {100 * runs[tol][0]:.2f}%, {r.stats['shooter_elements']} block shots, "
               f"{r.stats['replayed_shots']} replayed, balance {energy_balance(r.stats):.5f}")
     (fine, fs), (merged, ms) = runs[0.0], runs[0.1]
