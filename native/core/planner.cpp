@@ -127,8 +127,9 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
 
 EffectDecision plan_shot_cache(const Settings& settings, size_t elements, size_t blocks) {
     const double mb = double(blocks) * double(elements) * sizeof(float) / (1024.0 * 1024.0);
-    const std::string need = count(blocks, "shooter blocks") + " x " + count(elements, "elements") + " = " +
-                             fixed(mb, mb < 10.0 ? 1 : 0) + " MB of form-factor rows";
+    const std::string size = mb < 1.0 ? fixed(mb * 1024.0, 0) + " kB" : fixed(mb, mb < 10.0 ? 1 : 0) + " MB";
+    const std::string need =
+        count(blocks, "shooter blocks") + " x " + count(elements, "elements") + " = " + size + " of form-factor rows";
     if (settings.shot_cache_mb <= 0) return {"shot_cache", false, "off (shot_cache_mb = 0)"};
     if (mb > double(settings.shot_cache_mb))
         return {"shot_cache", false,

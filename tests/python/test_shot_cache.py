@@ -54,7 +54,9 @@ def test_a_budget_too_small_turns_the_cache_off_and_says_why():
     assert not effect["on"] and "> shot_cache_mb = 1" in effect["reason"], effect
     assert r.stats["replayed_shots"] == 0
     on = _bake(scene, **EXACT).stats["effects"]["shot_cache"]
-    assert on["on"] and "MB of form-factor rows" in on["reason"], on
+    assert on["on"] and "B of form-factor rows" in on["reason"], on
+    tiny = rb.bake(scenes.demo_room(rb, 1)[0], rb.Settings(tile_size=8, max_iterations=3)).stats
+    assert " kB of form-factor rows" in tiny["effects"]["shot_cache"]["reason"], tiny["effects"]["shot_cache"]
 
 
 def test_subdivision_drops_the_rows_of_the_old_elements():
