@@ -25,11 +25,16 @@ if [ ! -f "$ROOT/.radbake-ready" ]; then
   command -v debootstrap > /dev/null || $SUDO apt-get install -y -qq debootstrap > /dev/null
   $SUDO rm -rf "$ROOT"
   $SUDO mkdir -p "$ROOT"
-  $SUDO debootstrap --variant=minbase --include=blender,python3 "$SUITE" "$ROOT" \
+  # Blender itself comes from apt below: debootstrap's own resolver cannot take alternative
+  # dependencies, which sid's Blender has during library transitions (libopenexr-3-4-33-...).
+  $SUDO debootstrap --variant=minbase --include=python3 "$SUITE" "$ROOT" \
       http://deb.debian.org/debian > "$CACHE/$SUITE-$KEY.log" 2>&1 \
     || { tail -n 20 "$CACHE/$SUITE-$KEY.log"; say "debootstrap failed"; exit 1; }
   $SUDO cp /etc/resolv.conf "$ROOT/etc/resolv.conf"
-  $SUDO chroot "$ROOT" sh -c "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+  # Check-Valid-Until off: a mirror frozen in time (as on the build machines here) serves a
+  # sid Release file past its expiry date, which apt otherwise refuses.
+  $SUDO chroot "$ROOT" sh -c "apt-get -o Acquire::Check-Valid-Until=false update -qq && \
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
       --no-install-recommends $(echo $PKGS)" >> "$CACHE/$SUITE-$KEY.log" 2>&1 \
     || { tail -n 20 "$CACHE/$SUITE-$KEY.log"; say "installing the packages failed"; exit 1; }
   $SUDO touch "$ROOT/.radbake-ready"
