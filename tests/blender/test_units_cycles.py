@@ -129,6 +129,14 @@ def test_sun_over_plane():
     sun = _lamp('SUN', (0.0, 0.0, 3.0), energy=3.0, angle=0.0)
     sun.rotation_euler = (math.radians(30.0), 0.0, 0.0)
     _compare("sun", plane)
+    # And the closed form, which no Cycles version can move: 3 W/m² at 30° from the plane's
+    # normal is E = 3 cos 30° on every texel (Blender 5.2's Cycles bake reads 6% above it).
+    px = probe.image_array(plane)
+    e = px[..., :3][px[..., 3] > 0.5].mean(axis=1) / RHO
+    exact = 3.0 * math.cos(math.radians(30.0))
+    worst = float(np.max(np.abs(e / exact - 1.0)))
+    print(f"UNITS sun closed form: {e.size} texels, E {e.mean():.4f} vs {exact:.4f} W/m², worst {worst:.2e}")
+    expect(e.size > 100 and worst < 5e-3, f"sun: E {e.min():.4f}..{e.max():.4f}, closed form {exact:.4f}")
 
 
 if __name__ == "__main__":
