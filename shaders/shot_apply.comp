@@ -14,7 +14,8 @@ layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 16) readonly buffer CoarseOf { int coarse_of[]; };
 layout(std430, binding = 22) readonly buffer Scale { float shot_scale; };
-// Shot cache (gpu/shot_cache.h): the row this block's later shots replay (row_apply.comp).
+// Shot cache (gpu/shot_cache.h): the row this block's later shots replay; a replay is this
+// program again with the row bound as ShotFactors, unscaled and storing nothing.
 layout(std430, binding = 28) writeonly buffer Row { float row[]; };
 uniform bool u_store_row;
 uniform bool u_normalised;  // false: a shot deferred only to store its row, scale 1

@@ -138,7 +138,6 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_gather = make_program({"gather.comp"});
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
-    m_row_apply = make_program({"row_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
     m_cluster_build = make_program({"cluster_build.comp"});
     m_parent_sum = make_program({"parent_sum.comp"});
@@ -204,10 +203,7 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     glClearNamedBufferData(m_capture.id(), GL_R32F, GL_RED, GL_FLOAT, &whole);
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
     size_t blocks = 1;
-    for (size_t i = 0; i < t; ++i) {
-        const size_t per_row = size_t(std::max(m_set.tris[i].info.w >> shoot_level_of(int(i)), 1));
-        blocks = std::max(blocks, per_row * per_row);
-    }
+    for (size_t i = 0; i < t; ++i) blocks = std::max(blocks, shoot_blocks(int(i)));
     m_shooters = make_buffer(GLsizeiptr(blocks * sizeof(ShooterElement)), nullptr);
     m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(float)), nullptr);
     m_partials = make_buffer(GLsizeiptr(partial_count(m_elem_count) * sizeof(glm::vec4)), nullptr);
@@ -628,26 +624,45 @@ void Engine::shoot_triangle(int tri, bool coarser) {
     m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());
 }
 
+// The stored row holds the shot's final form factors (scale included), so a replay is
+// shot_apply.comp reading them in place of a new gather's: unscaled, nothing stored.
 void Engine::replay_shot(const ShooterElement& s, GLuint row) {
     PhaseScope phase(m_timers, Phase::Replay);
-    glUseProgram(m_row_apply.id());
+    apply_shot(s, row, false, false, 0);
+    ++m_stats.replayed_shots;
+}
+
+// shot_apply.comp over every element: form factors from `factors` (or, coarse, from the
+// coarse receivers), scaled by binding 22 when `normalised`, stored into `row` when not 0.
+void Engine::apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bool normalised, GLuint row) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, row);
-    set_uniform(m_row_apply, "u_elem_count", int(m_elem_count));
-    set_uniform(m_row_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, factors);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, row ? row : m_shot_ff.id());  // unwritten without a row
+    if (coarse) {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
+    }
+    glUseProgram(m_shot_apply.id());
+    set_uniform(m_shot_apply, "u_elem_count", int(m_elem_count));
+    set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
+    set_uniform(m_shot_apply, "u_normalised", normalised ? 1 : 0);
+    set_uniform(m_shot_apply, "u_store_row", row ? 1 : 0);
+    set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     dispatch_1d(m_elem_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    ++m_stats.replayed_shots;
+}
+
+size_t Engine::shoot_blocks(int tri) const {
+    const size_t per_row = size_t(std::max(m_set.tris[tri].info.w >> shoot_level_of(tri), 1));
+    return per_row * per_row;
 }
 
 size_t Engine::shooter_block_count() const {
     size_t blocks = 0;
-    for (size_t t = 0; t < m_set.tris.size(); ++t) {
-        const size_t per_row = size_t(std::max(m_set.tris[t].info.w >> shoot_level_of(int(t)), 1));
-        blocks += per_row * per_row;
-    }
+    for (size_t t = 0; t < m_set.tris.size(); ++t) blocks += shoot_blocks(int(t));
     return blocks;
 }
 
@@ -667,29 +682,22 @@ size_t Engine::partial_count(size_t receivers) const {
 // exact form factors would sum to. Discretised form factors gain or lose up to ~1% per shot,
 // which high reflectances multiply by up to 1/(1-ρ).
 void Engine::normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row) {
-    const int n = int(m_elem_count);
     const bool coarse = m_last_shot_coarse;
     const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
     if (normalise && groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     PhaseScope phase(m_timers, Phase::Normalise);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, row ? row : m_shot_ff.id());  // unwritten without a row
-    if (coarse) {
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
+    if (normalise) {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
+        if (coarse) {
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
+        }
+        shot_scale(s, coarse, groups);
     }
-    if (normalise) shot_scale(s, coarse, groups);
-    glUseProgram(m_shot_apply.id());
-    set_uniform(m_shot_apply, "u_elem_count", n);
-    set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
-    set_uniform(m_shot_apply, "u_normalised", normalise ? 1 : 0);
-    set_uniform(m_shot_apply, "u_store_row", row ? 1 : 0);
-    set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
-    dispatch_1d(m_elem_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    apply_shot(s, m_shot_ff.id(), coarse, normalise, row);
     m_last_shot_coarse = false;
 }
 

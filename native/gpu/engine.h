@@ -93,8 +93,10 @@ private:
     void normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row);
     void shot_scale(const ShooterElement& s, bool coarse, size_t groups);  // binding 22
     void replay_shot(const ShooterElement& s, GLuint row);  // a stored row times s's radiosity
+    void apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bool normalised, GLuint row);
     void reset_shot_cache();  // after every (re)build of the element set
-    size_t shooter_block_count() const;  // blocks of every triangle at its shoot level, at most
+    size_t shoot_blocks(int tri) const;  // blocks of its tile at its shoot level (occupied or not)
+    size_t shooter_block_count() const;  // of every triangle: an upper bound on the blocks that shoot
     void seed_capture();  // the clusters' ray-cast prior (atlas/cluster_probe.h), before any shot
     std::vector<float> m_cluster_capture;  // per cluster, from the probe
     void select();
@@ -144,7 +146,6 @@ private:
     Buffer m_tris, m_elems, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
     Buffer m_shot_ff, m_partials;
     Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
-    Program m_row_apply;
     bool m_use_cache = false;  // the planner's shot_cache decision
     ShotCache m_cache;
     std::vector<char> m_tri_cached;  // per triangle: every block of its last full-level shot is stored

@@ -175,3 +175,8 @@ def demo_room_error():
         got = result.sample(ids["room"], tri, bary) @ lum
         return float(np.sqrt(np.mean((got[lit] / truth[lit] - 1.0) ** 2)))
     return scene, rms
+
+
+def all_pages(result):
+    """Every radiosity page of a Result, flattened into one array."""
+    return np.concatenate([p.ravel() for p in result.pages])

@@ -7,6 +7,7 @@ import pytest
 
 import radbake_core as rb
 import scenes
+from stability_helpers import all_pages
 
 SETTINGS = dict(tile_size=8, target_convergence=0.95, visibility_resolution=128)
 
@@ -18,10 +19,6 @@ def _room(k=1.0, emission=40.0):
     Pe, Te = scenes.grid(0.25, 1, z=1.999, down=True)
     scene.add_mesh(np.asarray(Pe) * k, Te, reflectance=0.0, emission=emission)
     return scene
-
-
-def _pages(result):
-    return np.concatenate([p.ravel() for p in result.pages])
 
 
 def test_lights_beyond_the_float32_limit_are_refused_with_the_limit():
@@ -43,13 +40,13 @@ def test_scenes_of_extreme_scale_are_refused_naming_their_extent(k):
 
 def test_the_brightest_accepted_light_bakes_finite():
     r = rb.bake(_room(emission=1e20), rb.Settings(**SETTINGS))
-    pages = _pages(r)
+    pages = all_pages(r)
     assert np.all(np.isfinite(pages)) and pages.max() > 1e18
     assert np.isfinite(r.stats["mean_radiosity"]) and r.stats["shot_fraction"] >= 0.95
 
 
 def test_radiosity_does_not_depend_on_the_scale_of_the_room():
-    base = _pages(rb.bake(_room(1.0), rb.Settings(**SETTINGS)))
+    base = all_pages(rb.bake(_room(1.0), rb.Settings(**SETTINGS)))
     for k in (1e-3, 1e3):
-        scaled = _pages(rb.bake(_room(k), rb.Settings(**SETTINGS)))
+        scaled = all_pages(rb.bake(_room(k), rb.Settings(**SETTINGS)))
         assert np.max(np.abs(scaled - base)) < 1e-3 * base.max(), k

@@ -13,7 +13,7 @@ import pytest
 
 import radbake_core as rb
 import scenes
-from stability_helpers import demo_room_error, energy_balance
+from stability_helpers import all_pages, demo_room_error, energy_balance
 
 # Re-shots at the usual level and no merging: the cache is then the only difference.
 EXACT = dict(tile_size=16, visibility_resolution=128, target_convergence=0.99, coarse_reshots=False,
@@ -25,7 +25,7 @@ def _bake(scene, **kw):
 
 
 def _max_rel_diff(a, b):
-    pa, pb = np.concatenate([p.ravel() for p in a.pages]), np.concatenate([p.ravel() for p in b.pages])
+    pa, pb = all_pages(a), all_pages(b)
     return float(np.max(np.abs(pa - pb)) / np.max(np.abs(pb)))
 
 
