@@ -43,7 +43,8 @@ def cleanup(desc):
 
 def _warn_world(context, desc):
     world = context.scene.world
-    if world is None or not world.use_nodes or world.node_tree is None:
+    # use_nodes is deprecated from 5.0 (every world has nodes there) and may go: absent = on.
+    if world is None or not getattr(world, "use_nodes", True) or world.node_tree is None:
         return
     bg = next((n for n in world.node_tree.nodes if n.type == 'BACKGROUND'), None)
     if bg is not None and bg.inputs['Strength'].default_value > 0.0 and \

@@ -80,6 +80,15 @@ def snapshot():
     return snap
 
 
+def select_only(*obs):
+    """Select exactly obs in the view layer.  From Blender 5.0 the view layer's object list
+    is synchronised lazily: right after objects are linked through bpy.data it can miss them
+    (and a select_set inside the loop resynchronises it), so update it first."""
+    bpy.context.view_layer.update()
+    for ob in list(bpy.context.view_layer.objects):
+        ob.select_set(ob in obs)
+
+
 def expect(cond, message):
     if not cond:
         raise AssertionError(message)

@@ -31,6 +31,23 @@ def _cli(blend, *args, timeout=300, expr=CLI):
     return r.returncode, lines, r.stdout + r.stderr
 
 
+def _our_tracebacks(output):
+    """Tracebacks with a RadBake or --python-expr frame.  Blender's own start-up can print
+    others (Debian's 5.2 build: its extension code lacks the cattrs module); not ours."""
+    found = []
+    for chunk in output.split("Traceback (most recent call last):")[1:]:
+        frames = []
+        for line in chunk.splitlines()[1:]:
+            if not line.startswith(" "):
+                frames.append(line)       # the exception line ends the traceback
+                break
+            frames.append(line)
+        if any(l.lstrip().startswith("File") and ("/radbake/" in l or '"<string>"' in l)
+               for l in frames):
+            found.append("\n".join(frames))
+    return found
+
+
 def _sample(name, folder, as_name=None):
     """A copy of a sample in a fresh folder of TMP (photometric files beside it)."""
     d = os.path.join(TMP, folder)
@@ -141,7 +158,7 @@ def test_corrupt_file_in_the_middle_fails_alone():
     failed = [l for l in lines if "FAILED" in l]
     expect(len(failed) == 1 and "[2/3] x.blend: FAILED: " in failed[0], str(failed))
     expect(any("done: 2 baked, 1 failed" in l for l in lines), "summary line")
-    expect("Traceback" not in everything, "a traceback in the output")
+    expect(not _our_tracebacks(everything), f"a traceback: {_our_tracebacks(everything)}")
     for name in ("one", "three"):
         expect(os.path.isfile(os.path.join(folder, f"{name}_baked.blend")), f"{name} baked")
     expect(not os.path.exists(os.path.join(folder, "x_baked.blend")), "x_baked.blend written")
@@ -167,7 +184,8 @@ def test_failed_finish_leaves_no_half_baked_copy():
     failed = [l for l in lines if "FAILED: [Errno 28] No space left on device" in l]
     expect(len(failed) == 2, str(lines))
     expect(any("done: 0 baked, 2 failed" in l for l in lines), "summary line")
-    expect("Traceback" not in everything, "a traceback for an expected error")
+    expect(not _our_tracebacks(everything),
+           f"a traceback for an expected error: {_our_tracebacks(everything)}")
     expect(not os.path.exists(os.path.join(os.path.dirname(a), "a_baked.blend")),
            "half-baked a_baked.blend left")
     with open(old_target, "rb") as f:

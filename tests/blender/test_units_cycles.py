@@ -31,8 +31,7 @@ def _plane_scene():
     scene.render.engine = 'CYCLES'
     scene.cycles.samples = CYCLES_SAMPLES
     scene.cycles.use_denoising = False
-    scene.world = bpy.data.worlds.new("black")
-    scene.world.color = (0.0, 0.0, 0.0)    # a new world is 0.05 grey: it would light the plane
+    scene.world = _black_world()
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=5, y_subdivisions=5, size=4.0)
     plane = bpy.context.active_object
     # A Diffuse BSDF (roughness 0 = Lambert): Principled's diffuse is Disney's, whose
@@ -50,6 +49,19 @@ def _plane_scene():
     s.preset, s.tile_size, s.shoot_level, s.target_convergence = "custom", "32", 3, 0.999
     s.preview = False
     return plane
+
+
+def _black_world():
+    """A world that lights nothing.  A new world is 0.05 grey: up to 4.x Cycles reads
+    World.color while use_nodes is off, but from 5.0 on every world has a node tree (its
+    Background node is the grey), which added π·0.05 W/m² of sky to every Cycles texel."""
+    world = bpy.data.worlds.new("black")
+    world.color = (0.0, 0.0, 0.0)
+    if world.node_tree is not None:
+        for node in world.node_tree.nodes:
+            if node.type == 'BACKGROUND':
+                node.inputs["Strength"].default_value = 0.0
+    return world
 
 
 def _lamp(kind, location, **props):
@@ -71,8 +83,7 @@ def _cycles_irradiance(plane, shape):
     node = mat.node_tree.nodes.new("ShaderNodeTexImage")
     node.image = img
     mat.node_tree.nodes.active = node
-    for ob in bpy.context.view_layer.objects:
-        ob.select_set(ob == plane)
+    harness.select_only(plane)
     bpy.context.view_layer.objects.active = plane
     t0 = time.monotonic()
     bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT', 'INDIRECT'}, margin=0,

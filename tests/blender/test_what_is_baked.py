@@ -224,8 +224,7 @@ def test_selected_chooses_targets_not_the_transport():
     floor, _ = _scene(wall=True)
     box = _cube("box", bpy.context.scene.collection)
     bpy.context.scene.radbake.selection = 'SELECTED'
-    for ob in bpy.context.view_layer.objects:
-        ob.select_set(ob == floor)
+    harness.select_only(floor)
     print("floor selected:")
     a_floor, b = _bake(floor)
     expect(not _has_bake(box), "the unselected box got a lightmap")
@@ -257,8 +256,7 @@ def test_chosen_but_ignored_is_warned_and_nothing_to_bake_stays():
     box.radbake.light_transport = False
     s = bpy.context.scene.radbake
     s.selection = 'SELECTED'
-    for ob in bpy.context.view_layer.objects:
-        ob.select_set(ob in (floor, box))
+    harness.select_only(floor, box)
     desc = _export()
     expect(any(w.startswith("box:") and "ignores" in w for w in desc.warnings), desc.warnings)
     expect(not any(m.name.startswith("box/") for m in desc.meshes), "ignored box exported")
