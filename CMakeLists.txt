@@ -8,17 +8,26 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# Debian's interpreter: the one Debian's Blender 3.4 embeds (see DESIGN.md).
-set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
-find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
-set(PYBIND11_FINDPYTHON ON)
-find_package(pybind11 CONFIG REQUIRED)
+# RADBAKE_PORTABLE: the self-contained module for Blender's extension wheels (issue 12):
+# static libraries from .ci/portable_deps.sh, one module per Python in
+# RADBAKE_PYTHON_INCLUDES, no tests (native/python/portable.cmake; .ci/package.sh runs it).
+option(RADBAKE_PORTABLE "self-contained modules for the extension's wheels" OFF)
+if(RADBAKE_PORTABLE)
+  set(CMAKE_FIND_LIBRARY_SUFFIXES .a)
+  set(PKG_CONFIG_USE_CMAKE_PREFIX_PATH ON)
+else()
+  # Debian's interpreter: the one Debian's Blender 3.4 embeds (see DESIGN.md).
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  find_package(GTest REQUIRED)
+endif()
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 find_package(Threads REQUIRED)
 find_package(PNG REQUIRED)
-find_package(GTest REQUIRED)
 
 # Shaders are embedded at build time: the installed module never reads the source tree.
 file(GLOB RADBAKE_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.vert
@@ -42,6 +51,10 @@ target_link_libraries(radcore PUBLIC PkgConfig::EPOXY OpenEXR::OpenEXR PNG::PNG 
 target_compile_options(radcore PRIVATE -Wall -Wextra)
 
 file(GLOB PY_SOURCES CONFIGURE_DEPENDS native/python/*.cpp)
+if(RADBAKE_PORTABLE)
+  include(native/python/portable.cmake)
+  return()
+endif()
 pybind11_add_module(radbake_core ${PY_SOURCES})
 target_link_libraries(radbake_core PRIVATE radcore)
 set_target_properties(radbake_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)

@@ -12,34 +12,10 @@ SUITE=${1:-trixie}
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-PKGS="blender python3 cmake g++ make pkg-config libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
-libglm-dev pybind11-dev libopenexr-dev libgtest-dev libpng-dev python3-dev python3-numpy python3-pytest"
-KEY=$(echo "$SUITE $PKGS" | sha1sum | cut -c1-12)
-CACHE=${RADBAKE_CHROOTS:-/var/cache/radbake-chroots}
-ROOT=$CACHE/$SUITE-$KEY
 START=$(date +%s)
 say() { echo "chroot_blender[$SUITE]: $*"; }
-
-if [ ! -f "$ROOT/.radbake-ready" ]; then
-  say "creating $ROOT (first run on this machine: downloads ~700 MB, writes ~2.3 GB)"
-  command -v debootstrap > /dev/null || $SUDO apt-get install -y -qq debootstrap > /dev/null
-  $SUDO rm -rf "$ROOT"
-  $SUDO mkdir -p "$ROOT"
-  # Blender itself comes from apt below: debootstrap's own resolver cannot take alternative
-  # dependencies, which sid's Blender has during library transitions (libopenexr-3-4-33-...).
-  $SUDO debootstrap --variant=minbase --include=python3 "$SUITE" "$ROOT" \
-      http://deb.debian.org/debian > "$CACHE/$SUITE-$KEY.log" 2>&1 \
-    || { tail -n 20 "$CACHE/$SUITE-$KEY.log"; say "debootstrap failed"; exit 1; }
-  $SUDO cp /etc/resolv.conf "$ROOT/etc/resolv.conf"
-  # Check-Valid-Until off: a mirror frozen in time (as on the build machines here) serves a
-  # sid Release file past its expiry date, which apt otherwise refuses.
-  $SUDO chroot "$ROOT" sh -c "apt-get -o Acquire::Check-Valid-Until=false update -qq && \
-      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
-      --no-install-recommends $(echo $PKGS)" >> "$CACHE/$SUITE-$KEY.log" 2>&1 \
-    || { tail -n 20 "$CACHE/$SUITE-$KEY.log"; say "installing the packages failed"; exit 1; }
-  $SUDO touch "$ROOT/.radbake-ready"
-  say "created in $(( $(date +%s) - START )) s"
-fi
+ROOT=$(sh "$REPO/.ci/chroot_create.sh" "$SUITE" | tail -n 1)
+[ -f "$ROOT/.radbake-ready" ] || { say "no chroot"; exit 1; }
 
 # The repository and the kernel's file systems, for the run only.
 mounts=""
@@ -92,6 +68,34 @@ for d in a b; do
   [ -f "$T/$d/in.blend" ] && [ "$n" -gt 0 ] || { status=1; say "extension install: nothing baked into $T/$d"; }
 done
 say "extension install: -c radbake and --python-expr each saved $(find "$T/a/radbake" -name '*.exr' | wc -l) lightmaps"
+# The self-contained extension for blender.org's builds (.ci/package.sh), when it was built:
+# installed the same way, it bakes what the chroot's own build baked; on a Python it has no
+# wheel for, the bake fails and says so.
+X=/repo/build-portable/radbake-extension.zip
+if [ -f "$X" ]; then
+  export BLENDER_USER_EXTENSIONS=$T/ext2 BLENDER_USER_CONFIG=$T/config2
+  mkdir -p "$T/ext2" "$T/config2" "$T/c"
+  blender --command extension validate "$X" > "$T/validate2.log" 2>&1 || { status=1; cat "$T/validate2.log"; }
+  blender -b --command extension install-file -r user_default -e "$X" > "$T/install2.log" 2>&1
+  irc=$?
+  tag=$(python3 -c 'import sys; print("cp%d%d" % sys.version_info[:2])')
+  blender -b -c radbake --preset fast --output "$T/c" "$T/in.blend" > "$T/portable.log" 2>&1
+  rc=$?
+  if python3 -m zipfile -l "$X" | grep -q -- "-$tag-"; then
+    [ $irc -eq 0 ] || { status=1; cat "$T/install2.log"; }
+    if [ $rc -ne 0 ]; then status=1; tail -n 20 "$T/portable.log"; fi
+    # The module must be the wheel's (Blender unpacks it into the extensions' site-packages).
+    find "$T/ext2" -name "radbake_core.cpython-${tag#cp}-*.so" | grep -q . \
+      || { status=1; say "portable extension: the $tag wheel was not installed"; }
+    same=$(PYTHONPATH=$B/python python3 .ci/compare_bakes.py "$T/a" "$T/c") || status=1
+    say "portable extension validated, installed, baked with its $tag wheel: $same"
+  elif [ $rc -ne 0 ] && grep -q "isn't compatible with (3.13, 3.11)" "$T/install2.log"; then
+    # (Debian's own Python; blender.org's builds bundle 3.11 or 3.13.)
+    say "portable extension: no $tag wheel, and Blender refuses it: $(grep -o 'This Python version[^)]*) [^)]*)' "$T/install2.log" | head -n 1)"
+  else
+    status=1; tail -n 20 "$T/portable.log"; say "portable extension: no $tag wheel, but no clear failure"
+  fi
+fi
 rm -rf "$T"
 exit $status
 EOF

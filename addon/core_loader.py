@@ -51,6 +51,17 @@ def _python_of(filename):
     return f"{m.group(1)}.{m.group(2)}" if m else None
 
 
+def _wheel_pythons(folder):
+    """['3.11', '3.13'] from the extension's wheels/ radbake_core-*-cp311-*.whl names."""
+    try:
+        names = os.listdir(os.path.join(folder, "wheels"))
+    except OSError:
+        return []
+    found = {m.group(1) + "." + m.group(2) for n in names
+             for m in [re.match(r"radbake_core-[^-]+-cp(\d)(\d+)-", n)] if m}
+    return sorted(found, key=lambda v: tuple(int(x) for x in v.split(".")))
+
+
 def explain(err, folder):
     """Why `import radbake_core` failed, from the files in `folder` and the loader's message."""
     py = f"{sys.version_info.major}.{sys.version_info.minor}"
@@ -64,6 +75,22 @@ def explain(err, folder):
     loadable = [f for f in present if any(f.endswith(s) for s in suffixes)
                 and _python_of(f) in (None, py)]
     text = " ".join(str(err).split())
+    wheels = _wheel_pythons(folder)
+    if not present and wheels:
+        # The 4.2+ extension: Blender installs the wheel matching its Python at enable time.
+        have = ", ".join(wheels)
+        if py not in wheels:
+            return (f"this Blender runs Python {py}, but the RadBake extension has native "
+                    f"modules only for Python {have} (Blender 4.2-5.0 bundle 3.11, 5.1 on "
+                    f"3.13). Install a RadBake package built for Python {py}")
+        bpy = sys.modules.get("bpy")
+        version = tuple(getattr(getattr(bpy, "app", None), "version", (4, 2, 0)))
+        if version < (4, 2, 0):
+            return (f"this is the Blender 4.2+ extension package, whose native module comes "
+                    f"in wheels that Blender {version[0]}.{version[1]} does not install: use "
+                    f"the add-on package radbake-addon.zip built for Python {py} instead")
+        return (f"the RadBake extension's wheel for Python {py} was not installed by Blender "
+                f"({text}). Disable and enable the extension, or reinstall it")
     if not present:
         return (f"the native module radbake_core is not in the add-on's folder ({folder}). "
                 f"Install the RadBake package built for this platform and Python {py}; it "

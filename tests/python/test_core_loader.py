@@ -43,6 +43,18 @@ def test_no_module_says_it_is_not_in_the_addon(tmp_path, monkeypatch):
     assert "not in the add-on's folder" in msg and PY in msg
 
 
+def test_extension_without_a_wheel_for_this_python_names_the_wheels(tmp_path, monkeypatch):
+    # The 4.2+ extension carries wheels, not a module beside the add-on; on a Blender whose
+    # Python has no wheel among them, the panel names both sides.
+    (tmp_path / "rb_loader_wheels" / "wheels").mkdir(parents=True)
+    for tag in ("cp39", "cp38"):
+        (tmp_path / "rb_loader_wheels" / "wheels" /
+         f"radbake_core-0.1.0-{tag}-{tag}-manylinux_2_34_x86_64.whl").write_bytes(b"")
+    msg = _status(tmp_path, monkeypatch, "rb_loader_wheels")
+    assert f"runs Python {PY}" in msg and "only for Python 3.8, 3.9" in msg, msg
+    assert "not in the add-on" not in msg
+
+
 def test_module_for_another_python_names_both_versions(tmp_path, monkeypatch):
     other = tmp_path / "radbake_core.cpython-39-x86_64-linux-gnu.so"
     other.write_bytes(b"\x7fELF")
