@@ -31,44 +31,61 @@ def _frame(m):
 def _export_one(ob, m, desc, temp_dir):
     lamp = ob.data
     pos, nadir, c0, c90 = _frame(m)
-    colour = tuple(lamp.color)
+    colour = light_colour(lamp)
+    gain = units.exposure_gain(getattr(lamp, "exposure", 0.0))
     path = photometry_path(ob, temp_dir)
     if path:
         props = getattr(lamp, "radbake", None)
         scale = float(props.photometry_scale) if props is not None else 1.0
         desc.lights.append(LightDesc(kind="luminaire", name=ob.name, position=pos,
-                                     photometry_path=path, scale=scale, color=colour,
+                                     photometry_path=path, scale=scale * gain, color=colour,
                                      orientation=np.stack([nadir, c0, c90], axis=1)))
         return
+    power = lamp.energy * gain
+    if lamp.type in ('POINT', 'SPOT'):
+        power *= units.unnormalized_sphere_factor(getattr(lamp, "normalize", True),
+                                                  lamp.shadow_soft_size)
     if lamp.type == 'POINT':
         desc.lights.append(LightDesc(kind="point", name=ob.name, position=pos,
-                                     value=units.point_intensity(lamp.energy, colour)))
+                                     value=units.point_intensity(power, colour)))
     elif lamp.type == 'SPOT':
         desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos,
                                      direction=tuple(nadir),
-                                     value=units.point_intensity(lamp.energy, colour),
+                                     value=units.point_intensity(power, colour),
                                      spot_size=float(lamp.spot_size),
                                      spot_blend=float(lamp.spot_blend),
                                      spot_cosine=units.spot_cosine_falloff(bpy.app.version)))
     elif lamp.type == 'SUN':
         desc.lights.append(LightDesc(kind="sun", name=ob.name, direction=tuple(nadir),
-                                     value=units.sun_irradiance(lamp.energy, colour)))
+                                     value=units.sun_irradiance(power, colour)))
     elif lamp.type == 'AREA':
-        desc.meshes.append(_area_mesh(ob, m, lamp, colour))
+        desc.meshes.append(_area_mesh(ob, m, lamp, power, colour))
     else:
         desc.warnings.append(f"lamp {ob.name}: type {lamp.type} is not supported, skipped")
 
 
-def _area_mesh(ob, m, lamp, colour):
+def light_colour(lamp):
+    """The lamp's colour as Cycles shines it: Color, times the blackbody colour of its
+    Temperature when that is on (Blender 5.0+; temperature_color is Blender's own RGB)."""
+    colour = tuple(lamp.color)
+    if getattr(lamp, "use_temperature", False):
+        colour = tuple(c * t for c, t in zip(colour, lamp.temperature_color))
+    return colour
+
+
+def _area_mesh(ob, m, lamp, power, colour):
     p, tris, _ = area_shapes.shape_triangles(lamp.shape, lamp.size, lamp.size_y)
     world = p @ m[:3, :3].T + m[:3, 3]
     if np.linalg.det(m[:3, :3]) < 0.0:
         tris = tris[:, [0, 2, 1]]
     area = area_shapes.world_area(world, tris)
+    # Normalize off (Blender 4.5+): Cycles shines P as if the lamp were 1 m² whatever its size.
+    area_for_power = area if getattr(lamp, "normalize", True) else 1.0
     # One-sided emitter, reflectance 0: it shines like the lamp and reflects nothing back.
     return MeshDesc(name=f"{ob.name}/area lamp", positions=world, triangles=tris,
                     reflectance=(0.0, 0.0, 0.0),
-                    emission=units.area_exitance(lamp.energy, area, colour, bpy.app.version))
+                    emission=units.area_exitance(power, area_for_power, colour,
+                                                 bpy.app.version))
 
 
 def photometry_path(ob, temp_dir):

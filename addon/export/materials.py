@@ -116,7 +116,7 @@ def _follow(socket):
 def _read_shader(node, info, weight):
     t = node.type
     if t == 'BSDF_PRINCIPLED':
-        _read_base(node, node.inputs['Base Color'], info, weight)
+        _read_base(node, node.inputs['Base Color'], info, weight * _diffuse_share(node, info))
         colour = node.inputs.get('Emission Color') or node.inputs.get('Emission')  # 4.x / 3.x
         _add_emission(colour, node.inputs.get('Emission Strength'), info, weight)
         _read_normal(node.inputs.get('Normal'), info)
@@ -139,6 +139,30 @@ def _read_shader(node, info, weight):
                 _read_shader(sub, info, weight * w)
     else:
         _fallback(info, f"shader node {node.bl_idname} is not read")
+
+
+def _diffuse_share(node, info):
+    """The share of a Principled BSDF's light that is diffuse: (1 − metallic)(1 − transmission)
+    (Transmission Weight from 4.0, Transmission before).  An approximation, said in the
+    report: the metal's or glass's specular bounce, which RadBake does not trace, is left out
+    rather than bounced as diffuse light."""
+    values = {}
+    for label, names_ in (("Metallic", ("Metallic",)),
+                          ("Transmission", ("Transmission Weight", "Transmission"))):
+        sock = next((node.inputs[n] for n in names_ if n in node.inputs), None)
+        if sock is None:
+            continue
+        if sock.is_linked:
+            info.notes.append(f"Principled {label} driven by nodes is not read, "
+                              f"{sock.default_value:g} is used")
+        values[label] = min(max(float(sock.default_value), 0.0), 1.0)
+    m, t = values.get("Metallic", 0.0), values.get("Transmission", 0.0)
+    share = (1.0 - m) * (1.0 - t)
+    if share < 1.0:
+        info.notes.append(f"Metallic {m:g}, Transmission {t:g}: diffuse reflectance scaled by "
+                          f"(1 - metallic)(1 - transmission) = {share:.3g}, an approximation "
+                          f"(RadBake bakes diffuse light only; the specular bounce is left out)")
+    return share
 
 
 def _read_base(node, socket, info, weight):

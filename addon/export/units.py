@@ -26,6 +26,12 @@ Area lamp, power P [W], area A [m²] (object scale included):
     multiplies the Power of older files by π/4 to keep their renders): emission = P / A.
     Measured on Debian's Blender 4.3 (test_units_cycles.py): the 3.x formula read
     0.7853 = π/4 of Cycles 4.3.
+Exposure E (Blender 5.0+, every lamp): Cycles multiplies the power by 2^E.
+Normalize off (Blender 5.0+): Cycles divides the power by the lamp's area only when Normalize
+    is on.  Area lamp: emission = P (as if A = 1 m²) in place of P / A.  Point and spot lamp of
+    radius r > 0 (a sphere): the intensity is 4π r² (the sphere's area) times the normalised
+    one (r = 0: no area, no change).  Measured on Blender 5.2 (test_units_cycles.py): r = 0.1
+    read 0.1249 of the normalised lamp, against 4π r² = 0.1257.
 Sun, strength S [W/m²]:
     Cycles' sun strength is the irradiance on a surface facing it.  => irradiance = S W/m².
 Emission shader / Principled emission, colour C, strength S:
@@ -44,6 +50,16 @@ def point_intensity(power_w, color=(1.0, 1.0, 1.0)):
     """Point/spot lamp power P (W) -> radiant intensity (W/sr) per channel: I = P / (4π)."""
     k = power_w / (4.0 * math.pi)
     return tuple(k * c for c in color)
+
+
+def exposure_gain(exposure):
+    """Blender 5.0+ lamp Exposure (stops) -> power factor 2^exposure."""
+    return 2.0 ** float(exposure)
+
+
+def unnormalized_sphere_factor(normalize, radius):
+    """Point/spot power factor for Normalize off: 4π r² (the sphere's area is not divided out)."""
+    return 1.0 if normalize or radius <= 0.0 else 4.0 * math.pi * radius * radius
 
 
 def area_exitance(power_w, area_m2, color=(1.0, 1.0, 1.0), blender=(3, 4, 0)):

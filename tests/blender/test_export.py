@@ -114,6 +114,30 @@ def test_unreadable_material_defaults_and_clamp():
     expect(any("clamped" in x for x in desc.warnings), "clamp warned")
 
 
+def test_metal_and_glass_bounce_only_their_diffuse_share():
+    # Principled v2: a half-metallic red and a 75%-transmissive white reflect (1-m)(1-t) of
+    # their base colour diffusely, and the report says it is an approximation.
+    harness.open_sample("simple_box.blend")
+    red = bpy.data.materials["box red"].node_tree.nodes["Principled BSDF"]
+    white = bpy.data.materials["box white"].node_tree.nodes["Principled BSDF"]
+    base_red = tuple(red.inputs["Base Color"].default_value[:3])
+    base_white = tuple(white.inputs["Base Color"].default_value[:3])
+    red.inputs["Metallic"].default_value = 0.5
+    glass = "Transmission Weight" if "Transmission Weight" in white.inputs else "Transmission"
+    white.inputs[glass].default_value = 0.75
+    desc = export.export_scene(bpy.context, bpy.context.scene.radbake)
+    export.cleanup(desc)
+    r = next(m for m in desc.meshes if m.name.endswith("/box red"))
+    w = next(m for m in desc.meshes if m.name.endswith("/box white"))
+    expect(np.allclose(r.reflectance, [0.5 * c for c in base_red], atol=1e-6),
+           f"metallic 0.5: {r.reflectance} from {base_red}")
+    expect(np.allclose(w.reflectance, [0.25 * c for c in base_white], atol=1e-6),
+           f"transmission 0.75: {w.reflectance} from {base_white}")
+    notes = [x for x in desc.warnings if "approximation" in x]
+    expect(any("box red" in x and "0.5" in x for x in notes) and
+           any("box white" in x and "0.25" in x for x in notes), str(desc.warnings))
+
+
 def test_internal_ies_texts_never_share_a_file():
     bpy.ops.wm.read_factory_settings(use_empty=True)
     harness.addon()

@@ -95,7 +95,7 @@ def _cycles_irradiance(plane, shape):
     return np.where(px[..., 3:4] > 0.5, math.pi * px[..., :3], np.nan)
 
 
-def _compare(label, plane):
+def _compare(label, plane, per_channel=False, tolerance=TOLERANCE):
     t0 = time.monotonic()
     expect(bpy.ops.radbake.bake() == {'FINISHED'}, "radbake")
     print(f"radbake: {time.monotonic() - t0:.1f} s")
@@ -110,7 +110,11 @@ def _compare(label, plane):
           f"cycles {lum_cy[lit].mean():.4f} W/m², ratio {ratio:.4f}, mean per-texel "
           f"|rel diff| {per_texel:.4f}")
     expect(lit.sum() > 100, "lit area too small")
-    expect(abs(ratio - 1.0) < TOLERANCE, f"{label}: radbake/cycles = {ratio:.4f}")
+    expect(abs(ratio - 1.0) < tolerance, f"{label}: radbake/cycles = {ratio:.4f}")
+    if per_channel:     # a coloured lamp: each channel on its own
+        ratios = [e_rb[..., c][lit].mean() / e_cy[..., c][lit].mean() for c in range(3)]
+        print(f"UNITS {label}: R/G/B radbake/cycles " + " ".join(f"{r:.4f}" for r in ratios))
+        expect(all(abs(r - 1.0) < tolerance for r in ratios), f"{label}: channels {ratios}")
 
 
 def test_point_lamp_over_plane():
@@ -141,13 +145,59 @@ def test_sun_over_plane():
     sun.rotation_euler = (math.radians(30.0), 0.0, 0.0)
     _compare("sun", plane)
     # And the closed form, which no Cycles version can move: 3 W/m² at 30° from the plane's
-    # normal is E = 3 cos 30° on every texel (Blender 5.2's Cycles bake reads 6% above it).
+    # normal is E = 3 cos 30° on every texel.
     px = probe.image_array(plane)
     e = px[..., :3][px[..., 3] > 0.5].mean(axis=1) / RHO
     exact = 3.0 * math.cos(math.radians(30.0))
     worst = float(np.max(np.abs(e / exact - 1.0)))
     print(f"UNITS sun closed form: {e.size} texels, E {e.mean():.4f} vs {exact:.4f} W/m², worst {worst:.2e}")
     expect(e.size > 100 and worst < 5e-3, f"sun: E {e.min():.4f}..{e.max():.4f}, closed form {exact:.4f}")
+
+
+def _has_5x_light_controls():
+    """Exposure, Temperature and Normalize came with Blender 5.0; before, the add-on has
+    nothing to read and Cycles nothing to apply (checked, so a version that gains them is
+    tested, not skipped)."""
+    probe_lamp = bpy.data.lights.new("probe", 'POINT')
+    have = all(hasattr(probe_lamp, n) for n in ("exposure", "use_temperature", "normalize"))
+    bpy.data.lights.remove(probe_lamp)
+    if not have:
+        print(f"UNITS Blender {bpy.app.version_string}: no exposure/temperature/normalize")
+    return have
+
+
+def test_exposure_and_temperature_of_a_spot():
+    # Exposure -1.5 stops (power × 2^-1.5) and a 3200 K tint: a warm, dimmer spot.
+    plane = _plane_scene()
+    if not _has_5x_light_controls():
+        return
+    spot = _lamp('SPOT', (-0.2, 0.1, 1.5), energy=400.0, shadow_soft_size=0.0,
+                 spot_size=math.radians(70.0), spot_blend=0.3, exposure=-1.5,
+                 use_temperature=True, temperature=3200.0)
+    tint = tuple(spot.data.temperature_color)
+    expect(tint[0] > 1.5 * tint[2], f"3200 K is not warm: {tint}")
+    _compare("spot, exposure -1.5, 3200 K", plane, per_channel=True, tolerance=0.01)
+
+
+def test_area_lamp_not_normalized():
+    # Normalize off: the 0.18 m² lamp shines its power as if it were 1 m² (5.5x dimmer).
+    plane = _plane_scene()
+    if not _has_5x_light_controls():
+        return
+    lamp = _lamp('AREA', (0.0, 0.0, 1.0), energy=300.0, shape='RECTANGLE', size=0.6,
+                 size_y=0.3, normalize=False, exposure=0.5)
+    lamp.rotation_euler = (0.0, 0.0, 0.5)
+    _compare("area lamp, normalize off, exposure 0.5", plane, tolerance=0.01)
+
+
+def test_point_sphere_not_normalized():
+    # A sphere lamp of radius 0.1 m with Normalize off shines 4π r² of its normalised power.
+    # Above the plane a uniform sphere lights it exactly as a point at its centre does.
+    plane = _plane_scene()
+    if not _has_5x_light_controls():
+        return
+    _lamp('POINT', (0.3, -0.2, 1.0), energy=3000.0, shadow_soft_size=0.1, normalize=False)
+    _compare("point sphere r 0.1, normalize off", plane, tolerance=0.01)
 
 
 if __name__ == "__main__":
