@@ -61,6 +61,8 @@ class BakeJob:
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
+        if self.desc.lamp_notes:
+            lines.append("lamps: " + "; ".join(self.desc.lamp_notes))
         lines += [f"warning: {w}" for w in self.desc.warnings + warnings]
         if self.desc.instance_count:
             lines.append(f"{self.desc.instance_count} instance(s) cast shadows and bounce "

@@ -1,7 +1,8 @@
 """Blender scene -> SceneDesc.  The only module the operators call for export."""
 import shutil
 
-from . import lights, meshes, objects
+from . import lights, meshes, objects, sphere_lamps
+from .. import presets
 from .scene_desc import ExportError, SceneDesc, to_core  # noqa: F401  (re-exported)
 
 
@@ -22,7 +23,7 @@ def export_scene(context, settings):
                 meshes.export_surface(item, desc)
         if not desc.receivers:
             raise ExportError("nothing to bake: no visible mesh objects were chosen")
-        lights.export_lights(lamps, desc, desc.temp_dir)
+        lights.export_lights(lamps, desc, desc.temp_dir, _median_texel(desc, settings))
         if not desc.has_emitters():
             raise ExportError("nothing to bake: the scene has no lamps and no emissive "
                               "materials")
@@ -31,6 +32,16 @@ def export_scene(context, settings):
         raise
     _warn_world(context, desc)
     return desc
+
+
+def _median_texel(desc, settings):
+    """The receivers' median texel edge (m), for deciding whether a lamp's radius shows."""
+    try:
+        tile = presets.solver_settings(settings.preset, settings.tile_size, settings.shoot_level,
+                                       settings.target_convergence)["tile_size"]
+    except (ValueError, AttributeError):
+        tile = 32
+    return sphere_lamps.median_texel(desc.meshes, tile)
 
 
 def cleanup(desc):

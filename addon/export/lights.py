@@ -5,7 +5,7 @@ import tempfile
 import bpy
 import numpy as np
 
-from . import area_shapes, objects, units
+from . import area_shapes, objects, sphere_lamps, units
 from .scene_desc import ExportError, LightDesc, MeshDesc
 
 
@@ -15,10 +15,11 @@ def candidate_lights(context):
     return objects.lamps(context)
 
 
-def export_lights(items, desc, temp_dir):
+def export_lights(items, desc, temp_dir, texel=0.0):
+    """texel: the receivers' median texel edge (m), against which a lamp radius shows."""
     for item in items:
         before = (len(desc.lights), len(desc.meshes))
-        _export_one(item.ob, item.matrix, desc, temp_dir)
+        _export_one(item.ob, item.matrix, desc, temp_dir, texel)
         desc.lamp_count += (len(desc.lights), len(desc.meshes)) != before
 
 
@@ -28,7 +29,7 @@ def _frame(m):
     return tuple(m[:3, 3]), -axes[2], axes[0], axes[1]
 
 
-def _export_one(ob, m, desc, temp_dir):
+def _export_one(ob, m, desc, temp_dir, texel):
     lamp = ob.data
     pos, nadir, c0, c90 = _frame(m)
     colour = light_colour(lamp)
@@ -45,10 +46,27 @@ def _export_one(ob, m, desc, temp_dir):
     if lamp.type in ('POINT', 'SPOT'):
         power *= units.unnormalized_sphere_factor(getattr(lamp, "normalize", True),
                                                   lamp.shadow_soft_size)
+    radius = float(getattr(lamp, "shadow_soft_size", 0.0))
     if lamp.type == 'POINT':
-        desc.lights.append(LightDesc(kind="point", name=ob.name, position=pos,
-                                     value=units.point_intensity(power, colour)))
+        intensity = units.point_intensity(power, colour)
+        if sphere_lamps.visible(radius, texel):
+            p, tris, exitance = sphere_lamps.sphere_mesh(pos, radius, intensity)
+            desc.meshes.append(MeshDesc(name=f"{ob.name}/sphere lamp", positions=p,
+                                        triangles=tris, reflectance=(0.0, 0.0, 0.0),
+                                        emission=exitance))
+            desc.lamp_notes.append(f"{ob.name}: radius {radius:g} m baked as a sphere (soft "
+                                   f"shadows; the lightmaps' median texel is {texel:.3g} m)")
+        else:
+            desc.lights.append(LightDesc(kind="point", name=ob.name, position=pos,
+                                         value=intensity))
+            if radius > 0.0:
+                desc.lamp_notes.append(f"{ob.name}: radius {radius:g} m below half the median "
+                                       f"texel ({texel:.3g} m), baked as a point (the "
+                                       f"penumbra would not show)")
     elif lamp.type == 'SPOT':
+        if sphere_lamps.visible(radius, texel):
+            desc.warnings.append(f"lamp {ob.name}: the spot's radius {radius:g} m is not "
+                                 f"baked (RadBake shines a spot from a point: hard shadows)")
         desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos,
                                      direction=tuple(nadir),
                                      value=units.point_intensity(power, colour),

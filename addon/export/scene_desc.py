@@ -70,6 +70,7 @@ class SceneDesc:
     warnings: List[str] = field(default_factory=list)
     defaulted_materials: List[str] = field(default_factory=list)
     lamp_count: int = 0      # the user's lamp objects exported (area lamps become meshes)
+    lamp_notes: List[str] = field(default_factory=list)   # how lamps were modelled, for the report
     # In the light transport without a lightmap: instances (collection, geometry-nodes,
     # particle), and the names of objects that are not bake targets.
     instance_count: int = 0

@@ -10,6 +10,7 @@ import os
 import sys
 import time
 
+import bmesh
 import bpy
 import numpy as np
 
@@ -152,6 +153,73 @@ def test_sun_over_plane():
     worst = float(np.max(np.abs(e / exact - 1.0)))
     print(f"UNITS sun closed form: {e.size} texels, E {e.mean():.4f} vs {exact:.4f} W/m², worst {worst:.2e}")
     expect(e.size > 100 and worst < 5e-3, f"sun: E {e.min():.4f}..{e.max():.4f}, closed form {exact:.4f}")
+
+
+def test_point_radius_casts_the_soft_shadow_cycles_casts():
+    # A sphere lamp of radius 0.3 m above a black box floating over the plane: Cycles casts a
+    # penumbra ~0.4 m wide.  RadBake bakes the sphere (the radius is 12 texels); its shadow
+    # (the share of the unshadowed irradiance a texel keeps) must match Cycles' texel by texel
+    # much better than a point lamp's does.
+    plane = _plane_scene()
+    box_mesh = bpy.data.meshes.new("box")
+    bm = bmesh.new()
+    bmesh.ops.create_cube(bm, size=0.5)
+    bm.to_mesh(box_mesh)
+    bm.free()
+    black = bpy.data.materials.new("black")          # a Diffuse BSDF of colour 0: no bounce
+    black.use_nodes = True
+    nodes = black.node_tree.nodes
+    nodes.remove(nodes["Principled BSDF"])
+    bsdf = nodes.new("ShaderNodeBsdfDiffuse")
+    bsdf.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+    black.node_tree.links.new(bsdf.outputs[0], nodes["Material Output"].inputs["Surface"])
+    box_mesh.materials.append(black)
+    box = bpy.data.objects.new("box", box_mesh)
+    box.location = (0.1, 0.0, 0.55)
+    bpy.context.scene.collection.objects.link(box)
+    box.radbake.bake_target = False
+    lamp = _lamp('POINT', (0.3, -0.2, 1.6), energy=300.0, shadow_soft_size=0.3)
+    # Blender 4.0+: a true sphere.  Soft Falloff (its default, and 3.x's only model) dims the
+    # lamp near surfaces like a disc facing the shading point: 2.3% here, not a shadow effect.
+    sphere = hasattr(lamp.data, "use_soft_falloff")
+    if sphere:
+        lamp.data.use_soft_falloff = False
+    bpy.context.scene.cycles.samples = 128
+
+    def radbake(radius, occluder):
+        lamp.data.shadow_soft_size = radius
+        box.hide_render = not occluder
+        expect(bpy.ops.radbake.bake() == {'FINISHED'}, f"radbake r={radius}")
+        return probe.image_array(plane)[..., :3].mean(axis=2) / RHO
+
+    def cycles(occluder):
+        lamp.data.shadow_soft_size = 0.3
+        box.hide_render = not occluder
+        return _cycles_irradiance(plane, free_rb.shape).mean(axis=2)
+
+    free_rb = radbake(0.3, False)
+    soft = radbake(0.3, True)
+    report = bpy.context.scene.radbake.last_report
+    expect("baked as a sphere" in report, report)
+    hard = radbake(0.0, True)
+    free_cy, cy = cycles(False), cycles(True)
+    covered = np.isfinite(cy) & (probe.image_array(plane)[..., 3] > 0.5)
+    lit = covered & (free_cy > 0.2 * np.nanmax(np.where(covered, free_cy, np.nan)))
+    v_soft, v_hard, v_cy = soft / free_rb, hard / free_rb, cy / free_cy
+    band = lit & ((v_cy < 0.9) | (v_hard < 0.9))
+    err_soft = np.abs(v_soft[band] - v_cy[band]).mean()
+    err_hard = np.abs(v_hard[band] - v_cy[band]).mean()
+    mean_ratio = v_soft[band].mean() / v_cy[band].mean()
+    free_ratio = free_rb[lit].mean() / free_cy[lit].mean()
+    print(f"UNITS sphere lamp shadow: {band.sum()} texels, kept share radbake "
+          f"{v_soft[band].mean():.4f} cycles {v_cy[band].mean():.4f} (ratio {mean_ratio:.4f}); "
+          f"mean |diff| sphere {err_soft:.4f}, point {err_hard:.4f}; unshadowed "
+          f"radbake/cycles {free_ratio:.4f} ({'sphere' if sphere else 'Cycles 3.x disc'})")
+    expect(band.sum() > 500, f"shadow band of {band.sum()} texels")
+    expect(abs(mean_ratio - 1.0) < 0.03, f"shadow share ratio {mean_ratio:.4f}")
+    expect(err_soft < 0.5 * err_hard, f"sphere {err_soft:.4f} vs point {err_hard:.4f}")
+    if sphere:
+        expect(abs(free_ratio - 1.0) < 0.01, f"unshadowed sphere {free_ratio:.4f}")
 
 
 def _has_5x_light_controls():
