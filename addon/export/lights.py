@@ -53,7 +53,7 @@ def _export_one(ob, m, desc, temp_dir, texel):
             p, tris, exitance = sphere_lamps.sphere_mesh(pos, radius, intensity)
             desc.meshes.append(MeshDesc(name=f"{ob.name}/sphere lamp", positions=p,
                                         triangles=tris, reflectance=(0.0, 0.0, 0.0),
-                                        emission=exitance))
+                                        emission=exitance, tile_size=sphere_lamps.TILE))
             desc.lamp_notes.append(f"{ob.name}: radius {radius:g} m baked as a sphere (soft "
                                    f"shadows; the lightmaps' median texel is {texel:.3g} m)")
         else:

@@ -24,6 +24,7 @@ class MeshDesc:
     tangents: Optional[np.ndarray] = None  # (T,3,4) MikkTSpace tangent + bitangent sign
     normal_map: Optional[np.ndarray] = None  # (H,W,3) in [0,1], OpenGL convention
     normal_map_strength: float = 1.0
+    tile_size: int = 0                     # 0: the Settings' tile (see radbake_core add_mesh)
 
 
 @dataclass
@@ -111,6 +112,8 @@ def _add_mesh(scene, m):
             kwargs["tangents"] = m.tangents
             kwargs["normal_map"] = m.normal_map
             kwargs["normal_map_strength"] = float(m.normal_map_strength)
+    if m.tile_size:
+        kwargs["tile_size"] = int(m.tile_size)
     return scene.add_mesh(m.positions, m.triangles, **kwargs)
 
 

@@ -14,6 +14,9 @@ import numpy as np
 
 SUBDIVISIONS = 1           # 80 triangles: a penumbra profile within ~1% of the sphere's
 VISIBLE_TEXELS = 0.5       # radius / median texel edge from which the sphere is baked
+# Its own tile edge: nobody reads the sphere's lightmap, and a small tile shoots from one
+# block per face (80 shots) instead of a receiver tile's ~10 (800 at tile 32).
+TILE = 8
 
 
 def icosphere(subdivisions=SUBDIVISIONS):

@@ -88,9 +88,12 @@ int normal_map_tile(const Mesh& m, size_t t, const Settings& settings) {
 
 std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Settings& settings) {
     std::vector<std::vector<int>> out;
-    bool any_map = false;
-    for (const Mesh& m : scene.meshes) any_map = any_map || m.has_normal_map();
-    if (settings.texels_per_metre <= 0.0 && !(settings.match_normal_maps && any_map)) return out;
+    bool any_map = false, any_fixed = false;
+    for (const Mesh& m : scene.meshes) {
+        any_map = any_map || m.has_normal_map();
+        any_fixed = any_fixed || m.tile_size > 0;
+    }
+    if (settings.texels_per_metre <= 0.0 && !(settings.match_normal_maps && any_map) && !any_fixed) return out;
     for (const Mesh& m : scene.meshes) {
         std::vector<int> sizes;
         for (const auto& t : m.triangles) {
@@ -101,6 +104,7 @@ std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Setti
                 s = pow2_tile(std::isfinite(longest) ? longest * settings.texels_per_metre + 3.0 : 0.0, settings);
             if (settings.match_normal_maps && m.has_normal_map())
                 s = normal_map_tile(m, sizes.size(), settings);
+            if (m.tile_size > 0) s = std::max(m.tile_size, 1 << std::max(settings.shoot_level, 2));
             sizes.push_back(s);
         }
         out.push_back(std::move(sizes));

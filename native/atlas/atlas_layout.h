@@ -35,7 +35,8 @@ struct AtlasLayout {
 // True when the triangle has a usable area (not NaN, area above round-off of its edges).
 bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
-// Tile edge per triangle from Settings::texels_per_metre (empty when the density is 0).
+// Tile edge per triangle from Settings::texels_per_metre, normal maps and meshes' own
+// tile_size (empty when none of them applies: every tile is Settings::tile_size).
 std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Settings& settings);
 
 // tile_sizes[mesh][tri]: edge of each tile (power of two); empty = settings.tile_size for all.

@@ -22,6 +22,10 @@ struct Mesh {
     std::vector<glm::uvec3> triangles;  // indices into positions
     // Per-corner shading normals (3 per triangle, corner order of `triangles`); empty = flat.
     std::vector<glm::vec3> corner_normals;
+    // Tile edge for every triangle of this mesh, 0 = Settings' (tile_size or texel density).
+    // For meshes whose lightmap nobody reads, e.g. the add-on's sphere lamps: a small tile
+    // shoots from few blocks (the engine raises it to 2^shoot_level: at least one block).
+    int tile_size = 0;
     std::vector<glm::vec3> reflectance;  // per triangle, each channel in [0,1)
     std::vector<glm::vec3> emission;     // per triangle, W/m² exitance, >= 0
     // Optional base-colour texture: per-corner texture coordinates (3 per triangle) and a

@@ -62,9 +62,13 @@ void read_corner_normals(Mesh& m, const py::handle& normals, size_t nv, size_t n
 int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles, const py::handle& reflectance,
              const py::handle& emission, const py::handle& normals, const std::string& name,
              const py::handle& texcoords, const py::handle& albedo_texture, const py::handle& tangents,
-             const py::handle& normal_map, float normal_map_strength) {
+             const py::handle& normal_map, float normal_map_strength, int tile_size) {
     Mesh m;
     m.name = name;
+    if (tile_size != 0 && (tile_size < 4 || tile_size > 4096 || (tile_size & (tile_size - 1))))
+        throw InputError("tile_size must be 0 (the Settings' tile) or a power of two in [4, 4096], got " +
+                         std::to_string(tile_size));
+    m.tile_size = tile_size;
     m.positions = as_vecs<glm::vec3>(as_float_array(positions, "positions", {-1, 3}));
     auto idx = as_index_array(triangles, "triangles", 3);
     const size_t nv = m.positions.size(), nt = idx.size() / 3;
@@ -136,7 +140,9 @@ void bind_scene(py::module_& m) {
              py::arg("normals") = py::none(), py::arg("name") = "", py::arg("texcoords") = py::none(),
              py::arg("albedo_texture") = py::none(), py::arg("tangents") = py::none(),
              py::arg("normal_map") = py::none(), py::arg("normal_map_strength") = 1.0f,
-             "Adds a mesh; returns its id. Emission is Lambertian exitance (W/m²) from the front side.")
+             py::arg("tile_size") = 0,
+             "Adds a mesh; returns its id. Emission is Lambertian exitance (W/m²) from the front side. "
+             "tile_size: this mesh's tile edge (0 = the Settings')")
         .def("add_point_light", [](Scene& s, const py::handle& pos, const py::handle& intensity, const std::string& name) {
             s.point_lights.push_back({name, as_vec3(pos, "position"), light_value(intensity, "intensity")});
             return int(s.point_lights.size()) - 1;

@@ -1,6 +1,7 @@
 """Texel density (issue 5): tiles sized per triangle from its longest edge instead of one
 size for all (the paper's stated future work), and the error estimate a user can act on."""
 import numpy as np
+import pytest
 
 import radbake_core as rb
 from scenes import box, grid, locate
@@ -109,3 +110,35 @@ def test_subdivision_without_shadow_boundaries_changes_nothing():
     assert sub.stats["refined_triangles"] == 0
     for p, q in zip(plain.pages, sub.pages):
         assert np.allclose(p, q, rtol=1e-5, atol=1e-7)
+
+
+def test_a_mesh_can_keep_its_own_small_tile():
+    # An emissive square lamp (the add-on's sphere lamps do this) with tile_size 8 in a tile
+    # 32 scene: its triangles get 8-texel tiles and shoot from one block each, the floor
+    # keeps 32, and the floor's light is the same within the few % that fewer emitter
+    # blocks cost (the lamp is unoccluded: its usual blocks give the same answer).
+    def bake(lamp_tile):
+        scene = rb.Scene()
+        P, T = grid(2.0, 4)
+        floor = scene.add_mesh(P, T, reflectance=0.5)
+        Pl, Tl = grid(0.25, 2, z=1.0, down=True)
+        lamp = scene.add_mesh(Pl, Tl, reflectance=0.0, emission=(20.0, 20.0, 20.0),
+                              tile_size=lamp_tile)
+        r = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=3, target_convergence=0.999))
+        return r, floor, lamp
+    small, floor, lamp = bake(8)
+    usual, _, _ = bake(0)
+    assert set(small.tile_sizes(lamp)) == {8} and set(small.tile_sizes(floor)) == {32}
+    assert set(usual.tile_sizes(lamp)) == {32}
+    xy = np.random.default_rng(5).uniform(-1.8, 1.8, (400, 2))
+    tri, bary = locate(*grid(2.0, 4), xy)
+    a, b = small.sample(floor, tri, bary)[:, 0], usual.sample(floor, tri, bary)[:, 0]
+    diff = abs(a.mean() / b.mean() - 1.0)
+    print(f"floor mean with an 8-texel lamp vs 32: {diff:.4f}; shots "
+          f"{small.stats['shooter_elements']} vs {usual.stats['shooter_elements']}")
+    assert diff < 0.02
+    assert small.stats["shooter_elements"] < usual.stats["shooter_elements"]
+    P, T = grid(0.25, 1)
+    for bad in (3, 2, 6, 8192):
+        with pytest.raises(ValueError, match="tile_size"):
+            rb.Scene().add_mesh(P, T, tile_size=bad)
