@@ -62,7 +62,7 @@ class BakeJob:
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
         if self.desc.lamp_notes:
-            lines.append("lamps: " + "; ".join(self.desc.lamp_notes))
+            lines.append("lights: " + "; ".join(self.desc.lamp_notes))
         lines += [f"warning: {w}" for w in self.desc.warnings + warnings]
         if self.desc.instance_count:
             lines.append(f"{self.desc.instance_count} instance(s) cast shadows and bounce "

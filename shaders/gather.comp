@@ -96,6 +96,13 @@ vec2 depths_at(ivec2 q, vec4 plane, float z) {
 
 // Whether the texel shows the receiver or something behind it.
 bool passes(vec2 d) { return d.x <= d.y + u_depth_tol; }
+// A neighbour stands in for the receiver only where it shows a surface (paper Fig. 3: the
+// receiver's own, or what lies beside it).  An empty texel (cleared to depth 1: nothing
+// there) passes every depth test, so beside a silhouette a receiver whose own texel is hidden
+// by an occluder near it would be lit through it: the inside of a closed room along its walls
+// under a sun (up to 0.94 of the sun's irradiance on one floor texel, a row of bright dots
+// along every wall), and 0.15 W/m² inside the room under a uniform sky of 5 W/m²/sr.
+bool neighbour_passes(vec2 d) { return d.y < 1.0 && passes(d); }
 
 // Whether what hides the receiver on its own texel (depths own) lies within k_near_occluder
 // map texels (world footprint at the receiver p) in front of it: a surface in contact, or
@@ -133,7 +140,7 @@ bool visible(Elem el) {
     if (u_neighbours == 0 || !occluder_is_near(own, el.pos_area.xyz)) return false;
     for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-            if ((dx != 0 || dy != 0) && passes(depths_at(texel + ivec2(dx, dy), plane, z))) return true;
+            if ((dx != 0 || dy != 0) && neighbour_passes(depths_at(texel + ivec2(dx, dy), plane, z))) return true;
     return false;
 }
 

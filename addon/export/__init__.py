@@ -1,7 +1,7 @@
 """Blender scene -> SceneDesc.  The only module the operators call for export."""
 import shutil
 
-from . import lights, meshes, objects, sphere_lamps
+from . import lights, meshes, objects, sphere_lamps, world
 from .. import presets
 from .scene_desc import ExportError, SceneDesc, to_core  # noqa: F401  (re-exported)
 
@@ -24,13 +24,17 @@ def export_scene(context, settings):
         if not desc.receivers:
             raise ExportError("nothing to bake: no visible mesh objects were chosen")
         lights.export_lights(lamps, desc, desc.temp_dir, _median_texel(desc, settings))
+        desc.sky = world.sky_radiance(context.scene.world, desc)
+        if desc.sky is not None:
+            desc.lamp_notes.append(f"world: a uniform sky of radiance "
+                                   f"({', '.join(f'{c:.3g}' for c in desc.sky)}) W/m²/sr from "
+                                   f"{world.SKY_DIRECTIONS} directions")
         if not desc.has_emitters():
-            raise ExportError("nothing to bake: the scene has no lamps and no emissive "
-                              "materials")
+            raise ExportError("nothing to bake: the scene has no lamps, no emissive "
+                              "materials and no world light")
     except BaseException:
         cleanup(desc)
         raise
-    _warn_world(context, desc)
     return desc
 
 
@@ -50,15 +54,3 @@ def cleanup(desc):
     if path:
         shutil.rmtree(path, ignore_errors=True)
         desc.temp_dir = None
-
-
-def _warn_world(context, desc):
-    world = context.scene.world
-    # use_nodes is deprecated from 5.0 (every world has nodes there) and may go: absent = on.
-    if world is None or not getattr(world, "use_nodes", True) or world.node_tree is None:
-        return
-    bg = next((n for n in world.node_tree.nodes if n.type == 'BACKGROUND'), None)
-    if bg is not None and bg.inputs['Strength'].default_value > 0.0 and \
-            max(bg.inputs['Color'].default_value[:3]) > 0.0:
-        desc.warnings.append("world lighting is not baked (RadBake bakes lamps and emissive "
-                             "surfaces)")

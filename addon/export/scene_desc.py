@@ -72,6 +72,7 @@ class SceneDesc:
     defaulted_materials: List[str] = field(default_factory=list)
     lamp_count: int = 0      # the user's lamp objects exported (area lamps become meshes)
     lamp_notes: List[str] = field(default_factory=list)   # how lamps were modelled, for the report
+    sky: Optional[Tuple[float, float, float]] = None     # the world's radiance, W/m²/sr
     # In the light transport without a lightmap: instances (collection, geometry-nodes,
     # particle), and the names of objects that are not bake targets.
     instance_count: int = 0
@@ -81,7 +82,7 @@ class SceneDesc:
         return sum(len(m.triangles) for m in self.meshes)
 
     def has_emitters(self):
-        return bool(self.lights) or any(m.emission is not None and max(m.emission) > 0.0
+        return bool(self.lights) or self.sky is not None or any(m.emission is not None and max(m.emission) > 0.0
                                         for m in self.meshes)
 
 
@@ -95,6 +96,9 @@ def to_core(rb, desc):
     mids = [_add_mesh(scene, m) for m in desc.meshes]
     for light in desc.lights:
         _add_light(rb, scene, light)
+    if desc.sky is not None:
+        from .world import SKY_DIRECTIONS
+        scene.set_sky(tuple(desc.sky), directions=SKY_DIRECTIONS)
     return scene, mids
 
 

@@ -35,6 +35,7 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
     for (const auto& l : scene.spot_lights) grey = grey && is_grey(l.intensity);
     for (const auto& l : scene.directional_lights) grey = grey && is_grey(l.irradiance);
     for (const auto& l : scene.luminaires) grey = grey && is_grey(l.color);
+    grey = grey && is_grey(scene.sky.radiance);
     for (const auto& m : scene.meshes) {
         for (const auto& r : m.reflectance) grey = grey && is_grey(r);
         for (const auto& e : m.emission) grey = grey && is_grey(e);
@@ -57,6 +58,10 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                                              : count(scene.luminaires.size(), "luminaires sample their LDT")});
     plan.push_back({"directional_lights", !scene.directional_lights.empty(),
                     scene.directional_lights.empty() ? "no sun" : "orthographic visibility map per sun"});
+    plan.push_back({"sky_light", scene.has_sky(),
+                    scene.has_sky() ? "uniform sky from " + std::to_string(scene.sky.directions) +
+                                          " directions, an orthographic visibility map each"
+                                    : "no sky: the world lights nothing"});
     plan.push_back({"normal_mapping", normal_mapped > 0,
                     normal_mapped ? count(normal_mapped, "meshes with normal maps perturb their elements' normals")
                                   : "no material has a normal map: interpolated normals only"});

@@ -71,6 +71,15 @@ struct DirectionalLight {
     glm::vec3 irradiance{0.0f};              // W/m² per channel
 };
 
+// Uniform sky (Blender's world colour): radiance from every direction, shot as `directions`
+// parallel lights of equal solid angle (a Fibonacci sphere), each of irradiance
+// radiance * 4π / directions on a surface facing it, so that an open surface facing up
+// receives π * radiance and occluders cast the sky's soft shadow.
+struct SkyLight {
+    glm::vec3 radiance{0.0f};  // W/m²/sr per channel
+    int directions = 128;
+};
+
 // A luminaire with a measured light distribution (paper 3.2).
 struct Luminaire {
     std::string name;
@@ -89,8 +98,10 @@ struct Scene {
     std::vector<SpotLight> spot_lights;
     std::vector<DirectionalLight> directional_lights;
     std::vector<Luminaire> luminaires;
+    SkyLight sky;
 
     size_t triangle_count() const;
+    bool has_sky() const { return sky.radiance.x > 0.0f || sky.radiance.y > 0.0f || sky.radiance.z > 0.0f; }
 };
 
 }  // namespace rb

@@ -85,6 +85,21 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         e.sun_irradiance = l.irradiance;
         out.push_back(e);
     }
+    if (scene.has_sky()) {
+        // Equal solid angles on a Fibonacci sphere; light from d travels along -d.
+        const int n = scene.sky.directions;
+        const double golden = k_pi * (3.0 - std::sqrt(5.0));
+        for (int i = 0; i < n; ++i) {
+            const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+            const glm::vec3 d(float(r * std::cos(golden * i)), float(r * std::sin(golden * i)), float(z));
+            Emitter e;
+            e.kind = Emitter::Kind::Directional;
+            e.name = "sky " + std::to_string(i);
+            e.sun_dir = -d;
+            e.sun_irradiance = scene.sky.radiance * float(4.0 * k_pi / n);
+            out.push_back(e);
+        }
+    }
     std::stable_sort(out.begin(), out.end(), [](const Emitter& a, const Emitter& b) { return a.power > b.power; });
     return out;
 }

@@ -158,6 +158,16 @@ void bind_scene(py::module_& m) {
         }, py::arg("position"), py::arg("direction"), py::arg("intensity"), py::arg("spot_size"),
            py::arg("spot_blend") = 0.15f, py::arg("name") = "", py::arg("cosine_falloff") = true,
            "Blender spot; cosine_falloff: Cycles <= 3.6 also scales by cos(angle to axis).")
+        .def("set_sky", [](Scene& s, const py::handle& radiance, int directions) {
+                 const auto v = per_row_rgb(radiance, "radiance", 1);
+                 check_range(v, "radiance", 0.0f, float(k_max_light), false);
+                 if (directions < 8 || directions > 4096)
+                     throw InputError("directions must be in [8, 4096], got " + std::to_string(directions));
+                 s.sky.radiance = v[0];
+                 s.sky.directions = directions;
+             }, py::arg("radiance"), py::arg("directions") = 128,
+             "Uniform sky of this radiance (W/m²/sr, (3,) or a number; 0 = none), shot from "
+             "`directions` parallel lights of equal solid angle.")
         .def("add_directional_light", [](Scene& s, const py::handle& dir, const py::handle& irr, const std::string& name) {
             glm::vec3 d = as_vec3(dir, "direction");
             if (!(glm::length(d) > 0.0f)) throw InputError("direction must be non-zero");

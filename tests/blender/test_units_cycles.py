@@ -155,18 +155,14 @@ def test_sun_over_plane():
     expect(e.size > 100 and worst < 5e-3, f"sun: E {e.min():.4f}..{e.max():.4f}, closed form {exact:.4f}")
 
 
-def test_point_radius_casts_the_soft_shadow_cycles_casts():
-    # A sphere lamp of radius 0.3 m above a black box floating over the plane: Cycles casts a
-    # penumbra ~0.4 m wide.  RadBake bakes the sphere (the radius is 12 texels); its shadow
-    # (the share of the unshadowed irradiance a texel keeps) must match Cycles' texel by texel
-    # much better than a point lamp's does.
-    plane = _plane_scene()
+def _black_box(location):
+    """A 0.5 m cube of a Diffuse BSDF of colour 0 (it shadows, it bounces nothing), not baked."""
     box_mesh = bpy.data.meshes.new("box")
     bm = bmesh.new()
     bmesh.ops.create_cube(bm, size=0.5)
     bm.to_mesh(box_mesh)
     bm.free()
-    black = bpy.data.materials.new("black")          # a Diffuse BSDF of colour 0: no bounce
+    black = bpy.data.materials.new("black")
     black.use_nodes = True
     nodes = black.node_tree.nodes
     nodes.remove(nodes["Principled BSDF"])
@@ -175,9 +171,53 @@ def test_point_radius_casts_the_soft_shadow_cycles_casts():
     black.node_tree.links.new(bsdf.outputs[0], nodes["Material Output"].inputs["Surface"])
     box_mesh.materials.append(black)
     box = bpy.data.objects.new("box", box_mesh)
-    box.location = (0.1, 0.0, 0.55)
+    box.location = location
     bpy.context.scene.collection.objects.link(box)
     box.radbake.bake_target = False
+    return box
+
+
+def test_world_colour_lights_like_cycles_sky():
+    # No lamp: a blue-grey world of strength 2 over the plane, a black box floating above it.
+    # Open ground gets E = π L per channel; under the box the sky is partly hidden (256
+    # directions against Cycles' continuous sky: a few % per texel there).
+    plane = _plane_scene()
+    _black_box((0.1, 0.0, 0.35))
+    world = bpy.context.scene.world
+    world.use_nodes = True
+    bg = next(n for n in world.node_tree.nodes if n.type == 'BACKGROUND')
+    bg.inputs["Color"].default_value = (0.3, 0.4, 0.5, 1.0)
+    bg.inputs["Strength"].default_value = 2.0
+    bpy.context.scene.cycles.samples = 128
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "radbake")
+    report = bpy.context.scene.radbake.last_report
+    expect("uniform sky" in report and "sky_light on" in report, report)
+    rb = probe.image_array(plane)
+    e_rb = rb[..., :3] / RHO
+    e_cy = _cycles_irradiance(plane, rb.shape[:2])
+    covered = np.isfinite(e_cy[..., 0]) & (rb[..., 3] > 0.5)
+    exact = math.pi * 2.0 * np.array([0.3, 0.4, 0.5])
+    open_ = covered & (e_cy.mean(axis=2) > 0.97 * exact.mean())
+    shade = covered & (e_cy.mean(axis=2) < 0.85 * exact.mean())
+    r_open = e_rb[open_].mean(axis=0) / e_cy[open_].mean(axis=0)
+    r_shade = e_rb[shade].mean() / e_cy[shade].mean()
+    per_texel = np.abs(e_rb[shade].mean(axis=1) / e_cy[shade].mean(axis=1) - 1.0).mean()
+    print(f"UNITS world sky: open {open_.sum()} texels, R/G/B radbake/cycles "
+          f"{' '.join(f'{r:.4f}' for r in r_open)}, radbake/closed form "
+          f"{e_rb[open_].mean() / exact.mean():.4f}; under the box {shade.sum()} texels, "
+          f"ratio {r_shade:.4f}, mean per-texel |rel diff| {per_texel:.4f}")
+    expect(open_.sum() > 1000 and shade.sum() > 300, f"{open_.sum()} open, {shade.sum()} shaded")
+    expect(all(abs(r - 1.0) < 0.01 for r in r_open), f"open ground {r_open}")
+    expect(abs(r_shade - 1.0) < 0.03, f"under the box {r_shade:.4f}")
+
+
+def test_point_radius_casts_the_soft_shadow_cycles_casts():
+    # A sphere lamp of radius 0.3 m above a black box floating over the plane: Cycles casts a
+    # penumbra ~0.4 m wide.  RadBake bakes the sphere (the radius is 12 texels); its shadow
+    # (the share of the unshadowed irradiance a texel keeps) must match Cycles' texel by texel
+    # much better than a point lamp's does.
+    plane = _plane_scene()
+    box = _black_box((0.1, 0.0, 0.55))
     lamp = _lamp('POINT', (0.3, -0.2, 1.6), energy=300.0, shadow_soft_size=0.3)
     # Blender 4.0+: a true sphere.  Soft Falloff (its default, and 3.x's only model) dims the
     # lamp near surfaces like a disc facing the shading point: 2.3% here, not a shadow effect.
