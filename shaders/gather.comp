@@ -88,9 +88,23 @@ float distribution(vec3 d) {
 // map stores when q shows this surface (exact_depth), so a visible receiver matches to
 // float rounding; its own distance where the plane gives none (grazing, orthographic).
 // depths_at: at texel q, the receiver's depth (plane, own depth z) and the map's.
-vec2 depths_at(ivec2 q, vec4 plane, float z) {
+// Orthographic maps (suns, sky): on the receiver's own texel, its plane's depth on that
+// texel's ray, which is what the map holds there when it shows this surface (an open floor
+// under a uniform sky read 0.26% low with the receiver's own depth: the slope across the
+// sub-texel offset fell outside the tolerance on one side). On neighbours its own depth,
+// as before: there the plane's depth lit floors beside walls from outside (a closed room
+// under the sky 0.94% instead of 0.15%).
+float ortho_plane_depth(ivec2 q, vec4 plane, float own) {
+    if (abs(plane.z) < 1e-3 * length(plane.xyz)) return own;  // plane along the rays
+    vec2 v = ((vec2(q) + 0.5) / float(u_vis_res) * 2.0 - 1.0) / u_ortho_scale.xy;
+    float vz = (plane.w - plane.x * v.x - plane.y * v.y) / plane.z;
+    return vz * u_ortho_scale.z * 0.5 + 0.5;
+}
+
+vec2 depths_at(ivec2 q, vec4 plane, float z, bool own_texel) {
     q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
     if (u_mode != MODE_DIRECTIONAL) z = exact_depth(q, u_vis_res, plane, u_near_far, z);
+    else if (own_texel) z = ortho_plane_depth(q, plane, z);
     return vec2(z, texelFetch(u_depth, q, 0).r);
 }
 
@@ -135,12 +149,31 @@ bool visible(Elem el) {
     vec3 p0 = tris[ti].p[0].xyz;
     vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
     vec4 plane = vec4(u_frame_t * pn, dot(pn, el.pos_area.xyz - u_origin));  // as visibility.tese
-    vec2 own = depths_at(texel, plane, z);
+    vec2 own = depths_at(texel, plane, z, true);
+    if (u_mode == MODE_DIRECTIONAL && u_neighbours != 0 && own.y >= 1.0) {
+        // Nothing was drawn on the receiver's own texel, though the receiver is drawn too:
+        // it lies at a silhouette, between its own coverage and an occluder's edge (a floor
+        // element a quarter texel from a wall, under a sun: the wall and the floor both end
+        // there). Surfaces on the neighbouring texels decide; only with none is it in the
+        // open. (Passing it lit such elements: bright dots along walls.) Orthographic maps
+        // only: in a shooter's hemisphere map an empty texel is open sky next to the
+        // receiver far more often (split clusters near a wall: 4.0% -> 7.0% RMS with it).
+        bool drawn = false;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0) continue;
+                vec2 d = depths_at(texel + ivec2(dx, dy), plane, z, false);
+                if (d.y >= 1.0) continue;
+                if (passes(d)) return true;
+                drawn = true;
+            }
+        return !drawn;
+    }
     if (passes(own)) return true;  // most visible receivers pass on their own texel
     if (u_neighbours == 0 || !occluder_is_near(own, el.pos_area.xyz)) return false;
     for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-            if ((dx != 0 || dy != 0) && neighbour_passes(depths_at(texel + ivec2(dx, dy), plane, z))) return true;
+            if ((dx != 0 || dy != 0) && neighbour_passes(depths_at(texel + ivec2(dx, dy), plane, z, false))) return true;
     return false;
 }
 

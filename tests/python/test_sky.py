@@ -22,7 +22,7 @@ def test_open_ground_receives_pi_times_the_sky_radiance():
     e = result.sample(floor, *locate(P, T, xy)) / 0.5
     rel = e / (math.pi * np.array([1.0, 0.5, 0.25])) - 1.0
     print(f"open ground: E / (π L) - 1 mean {rel.mean(axis=0)}, worst {np.abs(rel).max():.4f}")
-    assert np.abs(rel).max() < 0.01
+    assert np.abs(rel).max() < 0.002
     assert result.stats["effects"]["sky_light"]["on"]
 
 
@@ -58,8 +58,8 @@ def test_a_closed_room_receives_no_sky():
     leak = (a.mean() - b.mean()) / open_floor
     print(f"inside the room: with sky {a.mean():.6f}, without {b.mean():.6f}: "
           f"{100 * leak:.3f}% of open ground's sky light leaks in")
-    # Texels along the walls still see past the room's silhouette in a few of the 128 maps
-    # (0.18% today, 1.3% before empty map texels stopped counting as neighbours).
+    # Texels along the walls still see past the room's silhouette in a few of the maps
+    # (0.15% today; 1.3% before empty map texels stopped counting for hidden receivers).
     assert 0.0 <= leak < 0.005
     assert not dark.stats["effects"]["sky_light"]["on"]
 
