@@ -19,6 +19,12 @@ constexpr size_t k_cluster_triangles = 2000;
 
 std::string count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
 
+std::string percent(double share) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, share < 0.1 ? "%.2g%%" : "%.0f%%", 100.0 * std::max(share, 0.0));
+    return buf;
+}
+
 std::string fixed(double v, int digits) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -27,7 +33,8 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
-std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance) {
+std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance,
+                                         double sky_share) {
     size_t emissive = 0, normal_mapped = 0, textured = 0, triangles = 0;
     bool grey = true;
     auto is_grey = [](const glm::vec3& c) { return c.x == c.y && c.y == c.z; };
@@ -58,10 +65,16 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                                              : count(scene.luminaires.size(), "luminaires sample their LDT")});
     plan.push_back({"directional_lights", !scene.directional_lights.empty(),
                     scene.directional_lights.empty() ? "no sun" : "orthographic visibility map per sun"});
-    plan.push_back({"sky_light", scene.has_sky(),
-                    scene.has_sky() ? "uniform sky from " + std::to_string(scene.sky.directions) +
-                                          " directions, an orthographic visibility map each"
-                                    : "no sky: the world lights nothing"});
+    const bool sky_on = scene.has_sky() && sky_share >= 1.0 - settings.target_convergence;
+    const std::string share = percent(sky_share);
+    plan.push_back({"sky_light", sky_on,
+                    !scene.has_sky() ? "no sky: the world lights nothing"
+                    : sky_on ? "uniform sky from " + std::to_string(scene.sky.directions) +
+                                   " directions, an orthographic visibility map each (at most " + share +
+                                   " of the light)"
+                             : "the sky adds at most " + share + " of the light, less than the " +
+                                   percent(1.0 - settings.target_convergence) +
+                                   " the target convergence leaves: not shot"});
     plan.push_back({"normal_mapping", normal_mapped > 0,
                     normal_mapped ? count(normal_mapped, "meshes with normal maps perturb their elements' normals")
                                   : "no material has a normal map: interpolated normals only"});

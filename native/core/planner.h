@@ -14,7 +14,10 @@ namespace rb {
 // mean_reflectance: area-weighted luminance of the elements' reflectance (albedo textures
 // included), which sets how often a watt is re-shot, 1/(1-rho), and so how much a per-shot
 // error is multiplied (the engine computes it for the ambient term, eq. 6).
-std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance);
+// sky_share: the most the uniform sky can add as a share of all light (Engine::sky_share),
+// -1 without a sky; below 1 - target_convergence the sky is left out.
+std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance,
+                                         double sky_share = -1.0);
 // The shot cache (gpu/shot_cache.h): on when the form-factor rows of every shooter block
 // (`blocks`, an upper bound) over `elements` receivers fit Settings::shot_cache_mb, so that
 // every re-shot replays its row; off where they do not (a partly filled cache would still

@@ -97,6 +97,7 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
             e.name = "sky " + std::to_string(i);
             e.sun_dir = -d;
             e.sun_irradiance = scene.sky.radiance * float(4.0 * k_pi / n);
+            e.sky = true;
             out.push_back(e);
         }
     }

@@ -26,6 +26,7 @@ struct Emitter {
     const Photometry* photometry = nullptr;
     glm::vec3 sun_dir{0, 0, -1}, sun_irradiance{0.0f};
     double power = 0.0;         // luminance-weighted emitted power (W, or lm); directional: 0 until shot
+    bool sky = false;           // one of the uniform sky's directions (Scene::sky)
 };
 
 // Builds the emitter list (strongest first). cd -> W/sr by 1/683 (paper eq. 12) unless the

@@ -46,6 +46,27 @@ double triangle_area(const Mesh& m, size_t t) {
                                         glm::dvec3(m.positions[tri.z]) - glm::dvec3(m.positions[tri.x])));
 }
 
+}  // namespace
+
+// The most the uniform sky can add, as a share of all light: π L over every surface (each
+// receives at most π L) against the other emitters' power (a sun's bound, as above) and the
+// emissive triangles'. -1 without a sky. Below what the target convergence leaves unshot
+// it cannot show in the result (the default world of a new Blender scene, 0.05 W/m²/sr,
+// beside a room's lamps), and its directions' maps and gathers are skipped.
+double Engine::sky_share(const Scene& scene, double total_area) const {
+    if (!scene.has_sky()) return -1.0;
+    const double sky = 3.14159265358979 * luminance(scene.sky.radiance) * total_area;
+    double other = 0.0;
+    for (const auto& e : m_emitters)
+        if (!e.sky) other += e.power;
+    for (const auto& m : scene.meshes)
+        for (size_t t = 0; t < m.triangle_count() && t < m.emission.size(); ++t)
+            if (emits(m.emission[t])) other += luminance(m.emission[t]) * triangle_area(m, t);
+    return sky + other > 0.0 ? sky / (sky + other) : 1.0;
+}
+
+namespace {
+
 std::vector<float> emitter_block_shares(const Mesh& m, int blocks, double scene_area) {
     std::vector<float> area(m.triangle_count(), 0.0f);
     double total = 0.0;
@@ -126,6 +147,11 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         if (e.kind == Emitter::Kind::Directional)
             e.power = 3.14159265358979 * radius * radius *
                       luminance(e.sun_irradiance);
+    m_sky_share = sky_share(scene, m_set.total_area);
+    if (m_sky_share < 1.0 - m_settings.target_convergence)  // planner: "sky_light" off
+        m_emitters.erase(std::remove_if(m_emitters.begin(), m_emitters.end(),
+                                        [](const Emitter& e) { return e.sky; }),
+                         m_emitters.end());
     for (const auto& e : m_emitters) m_emitter_unshot += e.power;
     m_emitted = m_emitter_unshot;
 
@@ -154,7 +180,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
 
-    m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg));
+    m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg), m_sky_share);
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");

@@ -84,6 +84,7 @@ private:
     void check_extent() const;                 // core/limits.h: throws InputError
     void check_finite(const char* when) const;  // the selection's unshot power: throws InputError
     float far_distance() const;  // beyond any two points of the scene: the depth range
+    double sky_share(const Scene& scene, double total_area) const;  // the sky's share of the light
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     void maybe_subdivide(const std::vector<VisibilityView>& views);
     void rebuild_atlas();
@@ -124,6 +125,7 @@ private:
     void shot_done();
     glm::dvec3 ambient() const;
 
+    double m_sky_share = -1.0;  // sky_share(): -1 without a sky
     const Scene& m_scene;
     Settings m_settings;
     bool m_normalise = false;  // the planner's shot_normalisation decision

@@ -69,3 +69,26 @@ def test_bad_sky_is_refused():
                           (dict(radiance=1.0, directions=4), "directions")):
         with pytest.raises(ValueError, match=match):
             rb.Scene().set_sky(**kwargs)
+
+
+def test_a_sky_too_dim_to_show_is_not_shot():
+    # Blender's default world (0.05 W/m²/sr) beside a 1 kW lamp: at most ~1% of the light,
+    # under the 2% a 98% target leaves, so its 128 directions are skipped and said why.
+    def bake(sky):
+        scene = rb.Scene()
+        P, T = grid(2.0, 4)
+        floor = scene.add_mesh(P, T, reflectance=0.5)
+        scene.add_point_light((0.0, 0.0, 1.5), 1000.0 / (4 * math.pi))
+        if sky:
+            scene.set_sky(sky)
+        return rb.bake(scene, rb.Settings(tile_size=16, target_convergence=0.98)), floor
+    dim, floor = bake(0.05)
+    none, _ = bake(0.0)
+    bright, _ = bake(20.0)
+    eff = dim.stats["effects"]["sky_light"]
+    print(eff["reason"], "|", bright.stats["effects"]["sky_light"]["reason"])
+    assert not eff["on"] and "at most" in eff["reason"] and "not shot" in eff["reason"]
+    assert dim.stats["iterations"] == none.stats["iterations"]
+    assert np.array_equal(dim.page(0), none.page(0))
+    assert bright.stats["effects"]["sky_light"]["on"]
+    assert bright.stats["iterations"] > none.stats["iterations"] + 100
