@@ -126,7 +126,16 @@ glm::mat3 orientation_of(const py::handle& obj) {
         for (int c = 0; c < 3; ++c) m[c][r] = p[r * 3 + c];
     for (int c = 0; c < 3; ++c)
         if (std::fabs(glm::length(m[c]) - 1.0f) > 1e-3f) throw InputError("orientation columns must be unit vectors");
-    if (std::fabs(glm::determinant(m)) < 0.99f) throw InputError("orientation must be a rotation (orthonormal columns)");
+    // Orthonormal: a rotation, or a mirrored one (determinant -1), which mirrors the
+    // distribution as mirroring the luminaire does (C is measured from C0 towards C90). A
+    // skew of a few degrees passed the old determinant test (|det| >= 0.99: up to ~8 deg).
+    for (int a = 0; a < 3; ++a)
+        for (int b = a + 1; b < 3; ++b)
+            if (std::fabs(glm::dot(m[a], m[b])) > 1e-3f)
+                throw InputError("orientation columns (nadir, C0, C90) must be perpendicular: columns " +
+                                 std::to_string(a) + " and " + std::to_string(b) + " meet at " +
+                                 std::to_string(glm::degrees(std::acos(std::clamp(glm::dot(m[a], m[b]), -1.0f, 1.0f)))) +
+                                 " degrees");
     return m;
 }
 

@@ -1,3 +1,4 @@
+#include <climits>
 // Settings, Solver (background worker with its own EGL context), Result, bake(), gpu_info().
 #include <chrono>
 #include <cmath>
@@ -195,50 +196,96 @@ py::object switch_value(Switch s) {
     return py::bool_(s == Switch::On);
 }
 
-Settings make_settings(int tile_size, int shoot_level, int max_page_size, int max_iterations, double target,
-                       py::object time_limit, int vis_res, double tol, const py::object& neighbours, const py::object& ambient,
-                       const std::string& units, int dilation, double disc_weight, double density, int min_tile, int max_tile, int sub_levels, double sub_lo, double sub_hi, const py::object& normalize, const py::object& match_maps,
-                       const std::string& form_factor, const py::object& clusters, int cluster_cells,
-                       int cluster_splits, int emitter_blocks, const py::object& hierarchy, int receiver_level,
-                       const py::object& coarse_reshots, int shot_cache_mb, double merge_tolerance,
-                       int reflected_resolution) {
+// A whole number for a Settings field: a Python int (or numpy integer), not a bool, a float
+// or a string; the error names the field (pybind11's own cast error dumped the whole
+// signature of Settings(...) instead).
+int int_arg(const char* name, const py::object& v) {
+    if (!py::isinstance<py::bool_>(v) && py::hasattr(v, "__index__")) {
+        const long long x = v.attr("__index__")().cast<long long>();
+        if (x < INT_MIN || x > INT_MAX)
+            throw InputError(std::string("Settings.") + name + " is out of range: " + std::to_string(x));
+        return int(x);
+    }
+    throw InputError(std::string("Settings.") + name + " must be an integer, got " +
+                     py::repr(v).cast<std::string>());
+}
+
+// A number for a Settings field: int or float (numpy's too), not a bool or a string.
+double float_arg(const char* name, const py::object& v) {
+    if (!py::isinstance<py::bool_>(v) && (py::hasattr(v, "__float__") || py::hasattr(v, "__index__")) &&
+        !py::isinstance<py::str>(v))
+        return v.attr("__float__")().cast<double>();
+    throw InputError(std::string("Settings.") + name + " must be a number, got " +
+                     py::repr(v).cast<std::string>());
+}
+
+std::string str_arg(const char* name, const py::object& v) {
+    if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+    throw InputError(std::string("Settings.") + name + " must be a string, got " + py::repr(v).cast<std::string>());
+}
+
+Settings make_settings(const py::kwargs& kw) {
+    static const char* known[] = {
+        "tile_size", "shoot_level", "max_page_size", "max_iterations", "target_convergence", "time_limit_s",
+        "visibility_resolution", "depth_tolerance", "neighbour_check", "ambient", "units", "dilation_passes",
+        "disc_weight", "texels_per_metre", "min_tile_size", "max_tile_size", "subdivision_levels",
+        "subdivision_lower", "subdivision_upper", "normalize_shots", "match_normal_maps", "form_factor",
+        "shooter_clusters", "cluster_cells", "cluster_splits", "emitter_blocks", "receiver_hierarchy",
+        "receiver_level", "coarse_reshots", "shot_cache_mb", "merge_tolerance", "reflected_resolution"};
+    for (const auto& item : kw) {
+        const std::string key = py::str(item.first).cast<std::string>();
+        if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) ==
+            std::end(known))
+            throw InputError("Settings has no field '" + key + "'");
+    }
+    auto get = [&](const char* name) -> py::object { return kw.contains(name) ? py::object(kw[name]) : py::object(); };
     Settings s;
-    s.tile_size = tile_size;
-    s.shoot_level = shoot_level;
-    s.max_page_size = max_page_size;
-    s.max_iterations = max_iterations;
-    s.target_convergence = target;
-    s.time_limit_s = time_limit.is_none() ? 0.0 : time_limit.cast<double>();
-    s.visibility_resolution = vis_res;
-    s.depth_tolerance = tol;
-    s.neighbour_check = bool_arg("neighbour_check", neighbours);
-    s.ambient = bool_arg("ambient", ambient);
-    if (units == "radiometric") s.units = Units::Radiometric;
-    else if (units == "photometric") s.units = Units::Photometric;
-    else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
-    if (form_factor == "polygon") s.form_factor = FormFactor::Polygon;
-    else if (form_factor == "disc") s.form_factor = FormFactor::Disc;
-    else throw InputError("form_factor must be 'polygon' or 'disc', got '" + form_factor + "'");
-    s.dilation_passes = dilation;
-    s.disc_weight = disc_weight;
-    s.texels_per_metre = density;
-    s.min_tile_size = min_tile;
-    s.max_tile_size = max_tile;
-    s.subdivision_levels = sub_levels;
-    s.subdivision_lower = sub_lo;
-    s.subdivision_upper = sub_hi;
-    s.normalize_shots = switch_arg("normalize_shots", normalize);
-    s.shooter_clusters = switch_arg("shooter_clusters", clusters);
-    s.cluster_cells = cluster_cells;
-    s.cluster_splits = cluster_splits;
-    s.emitter_blocks = emitter_blocks;
-    s.receiver_hierarchy = switch_arg("receiver_hierarchy", hierarchy);
-    s.receiver_level = receiver_level;
-    s.coarse_reshots = bool_arg("coarse_reshots", coarse_reshots);
-    s.shot_cache_mb = shot_cache_mb;
-    s.merge_tolerance = merge_tolerance;
-    s.reflected_resolution = reflected_resolution;
-    s.match_normal_maps = bool_arg("match_normal_maps", match_maps);
+    auto set_int = [&](const char* name, int& field) { if (auto v = get(name)) field = int_arg(name, v); };
+    auto set_float = [&](const char* name, double& field) { if (auto v = get(name)) field = float_arg(name, v); };
+    auto set_bool = [&](const char* name, bool& field) { if (auto v = get(name)) field = bool_arg(name, v); };
+    auto set_switch = [&](const char* name, Switch& field) { if (auto v = get(name)) field = switch_arg(name, v); };
+    set_int("tile_size", s.tile_size);
+    set_int("shoot_level", s.shoot_level);
+    set_int("max_page_size", s.max_page_size);
+    set_int("max_iterations", s.max_iterations);
+    set_float("target_convergence", s.target_convergence);
+    if (auto v = get("time_limit_s")) s.time_limit_s = v.is_none() ? 0.0 : float_arg("time_limit_s", v);
+    set_int("visibility_resolution", s.visibility_resolution);
+    set_float("depth_tolerance", s.depth_tolerance);
+    set_bool("neighbour_check", s.neighbour_check);
+    set_bool("ambient", s.ambient);
+    if (auto v = get("units")) {
+        const std::string units = str_arg("units", v);
+        if (units == "radiometric") s.units = Units::Radiometric;
+        else if (units == "photometric") s.units = Units::Photometric;
+        else throw InputError("units must be 'radiometric' or 'photometric', got '" + units + "'");
+    }
+    if (auto v = get("form_factor")) {
+        const std::string ff = str_arg("form_factor", v);
+        if (ff == "polygon") s.form_factor = FormFactor::Polygon;
+        else if (ff == "disc") s.form_factor = FormFactor::Disc;
+        else throw InputError("form_factor must be 'polygon' or 'disc', got '" + ff + "'");
+    }
+    set_int("dilation_passes", s.dilation_passes);
+    set_float("disc_weight", s.disc_weight);
+    set_float("texels_per_metre", s.texels_per_metre);
+    set_int("min_tile_size", s.min_tile_size);
+    set_int("max_tile_size", s.max_tile_size);
+    set_int("subdivision_levels", s.subdivision_levels);
+    set_float("subdivision_lower", s.subdivision_lower);
+    set_float("subdivision_upper", s.subdivision_upper);
+    set_switch("normalize_shots", s.normalize_shots);
+    set_switch("shooter_clusters", s.shooter_clusters);
+    set_int("cluster_cells", s.cluster_cells);
+    set_int("cluster_splits", s.cluster_splits);
+    set_int("emitter_blocks", s.emitter_blocks);
+    set_switch("receiver_hierarchy", s.receiver_hierarchy);
+    set_int("receiver_level", s.receiver_level);
+    set_bool("coarse_reshots", s.coarse_reshots);
+    set_int("shot_cache_mb", s.shot_cache_mb);
+    set_float("merge_tolerance", s.merge_tolerance);
+    set_int("reflected_resolution", s.reflected_resolution);
+    set_bool("match_normal_maps", s.match_normal_maps);
     s.validate();
     return s;
 }
@@ -263,20 +310,12 @@ void bind_solver(py::module_& m) {
     }, "The EGL device the solver uses (RADBAKE_EGL_DEVICE=N picks one).");
 
     py::class_<Settings>(m, "Settings")
-        .def(py::init(&make_settings), py::arg("tile_size") = 32, py::arg("shoot_level") = 3,
-             py::arg("max_page_size") = 4096, py::arg("max_iterations") = 1000, py::arg("target_convergence") = 0.99,
-             py::arg("time_limit_s") = py::none(), py::arg("visibility_resolution") = 512,
-             py::arg("depth_tolerance") = 1e-3, py::arg("neighbour_check") = true, py::arg("ambient") = false,
-             py::arg("units") = "radiometric", py::arg("dilation_passes") = 2,
-             py::arg("disc_weight") = 1.0,
-             py::arg("texels_per_metre") = 0.0, py::arg("min_tile_size") = 8, py::arg("max_tile_size") = 128,
-             py::arg("subdivision_levels") = 0, py::arg("subdivision_lower") = 0.05, py::arg("subdivision_upper") = 0.95,
-             py::arg("normalize_shots") = py::none(), py::arg("match_normal_maps") = false,
-             py::arg("form_factor") = "polygon", py::arg("shooter_clusters") = py::none(),
-             py::arg("cluster_cells") = 8, py::arg("cluster_splits") = 0, py::arg("emitter_blocks") = 64,
-             py::arg("receiver_hierarchy") = py::none(), py::arg("receiver_level") = 1,
-             py::arg("coarse_reshots") = true, py::arg("shot_cache_mb") = 256,
-             py::arg("merge_tolerance") = 0.1, py::arg("reflected_resolution") = 0)
+        // Keyword arguments only, each checked by name (make_settings); the defaults are
+        // Settings' own (core/settings.h), listed in API.md.
+        .def(py::init([](const py::args& args, const py::kwargs& kw) {
+                 if (!args.empty()) throw InputError("Settings takes keyword arguments only, e.g. Settings(tile_size=16)");
+                 return make_settings(kw);
+             }))
         .def_readonly("tile_size", &Settings::tile_size)
         .def_readonly("shoot_level", &Settings::shoot_level)
         .def_readonly("max_page_size", &Settings::max_page_size)

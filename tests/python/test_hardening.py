@@ -241,3 +241,21 @@ def test_yes_no_settings_take_only_booleans(name):
             rb.Settings(**{name: bad})
     for good in (True, False, np.bool_(True)):
         assert getattr(rb.Settings(**{name: good}), name) == bool(good)
+
+
+def test_settings_errors_name_the_field():
+    """Settings(shot_cache_mb="big") dumped pybind11's whole signature; unknown names and
+    positional arguments were a TypeError naming nothing useful."""
+    cases = [(dict(shot_cache_mb="big"), "Settings.shot_cache_mb must be an integer, got 'big'"),
+             (dict(tile_size=16.5), "Settings.tile_size must be an integer"),
+             (dict(tile_size=True), "Settings.tile_size must be an integer"),
+             (dict(target_convergence="x"), "Settings.target_convergence must be a number"),
+             (dict(units=3), "Settings.units must be a string"),
+             (dict(tile_sizes=16), "Settings has no field 'tile_sizes'")]
+    for kwargs, message in cases:
+        with pytest.raises(ValueError, match=message):
+            rb.Settings(**kwargs)
+    with pytest.raises(ValueError, match="keyword arguments only"):
+        rb.Settings(16)
+    s = rb.Settings(tile_size=np.int64(16), target_convergence=np.float32(0.5), time_limit_s=None)
+    assert s.tile_size == 16 and abs(s.target_convergence - 0.5) < 1e-7

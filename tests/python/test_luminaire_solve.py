@@ -78,3 +78,28 @@ def test_rotating_the_luminaire_rotates_the_pattern(path):
     t2, b2 = locate(P, T, xy_rot)
     e_unrot = r0.sample_irradiance(mid, t2, b2)[:, 0]
     assert np.sqrt(np.mean((e_unrot[lit] / e0[lit] - 1) ** 2)) > 0.05
+
+
+def test_mirrored_frame_mirrors_the_distribution_and_skew_is_refused():
+    # A mirrored luminaire (C0 flipped: the frame's handedness reversed) lights the plane as the mirrored
+    # distribution; a frame skewed by 5 degrees (which |det| >= 0.99 used to let through) is
+    # refused, naming the angle.
+    phot = rb.load_photometry(REPO_SAMPLE)
+    frame = np.array([[0, -1, 0], [0, 0, 1], [-1, 0, 0]], float)  # n0=-Z, r0=-X, u0=+Y
+    usual = np.array([[0, 1, 0], [0, 0, 1], [-1, 0, 0]], float)
+    assert np.linalg.det(frame) == -np.linalg.det(usual)
+    result, mid, P, T, pos = bake_luminaire(phot, frame)
+    xy = np.random.default_rng(6).uniform(-2.5, 2.5, (300, 2))
+    want = expected_irradiance(phot, pos, frame, xy, False)
+    lit = want > 0.05 * want.max()
+    got = result.sample_irradiance(mid, *locate(P, T, xy[lit]))[:, 0]
+    err = float(np.sqrt(np.mean((got / want[lit] - 1) ** 2)))
+    unmirrored = expected_irradiance(phot, pos, usual, xy, False)[lit]
+    print(f"mirrored luminaire: RMS {100 * err:.3f}% (against the unmirrored distribution "
+          f"{100 * float(np.sqrt(np.mean((got / unmirrored - 1) ** 2))):.1f}%)")
+    assert err < 0.01 and np.sqrt(np.mean((got / unmirrored - 1) ** 2)) > 0.1
+    a = np.radians(5.0)
+    skew = np.array([[0, 1, 0], [np.sin(a), 0, 1], [-np.cos(a), 0, 0]], float)
+    skew[:, 0] /= np.linalg.norm(skew[:, 0])
+    with pytest.raises(ValueError, match="perpendicular.*85"):
+        rb.Scene().add_luminaire((0, 0, 2), phot, orientation=skew)
