@@ -516,9 +516,19 @@ int Engine::usual_shoot_level(int tri) const {
     // tile shoots from blocks of the same world size as before, so it costs no extra shots
     // (shooting from 4x the blocks per level made the Cornell room's solve 4.5x slower).
     const TriangleRef r = m_set.tri_refs[tri];
+    const int base = m_base_sizes[r.mesh][r.triangle];
     int level = m_settings.shoot_level;
-    const int size = m_set.tris[tri].info.w;
-    for (int s = size; s > m_base_sizes[r.mesh][r.triangle]; s >>= 1) ++level;
+    // Texel density (or normal-map matched tiles): a triangle's tile follows its size, but
+    // its shot takes no more blocks per tile row than a uniform tile_size tile shoots from,
+    // so density refines receivers, not shots (at shoot level 3 a 128-texel tile shot 16x16
+    // blocks: the demo room at 40 texels/m took 31 s, 2523 block shots, now 15 s, 1221 as at
+    // uniform tile 32, RMS 2.65% -> 2.53%). Smaller tiles keep shoot_level's fewer blocks.
+    const bool density = m_settings.texels_per_metre > 0.0 || m_settings.match_normal_maps;
+    if (density && m_scene.meshes[size_t(r.mesh)].tile_size == 0) {
+        const int per_row = std::max(m_settings.tile_size >> m_settings.shoot_level, 1);
+        while ((base >> (level + 1)) >= per_row) ++level;
+    }
+    for (int s = m_set.tris[tri].info.w; s > base; s >>= 1) ++level;
     return level;
 }
 

@@ -142,3 +142,20 @@ def test_a_mesh_can_keep_its_own_small_tile():
     for bad in (3, 2, 6, 8192):
         with pytest.raises(ValueError, match="tile_size"):
             rb.Scene().add_mesh(P, T, tile_size=bad)
+
+
+def test_density_refines_receivers_not_shots():
+    # At 40 texels/m the demo room's tiles are 32 and 64 texels; a 64-texel tile shoots from
+    # as many blocks per row as a uniform 32-texel one (4 at shoot level 3), not 8: the shots
+    # stay those of uniform tile 32 while the finer receivers keep the error.
+    from stability_helpers import demo_room_error
+    scene, rms = demo_room_error()
+    uniform = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=3, target_convergence=0.9))
+    dense = rb.bake(scene, rb.Settings(texels_per_metre=40.0, max_tile_size=128, shoot_level=3,
+                                       target_convergence=0.9))
+    sizes = np.unique(np.concatenate([dense.tile_sizes(m) for m in range(3)]))
+    a, b = uniform.stats["shooter_elements"], dense.stats["shooter_elements"]
+    print(f"tiles {sizes}: block shots {b} vs uniform 32 {a}; RMS {100 * rms(dense):.2f}% vs "
+          f"{100 * rms(uniform):.2f}%")
+    assert 64 in sizes
+    assert b <= 1.15 * a and rms(dense) <= rms(uniform) + 0.005
