@@ -84,7 +84,7 @@ def _export_one(ob, m, desc, temp_dir, texel):
 
 def light_colour(lamp):
     """The lamp's colour as Cycles shines it: Color, times the blackbody colour of its
-    Temperature when that is on (Blender 5.0+; temperature_color is Blender's own RGB)."""
+    Temperature when that is on (Blender 4.5+; temperature_color is Blender's own RGB)."""
     colour = tuple(lamp.color)
     if getattr(lamp, "use_temperature", False):
         colour = tuple(c * t for c, t in zip(colour, lamp.temperature_color))

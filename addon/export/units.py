@@ -26,8 +26,8 @@ Area lamp, power P [W], area A [m²] (object scale included):
     multiplies the Power of older files by π/4 to keep their renders): emission = P / A.
     Measured on Debian's Blender 4.3 (test_units_cycles.py): the 3.x formula read
     0.7853 = π/4 of Cycles 4.3.
-Exposure E (Blender 5.0+, every lamp): Cycles multiplies the power by 2^E.
-Normalize off (Blender 5.0+): Cycles divides the power by the lamp's area only when Normalize
+Exposure E (Blender 4.5+, every lamp): Cycles multiplies the power by 2^E.
+Normalize off (Blender 4.5+): Cycles divides the power by the lamp's area only when Normalize
     is on.  Area lamp: emission = P (as if A = 1 m²) in place of P / A.  Point and spot lamp of
     radius r > 0 (a sphere): the intensity is 4π r² (the sphere's area) times the normalised
     one (r = 0: no area, no change).  Measured on Blender 5.2 (test_units_cycles.py): r = 0.1
@@ -53,7 +53,7 @@ def point_intensity(power_w, color=(1.0, 1.0, 1.0)):
 
 
 def exposure_gain(exposure):
-    """Blender 5.0+ lamp Exposure (stops) -> power factor 2^exposure."""
+    """Blender 4.5+ lamp Exposure (stops) -> power factor 2^exposure."""
     return 2.0 ** float(exposure)
 
 

@@ -262,10 +262,10 @@ def test_point_radius_casts_the_soft_shadow_cycles_casts():
         expect(abs(free_ratio - 1.0) < 0.01, f"unshadowed sphere {free_ratio:.4f}")
 
 
-def _has_5x_light_controls():
-    """Exposure, Temperature and Normalize came with Blender 5.0; before, the add-on has
-    nothing to read and Cycles nothing to apply (checked, so a version that gains them is
-    tested, not skipped)."""
+def _has_45_light_controls():
+    """Exposure, Temperature and Normalize came with Blender 4.5 (4.3 lacks them); before,
+    the add-on has nothing to read and Cycles nothing to apply (checked, so a version that
+    gains them is tested, not skipped)."""
     probe_lamp = bpy.data.lights.new("probe", 'POINT')
     have = all(hasattr(probe_lamp, n) for n in ("exposure", "use_temperature", "normalize"))
     bpy.data.lights.remove(probe_lamp)
@@ -277,7 +277,7 @@ def _has_5x_light_controls():
 def test_exposure_and_temperature_of_a_spot():
     # Exposure -1.5 stops (power × 2^-1.5) and a 3200 K tint: a warm, dimmer spot.
     plane = _plane_scene()
-    if not _has_5x_light_controls():
+    if not _has_45_light_controls():
         return
     spot = _lamp('SPOT', (-0.2, 0.1, 1.5), energy=400.0, shadow_soft_size=0.0,
                  spot_size=math.radians(70.0), spot_blend=0.3, exposure=-1.5,
@@ -290,7 +290,7 @@ def test_exposure_and_temperature_of_a_spot():
 def test_area_lamp_not_normalized():
     # Normalize off: the 0.18 m² lamp shines its power as if it were 1 m² (5.5x dimmer).
     plane = _plane_scene()
-    if not _has_5x_light_controls():
+    if not _has_45_light_controls():
         return
     lamp = _lamp('AREA', (0.0, 0.0, 1.0), energy=300.0, shape='RECTANGLE', size=0.6,
                  size_y=0.3, normalize=False, exposure=0.5)
@@ -302,7 +302,7 @@ def test_point_sphere_not_normalized():
     # A sphere lamp of radius 0.1 m with Normalize off shines 4π r² of its normalised power.
     # Above the plane a uniform sphere lights it exactly as a point at its centre does.
     plane = _plane_scene()
-    if not _has_5x_light_controls():
+    if not _has_45_light_controls():
         return
     _lamp('POINT', (0.3, -0.2, 1.0), energy=3000.0, shadow_soft_size=0.1, normalize=False)
     _compare("point sphere r 0.1, normalize off", plane, tolerance=0.01)
