@@ -113,9 +113,8 @@ bool passes(vec2 d) { return d.x <= d.y + u_depth_tol; }
 // A neighbour stands in for the receiver only where it shows a surface (paper Fig. 3: the
 // receiver's own, or what lies beside it).  An empty texel (cleared to depth 1: nothing
 // there) passes every depth test, so beside a silhouette a receiver whose own texel is hidden
-// by an occluder near it would be lit through it: the inside of a closed room along its walls
-// under a sun (up to 0.94 of the sun's irradiance on one floor texel, a row of bright dots
-// along every wall), and 0.15 W/m² inside the room under a uniform sky of 5 W/m²/sr.
+// by an occluder near it was lit through it: a closed room under a uniform sky let 1.9% of
+// open ground's sky light in along its walls, 0.18% with this.
 bool neighbour_passes(vec2 d) { return d.y < 1.0 && passes(d); }
 
 // Whether what hides the receiver on its own texel (depths own) lies within k_near_occluder
@@ -155,8 +154,9 @@ bool visible(Elem el) {
         // it lies at a silhouette, between its own coverage and an occluder's edge (a floor
         // element a quarter texel from a wall, under a sun: the wall and the floor both end
         // there). Surfaces on the neighbouring texels decide; only with none is it in the
-        // open. (Passing it lit such elements: bright dots along walls.) Orthographic maps
-        // only: in a shooter's hemisphere map an empty texel is open sky next to the
+        // open. (Passing it: the closed room's sky leak 0.22% instead of 0.15%, its floor
+        // texels lit by one sun along the walls 176 instead of 146 of 32 k.) Orthographic
+        // maps only: in a shooter's hemisphere map an empty texel is open sky next to the
         // receiver far more often (split clusters near a wall: 4.0% -> 7.0% RMS with it).
         bool drawn = false;
         for (int dy = -1; dy <= 1; ++dy)

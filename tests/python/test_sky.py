@@ -59,7 +59,7 @@ def test_a_closed_room_receives_no_sky():
     print(f"inside the room: with sky {a.mean():.6f}, without {b.mean():.6f}: "
           f"{100 * leak:.3f}% of open ground's sky light leaks in")
     # Texels along the walls still see past the room's silhouette in a few of the maps
-    # (0.15% today; 1.3% before empty map texels stopped counting for hidden receivers).
+    # (0.15% today; 1.9% before empty map texels stopped counting for hidden receivers).
     assert 0.0 <= leak < 0.005
     assert not dark.stats["effects"]["sky_light"]["on"]
 
