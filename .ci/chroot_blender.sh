@@ -70,7 +70,7 @@ done
 say "extension install: -c radbake and --python-expr each saved $(find "$T/a/radbake" -name '*.exr' | wc -l) lightmaps"
 # The self-contained extension for blender.org's builds (.ci/package.sh), when it was built:
 # installed the same way, it bakes what the chroot's own build baked; on a Python it has no
-# wheel for, the bake fails and says so.
+# wheel for, Blender refuses to install it and says why.
 X=/repo/build-portable/radbake-extension.zip
 if [ -f "$X" ]; then
   export BLENDER_USER_EXTENSIONS=$T/ext2 BLENDER_USER_CONFIG=$T/config2

@@ -43,10 +43,9 @@ def _export_one(ob, m, desc, temp_dir, texel):
                                      orientation=np.stack([nadir, c0, c90], axis=1)))
         return
     power = lamp.energy * gain
-    if lamp.type in ('POINT', 'SPOT'):
-        power *= units.unnormalized_sphere_factor(getattr(lamp, "normalize", True),
-                                                  lamp.shadow_soft_size)
     radius = float(getattr(lamp, "shadow_soft_size", 0.0))
+    if lamp.type in ('POINT', 'SPOT'):
+        power *= units.unnormalized_sphere_factor(getattr(lamp, "normalize", True), radius)
     if lamp.type == 'POINT':
         intensity = units.point_intensity(power, colour)
         if sphere_lamps.visible(radius, texel):

@@ -97,10 +97,10 @@ def _surface_node(mat):
     out = _output_node(mat)
     if out is None or not out.inputs['Surface'].is_linked:
         return None
-    return _follow(out.inputs['Surface'])
+    return follow(out.inputs['Surface'])
 
 
-def _follow(socket):
+def follow(socket):
     """The node feeding a socket, through reroutes; None when unlinked or fed by one of
     RadBake's own nodes (the bake must never read its own result back)."""
     if not socket.is_linked:
@@ -128,13 +128,13 @@ def _read_shader(node, info, weight):
         _add_emission(node.inputs['Color'], node.inputs['Strength'], info, weight)
     elif t == 'ADD_SHADER':
         for sock in node.inputs:
-            sub = _follow(sock)
+            sub = follow(sock)
             if sub is not None:
                 _read_shader(sub, info, weight)
     elif t == 'MIX_SHADER' and not node.inputs[0].is_linked:
         fac = float(node.inputs[0].default_value)
         for sock, w in ((node.inputs[1], 1.0 - fac), (node.inputs[2], fac)):
-            sub = _follow(sock)
+            sub = follow(sock)
             if sub is not None and w > 0.0:
                 _read_shader(sub, info, weight * w)
     else:
@@ -166,7 +166,7 @@ def _diffuse_share(node, info):
 
 
 def _read_base(node, socket, info, weight):
-    src = _follow(socket)
+    src = follow(socket)
     if src is None:
         rgb = tuple(weight * c for c in socket.default_value[:3])
         info.reflectance = _clamp(rgb, info)
@@ -187,13 +187,13 @@ def _read_base(node, socket, info, weight):
 
 
 def _read_normal(socket, info):
-    src = _follow(socket) if socket is not None else None
+    src = follow(socket) if socket is not None else None
     if src is None:
         return
     if src.type != 'NORMAL_MAP' or src.space != 'TANGENT':
         info.notes.append(f"Normal input driven by a {src.bl_idname} node is ignored")
         return
-    img_node = _follow(src.inputs['Color'])
+    img_node = follow(src.inputs['Color'])
     if img_node is None or img_node.type != 'TEX_IMAGE' or img_node.image is None:
         info.notes.append("Normal Map node without an Image Texture is ignored")
         return
@@ -245,7 +245,7 @@ def _add_emission(colour_socket, strength_socket, info, weight):
 
 
 def _uv_of(img_node):
-    src = _follow(img_node.inputs['Vector'])
+    src = follow(img_node.inputs['Vector'])
     if src is None:
         return ""
     if src.type == 'UVMAP':
@@ -254,10 +254,17 @@ def _uv_of(img_node):
 
 
 def _image_rgb(image, info):
-    """(H,W,3) float32 linear, row 0 = bottom (Blender's pixel order)."""
+    """image_rgb, with a note in the report when the image has no pixels."""
+    rgb = image_rgb(image)
+    if rgb is None:
+        info.notes.append(f"image {image.name} has no pixels (missing file?)")
+    return rgb
+
+
+def image_rgb(image):
+    """(H,W,3) float32 linear, row 0 = bottom (Blender's pixel order); None without pixels."""
     w, h = image.size
     if w == 0 or h == 0:
-        info.notes.append(f"image {image.name} has no pixels (missing file?)")
         return None
     px = np.empty(w * h * image.channels, dtype=np.float32)
     image.pixels.foreach_get(px)

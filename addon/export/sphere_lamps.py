@@ -45,15 +45,17 @@ def icosphere(subdivisions=SUBDIVISIONS):
     return np.array(pts), np.array(tris, dtype=np.int32)
 
 
+def _areas(pos, tris):
+    """Per-triangle areas (m²).  (area_shapes.world_area sums the same; this module stays
+    importable on its own, for tests/python/test_sphere_lamps.py.)"""
+    return 0.5 * np.linalg.norm(np.cross(pos[tris[:, 1]] - pos[tris[:, 0]],
+                                         pos[tris[:, 2]] - pos[tris[:, 0]]), axis=1)
+
+
 def median_texel(meshes, tile):
     """Area-weighted median texel edge (m) of the receivers: a triangle fills half of its
     tile × tile texel square, so its texel edge is sqrt(2 A) / tile."""
-    areas = []
-    for m in meshes:
-        p, t = m.positions, m.triangles
-        a = 0.5 * np.linalg.norm(np.cross(p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]]),
-                                 axis=1)
-        areas.append(a)
+    areas = [_areas(m.positions, m.triangles) for m in meshes]
     if not areas:
         return 0.0
     a = np.concatenate(areas)
@@ -77,7 +79,6 @@ def sphere_mesh(centre, radius, intensity):
     (the inscribed polyhedron is a few percent smaller than the sphere)."""
     unit, tris = icosphere()
     pos = np.asarray(centre, dtype=np.float64) + radius * unit
-    a = 0.5 * np.linalg.norm(np.cross(pos[tris[:, 1]] - pos[tris[:, 0]],
-                                      pos[tris[:, 2]] - pos[tris[:, 0]]), axis=1).sum()
+    a = _areas(pos, tris).sum()
     exitance = tuple(4.0 * math.pi * i / a for i in intensity)
     return pos, tris, exitance

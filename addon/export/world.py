@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from . import materials
+
 SKY_DIRECTIONS = 256   # parallel lights the sky is shot as (radbake_core Scene.set_sky)
 
 
@@ -37,27 +39,19 @@ def _background(tree):
     outs = [n for n in tree.nodes if n.type == 'OUTPUT_WORLD' and n.target in {'ALL', 'CYCLES'}]
     outs.sort(key=lambda n: (n.target == 'CYCLES', n.is_active_output), reverse=True)
     for out in outs:
-        node = _source(out.inputs["Surface"])
+        node = materials.follow(out.inputs["Surface"])
         if node is not None and node.type == 'BACKGROUND':
             return node
     return None
 
 
-def _source(socket):
-    if not socket.is_linked:
-        return None
-    node = socket.links[0].from_node
-    while node.type == 'REROUTE' and node.inputs[0].is_linked:
-        node = node.inputs[0].links[0].from_node
-    return node
-
-
 def _colour(socket, desc):
-    src = _source(socket)
+    src = materials.follow(socket)
     if src is None:
         return tuple(float(c) for c in socket.default_value[:3])
-    if src.type == 'TEX_ENVIRONMENT' and src.image is not None and src.image.size[0] > 0:
-        mean = _sphere_mean(src.image, src.projection)
+    rgb = materials.image_rgb(src.image) if src.type == 'TEX_ENVIRONMENT' and src.image else None
+    if rgb is not None:
+        mean = _sphere_mean(rgb, src.projection)
         desc.lamp_notes.append(f"world: environment image {src.image.name} reduced to its mean "
                                f"colour ({', '.join(f'{c:.3g}' for c in mean)}), a uniform sky")
         return mean
@@ -66,15 +60,11 @@ def _colour(socket, desc):
     return None
 
 
-def _sphere_mean(image, projection):
-    """Mean radiance over the sphere: equirectangular rows weighted by their solid angle."""
-    w, h = image.size
-    px = np.empty(w * h * image.channels, dtype=np.float32)
-    image.pixels.foreach_get(px)
-    rgb = px.reshape(h, w, image.channels)[:, :, :3].astype(np.float64)
-    if not image.is_float and image.colorspace_settings.name == 'sRGB':
-        from .texture_math import srgb_to_linear
-        rgb = srgb_to_linear(rgb)
+def _sphere_mean(rgb, projection):
+    """Mean radiance over the sphere of an (H,W,3) environment image: equirectangular rows
+    weighted by their solid angle."""
+    h, w = rgb.shape[:2]
+    rgb = rgb.astype(np.float64)
     if projection == 'EQUIRECTANGULAR':
         lat = (np.arange(h) + 0.5) / h * math.pi - math.pi / 2   # row 0 = bottom
         wgt = np.cos(lat)[:, None, None]

@@ -147,8 +147,10 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         if (e.kind == Emitter::Kind::Directional)
             e.power = 3.14159265358979 * radius * radius *
                       luminance(e.sun_irradiance);
-    m_sky_share = sky_share(scene, m_set.total_area);
-    if (m_sky_share < 1.0 - m_settings.target_convergence)  // planner: "sky_light" off
+    // The planner decides what is simulated (the sky among it) before the power is counted.
+    m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg),
+                                   sky_share(scene, m_set.total_area));
+    if (!effect_on(m_stats.effects, "sky_light"))
         m_emitters.erase(std::remove_if(m_emitters.begin(), m_emitters.end(),
                                         [](const Emitter& e) { return e.sky; }),
                          m_emitters.end());
@@ -180,7 +182,6 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
 
-    m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg), m_sky_share);
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");

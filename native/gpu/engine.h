@@ -125,7 +125,6 @@ private:
     void shot_done();
     glm::dvec3 ambient() const;
 
-    double m_sky_share = -1.0;  // sky_share(): -1 without a sky
     const Scene& m_scene;
     Settings m_settings;
     bool m_normalise = false;  // the planner's shot_normalisation decision

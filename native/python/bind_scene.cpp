@@ -126,9 +126,9 @@ glm::mat3 orientation_of(const py::handle& obj) {
         for (int c = 0; c < 3; ++c) m[c][r] = p[r * 3 + c];
     for (int c = 0; c < 3; ++c)
         if (std::fabs(glm::length(m[c]) - 1.0f) > 1e-3f) throw InputError("orientation columns must be unit vectors");
-    // Orthonormal: a rotation, or a mirrored one (determinant -1), which mirrors the
-    // distribution as mirroring the luminaire does (C is measured from C0 towards C90). A
-    // skew of a few degrees passed the old determinant test (|det| >= 0.99: up to ~8 deg).
+    // Orthonormal, of either handedness: the other one mirrors the distribution, as
+    // mirroring the luminaire does (C is measured from C0 towards C90). A skew of a few
+    // degrees passed the old determinant test (|det| >= 0.99: up to ~8 deg).
     for (int a = 0; a < 3; ++a)
         for (int b = a + 1; b < 3; ++b)
             if (std::fabs(glm::dot(m[a], m[b])) > 1e-3f)

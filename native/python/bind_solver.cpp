@@ -1,9 +1,10 @@
-#include <climits>
 // Settings, Solver (background worker with its own EGL context), Result, bake(), gpu_info().
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <set>
 
 #include <pybind11/stl.h>
 
@@ -225,20 +226,14 @@ std::string str_arg(const char* name, const py::object& v) {
 }
 
 Settings make_settings(const py::kwargs& kw) {
-    static const char* known[] = {
-        "tile_size", "shoot_level", "max_page_size", "max_iterations", "target_convergence", "time_limit_s",
-        "visibility_resolution", "depth_tolerance", "neighbour_check", "ambient", "units", "dilation_passes",
-        "disc_weight", "texels_per_metre", "min_tile_size", "max_tile_size", "subdivision_levels",
-        "subdivision_lower", "subdivision_upper", "normalize_shots", "match_normal_maps", "form_factor",
-        "shooter_clusters", "cluster_cells", "cluster_splits", "emitter_blocks", "receiver_hierarchy",
-        "receiver_level", "coarse_reshots", "shot_cache_mb", "merge_tolerance", "reflected_resolution"};
-    for (const auto& item : kw) {
-        const std::string key = py::str(item.first).cast<std::string>();
-        if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) ==
-            std::end(known))
-            throw InputError("Settings has no field '" + key + "'");
-    }
-    auto get = [&](const char* name) -> py::object { return kw.contains(name) ? py::object(kw[name]) : py::object(); };
+    // Every field below is looked up once by name; a keyword none of them took is unknown
+    // (one list of the fields: these lookups).
+    std::set<std::string> taken;
+    auto get = [&](const char* name) -> py::object {
+        if (!kw.contains(name)) return py::object();
+        taken.insert(name);
+        return py::object(kw[name]);
+    };
     Settings s;
     auto set_int = [&](const char* name, int& field) { if (auto v = get(name)) field = int_arg(name, v); };
     auto set_float = [&](const char* name, double& field) { if (auto v = get(name)) field = float_arg(name, v); };
@@ -286,6 +281,10 @@ Settings make_settings(const py::kwargs& kw) {
     set_float("merge_tolerance", s.merge_tolerance);
     set_int("reflected_resolution", s.reflected_resolution);
     set_bool("match_normal_maps", s.match_normal_maps);
+    for (const auto& item : kw) {
+        const std::string key = py::str(item.first).cast<std::string>();
+        if (!taken.count(key)) throw InputError("Settings has no field '" + key + "'");
+    }
     s.validate();
     return s;
 }
