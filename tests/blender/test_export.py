@@ -138,6 +138,37 @@ def test_metal_and_glass_bounce_only_their_diffuse_share():
            any("box white" in x and "0.25" in x for x in notes), str(desc.warnings))
 
 
+def test_world_environment_image_is_its_mean_over_the_sphere():
+    # An equirectangular float image whose rows hold 0, 0, 1, 4 (bottom to top) at strength
+    # 2: the sky is the rows' mean weighted by the solid angle of their latitude band (0.75
+    # of the plain mean here), and
+    # the report says the image was reduced; a Sky Texture is not read and says so.
+    harness.open_sample("simple_box.blend")
+    world = bpy.context.scene.world
+    world.use_nodes = True
+    nodes = world.node_tree.nodes
+    bg = next(n for n in nodes if n.type == 'BACKGROUND')
+    bg.inputs["Strength"].default_value = 2.0
+    img = bpy.data.images.new("env", 8, 4, float_buffer=True)
+    rows = np.array([0.0, 0.0, 1.0, 4.0])
+    img.pixels.foreach_set(np.repeat(rows, 8 * 4).astype(np.float32))
+    env = nodes.new("ShaderNodeTexEnvironment")
+    env.image = img
+    world.node_tree.links.new(env.outputs["Color"], bg.inputs["Color"])
+    desc = export.export_scene(bpy.context, bpy.context.scene.radbake)
+    export.cleanup(desc)
+    lat = (np.arange(4) + 0.5) / 4 * math.pi - math.pi / 2
+    want = 2.0 * float((rows * np.cos(lat)).sum() / np.cos(lat).sum())
+    expect(desc.sky is not None and np.allclose(desc.sky, want, rtol=1e-6), f"{desc.sky} vs {want}")
+    expect(any("env" in n and "reduced to its mean" in n for n in desc.lamp_notes), desc.lamp_notes)
+    sky = nodes.new("ShaderNodeTexSky")
+    world.node_tree.links.new(sky.outputs["Color"], bg.inputs["Color"])
+    desc = export.export_scene(bpy.context, bpy.context.scene.radbake)
+    export.cleanup(desc)
+    expect(desc.sky is None and any("ShaderNodeTexSky" in w for w in desc.warnings),
+           f"{desc.sky} {desc.warnings}")
+
+
 def test_internal_ies_texts_never_share_a_file():
     bpy.ops.wm.read_factory_settings(use_empty=True)
     harness.addon()
