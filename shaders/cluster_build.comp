@@ -2,7 +2,8 @@
 // One cluster shot's shooter element (atlas/clusters.h): the cluster's unshot power, its
 // total area and power-weighted normal, shot from the member element nearest to the power-
 // weighted centroid (a point on a real surface: the centroid of a floor patch with a box
-// on it may lie inside the box). The members' residual is zeroed here, as shooter_build.comp
+// on it may lie inside the box); shooters[1] is the same shot from its brightest element.
+// The members' residual is zeroed here, as shooter_build.comp
 // does for a triangle; the gather skips the cluster's own receivers.
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
@@ -12,12 +13,20 @@ layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
 uniform int u_cluster;
+// The near field's sub-discs (atlas/cluster_frame.h): the members' unshot power binned over
+// u_bins x u_bins cells of the cluster's plane; [b]: power-weighted centre, power
+// (luminance); [16 + b].x: the cell's member area. u_bins 0: none.
+layout(std430, binding = 29) writeonly buffer SubDiscs { vec4 sub_discs[32]; };
+uniform int u_bins;
+uniform vec3 u_bin_origin, u_bin_u, u_bin_v;
 shared vec4 s_a[256];
 shared vec4 s_b[256];
 shared vec4 s_c[256];
 shared float s_d[256];
 shared float s_e[256];  // Σ B_i² A_i (luminance): the area the power is spread over, below
 shared int s_i[256];
+shared float s_f[256];  // the brightest member element: the shot's second point
+shared int s_j[256];
 void reduce_sums(uint lid) {
     for (uint s = 128u; s > 0u; s >>= 1u) {
         if (lid < s) {
@@ -54,25 +63,72 @@ void main() {
     barrier();
     reduce_sums(lid);
     vec3 centre = s_a[0].w > 0.0 ? s_a[0].xyz / s_a[0].w : vec3(0.0);
-    float best = 3.0e38;
-    int index = -1;
+    vec4 total_pw = s_c[0];  // rgb power, area
+    float total_area = total_pw.w, total_power = s_a[0].w;
+    barrier();  // s_a and s_c are read above before the bins reuse them
+    for (int b = 0; b < u_bins * u_bins; ++b) {
+        vec4 bp = vec4(0.0);
+        float ba = 0.0;
+        for (int k = 0; k < r.y; ++k) {
+            ivec4 info = tris[cluster_tris[r.x + k]].info;
+            for (int i = int(lid); i < info.y; i += 256) {
+                int e = info.x + i;
+                vec3 d = elems[e].pos_area.xyz - u_bin_origin;
+                ivec2 cell = clamp(ivec2(floor(vec2(dot(d, u_bin_u), dot(d, u_bin_v)) * float(u_bins))), 0, u_bins - 1);
+                if (cell.x + cell.y * u_bins != b) continue;
+                float w = luminance(residual[e].rgb * elems[e].pos_area.w);
+                bp += vec4(elems[e].pos_area.xyz * w, w);
+                ba += elems[e].pos_area.w;
+            }
+        }
+        s_a[lid] = bp;
+        s_c[lid] = vec4(ba);
+        barrier();
+        for (uint s = 128u; s > 0u; s >>= 1u) {
+            if (lid < s) {
+                s_a[lid] += s_a[lid + s];
+                s_c[lid] += s_c[lid + s];
+            }
+            barrier();
+        }
+        if (lid == 0u) {
+            sub_discs[b] = s_a[0].w > 0.0 ? vec4(s_a[0].xyz / s_a[0].w, s_a[0].w) : vec4(0.0);
+            sub_discs[16 + b] = vec4(s_c[0].x, 0.0, 0.0, 0.0);
+        }
+        barrier();
+    }
+    // Only a lit element may be the shot's point: the element nearest the centroid of a floor
+    // patch can lie under a box, and its map then sees the box's back faces only (coverage 0,
+    // the normalisation clamped at 0.5: 22 of the box room's 1 014 cluster shots delivered 7%
+    // of their power, the clustered solve lost 1.4% of all the light).
+    float lit = 0.05 * total_power / max(total_area, 1e-30);  // of the mean unshot radiosity
+    float best = 3.0e38, brightest = -1.0;
+    int index = -1, bright_index = -1;
     for (int k = 0; k < r.y; ++k) {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
         for (int i = int(lid); i < info.y; i += 256) {
             int e = info.x + i;
             vec3 d = elems[e].pos_area.xyz - centre;
             float d2 = dot(d, d);
-            if (d2 < best) { best = d2; index = e; }
+            float b = luminance(residual[e].rgb);
+            if (d2 < best && b >= lit) { best = d2; index = e; }
+            if (b > brightest) { brightest = b; bright_index = e; }
             residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
         }
     }
     s_d[lid] = best;
     s_i[lid] = index;
+    s_f[lid] = brightest;
+    s_j[lid] = bright_index;
     barrier();
     for (uint s = 128u; s > 0u; s >>= 1u) {
         if (lid < s && s_i[lid + s] >= 0 && (s_i[lid] < 0 || s_d[lid + s] < s_d[lid])) {
             s_d[lid] = s_d[lid + s];
             s_i[lid] = s_i[lid + s];
+        }
+        if (lid < s && s_f[lid + s] > s_f[lid]) {
+            s_f[lid] = s_f[lid + s];
+            s_j[lid] = s_j[lid + s];
         }
         barrier();
     }
@@ -83,12 +139,15 @@ void main() {
         // (the whole area when its residual is uniform, the lit part when a lamp lit only
         // part of it): with the whole area, eq. 2's regulariser (π r² + A) dimmed every
         // receiver within a few cluster sizes (a wall beside a spot-lit floor: -14%).
-        float p = s_a[0].w;
-        float spread = s_e[0] > 0.0 ? min(s_c[0].w, p * p / s_e[0]) : s_c[0].w;
+        float p = total_power;
+        float spread = s_e[0] > 0.0 ? min(total_area, p * p / s_e[0]) : total_area;
         sh.pos_area = s_i[0] >= 0 ? vec4(elems[s_i[0]].pos_area.xyz, spread) : vec4(0.0);
         sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
-        sh.power = vec4(s_c[0].rgb, luminance(s_c[0].rgb));
+        sh.power = vec4(total_pw.rgb, luminance(total_pw.rgb));
         sh.block = vec4(-1.0);
         shooters[0] = sh;
+        // The same shot from its brightest element, for when the first point is buried.
+        if (s_j[0] >= 0) sh.pos_area.xyz = elems[s_j[0]].pos_area.xyz;
+        shooters[1] = sh;
     }
 }

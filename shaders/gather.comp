@@ -254,6 +254,30 @@ float polygon_form_factor(vec3 c, vec3 n) {
     return abs(sum) / (2.0 * PI);
 }
 
+// Near field of a cluster shot (atlas/cluster_frame.h): the members' unshot power binned
+// over the cluster's plane by cluster_build.comp, each cell a disc of its own area at the
+// centre of its power. The sum, relative to the shot's radiosity (u_sub_norm = its spread
+// area / its power), is the form factor the rest of the shot uses.
+layout(std430, binding = 29) readonly buffer SubDiscs { vec4 sub_discs[32]; };
+uniform int u_sub_discs;  // 0: none
+uniform float u_sub_norm;
+float sub_disc_form_factor(vec3 x, vec3 n) {
+    float sum = 0.0;
+    for (int b = 0; b < u_sub_discs; ++b) {
+        vec4 d = sub_discs[b];
+        if (d.w <= 0.0) continue;
+        vec3 v = d.xyz - x;
+        float d2 = dot(v, v);
+        if (d2 <= 0.0) continue;
+        vec3 w = v * inversesqrt(d2);
+        float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
+        if (cos_i <= 0.0 || cos_j <= 0.0) continue;
+        float a = sub_discs[16 + b].x;
+        sum += d.w * cos_i * cos_j / (PI * d2 + a);  // P_b F_b / A_b with eq. 2's F_b
+    }
+    return sum * u_sub_norm;
+}
+
 float block_form_factor(vec3 x, vec3 n) {
     return u_block_poly_scale * polygon_form_factor(u_origin - x, n);
 }
@@ -279,7 +303,9 @@ void main() {
         float d2 = dot(v, v);
         if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
         float f;
-        if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
+        if (d2 < u_polygon_range * u_shooter_area && u_sub_discs > 0) {
+            f = sub_disc_form_factor(x, n);
+        } else if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
             f = block_form_factor(x, n);
         } else {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2

@@ -3,7 +3,7 @@
 // (Σ F_i A_i) and of what the visibility map shows covered, cosine-weighted
 // (Σ cosθ dω / π over covered texels = the exact form factor from the shooter's point to
 // everything it sees, by Nusselt's analogue), plus the same weight over the whole disc;
-// only their ratio is used, so the weights drop constant factors.
+// only their ratio is used, so the weights drop constant factors. w: the same over back faces.
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
@@ -11,11 +11,11 @@ layout(std430, binding = 9) writeonly buffer Partials { vec4 partials[]; };
 uniform int u_elem_count;
 uniform int u_vis_res;
 uniform sampler2D u_front;
-shared vec3 s_sum[256];
+shared vec4 s_sum[256];
 void main() {
     uint lid = gl_LocalInvocationID.x;
     int i = int(gl_GlobalInvocationID.x);
-    vec3 acc = vec3(0.0);
+    vec4 acc = vec4(0.0);
     if (i < u_elem_count) acc.x = shot_ff[i] * elems[i].pos_area.w;
     // Every second texel in x and y: the coverage is a smooth integral, a quarter of the
     // samples changes it by far less than the per-shot error it corrects, and this pass was
@@ -29,7 +29,9 @@ void main() {
             // Stereographic: cosθ = (1-r²)/(1+r²), dω = 4/(1+r²)² dA on the screen.
             float w = (1.0 - r2) / (1.0 + r2) / ((1.0 + r2) * (1.0 + r2));
             acc.z = w;
-            if (texelFetch(u_front, t, 0).r > 0.5) acc.y = w;  // cleared to 0: set only by front faces
+            float front = texelFetch(u_front, t, 0).r;
+            if (front > 0.5) acc.y = w;  // cleared to 0: set only by front faces
+            else if (front > 0.2) acc.w = w;  // a back face (visibility.frag)
         }
     }
     s_sum[lid] = acc;
@@ -38,5 +40,5 @@ void main() {
         if (lid < k) s_sum[lid] += s_sum[lid + k];
         barrier();
     }
-    if (lid == 0u) partials[gl_WorkGroupID.x] = vec4(s_sum[0], 0.0);
+    if (lid == 0u) partials[gl_WorkGroupID.x] = s_sum[0];
 }

@@ -12,12 +12,12 @@ layout(std430, binding = 21) readonly buffer Coarse { Elem coarse[]; };
 uniform int u_coarse_count;
 uniform int u_vis_res;
 uniform sampler2D u_front;
-shared vec3 s_sum[256];
+shared vec4 s_sum[256];
 void main() {
     uint lid = gl_LocalInvocationID.x;
     int i = int(gl_GlobalInvocationID.x);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    vec3 acc = vec3(0.0);
+    vec4 acc = vec4(0.0);
     if (i < u_coarse_count) acc.x = max(coarse_ff[i], 0.0) * coarse[i].pos_area.w;
     for (uint k = uint(i); k < list_count; k += stride) {
         int e = list[k];
@@ -31,7 +31,9 @@ void main() {
         if (r2 < 1.0) {
             float w = (1.0 - r2) / (1.0 + r2) / ((1.0 + r2) * (1.0 + r2));
             acc.z = w;
-            if (texelFetch(u_front, t, 0).r > 0.5) acc.y = w;
+            float front = texelFetch(u_front, t, 0).r;
+            if (front > 0.5) acc.y = w;
+            else if (front > 0.2) acc.w = w;  // a back face (visibility.frag)
         }
     }
     s_sum[lid] = acc;
@@ -40,5 +42,5 @@ void main() {
         if (lid < k) s_sum[lid] += s_sum[lid + k];
         barrier();
     }
-    if (lid == 0u) partials[gl_WorkGroupID.x] = vec4(s_sum[0], 0.0);
+    if (lid == 0u) partials[gl_WorkGroupID.x] = s_sum[0];
 }

@@ -4,6 +4,8 @@
 // patch, which is off by up to ~0.2% of the distance. The colour says whether that surface
 // turns its front (receiving) side to the shooter: energy reaching a back face is absorbed,
 // so only front faces count towards the coverage a shot is normalised to (shot_sum.comp).
+// Back faces write 0.4 (below the 0.5 a front face is told by): a shot point whose map shows
+// mostly back faces lies inside a closed object (Engine::shoot_cluster).
 in vec3 t_world;
 flat in vec3 t_normal;
 flat in vec4 t_plane;
@@ -13,7 +15,7 @@ uniform int u_mode;
 uniform int u_vis_res;
 layout(location = 0) out float o_front;
 void main() {
-    o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.0;
+    o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.4;
     // Orthographic depth is linear: already exact.
     gl_FragDepth = u_mode == MODE_DIRECTIONAL
                        ? gl_FragCoord.z

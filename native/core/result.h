@@ -32,6 +32,7 @@ struct Stats {
     int max_level = 0;
     size_t clusters = 0;           // shooter clusters (0: off)
     size_t cluster_shots = 0;      // iterations that shot a whole cluster
+    size_t buried_cluster_points = 0;  // cluster shots moved off a point inside an object
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)

@@ -26,6 +26,9 @@ constexpr int k_mode_element = 0, k_mode_point = 1, k_mode_directional = 2;
 // within ~1e-4 of the polygon, while the contour integral in float32 loses digits to
 // cancellation as d²/A grows (a 1 mm emitter 1 m away, d²/A = 1e7: +0.1% RMS; 1e8: 44%).
 constexpr float k_near_block = 8.0f;
+// A shot point whose map shows back faces over more than this cosine-weighted share lies
+// inside a closed object (Engine::shot_point_buried).
+constexpr float k_buried_share = 0.5f;
 constexpr float k_polygon_range = 1e4f;
 // Mean elements per triangle up to which selection sums each triangle in one invocation
 // (select_triangles_thread.comp) rather than one workgroup (tile 16 has ~150).
@@ -231,6 +234,7 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     m_selection_buf = make_buffer(GLsizeiptr(3 * sizeof(glm::vec4)), nullptr);
     size_t blocks = 1;
     for (size_t i = 0; i < t; ++i) blocks = std::max(blocks, shoot_blocks(int(i)));
+    blocks = std::max<size_t>(blocks, 2);  // a cluster shot's two points (cluster_build.comp)
     m_shooters = make_buffer(GLsizeiptr(blocks * sizeof(ShooterElement)), nullptr);
     m_shot_ff = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(float)), nullptr);
     m_partials = make_buffer(GLsizeiptr(partial_count(m_elem_count) * sizeof(glm::vec4)), nullptr);
@@ -423,6 +427,8 @@ void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
     if (!shot.block_poly.empty()) set_uniform(p, "u_block_poly", shot.block_poly);
     set_uniform(p, "u_block_poly_count", int(shot.block_poly.size()));
     set_uniform(p, "u_block_poly_scale", shot.poly_scale);
+    set_uniform(p, "u_sub_discs", shot.sub_discs ? k_sub_bins * k_sub_bins : 0);
+    set_uniform(p, "u_sub_norm", shot.sub_norm);
 }
 
 // shot: an element shot (null: a lamp, whose uniforms shoot_emitter has set).
@@ -720,27 +726,34 @@ size_t Engine::partial_count(size_t receivers) const {
 // which high reflectances multiply by up to 1/(1-ρ).
 void Engine::normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row) {
     const bool coarse = m_last_shot_coarse;
-    const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
-    if (normalise && groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     PhaseScope phase(m_timers, Phase::Normalise);
-    if (normalise) {
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
-        if (coarse) {
-            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
-            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
-        }
-        shot_scale(s, coarse, groups);
-    }
+    if (normalise) shot_scale(s);
     apply_shot(s, m_shot_ff.id(), coarse, normalise, row);
     m_last_shot_coarse = false;
 }
 
-// The normalisation scale of the shot just gathered (shot_sum*.comp, shot_scale.comp) into
-// binding 22.
-void Engine::shot_scale(const ShooterElement& s, bool coarse, size_t groups) {
+bool Engine::shot_point_buried(const ShooterElement& s) {
+    PhaseScope phase(m_timers, Phase::Normalise);
+    shot_scale(s);
+    float scale_and_share[2] = {1.0f, 0.0f};
+    glGetNamedBufferSubData(m_shot_scale_buf.id(), 0, sizeof scale_and_share, scale_and_share);
+    return scale_and_share[1] > k_buried_share;
+}
+
+// The normalisation scale of the shot just gathered (shot_sum*.comp, shot_scale.comp) and
+// its map's back-face share into binding 22.
+void Engine::shot_scale(const ShooterElement& s) {
+    const bool coarse = m_last_shot_coarse;
+    const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
+    if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
+    if (coarse) {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
+    }
     const Program& sum = coarse ? m_shot_sum_coarse : m_shot_sum;
     glUseProgram(sum.id());
     if (coarse) {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "atlas/cluster_frame.h"
 #include "atlas/clusters.h"
 #include "atlas/elements.h"
 #include "core/result.h"
@@ -44,6 +45,10 @@ struct ElementShot {           // what the gather of an element shot needs besid
     float polygon_range = 0.0f;  // squared distance / area below which the outline's form factor
     std::vector<glm::vec3> block_poly;  // outline, offsets from the centre; empty: the disc term only
     float poly_scale = 1.0f;     // element area / outline area
+    // A cluster shot's near field: its sub-discs (binding 29, cluster_build.comp) instead of
+    // the outline, with spread area / power to make their sum a form factor.
+    bool sub_discs = false;
+    float sub_norm = 0.0f;
 };
 
 class Engine {
@@ -92,7 +97,10 @@ private:
     // The deferred shot just gathered: scaled to its map's covered hemisphere when
     // `normalise`, applied, and its row written to `row` when that is not 0 (the shot cache).
     void normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row);
-    void shot_scale(const ShooterElement& s, bool coarse, size_t groups);  // binding 22
+    void shot_scale(const ShooterElement& s);  // binding 22: scale and back-face share
+    // After a deferred gather: whether the shot's map shows mostly back faces (its point lies
+    // inside a closed object). Reads one value back.
+    bool shot_point_buried(const ShooterElement& s);
     void replay_shot(const ShooterElement& s, GLuint row);  // a stored row times s's radiosity
     void apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bool normalised, GLuint row);
     void reset_shot_cache();  // after every (re)build of the element set
@@ -100,6 +108,8 @@ private:
     size_t shooter_block_count() const;  // of every triangle: an upper bound on the blocks that shoot
     void seed_capture();  // the clusters' ray-cast prior (atlas/cluster_probe.h), before any shot
     std::vector<float> m_cluster_capture;  // per cluster, from the probe
+    std::vector<ClusterFrame> m_cluster_frames;  // per cluster: its near field's bins (atlas/cluster_frame.h)
+    Buffer m_sub_discs;
     void select();
     void select_clusters();           // engine_clusters.cpp: cluster sums and arg-max
     void build_cluster_buffers();     // after every (re)build of the element set

@@ -18,6 +18,14 @@ namespace {
 // at least this share of the cluster's unshot power: a triangle lit by a lamp keeps its
 // full resolution; a cluster whose light is spread over many triangles shoots once.
 constexpr float k_alone_share = 0.5f;
+// Receivers within sqrt(k x spread area) of a cluster shot take its sub-discs
+// (atlas/cluster_frame.h), the rest the one disc. Box room of the scaling bench at 99%:
+// 2.9 k triangles 3.76% RMS with the one disc, 2.50% with sub-discs at k = 8; 10.6 k
+// 3.8% -> 2.60%, and k = 24 gave 2.59%. (The exact polygon of the cluster's outline, as a
+// block has, was tried first: 2.57% here, but it spreads the power evenly over the outline,
+// and a cluster's light is rarely even: the demo room's ceiling read -3.6% from its walls,
+// a floor in a wall's shadow lit the wall 6% too bright.)
+constexpr float k_cluster_near = 8.0f;
 
 }  // namespace
 
@@ -35,6 +43,10 @@ void Engine::build_cluster_buffers() {
         m_cluster_capture = std::move(probe.capture);
         m_stats.cluster_splits = size_t(probe.splits);
     }
+    m_cluster_frames.clear();
+    m_cluster_frames.reserve(m_clusters.ranges.size());
+    for (size_t c = 0; c < m_clusters.ranges.size(); ++c) m_cluster_frames.push_back(cluster_frame(m_set, m_clusters, int(c)));
+    m_sub_discs = make_buffer(GLsizeiptr(2 * 16 * sizeof(glm::vec4)), nullptr);
     m_cluster_tris = upload_vector(m_clusters.tris);
     m_cluster_ranges = upload_vector(m_clusters.ranges);
     m_tri_cluster = upload_vector(m_clusters.tri_cluster);
@@ -113,7 +125,7 @@ void Engine::shoot_parent(int parent) {
 }
 
 void Engine::shoot_cluster(int cluster) {
-    ShooterElement s;
+    ShooterElement s[2];  // the point nearest the power's centroid, and the brightest one
     {
         PhaseScope phase(m_timers, Phase::Shooters);
         glUseProgram(m_cluster_build.id());
@@ -124,27 +136,51 @@ void Engine::shoot_cluster(int cluster) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());
+        const ClusterFrame& frame = m_cluster_frames[size_t(cluster)];
+        set_uniform(m_cluster_build, "u_bins", frame.valid ? k_sub_bins : 0);
+        set_uniform(m_cluster_build, "u_bin_origin", frame.origin);
+        set_uniform(m_cluster_build, "u_bin_u", frame.u);
+        set_uniform(m_cluster_build, "u_bin_v", frame.v);
         glDispatchCompute(1, 1, 1);
         glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-        glGetNamedBufferSubData(m_shooters.id(), 0, sizeof s, &s);
+        glGetNamedBufferSubData(m_shooters.id(), 0, sizeof s, s);
     }
     check_gl("build cluster shooter");
     ++m_stats.cluster_shots;
-    if (!(s.pos_area.w > 0.0f && s.power.w > 0.0f) || glm::dot(glm::vec3(s.normal), glm::vec3(s.normal)) <= 0.0f)
+    if (!(s[0].pos_area.w > 0.0f && s[0].power.w > 0.0f) || glm::dot(glm::vec3(s[0].normal), glm::vec3(s[0].normal)) <= 0.0f)
         return;  // nothing to shoot (its residual is zeroed all the same)
-    VisibilityView view;
-    view.origin = glm::vec3(s.pos_area);
-    view.frame_t = frame_from_normal(glm::vec3(s.normal));
-    view.near_far = {0.0f, far_distance()};
-    ElementShot shot;  // no outline: the disc term everywhere
-    shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
+    ElementShot shot;  // near the cluster its sub-discs, beyond it one disc
+    shot.radiosity = glm::vec3(s[0].power) / s[0].pos_area.w;
     shot.deferred = true;
-    shot.normal = glm::vec3(s.normal);
-    shot.area = s.pos_area.w;
+    shot.normal = glm::vec3(s[0].normal);
+    shot.area = s[0].pos_area.w;
     shot.skip_cluster = cluster;
     shot.full_map = true;
-    gather_common(view, -1, &shot);
-    normalise_and_apply(s, true, 0);  // cluster shots are always normalised, never stored
+    if (m_cluster_frames[size_t(cluster)].valid) {
+        shot.polygon_range = k_cluster_near;
+        shot.sub_discs = true;
+        shot.sub_norm = s[0].pos_area.w / s[0].power.w;
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());
+    }
+    // Shot from one of its member elements: the element nearest the centroid of the power
+    // lies on a real surface, but it may lie under something standing on that surface (a
+    // floor element under a box, lit through the contact edge: 22 of the box room's 1 014
+    // cluster shots saw only the box's inside, their normalisation clamped at half, 1.2% of
+    // the room's light lost). A map that shows mostly back faces says so; the shot is then
+    // gathered again from the brightest member.
+    for (int k = 0; k < 2; ++k) {
+        VisibilityView view;
+        view.origin = glm::vec3(s[k].pos_area);
+        view.frame_t = frame_from_normal(glm::vec3(s[k].normal));
+        view.near_far = {0.0f, far_distance()};
+        gather_common(view, -1, &shot);
+        if (k == 1 || s[1].pos_area == s[0].pos_area || !shot_point_buried(s[k])) {
+            if (k == 1) ++m_stats.buried_cluster_points;
+            normalise_and_apply(s[k], true, 0);  // cluster shots are always normalised, never stored
+            break;
+        }
+    }
 }
 
 }  // namespace rb::gpu

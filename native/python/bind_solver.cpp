@@ -49,6 +49,7 @@ py::dict stats_dict(const Stats& s) {
     d["max_level"] = s.max_level;
     d["clusters"] = s.clusters;
     d["cluster_shots"] = s.cluster_shots;
+    d["buried_cluster_points"] = s.buried_cluster_points;
     d["coarse_receivers"] = s.coarse_receivers;
     d["emitter_probes"] = s.emitter_probes;
     d["coarse_reshots"] = s.coarse_reshots;

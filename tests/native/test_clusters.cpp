@@ -5,6 +5,7 @@
 
 #include <set>
 
+#include "atlas/cluster_frame.h"
 #include "atlas/clusters.h"
 
 namespace {
@@ -65,4 +66,46 @@ TEST(Clusters, PartitionAndGrouping) {
     for (int t = 0; t < 128; ++t) floor1.insert(one.tri_cluster[t]);
     EXPECT_EQ(floor1.size(), 1u);
     EXPECT_EQ(one.tri_cluster[129] == one.tri_cluster[0] || one.tri_cluster[130] == one.tri_cluster[0], false);
+}
+
+// The near field's bins (atlas/cluster_frame.h): the frame lies in the cluster's plane and
+// maps its members' extent onto [0, 1]², so each of the k_sub_bins² cells holds a part of it.
+TEST(Clusters, FrameSpansTheMembersInTheirPlane) {
+    const rb::ElementSet s = scene();
+    std::vector<bool> emissive(s.tris.size(), false);
+    const rb::ClusterSet c = rb::build_clusters(s, emissive, 2);
+    const int cluster = c.tri_cluster[0];  // the floor's 1 m cell at the origin
+    const rb::ClusterFrame f = rb::cluster_frame(s, c, cluster);
+    ASSERT_TRUE(f.valid);
+    EXPECT_NEAR(f.origin.z, 0.0f, 1e-6f);
+    EXPECT_NEAR(f.u.z, 0.0f, 1e-6f);
+    EXPECT_NEAR(f.v.z, 0.0f, 1e-6f);
+    EXPECT_NEAR(glm::dot(f.u, f.v), 0.0f, 1e-6f);
+    glm::vec2 lo(1e9f), hi(-1e9f);
+    std::set<int> cells;
+    const glm::ivec4 r = c.ranges[size_t(cluster)];
+    for (int k = r.x; k < r.x + r.y; ++k) {
+        const rb::GpuTri& t = s.tris[size_t(c.tris[size_t(k)])];
+        glm::vec3 centre(0.0f);
+        for (const auto& p : t.p) {
+            const glm::vec3 d = glm::vec3(p) - f.origin;
+            const glm::vec2 q(glm::dot(d, f.u), glm::dot(d, f.v));
+            lo = glm::min(lo, q);
+            hi = glm::max(hi, q);
+            centre += glm::vec3(p) / 3.0f;
+        }
+        const glm::vec3 d = centre - f.origin;
+        const glm::ivec2 cell = glm::ivec2(glm::vec2(glm::dot(d, f.u), glm::dot(d, f.v)) * float(rb::k_sub_bins));
+        cells.insert(cell.x + cell.y * rb::k_sub_bins);
+    }
+    EXPECT_NEAR(lo.x, 0.0f, 1e-5f);
+    EXPECT_NEAR(lo.y, 0.0f, 1e-5f);
+    EXPECT_NEAR(hi.x, 1.0f, 1e-5f);
+    EXPECT_NEAR(hi.y, 1.0f, 1e-5f);
+    EXPECT_EQ(cells.size(), size_t(rb::k_sub_bins * rb::k_sub_bins));  // 4 x 4 quads of 0.25 m: one per cell
+    // No area: no frame (the shot keeps its one disc).
+    rb::ElementSet flat;
+    flat.tris.push_back(tri({0, 0, 0}, {1, 0, 0}, {2, 0, 0}));
+    const rb::ClusterSet cf = rb::build_clusters(flat, std::vector<bool>(1, false), 1);
+    EXPECT_FALSE(rb::cluster_frame(flat, cf, 0).valid);
 }

@@ -1,6 +1,7 @@
 """Shooter clusters split near what they light (atlas/cluster_probe.h, issue 10).
 
-A cluster shoots as one disc from one point, right only a few cluster radii away. A floor lit
+A cluster shot is one disc from one point beyond a few cluster radii (sub-discs nearer,
+atlas/cluster_frame.h), and its light comes from one map. A floor lit
 by a lamp lights a wall beside it with its reflected light alone; with large clusters
 (2 cells along the scene) the wall's lower part, within a radius of the floor's clusters,
 gets that light as if from each cluster's centre. Split near the wall, the clusters must
@@ -47,6 +48,9 @@ def test_split_clusters_match_the_reference_near_a_wall():
     print("wall RMS against the CPU reference (cells, splits): error, (clusters, splits)",
           {k: (round(v, 3), stats[k]) for k, v in err.items()})
     assert stats[2, 0][1] == 0 and stats[2, 3][1] > 0 and stats[2, 3][0] > stats[2, 0][0]
-    # Measured: 2 cells unsplit 31%, split 4.0%; 8 cells 3.5% -> 2.4% (per-triangle shots 4.7%).
-    assert err[2, 3] < 0.3 * err[2, 0] and err[2, 3] < 0.06
-    assert err[8, 3] <= err[8, 0] and err[8, 3] < 0.04
+    # Measured: 2 cells unsplit 6.0%, split 2.2%; 8 cells 2.1% -> 1.8% (per-triangle shots
+    # 4.7%). With one disc per cluster shot also near it (before its sub-discs,
+    # atlas/cluster_frame.h): 31%, 4.0%, 3.5%, 2.4%.
+    assert err[2, 0] < 0.09
+    assert err[2, 3] < 0.5 * err[2, 0] and err[2, 3] < 0.03
+    assert err[8, 3] <= err[8, 0] and err[8, 0] < 0.03 and err[8, 3] < 0.025

@@ -57,14 +57,31 @@ def test_cluster_shots_keep_a_closed_room_in_balance(pair):
 
 def test_clustered_solve_agrees_with_per_triangle_shots(pair):
     """Same room, same convergence: clustered radiosity within 5% RMS of the per-triangle
-    solve at lit points of every room face, per-face means within 3%, in under a third
-    of the iterations (measured: 285 against 1978)."""
+    solve at lit points of every room face, per-face means within 1.5%, in under a third
+    of the iterations. Measured: 1.8% RMS, faces within 0.6%, 288 against 1965 iterations;
+    with one disc per cluster shot also near it (before its sub-discs, atlas/cluster_frame.h)
+    4.5% RMS and the ceiling +2.7%, the polygon of its outline 2.6% and the ceiling -3.8%."""
     on, off = pair
     rms, faces = room_difference(on, off, room_points(SPLIT)[1])
-    assert rms < 0.05, rms
+    assert rms < 0.03, rms
     for f, d in enumerate(faces):
-        assert abs(d) < 0.03, (f, d)
+        assert abs(d) < 0.015, (f, d)
     assert on.stats["iterations"] < off.stats["iterations"] / 3
+
+
+def test_a_cluster_shot_never_starts_inside_an_object():
+    """The box room of the scaling bench (1 394 triangles): a floor cluster's shot point, the
+    lit element nearest its power's centroid, can lie under a box (lit through the contact
+    edge); its map then shows the box's inside, and normalised to that coverage the shot
+    delivered half of what it should. Such shots start again from the cluster's brightest
+    element: the closed room keeps its light (measured 1.004; without the second point
+    0.996, 0.994 at 99%)."""
+    scene = scenes.add_meshes(rb, scenes.box_grid_room(10, 1))
+    s = rb.bake(scene, rb.Settings(tile_size=8, shoot_level=3, shooter_clusters=True, target_convergence=0.95,
+                                   max_iterations=100000)).stats
+    assert s["buried_cluster_points"] > 0
+    balance = (s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"]
+    assert 0.998 < balance < 1.01, balance
 
 
 def test_planner_turns_clusters_on_for_large_scenes():
