@@ -55,12 +55,13 @@ class BakeJob:
 
     def finish(self):
         """Write the result into the Blender scene; returns the report lines."""
-        result = self.solver.result()
-        written, warnings = importer.import_results(self.desc, result, self.mids,
-                                                    self.chart_size, self.output)
+        result = self.result = self.solver.result()   # kept for the CLI's lux view
+        written, warnings, lux, csv_path = importer.import_results(
+            self.desc, result, self.mids, self.chart_size, self.output)
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
+        lines += importer.illuminance.report_lines(lux, csv_path)
         if self.desc.lamp_notes:
             lines.append("lights: " + "; ".join(self.desc.lamp_notes))
         lines += [f"warning: {w}" for w in self.desc.warnings + warnings]

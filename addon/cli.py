@@ -3,14 +3,16 @@
 A file that fails is one 'FAILED: reason' line and the batch goes on with the next one.
 """
 import contextlib
+import math
 import os
 import sys
 import time
 import traceback
 
 import bpy
+import mathutils
 
-from . import cli_args, report
+from . import cli_args, core_loader, report
 from .bake_job import BakeError, BakeJob
 
 PREFIX = "radbake:"
@@ -81,9 +83,12 @@ def _bake_file(tag, path, target, args, many):
     scene = bpy.context.scene
     settings = scene.radbake
     png = cli_args.render_path(args.render, path, many)
+    lux_png = cli_args.render_path(args.lux_render, path, many)
     # Checks that need the open file, before the bake and before anything is saved.
     if png and scene.camera is None:
         raise BakeError("--render needs a camera in the scene")
+    if lux_png and (scene.camera is None or scene.camera.type != 'CAMERA' or scene.camera.data.type != 'PERSP'):
+        raise BakeError("--lux-render needs a perspective camera in the scene")
     if png and not settings.preview:
         raise BakeError("--render shows the preview materials, but the scene's RadBake "
                         "'Preview in Materials' is off")
@@ -106,6 +111,9 @@ def _bake_file(tag, path, target, args, many):
     log(f"{tag}: saved {target}")
     if png:
         _render(tag, png)
+    if lux_png:
+        _render_lux(tag, job, lux_png, args)
+        del job.result
 
 
 def _finish_and_save(tag, job, path, target):
@@ -160,6 +168,36 @@ def _save_versions(n):
 def _remove(path):
     with contextlib.suppress(FileNotFoundError):
         os.remove(path)
+
+
+def _render_lux(tag, job, png, args):
+    """The camera's view of the bake's illuminance in false colour, legend at the right."""
+    import numpy as np
+    from . import lux_view
+    from .importer import illuminance
+    scene = bpy.context.scene
+    cam = scene.camera
+    w = max(1, int(scene.render.resolution_x * scene.render.resolution_percentage / 100))
+    h = max(1, int(scene.render.resolution_y * scene.render.resolution_percentage / 100))
+    frame = cam.data.view_frame(scene=scene)          # camera-space corners at z = -d
+    half_h = max(abs(v.y) for v in frame)
+    fov = 2.0 * math.degrees(math.atan2(half_h, abs(frame[0].z)))
+    m = cam.matrix_world
+    eye = m.translation
+    target = eye + m.to_3x3() @ mathutils.Vector((0.0, 0.0, -1.0))
+    up = m.to_3x3() @ mathutils.Vector((0.0, 1.0, 0.0))
+    rb = core_loader.load()
+    t0 = time.monotonic()
+    img = np.asarray(rb.render_preview(job.scene, job.result, tuple(eye), tuple(target), tuple(up), fov, w, h,
+                                       irradiance=True))[::-1]          # row 0 = top
+    lux = illuminance.lux(img[..., :3].reshape(-1, 3)).reshape(h, w)
+    picture = lux_view.colourise(lux, img[..., 3] > 0.0, args.lux_steps, args.lux_scale, args.lux_contours)
+    out = lux_view.with_legend(picture, args.lux_steps, args.lux_scale)
+    path = os.path.abspath(png)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    rb.save_png(lux_view.srgb_to_linear(out[::-1]), path, tonemap="exposure", exposure=1.0)
+    log(f"{tag}: lux view {png} ({w}x{h}, steps {', '.join(lux_view.label(s) for s in args.lux_steps)} lx, "
+        f"{args.lux_scale}) in {time.monotonic() - t0:.1f} s")
 
 
 def _render(tag, png):

@@ -5,10 +5,11 @@ import math
 import os
 import tempfile
 
-from . import presets
+from . import lux_view, presets
 
 _OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] '
-            '[--no-preview] [--render PNG] [--progress-seconds S]')
+            '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
+            '[--lux-contours]] [--progress-seconds S]')
 USAGE = (f'blender -b -c radbake {_OPTIONS} scene.blend [more.blend ...]   (Blender 4.2+), or '
          f'blender -b [scene.blend] --python-exit-code 1 --python-expr '
          f'"import radbake.cli; radbake.cli.main()" -- {_OPTIONS} [more.blend ...]')
@@ -53,6 +54,15 @@ def parser():
                    help="render the camera view lit by the bake to this PNG "
                         "(Cycles, preview materials; the scene needs a camera); with several "
                         "files, the file's name is appended")
+    p.add_argument("--lux-render", metavar="PNG",
+                   help="render the camera view's illuminance in false colour with its legend to "
+                        "this PNG (RadBake's own renderer; the scene needs a perspective camera); "
+                        "with several files, the file's name is appended")
+    p.add_argument("--lux-steps", default=",".join(str(s) for s in lux_view.DEFAULT_STEPS), metavar="LIST",
+                   help="the lux view's band edges in lux, increasing (default %(default)s)")
+    p.add_argument("--lux-scale", choices=("stepped", "log"), default="stepped",
+                   help="one colour per band (default) or a logarithmic ramp")
+    p.add_argument("--lux-contours", action="store_true", help="draw iso-lux lines at the band edges")
     p.add_argument("--progress-seconds", type=float, default=2.0, metavar="S",
                    help="seconds between progress lines (finite, > 0; default 2)")
     return p
@@ -74,6 +84,10 @@ def parse(argv):
                        f"not {args.progress_seconds}")
     for path in args.blends:             # plan() checks them again with the open file
         _check_input(os.path.abspath(path))
+    try:
+        args.lux_steps = lux_view.parse_steps(args.lux_steps)
+    except ValueError as e:
+        raise CliError(f"--lux-steps: {e}") from None
     if args.render and args.no_preview:
         raise CliError("--render shows the preview materials; do not combine it with "
                        "--no-preview")
@@ -103,6 +117,13 @@ def plan(files, args):
     pngs = [render_path(args.render, p, len(files) > 1) for p in files]
     if args.render:
         _check_unique(files, [os.path.abspath(p) for p in pngs], "rendered to")
+    lux_pngs = [render_path(args.lux_render, p, len(files) > 1) for p in files]
+    if args.lux_render:
+        _check_unique(files, [os.path.abspath(p) for p in lux_pngs], "rendered to")
+        both = {os.path.realpath(p) for p in pngs if p} & {os.path.realpath(p) for p in lux_pngs}
+        if both:
+            raise CliError(f"--render and --lux-render would both write {sorted(both)[0]}")
+    pngs = pngs + lux_pngs
     inputs = {os.path.realpath(p): p for p in files}
     if not args.in_place:
         for path, target in zip(files, targets):

@@ -13,12 +13,6 @@ layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
 uniform int u_cluster;
-// The near field's sub-discs (atlas/cluster_frame.h): the members' unshot power binned over
-// u_bins x u_bins cells of the cluster's plane; [b]: power-weighted centre, power
-// (luminance); [16 + b].x: the cell's member area. u_bins 0: none.
-layout(std430, binding = 29) writeonly buffer SubDiscs { vec4 sub_discs[32]; };
-uniform int u_bins;
-uniform vec3 u_bin_origin, u_bin_u, u_bin_v;
 shared vec4 s_a[256];
 shared vec4 s_b[256];
 shared vec4 s_c[256];
@@ -65,38 +59,6 @@ void main() {
     vec3 centre = s_a[0].w > 0.0 ? s_a[0].xyz / s_a[0].w : vec3(0.0);
     vec4 total_pw = s_c[0];  // rgb power, area
     float total_area = total_pw.w, total_power = s_a[0].w;
-    barrier();  // s_a and s_c are read above before the bins reuse them
-    for (int b = 0; b < u_bins * u_bins; ++b) {
-        vec4 bp = vec4(0.0);
-        float ba = 0.0;
-        for (int k = 0; k < r.y; ++k) {
-            ivec4 info = tris[cluster_tris[r.x + k]].info;
-            for (int i = int(lid); i < info.y; i += 256) {
-                int e = info.x + i;
-                vec3 d = elems[e].pos_area.xyz - u_bin_origin;
-                ivec2 cell = clamp(ivec2(floor(vec2(dot(d, u_bin_u), dot(d, u_bin_v)) * float(u_bins))), 0, u_bins - 1);
-                if (cell.x + cell.y * u_bins != b) continue;
-                float w = luminance(residual[e].rgb * elems[e].pos_area.w);
-                bp += vec4(elems[e].pos_area.xyz * w, w);
-                ba += elems[e].pos_area.w;
-            }
-        }
-        s_a[lid] = bp;
-        s_c[lid] = vec4(ba);
-        barrier();
-        for (uint s = 128u; s > 0u; s >>= 1u) {
-            if (lid < s) {
-                s_a[lid] += s_a[lid + s];
-                s_c[lid] += s_c[lid + s];
-            }
-            barrier();
-        }
-        if (lid == 0u) {
-            sub_discs[b] = s_a[0].w > 0.0 ? vec4(s_a[0].xyz / s_a[0].w, s_a[0].w) : vec4(0.0);
-            sub_discs[16 + b] = vec4(s_c[0].x, 0.0, 0.0, 0.0);
-        }
-        barrier();
-    }
     // Only a lit element may be the shot's point: the element nearest the centroid of a floor
     // patch can lie under a box, and its map then sees the box's back faces only (coverage 0,
     // the normalisation clamped at 0.5: 22 of the box room's 1 014 cluster shots delivered 7%

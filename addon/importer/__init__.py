@@ -10,36 +10,63 @@ import bpy
 import numpy as np
 
 from .. import core_loader
-from . import charts, images, names, output_paths, preview, uvs
+from . import charts, illuminance, images, names, output_paths, preview, uvs
 from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
 
 def import_results(desc, result, mids, chart_size, options):
-    """Write the bake onto every receiver object; returns (objects written, warnings)."""
+    """Write the bake onto every receiver object; returns (objects written, warnings,
+    illuminance statistics per object, the CSV they were written to or None)."""
     warnings = []
     targets = _targets(desc, warnings)
     staged = images.StagedFiles(core_loader.load(), bpy.data.filepath, options)
-    loop_uvs = {}
+    loop_uvs, stats = {}, []
     try:
         metadata = _metadata(result)
         for ob, rmap in targets:
             lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
                                 rmap.loop_count, chart_size)
+            st = _illuminance(result, desc, mids, rmap)
+            stats.append(st)
             staged.write(ob.name, _sample(result, mids, rmap, lay),
-                         dict(metadata, **{"radbake:object": ob.name}))
+                         dict(metadata, **{"radbake:object": ob.name}, **_stats_metadata(st)))
             loop_uvs[ob.name] = lay.loop_uv
             del lay                   # one object's texel lists at a time
         staged.commit()
     except BaseException:
         staged.discard()
         raise
+    csv_path = None if staged.packing else os.path.join(staged.dir, illuminance.CSV_NAME)
+    if csv_path:
+        try:   # this bake's objects replace their rows; others keep theirs while they exist
+            illuminance.update_csv(csv_path, stats, keep=lambda name: name in bpy.data.objects)
+        except OSError as e:
+            warnings.append(f"illuminance table not written: {e}")
+            csv_path = None
     try:
         written, orphans = _apply(targets, loop_uvs, staged, options, warnings)
     finally:
         staged.cleanup()
     for path in orphans:              # files of an earlier bake that now packs
         os.remove(path)
-    return written, warnings
+    return written, warnings, stats, csv_path
+
+
+def _illuminance(result, desc, mids, rmap):
+    """Lux over the object's surface at stratified points (importer/illuminance.py)."""
+    parts = []
+    for mesh_index in rmap.parts:
+        m = desc.meshes[mesh_index]
+        tri, bary, weight = illuminance.surface_points(m.positions, m.triangles)
+        if len(tri):
+            e = illuminance.lux(result.sample_irradiance(mids[mesh_index], tri, bary))
+            parts.append((e, weight))
+    return illuminance.merge(rmap.object_name, parts)
+
+
+def _stats_metadata(st):
+    return {"radbake:illuminance_lx": f"min {st.e_min:.4g} avg {st.e_avg:.4g} max {st.e_max:.4g} "
+                                      f"U0 {st.u0:.3f} area {st.area_m2:.4f} m2"}
 
 
 def _targets(desc, warnings):
@@ -143,8 +170,22 @@ def clear_results(object_names=None):
             counts["files"] += 1
         bpy.data.images.remove(img)
         counts["images"] += 1
+    _clear_illuminance(blend, wanted)
     _remove_empty_folder(blend)
     return counts
+
+
+def _clear_illuminance(blend, wanted):
+    """The illuminance table goes with the bake: all of it, or the cleared objects' rows."""
+    if not blend:
+        return
+    path = os.path.join(output_paths.folder(blend), illuminance.CSV_NAME)
+    if os.path.islink(path) or not os.path.isfile(path):
+        return
+    if wanted is None:
+        os.remove(path)
+    else:
+        illuminance.drop_rows(path, wanted)
 
 
 def _remove_empty_folder(blend):

@@ -171,6 +171,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
     m_cluster_build = make_program({"cluster_build.comp"});
+    m_cluster_bins = make_program({"cluster_bins.comp"});
     m_parent_sum = make_program({"parent_sum.comp"});
     m_coarse_apply = make_program({"coarse_apply.comp"});
     m_list_args = make_program({"list_args.comp"});
@@ -868,9 +869,10 @@ glm::dvec3 Engine::ambient() const {
 void Engine::release_solve_buffers() {
     for (Buffer* b : {&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_near_args, &m_coarse_members,
                       &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
-                      &m_cluster_best, &m_tri_cluster})
+                      &m_cluster_best, &m_tri_cluster, &m_sub_discs})
         b->reset();
     m_coarse_count = 0;
+    std::vector<ClusterFrame>().swap(m_cluster_frames);
     m_cache.reset(0, 0);  // the stored rows: up to shot_cache_mb
 }
 

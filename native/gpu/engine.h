@@ -171,7 +171,7 @@ private:
     ClusterSet m_clusters;
     Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
     Buffer m_parent_ranges, m_parent_power, m_parent_best;  // parent_sum.comp
-    Program m_cluster_sum, m_cluster_build, m_parent_sum;
+    Program m_cluster_sum, m_cluster_build, m_cluster_bins, m_parent_sum;
     bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;

@@ -128,20 +128,26 @@ void Engine::shoot_cluster(int cluster) {
     ShooterElement s[2];  // the point nearest the power's centroid, and the brightest one
     {
         PhaseScope phase(m_timers, Phase::Shooters);
-        glUseProgram(m_cluster_build.id());
-        set_uniform(m_cluster_build, "u_cluster", cluster);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());
         const ClusterFrame& frame = m_cluster_frames[size_t(cluster)];
-        set_uniform(m_cluster_build, "u_bins", frame.valid ? k_sub_bins : 0);
-        set_uniform(m_cluster_build, "u_bin_origin", frame.origin);
-        set_uniform(m_cluster_build, "u_bin_u", frame.u);
-        set_uniform(m_cluster_build, "u_bin_v", frame.v);
+        if (frame.valid) {  // the near field's bins, before cluster_build zeroes the residual
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());
+            glUseProgram(m_cluster_bins.id());
+            set_uniform(m_cluster_bins, "u_cluster", cluster);
+            set_uniform(m_cluster_bins, "u_bins", k_sub_bins);
+            set_uniform(m_cluster_bins, "u_bin_origin", frame.origin);
+            set_uniform(m_cluster_bins, "u_bin_u", frame.u);
+            set_uniform(m_cluster_bins, "u_bin_v", frame.v);
+            glDispatchCompute(GLuint(k_sub_bins * k_sub_bins), 1, 1);
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        }
+        glUseProgram(m_cluster_build.id());
+        set_uniform(m_cluster_build, "u_cluster", cluster);
         glDispatchCompute(1, 1, 1);
         glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
         glGetNamedBufferSubData(m_shooters.id(), 0, sizeof s, s);

@@ -30,7 +30,7 @@ std::vector<std::vector<glm::vec4>> page_corners(const Scene& scene, const Resul
     return out;
 }
 
-std::vector<float> render_on_this_thread(const Scene& scene, const Result& result, const Camera& cam) {
+std::vector<float> render_on_this_thread(const Scene& scene, const Result& result, const Camera& cam, bool irradiance) {
     EglContext ctx;
     Program prog = make_program({"view.vert", "view.frag"});
     Texture color = make_texture_2d(GL_RGBA32F, cam.width, cam.height);
@@ -61,7 +61,7 @@ std::vector<float> render_on_this_thread(const Scene& scene, const Result& resul
         if (corners[p].empty()) continue;
         const auto& page = result.pages[p];
         Texture tex = make_texture_2d(GL_RGBA32F, page.size, page.size);
-        const std::vector<float> image = result.page_image(int(p), false);
+        const std::vector<float> image = result.page_image(int(p), irradiance);
         glTextureSubImage2D(tex.id(), 0, 0, 0, page.size, page.size, GL_RGBA, GL_FLOAT, image.data());
         glTextureParameteri(tex.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
         glTextureParameteri(tex.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -80,7 +80,7 @@ std::vector<float> render_on_this_thread(const Scene& scene, const Result& resul
 
 }  // namespace
 
-std::vector<float> render_preview(const Scene& scene, const Result& result, const Camera& camera) {
+std::vector<float> render_preview(const Scene& scene, const Result& result, const Camera& camera, bool irradiance) {
     if (camera.width < 1 || camera.height < 1 || camera.width > 8192 || camera.height > 8192)
         throw InputError("camera size must be in [1, 8192]");
     if (result.layout.tiles.size() != scene.meshes.size())
@@ -95,7 +95,7 @@ std::vector<float> render_preview(const Scene& scene, const Result& result, cons
     // Own thread, own context: the caller's GL state (Blender's) is never touched.
     std::thread t([&] {
         try {
-            out = render_on_this_thread(scene, result, camera);
+            out = render_on_this_thread(scene, result, camera, irradiance);
         } catch (...) {
             error = std::current_exception();
         }

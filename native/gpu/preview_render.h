@@ -17,6 +17,9 @@ struct Camera {
     int width = 640, height = 480;
 };
 
-std::vector<float> render_preview(const Scene& scene, const Result& result, const Camera& camera);
+// irradiance: the irradiance pages (what a surface receives, for the lux view) instead of
+// the radiosity ones.
+std::vector<float> render_preview(const Scene& scene, const Result& result, const Camera& camera,
+                                  bool irradiance = false);
 
 }  // namespace rb::gpu

@@ -426,7 +426,7 @@ void bind_solver(py::module_& m) {
     }, py::arg("scene"), py::arg("settings") = Settings{}, "Runs the solver to the end and returns its Result.");
 
     m.def("render_preview", [](const Scene& scene, const Result& result, const py::handle& eye, const py::handle& target,
-                               const py::handle& up, float fov, int width, int height) {
+                               const py::handle& up, float fov, int width, int height, bool irradiance) {
         gpu::Camera cam;
         cam.eye = as_vec3(eye, "eye");
         cam.target = as_vec3(target, "target");
@@ -439,14 +439,16 @@ void bind_solver(py::module_& m) {
         std::vector<float> img;
         {
             py::gil_scoped_release release;
-            img = gpu::render_preview(scene, result, cam);
+            img = gpu::render_preview(scene, result, cam, irradiance);
         }
         py::array_t<float> a({py::ssize_t(height), py::ssize_t(width), py::ssize_t(4)});
         std::memcpy(a.mutable_data(), img.data(), img.size() * sizeof(float));
         return a;
     }, py::arg("scene"), py::arg("result"), py::arg("eye"), py::arg("target"), py::arg("up") = py::make_tuple(0, 0, 1),
-       py::arg("fov_deg") = 50.0f, py::arg("width") = 640, py::arg("height") = 480,
-       "Renders the scene lit by the bake (linear float RGBA, row 0 = bottom) from a pinhole camera.");
+       py::arg("fov_deg") = 50.0f, py::arg("width") = 640, py::arg("height") = 480, py::arg("irradiance") = false,
+       "Renders the scene lit by the bake (linear float RGBA, row 0 = bottom, alpha 1 where a baked surface "
+       "is seen) from a pinhole camera; irradiance=True shows the irradiance (W/m², the lux view's input) "
+       "instead of the radiosity.");
 
     m.def("save_png", [](const py::handle& image, const std::string& path, const std::string& tonemap, float exposure) {
         auto a = as_float_array(image, "image", {-1, -1, -1});

@@ -1,0 +1,52 @@
+#version 450 core
+// The near field of a cluster shot (atlas/cluster_frame.h), before cluster_build.comp zeroes
+// the members' residual: their unshot power binned over u_bins x u_bins cells of the
+// cluster's plane, one workgroup per cell. sub_discs[b]: power-weighted centre and power
+// (luminance); sub_discs[16 + b].x: the cell's member area. gather.comp sums one disc per
+// cell for the receivers near the cluster.
+layout(local_size_x = 256) in;
+layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
+layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
+layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
+layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
+layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
+layout(std430, binding = 29) writeonly buffer SubDiscs { vec4 sub_discs[32]; };
+uniform int u_cluster;
+uniform int u_bins;
+uniform vec3 u_bin_origin, u_bin_u, u_bin_v;
+shared vec4 s_p[256];
+shared float s_area[256];
+void main() {
+    uint lid = gl_LocalInvocationID.x;
+    int bin = int(gl_WorkGroupID.x);
+    ivec4 r = cluster_ranges[u_cluster];
+    vec4 bp = vec4(0.0);
+    float ba = 0.0;
+    for (int k = 0; k < r.y; ++k) {
+        ivec4 info = tris[cluster_tris[r.x + k]].info;
+        for (int i = int(lid); i < info.y; i += 256) {
+            int e = info.x + i;
+            vec4 pa = elems[e].pos_area;
+            vec3 d = pa.xyz - u_bin_origin;
+            ivec2 cell = clamp(ivec2(floor(vec2(dot(d, u_bin_u), dot(d, u_bin_v)) * float(u_bins))), 0, u_bins - 1);
+            if (cell.x + cell.y * u_bins != bin) continue;
+            float w = luminance(residual[e].rgb * pa.w);
+            bp += vec4(pa.xyz * w, w);
+            ba += pa.w;
+        }
+    }
+    s_p[lid] = bp;
+    s_area[lid] = ba;
+    barrier();
+    for (uint s = 128u; s > 0u; s >>= 1u) {
+        if (lid < s) {
+            s_p[lid] += s_p[lid + s];
+            s_area[lid] += s_area[lid + s];
+        }
+        barrier();
+    }
+    if (lid == 0u) {
+        sub_discs[bin] = s_p[0].w > 0.0 ? vec4(s_p[0].xyz / s_p[0].w, s_p[0].w) : vec4(0.0);
+        sub_discs[16 + bin] = vec4(s_area[0], 0.0, 0.0, 0.0);
+    }
+}

@@ -1,0 +1,176 @@
+"""Illuminance readouts (issue 15): lux per baked object in the report, the CSV next to the
+lightmaps and each EXR's header, checked against the closed form of a point lamp over a
+plane, E = I cos θ / d² (I = P / 4π W/sr, 683 lm/W), at the add-on's own calculation points.
+"""
+import math
+import os
+import sys
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import harness  # noqa: E402
+from harness import expect  # noqa: E402
+
+radbake = harness.addon()
+from radbake.importer import illuminance, output_paths  # noqa: E402
+
+HEIGHT, POWER, HALF = 2.0, 1000.0, 2.0   # lamp 2 m over the centre of a 4 x 4 m plane
+
+
+def _scene(rho_white=0.8, rho_black=0.0):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    harness.addon()
+    scene = bpy.context.scene
+    world = bpy.data.worlds.new("black")
+    world.color = (0.0, 0.0, 0.0)
+    if world.node_tree is not None:
+        for node in world.node_tree.nodes:
+            if node.type == 'BACKGROUND':
+                node.inputs["Strength"].default_value = 0.0
+    scene.world = world
+    planes = []
+    for name, rho, x in (("white", rho_white, 0.0), ("black", rho_black, 50.0)):
+        bpy.ops.mesh.primitive_grid_add(x_subdivisions=9, y_subdivisions=9, size=2 * HALF, location=(x, 0, 0))
+        ob = bpy.context.active_object
+        ob.name = name
+        mat = bpy.data.materials.new(name)
+        mat.diffuse_color = (rho, rho, rho, 1.0)
+        ob.data.materials.append(mat)
+        lamp = bpy.data.lights.new(f"lamp_{name}", 'POINT')
+        lamp.energy, lamp.shadow_soft_size = POWER, 0.0
+        lob = bpy.data.objects.new(f"lamp_{name}", lamp)
+        lob.location = (x, 0.0, HEIGHT)
+        scene.collection.objects.link(lob)
+        planes.append(ob)
+    s = scene.radbake
+    s.preset, s.tile_size, s.shoot_level, s.target_convergence = "custom", "32", 3, 0.999
+    s.preview = False
+    tmp = os.environ.get("RADBAKE_TEST_TMP") or "/tmp/radbake_test"
+    os.makedirs(tmp, exist_ok=True)
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(tmp, "illuminance.blend"))
+    return planes
+
+
+def _closed_form(ob):
+    """Lux at the add-on's calculation points of the object, and their weights."""
+    mesh = ob.data
+    mesh.calc_loop_triangles()
+    P = np.array([ob.matrix_world @ v.co for v in mesh.vertices])
+    T = np.array([t.vertices for t in mesh.loop_triangles])
+    tri, bary, w = illuminance.surface_points(P, T)
+    a, b, c = P[T[tri, 0]], P[T[tri, 1]], P[T[tri, 2]]
+    x = a + bary[:, :1] * (b - a) + bary[:, 1:] * (c - a)
+    lamp = np.array([ob.location.x, 0.0, HEIGHT])
+    d2 = ((x - lamp) ** 2).sum(axis=1)
+    intensity = POWER / (4 * math.pi)
+    return illuminance.LUMENS_PER_WATT * intensity * HEIGHT / d2 ** 1.5, w
+
+
+def test_lux_statistics_match_the_closed_form():
+    planes = _scene()
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake")
+    path = os.path.join(output_paths.folder(bpy.data.filepath), illuminance.CSV_NAME)
+    expect(os.path.isfile(path), f"no table at {path}")
+    rows = {r["object"]: r for r in illuminance.read_csv(path)}
+    expect(sorted(rows) == ["black", "white"], f"rows {sorted(rows)}")
+    for ob in planes:
+        e, w = _closed_form(ob)
+        want = dict(E_min_lx=e.min(), E_avg_lx=(e @ w) / w.sum(), E_max_lx=e.max())
+        got = {k: float(rows[ob.name][k]) for k in want}
+        print(f"LUX {ob.name}: " + ", ".join(f"{k} {got[k]:.2f} (closed form {want[k]:.2f})" for k in want))
+        for k in want:
+            expect(abs(got[k] / want[k] - 1.0) < 0.01, f"{ob.name} {k}: {got[k]} vs {want[k]}")
+        expect(abs(float(rows[ob.name]["area_m2"]) - 16.0) < 1e-3, rows[ob.name]["area_m2"])
+        u0 = float(rows[ob.name]["U0"])
+        expect(abs(u0 - got["E_min_lx"] / got["E_avg_lx"]) < 2e-3, f"U0 {u0}")
+        # The area average over the whole square: I Ω / A, Ω = 4 asin(a² / (a² + h²)).
+        omega = 4 * math.asin(HALF * HALF / (HALF * HALF + HEIGHT * HEIGHT))
+        exact_avg = illuminance.LUMENS_PER_WATT * POWER / (4 * math.pi) * omega / (4 * HALF * HALF)
+        expect(abs(got["E_avg_lx"] / exact_avg - 1.0) < 0.01, f"{ob.name} E_avg {got['E_avg_lx']} vs {exact_avg}")
+    # Illuminance does not depend on reflectance: a black plane reads what a white one does.
+    for k in ("E_min_lx", "E_avg_lx", "E_max_lx"):
+        b, wh = float(rows["black"][k]), float(rows["white"][k])
+        expect(abs(b / wh - 1.0) < 1e-3, f"black {b} vs white {wh} ({k})")
+    # Each lightmap's EXR header carries its object's row.
+    rb = radbake.core_loader.load()
+    for ob in planes:
+        img = next(i for i in bpy.data.images if i.get("radbake_object") == ob.name)
+        _, meta = rb.read_exr(bpy.path.abspath(img.filepath))
+        stated = meta["radbake:illuminance_lx"].split()
+        expect(abs(float(stated[stated.index("avg") + 1]) / float(rows[ob.name]["E_avg_lx"]) - 1) < 1e-3,
+               f"EXR header {meta['radbake:illuminance_lx']} vs CSV {rows[ob.name]}")
+
+
+def test_report_lists_lux_and_clear_removes_the_table():
+    _scene()
+    from radbake import bake_job
+    job = bake_job.BakeJob(bpy.context, bpy.context.scene.radbake)
+    job.start()
+    while not job.wait(1.0):
+        pass
+    lines = job.finish()
+    text = "\n".join(lines)
+    print(text)
+    line = next((l for l in lines if l.startswith("illuminance: ")), None)
+    expect(line is not None, f"no illuminance line in {lines}")
+    path = os.path.join(output_paths.folder(bpy.data.filepath), illuminance.CSV_NAME)
+    rows = {r["object"]: r for r in illuminance.read_csv(path)}
+    for name, row in rows.items():
+        expect(f"{name} E_avg {float(row['E_avg_lx']):.0f} lx" in line, f"{name}: {row} not in {line}")
+    expect(any(l.startswith("illuminance units: ") and "683 lm/W" in l for l in lines), "units not stated")
+    # Clearing one object drops its row; clearing everything removes the table.
+    from radbake import importer
+    importer.clear_results(["black"])
+    expect([r["object"] for r in illuminance.read_csv(path)] == ["white"], "row of the cleared object kept")
+    importer.clear_results()
+    expect(not os.path.exists(path), "table left after Clear")
+
+
+def test_cli_lux_view_shows_the_band_of_the_closed_form():
+    """`--lux-render`: the camera's view in false colour with its legend. Looking straight
+    down at the white plane's centre, the centre pixel shows the band of E = I / h²
+    (13 590 lx), the legend column holds every band's colour from the highest down, and
+    what shows no baked surface is the background."""
+    import subprocess
+    _scene()
+    cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
+    cam.location = (0.0, 0.0, 6.0)
+    bpy.context.scene.collection.objects.link(cam)
+    scene = bpy.context.scene
+    scene.camera = cam
+    scene.render.resolution_x = scene.render.resolution_y = 120
+    scene.render.resolution_percentage = 100
+    bpy.ops.wm.save_mainfile()
+    png = os.path.join(os.path.dirname(bpy.data.filepath), "lux_view.png")
+    if os.path.exists(png):
+        os.remove(png)
+    steps = "0,2000,5000,10000,12000,15000,20000"
+    cmd = [bpy.app.binary_path, "-b", bpy.data.filepath, "--python-exit-code", "1", "--python-expr",
+           "import radbake.cli; radbake.cli.main()", "--", "--no-preview", "--lux-render", png, "--lux-steps", steps]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    print("\n".join(l for l in r.stdout.splitlines() if l.startswith("radbake:")))
+    expect(r.returncode == 0 and os.path.isfile(png), f"CLI failed: {r.stdout[-2000:]} {r.stderr[-2000:]}")
+    img = bpy.data.images.load(png)
+    w, h = img.size
+    px = np.round(np.array(img.pixels[:]).reshape(h, w, 4)[::-1, :, :3] * 255).astype(int)  # row 0 = top
+    from radbake import lux_view
+    st = lux_view.parse_steps(steps)
+    colours = lux_view.palette(st)
+    centre_lux = illuminance.LUMENS_PER_WATT * POWER / (4 * math.pi) / HEIGHT ** 2
+    band = int(lux_view.bands(np.array([centre_lux]), st)[0])
+    expect(band == 4, f"closed form {centre_lux:.0f} lx in band {band}")
+    got = px[60, 60]
+    expect(np.abs(got - colours[band].astype(int)).max() <= 2, f"centre pixel {got}, band colour {colours[band]}")
+    expect(np.abs(px[2, 2] - lux_view.BACKGROUND.astype(int)).max() <= 2, f"background pixel {px[2, 2]}")
+    expect(w > 120 and h >= 120, f"no legend column: {w}x{h}")
+    rows_of = []
+    for c in colours:
+        hits = np.nonzero(np.abs(px[:, 120:] - c.astype(int)).max(axis=2) <= 2)[0]
+        expect(len(hits) > 0, f"band colour {c} missing from the legend")
+        rows_of.append(hits.mean())
+    expect(all(a > b for a, b in zip(rows_of, rows_of[1:])), f"legend not ordered highest first: {rows_of}")
+
+
+harness.run(globals())
