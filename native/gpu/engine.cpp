@@ -734,8 +734,27 @@ void Engine::normalise_and_apply(const ShooterElement& s, bool normalise, GLuint
 }
 
 bool Engine::shot_point_buried(const ShooterElement& s) {
+    // The map's texels only (shot_sum.comp with no receivers): a 256² reduction instead of
+    // one over every element (at 50 k triangles the full one made the normalise phase 1.6x).
     PhaseScope phase(m_timers, Phase::Normalise);
-    shot_scale(s);
+    const int half = m_last_pass->resolution() / 2;
+    const size_t groups = (size_t(half) * size_t(half) + 255) / 256;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
+    glUseProgram(m_shot_sum.id());
+    set_uniform(m_shot_sum, "u_elem_count", 0);
+    set_uniform(m_shot_sum, "u_vis_res", m_last_pass->resolution());
+    set_uniform(m_shot_sum, "u_front", 1);
+    glBindTextureUnit(1, m_last_pass->front_texture());
+    glDispatchCompute(GLuint(groups), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(m_shot_scale.id());
+    set_uniform(m_shot_scale, "u_partials", int(groups));
+    set_uniform(m_shot_scale, "u_shooter_area", s.pos_area.w);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     float scale_and_share[2] = {1.0f, 0.0f};
     glGetNamedBufferSubData(m_shot_scale_buf.id(), 0, sizeof scale_and_share, scale_and_share);
     return scale_and_share[1] > k_buried_share;
