@@ -737,34 +737,19 @@ bool Engine::shot_point_buried(const ShooterElement& s) {
     // The map's texels only (shot_sum.comp with no receivers): a 256² reduction instead of
     // one over every element (at 50 k triangles the full one made the normalise phase 1.6x).
     PhaseScope phase(m_timers, Phase::Normalise);
-    const int half = m_last_pass->resolution() / 2;
-    const size_t groups = (size_t(half) * size_t(half) + 255) / 256;
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
-    glUseProgram(m_shot_sum.id());
-    set_uniform(m_shot_sum, "u_elem_count", 0);
-    set_uniform(m_shot_sum, "u_vis_res", m_last_pass->resolution());
-    set_uniform(m_shot_sum, "u_front", 1);
-    glBindTextureUnit(1, m_last_pass->front_texture());
-    glDispatchCompute(GLuint(groups), 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glUseProgram(m_shot_scale.id());
-    set_uniform(m_shot_scale, "u_partials", int(groups));
-    set_uniform(m_shot_scale, "u_shooter_area", s.pos_area.w);
-    glDispatchCompute(1, 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    shot_scale(s, true);
     float scale_and_share[2] = {1.0f, 0.0f};
     glGetNamedBufferSubData(m_shot_scale_buf.id(), 0, sizeof scale_and_share, scale_and_share);
     return scale_and_share[1] > k_buried_share;
 }
 
 // The normalisation scale of the shot just gathered (shot_sum*.comp, shot_scale.comp) and
-// its map's back-face share into binding 22.
-void Engine::shot_scale(const ShooterElement& s) {
-    const bool coarse = m_last_shot_coarse;
-    const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
+// its map's back-face share into binding 22. map_only: the share alone (no receivers summed).
+void Engine::shot_scale(const ShooterElement& s, bool map_only) {
+    const bool coarse = m_last_shot_coarse && !map_only;
+    const int half = m_last_pass->resolution() / 2;
+    const size_t groups = map_only ? (size_t(half) * size_t(half) + 255) / 256
+                                   : partial_count(coarse ? m_coarse_count : m_elem_count);
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
@@ -781,7 +766,7 @@ void Engine::shot_scale(const ShooterElement& s) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
         set_uniform(sum, "u_coarse_count", int(m_coarse_count));
     } else {
-        set_uniform(sum, "u_elem_count", int(m_elem_count));
+        set_uniform(sum, "u_elem_count", map_only ? 0 : int(m_elem_count));
     }
     set_uniform(sum, "u_vis_res", m_last_pass->resolution());  // the map of the shot just gathered
     set_uniform(sum, "u_front", 1);

@@ -97,7 +97,7 @@ private:
     // The deferred shot just gathered: scaled to its map's covered hemisphere when
     // `normalise`, applied, and its row written to `row` when that is not 0 (the shot cache).
     void normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row);
-    void shot_scale(const ShooterElement& s);  // binding 22: scale and back-face share
+    void shot_scale(const ShooterElement& s, bool map_only = false);  // binding 22: scale, back-face share
     // After a deferred gather: whether the shot's map shows mostly back faces (its point lies
     // inside a closed object). Reads one value back.
     bool shot_point_buried(const ShooterElement& s);

@@ -89,6 +89,19 @@ def select_only(*obs):
         ob.select_set(ob in obs)
 
 
+def black_world():
+    """A world that lights nothing.  A new world is 0.05 grey: up to 4.x Cycles reads
+    World.color while use_nodes is off, but from 5.0 on every world has a node tree (its
+    Background node is the grey), which added π·0.05 W/m² of sky to every Cycles texel."""
+    world = bpy.data.worlds.new("black")
+    world.color = (0.0, 0.0, 0.0)
+    if world.node_tree is not None:
+        for node in world.node_tree.nodes:
+            if node.type == 'BACKGROUND':
+                node.inputs["Strength"].default_value = 0.0
+    return world
+
+
 def expect(cond, message):
     if not cond:
         raise AssertionError(message)

@@ -23,13 +23,7 @@ def _scene(rho_white=0.8, rho_black=0.0):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     harness.addon()
     scene = bpy.context.scene
-    world = bpy.data.worlds.new("black")
-    world.color = (0.0, 0.0, 0.0)
-    if world.node_tree is not None:
-        for node in world.node_tree.nodes:
-            if node.type == 'BACKGROUND':
-                node.inputs["Strength"].default_value = 0.0
-    scene.world = world
+    scene.world = harness.black_world()
     planes = []
     for name, rho, x in (("white", rho_white, 0.0), ("black", rho_black, 50.0)):
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=9, y_subdivisions=9, size=2 * HALF, location=(x, 0, 0))

@@ -32,7 +32,7 @@ def _plane_scene():
     scene.render.engine = 'CYCLES'
     scene.cycles.samples = CYCLES_SAMPLES
     scene.cycles.use_denoising = False
-    scene.world = _black_world()
+    scene.world = harness.black_world()
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=5, y_subdivisions=5, size=4.0)
     plane = bpy.context.active_object
     # A Diffuse BSDF (roughness 0 = Lambert): Principled's diffuse is Disney's, whose
@@ -50,19 +50,6 @@ def _plane_scene():
     s.preset, s.tile_size, s.shoot_level, s.target_convergence = "custom", "32", 3, 0.999
     s.preview = False
     return plane
-
-
-def _black_world():
-    """A world that lights nothing.  A new world is 0.05 grey: up to 4.x Cycles reads
-    World.color while use_nodes is off, but from 5.0 on every world has a node tree (its
-    Background node is the grey), which added π·0.05 W/m² of sky to every Cycles texel."""
-    world = bpy.data.worlds.new("black")
-    world.color = (0.0, 0.0, 0.0)
-    if world.node_tree is not None:
-        for node in world.node_tree.nodes:
-            if node.type == 'BACKGROUND':
-                node.inputs["Strength"].default_value = 0.0
-    return world
 
 
 def _lamp(kind, location, **props):

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import radbake_core as rb
+import scenes
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 _spec = importlib.util.spec_from_file_location(
@@ -18,22 +19,11 @@ il = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(il)
 
 
-def _plane(half, n):
-    xs = np.linspace(-half, half, n + 1)
-    P = np.array([(x, y, 0.0) for y in xs for x in xs])
-    T = []
-    for j in range(n):
-        for i in range(n):
-            a = j * (n + 1) + i
-            T += [(a, a + 1, a + n + 2), (a, a + n + 2, a + n + 1)]
-    return P, np.array(T)
-
-
 def test_points_weigh_area_evenly_and_integrate_a_point_lamp():
     """Weights sum to the area, per triangle too, whatever the triangle sizes; the weighted
     mean of I h / d³ over a 4 x 4 m plane 2 m under the lamp is the closed form I Ω / A
     (Ω = 4 asin(a² / (a² + h²))) within 0.1%."""
-    P, T = _plane(2.0, 3)
+    P, T = scenes.grid(2.0, 3)
     P[5] += (0.31, -0.17, 0.0)             # uneven triangles
     tri, bary, w = il.surface_points(P, T)
     areas = il.triangle_areas(P, T)
@@ -47,7 +37,7 @@ def test_points_weigh_area_evenly_and_integrate_a_point_lamp():
     assert abs((e @ w) / w.sum() / (omega / 16.0) - 1.0) < 1e-3
     # Spacing: ~10 cm, and coarser past MAX_POINTS (a 2000 m² ground).
     assert 1500 < len(tri) < 4000
-    P2, T2 = _plane(22.0, 2)
+    P2, T2 = scenes.grid(22.0, 2)
     tri2, _, _ = il.surface_points(P2, T2)
     assert len(tri2) <= il.MAX_POINTS
 
@@ -83,7 +73,7 @@ def test_csv_keeps_other_objects_rows_and_clear_drops_them(tmp_path):
 def test_illuminance_of_a_core_bake_at_the_points():
     """radbake_core's irradiance sampled at the calculation points is the point lamp's
     I cos θ / d² (the numbers the add-on writes)."""
-    P, T = _plane(2.0, 4)
+    P, T = scenes.grid(2.0, 4)
     scene = rb.Scene()
     mid = scene.add_mesh(P, T, reflectance=0.5)
     scene.add_point_light((0.0, 0.0, 2.0), 10.0)

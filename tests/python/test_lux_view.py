@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import radbake_core as rb
+import scenes
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 _spec = importlib.util.spec_from_file_location("lux_view", os.path.join(REPO, "addon", "lux_view.py"))
@@ -66,16 +67,9 @@ def test_contours_only_where_the_band_changes():
 def test_core_irradiance_render_reads_the_point_lamps_lux():
     """A 4 x 4 m plane 2 m under a 10 W/sr lamp, seen from straight above: the centre pixel
     is E = I / h² (x 683 lm/W: 1 707.5 lx), what lies beyond the plane is uncovered."""
-    n = 8
-    xs = np.linspace(-2, 2, n + 1)
-    P = np.array([(x, y, 0.0) for y in xs for x in xs])
-    T = []
-    for j in range(n):
-        for i in range(n):
-            a = j * (n + 1) + i
-            T += [(a, a + 1, a + n + 2), (a, a + n + 2, a + n + 1)]
+    P, T = scenes.grid(2.0, 8)
     scene = rb.Scene()
-    scene.add_mesh(P, np.array(T), reflectance=0.0)    # black: illuminance all the same
+    scene.add_mesh(P, T, reflectance=0.0)    # black: illuminance all the same
     scene.add_point_light((0.0, 0.0, 2.0), 10.0)
     r = rb.bake(scene, rb.Settings(tile_size=32, target_convergence=0.999))
     img = np.asarray(rb.render_preview(scene, r, (0, 0, 6), (0, 0, 0), (0, 1, 0), 60.0, 101, 101, irradiance=True))
