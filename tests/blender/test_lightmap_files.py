@@ -169,7 +169,9 @@ def test_clear_in_a_copied_project_leaves_the_original_files():
     _bake()
     bpy.ops.wm.save_mainfile()
     originals = _files(os.path.join(src, "radbake"))
-    expect(len(originals) == 1, str(originals))
+    # The lightmap and the illuminance table (importer/illuminance.py) of its one object.
+    names = sorted(os.path.basename(p) for p in originals)
+    expect(len(names) == 2 and names[1] == "RadBake_illuminance.csv" and names[0].endswith(".exr"), str(names))
     copy = os.path.join(TMP, "files", "copy")
     shutil.rmtree(copy, ignore_errors=True)
     shutil.copytree(src, copy)
