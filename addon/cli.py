@@ -113,7 +113,6 @@ def _bake_file(tag, path, target, args, many):
         _render(tag, png)
     if lux_png:
         _render_lux(tag, job, lux_png, args)
-        del job.result
 
 
 def _finish_and_save(tag, job, path, target):
@@ -174,6 +173,7 @@ def _render_lux(tag, job, png, args):
     """The camera's view of the bake's illuminance in false colour, legend at the right."""
     import numpy as np
     from . import lux_view
+    from .export.texture_math import srgb_to_linear
     from .importer import illuminance
     scene = bpy.context.scene
     cam = scene.camera
@@ -195,7 +195,8 @@ def _render_lux(tag, job, png, args):
     out = lux_view.with_legend(picture, args.lux_steps, args.lux_scale)
     path = os.path.abspath(png)
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    rb.save_png(lux_view.srgb_to_linear(out[::-1]), path, tonemap="exposure", exposure=1.0)
+    # Linear values that the PNG writer's sRGB encoding turns back into the palette's bytes.
+    rb.save_png(srgb_to_linear(out[::-1] / 255.0), path, tonemap="exposure", exposure=1.0)
     log(f"{tag}: lux view {png} ({w}x{h}, steps {', '.join(lux_view.label(s) for s in args.lux_steps)} lx, "
         f"{args.lux_scale}) in {time.monotonic() - t0:.1f} s")
 

@@ -114,16 +114,16 @@ def plan(files, args):
         _check_input(path)
     targets = [target_path(p, args) for p in files]
     _check_unique(files, targets, "saved as")
-    pngs = [render_path(args.render, p, len(files) > 1) for p in files]
-    if args.render:
-        _check_unique(files, [os.path.abspath(p) for p in pngs], "rendered to")
-    lux_pngs = [render_path(args.lux_render, p, len(files) > 1) for p in files]
-    if args.lux_render:
-        _check_unique(files, [os.path.abspath(p) for p in lux_pngs], "rendered to")
-        both = {os.path.realpath(p) for p in pngs if p} & {os.path.realpath(p) for p in lux_pngs}
-        if both:
-            raise CliError(f"--render and --lux-render would both write {sorted(both)[0]}")
-    pngs = pngs + lux_pngs
+    pngs = {}                            # option -> the PNGs it writes
+    for option, template in (("--render", args.render), ("--lux-render", args.lux_render)):
+        if template:
+            paths = [os.path.abspath(render_path(template, p, len(files) > 1)) for p in files]
+            _check_unique(files, paths, "rendered to")
+            pngs[option] = paths
+    both = ({os.path.realpath(p) for p in pngs.get("--render", [])}
+            & {os.path.realpath(p) for p in pngs.get("--lux-render", [])})
+    if both:
+        raise CliError(f"--render and --lux-render would both write {sorted(both)[0]}")
     inputs = {os.path.realpath(p): p for p in files}
     if not args.in_place:
         for path, target in zip(files, targets):
@@ -132,7 +132,7 @@ def plan(files, args):
                 raise CliError(f"{path} would be saved over the input {clash} "
                                f"(use --in-place to save over inputs)")
     folders = {os.path.dirname(t) for t in targets}
-    folders |= {os.path.dirname(os.path.abspath(p)) for p in pngs if p}
+    folders |= {os.path.dirname(p) for paths in pngs.values() for p in paths}
     for folder in sorted(folders):
         _check_writable(folder)
     return targets

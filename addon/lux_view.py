@@ -135,8 +135,3 @@ def with_legend(picture, steps=DEFAULT_STEPS, scale="stepped"):
         picture = np.concatenate([picture, pad])
     return np.concatenate([picture, lg], axis=1)
 
-
-def srgb_to_linear(img_u8):
-    """uint8 sRGB -> linear float, so that an 8-bit sRGB PNG writer gives the colours back."""
-    c = img_u8.astype(np.float64) / 255.0
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)

@@ -60,9 +60,9 @@ void main() {
     vec4 total_pw = s_c[0];  // rgb power, area
     float total_area = total_pw.w, total_power = s_a[0].w;
     // Only a lit element may be the shot's point: the element nearest the centroid of a floor
-    // patch can lie under a box, and its map then sees the box's back faces only (coverage 0,
-    // the normalisation clamped at 0.5: 22 of the box room's 1 014 cluster shots delivered 7%
-    // of their power, the clustered solve lost 1.4% of all the light).
+    // patch can lie under a box, where a dark one certainly sees only the box's inside. (The
+    // box room's 22 such shots of 1 014 came from elements lit through the contact edge,
+    // which this does not exclude: Engine::shoot_cluster's back-face test catches those.)
     float lit = 0.05 * total_power / max(total_area, 1e-30);  // of the mean unshot radiosity
     float best = 3.0e38, brightest = -1.0;
     int index = -1, bright_index = -1;

@@ -255,9 +255,9 @@ float polygon_form_factor(vec3 c, vec3 n) {
 }
 
 // Near field of a cluster shot (atlas/cluster_frame.h): the members' unshot power binned
-// over the cluster's plane by cluster_build.comp, each cell a disc of its own area at the
-// centre of its power. The sum, relative to the shot's radiosity (u_sub_norm = its spread
-// area / its power), is the form factor the rest of the shot uses.
+// over the cluster's plane by cluster_bins.comp, each cell a disc of its own area at the
+// centre of its power (eq. 2 per cell). The sum, relative to the shot's radiosity
+// (u_sub_norm = its spread area / its power), is the form factor the rest of the shot uses.
 layout(std430, binding = 29) readonly buffer SubDiscs { vec4 sub_discs[32]; };
 uniform int u_sub_discs;  // 0: none
 uniform float u_sub_norm;
@@ -265,15 +265,10 @@ float sub_disc_form_factor(vec3 x, vec3 n) {
     float sum = 0.0;
     for (int b = 0; b < u_sub_discs; ++b) {
         vec4 d = sub_discs[b];
-        if (d.w <= 0.0) continue;
-        vec3 v = d.xyz - x;
-        float d2 = dot(v, v);
-        if (d2 <= 0.0) continue;
-        vec3 w = v * inversesqrt(d2);
-        float cos_i = dot(n, w), cos_j = -dot(u_shooter_normal, w);
-        if (cos_i <= 0.0 || cos_j <= 0.0) continue;
         float a = sub_discs[16 + b].x;
-        sum += d.w * cos_i * cos_j / (PI * d2 + a);  // P_b F_b / A_b with eq. 2's F_b
+        vec3 v = d.xyz - x;
+        if (d.w <= 0.0 || a <= 0.0 || dot(v, v) <= 0.0) continue;
+        sum += d.w / a * disc_form_factor(v, a, n, u_shooter_normal);  // B_b F_b
     }
     return sum * u_sub_norm;
 }

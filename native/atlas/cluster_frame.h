@@ -3,7 +3,7 @@
 // cluster sizes away: receivers beside a wall cluster (the ceiling along the walls) read the
 // disc term's near-field error, which set the clustered solves' 3.8% RMS floor. Within the
 // near range the gather sums k_sub_bins² smaller discs instead, one per cell of this frame,
-// each with the unshot power its cell holds (cluster_build.comp bins it per shot): their
+// each with the unshot power its cell holds (cluster_bins.comp bins it per shot): their
 // geometry and the spread of their light over the cluster, which is rarely uniform (a wall
 // darker under the ceiling than mid-height, a floor in a wall's shadow beside it).
 #pragma once
@@ -16,6 +16,7 @@
 namespace rb {
 
 constexpr int k_sub_bins = 4;  // per axis: 16 sub-discs (gather.comp's sub_discs)
+static_assert(k_sub_bins * k_sub_bins == 16, "cluster_bins.comp and gather.comp hold 16 sub-discs (vec4[32])");
 
 struct ClusterFrame {
     // A member point p lies in cell floor(k_sub_bins * (dot(p - origin, u), dot(p - origin, v))).

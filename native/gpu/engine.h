@@ -42,10 +42,10 @@ struct ElementShot {           // what the gather of an element shot needs besid
     glm::vec3 normal{0.0f};      // shooter element normal and area
     float area = 0.0f;
     int skip_cluster = -1;       // a cluster shot's own members receive nothing
-    float polygon_range = 0.0f;  // squared distance / area below which the outline's form factor
+    float polygon_range = 0.0f;  // squared distance / area below which the near field's form factor
     std::vector<glm::vec3> block_poly;  // outline, offsets from the centre; empty: the disc term only
     float poly_scale = 1.0f;     // element area / outline area
-    // A cluster shot's near field: its sub-discs (binding 29, cluster_build.comp) instead of
+    // A cluster shot's near field: its sub-discs (binding 29, cluster_bins.comp) instead of
     // the outline, with spread area / power to make their sum a form factor.
     bool sub_discs = false;
     float sub_norm = 0.0f;

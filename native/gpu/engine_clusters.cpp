@@ -46,7 +46,7 @@ void Engine::build_cluster_buffers() {
     m_cluster_frames.clear();
     m_cluster_frames.reserve(m_clusters.ranges.size());
     for (size_t c = 0; c < m_clusters.ranges.size(); ++c) m_cluster_frames.push_back(cluster_frame(m_set, m_clusters, int(c)));
-    m_sub_discs = make_buffer(GLsizeiptr(2 * 16 * sizeof(glm::vec4)), nullptr);
+    m_sub_discs = make_buffer(GLsizeiptr(2 * k_sub_bins * k_sub_bins * sizeof(glm::vec4)), nullptr);  // centre+power, area
     m_cluster_tris = upload_vector(m_clusters.tris);
     m_cluster_ranges = upload_vector(m_clusters.ranges);
     m_tri_cluster = upload_vector(m_clusters.tri_cluster);
@@ -126,6 +126,7 @@ void Engine::shoot_parent(int parent) {
 
 void Engine::shoot_cluster(int cluster) {
     ShooterElement s[2];  // the point nearest the power's centroid, and the brightest one
+    const ClusterFrame& frame = m_cluster_frames[size_t(cluster)];
     {
         PhaseScope phase(m_timers, Phase::Shooters);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
@@ -134,9 +135,8 @@ void Engine::shoot_cluster(int cluster) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
-        const ClusterFrame& frame = m_cluster_frames[size_t(cluster)];
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());  // written here, read by the gather
         if (frame.valid) {  // the near field's bins, before cluster_build zeroes the residual
-            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());
             glUseProgram(m_cluster_bins.id());
             set_uniform(m_cluster_bins, "u_cluster", cluster);
             set_uniform(m_cluster_bins, "u_bins", k_sub_bins);
@@ -163,11 +163,10 @@ void Engine::shoot_cluster(int cluster) {
     shot.area = s[0].pos_area.w;
     shot.skip_cluster = cluster;
     shot.full_map = true;
-    if (m_cluster_frames[size_t(cluster)].valid) {
+    if (frame.valid) {
         shot.polygon_range = k_cluster_near;
         shot.sub_discs = true;
         shot.sub_norm = s[0].pos_area.w / s[0].power.w;
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());
     }
     // Shot from one of its member elements: the element nearest the centroid of the power
     // lies on a real surface, but it may lie under something standing on that surface (a
