@@ -2,8 +2,14 @@
 // The near field of a cluster shot (atlas/cluster_frame.h), before cluster_build.comp zeroes
 // the members' residual: their unshot power binned over u_bins x u_bins cells of the
 // cluster's plane, one workgroup per cell. sub_discs[b]: power-weighted centre and power
-// (luminance); sub_discs[16 + b].x: the cell's member area. gather.comp sums one disc per
-// cell for the receivers near the cluster.
+// (luminance); sub_discs[16 + b].x: the area that power is spread over, (Σ B A)² / Σ B² A
+// (the cell's member area when its light is even), as cluster_build.comp takes for the
+// whole cluster: with the member area, a cell half in a sun patch dimmed the walls beside
+// it (eq. 2's π r² + A) and the shot's normalisation gave the deficit to everything else
+// (open scene's interior floor, a sun patch on it: ceiling 4.5% brighter than from
+// per-triangle shots, 3.9% with this; wall beside a floor, test_cluster_refinement, 6.0%
+// -> 4.1% RMS). gather.comp sums one disc per cell for the
+// receivers near the cluster.
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
@@ -16,12 +22,13 @@ uniform int u_bins;
 uniform vec3 u_bin_origin, u_bin_u, u_bin_v;
 shared vec4 s_p[256];
 shared float s_area[256];
+shared float s_sq[256];
 void main() {
     uint lid = gl_LocalInvocationID.x;
     int bin = int(gl_WorkGroupID.x);
     ivec4 r = cluster_ranges[u_cluster];
     vec4 bp = vec4(0.0);
-    float ba = 0.0;
+    float ba = 0.0, sq = 0.0;
     for (int k = 0; k < r.y; ++k) {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
         for (int i = int(lid); i < info.y; i += 256) {
@@ -33,20 +40,24 @@ void main() {
             float w = luminance(residual[e].rgb * pa.w);
             bp += vec4(pa.xyz * w, w);
             ba += pa.w;
+            if (pa.w > 0.0) sq += w * w / pa.w;
         }
     }
     s_p[lid] = bp;
     s_area[lid] = ba;
+    s_sq[lid] = sq;
     barrier();
     for (uint s = 128u; s > 0u; s >>= 1u) {
         if (lid < s) {
             s_p[lid] += s_p[lid + s];
             s_area[lid] += s_area[lid + s];
+            s_sq[lid] += s_sq[lid + s];
         }
         barrier();
     }
     if (lid == 0u) {
         sub_discs[bin] = s_p[0].w > 0.0 ? vec4(s_p[0].xyz / s_p[0].w, s_p[0].w) : vec4(0.0);
-        sub_discs[16 + bin] = vec4(s_area[0], 0.0, 0.0, 0.0);
+        float spread = s_sq[0] > 0.0 ? min(s_area[0], s_p[0].w * s_p[0].w / s_sq[0]) : s_area[0];
+        sub_discs[16 + bin] = vec4(spread, 0.0, 0.0, 0.0);
     }
 }

@@ -48,9 +48,10 @@ def test_split_clusters_match_the_reference_near_a_wall():
     print("wall RMS against the CPU reference (cells, splits): error, (clusters, splits)",
           {k: (round(v, 3), stats[k]) for k, v in err.items()})
     assert stats[2, 0][1] == 0 and stats[2, 3][1] > 0 and stats[2, 3][0] > stats[2, 0][0]
-    # Measured: 2 cells unsplit 6.0%, split 2.2%; 8 cells 2.1% -> 1.8% (per-triangle shots
-    # 4.7%). With one disc per cluster shot also near it (before its sub-discs,
-    # atlas/cluster_frame.h): 31%, 4.0%, 3.5%, 2.4%.
-    assert err[2, 0] < 0.09
-    assert err[2, 3] < 0.5 * err[2, 0] and err[2, 3] < 0.03
-    assert err[8, 3] <= err[8, 0] and err[8, 0] < 0.03 and err[8, 3] < 0.025
+    # Measured: 2 cells unsplit 4.1%, split 2.3%; 8 cells 1.7%, split 1.8% (per-triangle
+    # shots 4.7%). Sub-discs as wide as their cells (before they took the area their power
+    # is spread over): 6.0%, 2.2%, 2.1%, 1.8%; one disc per cluster shot also near it
+    # (before the sub-discs, atlas/cluster_frame.h): 31%, 4.0%, 3.5%, 2.4%.
+    assert err[2, 0] < 0.06
+    assert err[2, 3] < 0.7 * err[2, 0] and err[2, 3] < 0.03
+    assert err[8, 0] < 0.025 and err[8, 3] < 0.025
