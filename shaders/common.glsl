@@ -4,7 +4,7 @@
 struct Tri {
     vec4 p[3];      // world positions (w unused)
     ivec4 info;     // first element, element count, page, tile size
-    ivec4 tile;     // tile origin x, y in page texels
+    ivec4 tile;     // tile origin x, y in page texels; z: 1 on a calculation surface
     vec4 texel_x;   // world step of one texel along page x (the tile map is affine)
     vec4 texel_y;   // world step of one texel along page y
 };

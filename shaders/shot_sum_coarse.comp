@@ -3,6 +3,7 @@
 // coarse receivers (F_c times the block's area) and from the near list's fine elements, so
 // that the pass reads a fraction of the elements; the map's coverage as in shot_sum.comp.
 layout(local_size_x = 256) in;
+layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 9) writeonly buffer Partials { vec4 partials[]; };
@@ -11,6 +12,13 @@ layout(std430, binding = 17) readonly buffer List { uint list_count; uint list_p
 layout(std430, binding = 21) readonly buffer Coarse { Elem coarse[]; };
 uniform int u_coarse_count;
 uniform int u_vis_res;
+// Calculation surfaces (core/scene.h) take light but are not in the map: left out of Σ F A,
+// or a work plane would dim every other receiver of the shot.
+uniform bool u_calculation_surfaces;
+float taken(Elem el, float ff) {
+    if (u_calculation_surfaces && tris[int(el.normal.w)].tile.z != 0) return 0.0;
+    return ff * el.pos_area.w;
+}
 uniform sampler2D u_front;
 shared vec4 s_sum[256];
 void main() {
@@ -18,10 +26,10 @@ void main() {
     int i = int(gl_GlobalInvocationID.x);
     uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     vec4 acc = vec4(0.0);
-    if (i < u_coarse_count) acc.x = max(coarse_ff[i], 0.0) * coarse[i].pos_area.w;
+    if (i < u_coarse_count) acc.x = taken(coarse[i], max(coarse_ff[i], 0.0));
     for (uint k = uint(i); k < list_count; k += stride) {
         int e = list[k];
-        acc.x += shot_ff[e] * elems[e].pos_area.w;
+        acc.x += taken(elems[e], shot_ff[e]);
     }
     int half_res = u_vis_res / 2;  // every second texel, as shot_sum.comp
     if (i < half_res * half_res) {

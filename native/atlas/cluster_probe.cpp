@@ -134,9 +134,11 @@ ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, float fa
         out.clusters = std::move(clusters);
         return out;
     }
-    std::vector<reference::BvhTriangle> tris(set.tris.size());
+    std::vector<reference::BvhTriangle> tris;  // what blocks: not the calculation surfaces
+    tris.reserve(set.tris.size());
     for (size_t g = 0; g < set.tris.size(); ++g)
-        tris[g] = {corner(set.tris[g], 0), corner(set.tris[g], 1), corner(set.tris[g], 2), int(g)};
+        if (set.tris[g].tile.z == 0)
+            tris.push_back({corner(set.tris[g], 0), corner(set.tris[g], 1), corner(set.tris[g], 2), int(g)});
     const reference::Bvh bvh(std::move(tris));
     out.clusters.origin = clusters.origin;
     out.clusters.cell = clusters.cell;

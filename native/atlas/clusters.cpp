@@ -35,7 +35,7 @@ uint64_t key_of(const glm::ivec3& c, int bin, int64_t plane) {
 
 }  // namespace
 
-ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& emissive, int cells) {
+ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& alone, int cells) {
     ClusterSet out;
     const size_t n = set.tris.size();
     out.tri_cluster.assign(n, -1);
@@ -59,9 +59,9 @@ ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& emissi
         const glm::dvec3 p0(t.p[0]), p1(t.p[1]), p2(t.p[2]);
         const glm::dvec3 cr = glm::cross(p1 - p0, p2 - p0);
         const double len = glm::length(cr);
-        const bool alone = (g < emissive.size() && emissive[g]) || !(len > 0.0);
+        const bool single = (g < alone.size() && alone[g]) || !(len > 0.0);
         int id = -1;
-        if (!alone) {
+        if (!single) {
             const glm::dvec3 nrm = cr / len, centre = (p0 + p1 + p2) / 3.0;
             const int bin = normal_bin(nrm);
             const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((centre - lo) / cell)), 0, last);

@@ -30,8 +30,9 @@ struct ClusterSet {
 // of that edge, `cell` below). Triangles share a cluster when their centroids fall in
 // the same cell, their normals in the same of 24 direction bins (cube face x quadrant, so
 // normals within a cluster are less than ~70° apart), and their planes within cell/8 of
-// each other along that normal (a box top never joins the floor beside it). Emissive
-// triangles stay alone: direct light keeps its full resolution.
-ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& emissive, int cells);
+// each other along that normal (a box top never joins the floor beside it). Triangles
+// flagged `alone` (emissive ones: direct light keeps its full resolution; calculation
+// surfaces, which never hold power) stay alone.
+ClusterSet build_clusters(const ElementSet& set, const std::vector<bool>& alone, int cells);
 
 }  // namespace rb

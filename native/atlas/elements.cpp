@@ -185,7 +185,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         glm::dvec3 cr = glm::cross(p1 - p0, p2 - p0);
         double area = 0.5 * glm::length(cr);
         glm::vec3 face_n = glm::vec3(glm::normalize(cr));
-        set.total_area += area;
+        if (!m.calculation_surface) set.total_area += area;  // not part of the scene's physics
         const auto& list = texels[g];
         GpuTri& gt = set.tris[g];
         gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
@@ -193,7 +193,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         gt.p[2] = glm::vec4(glm::vec3(p2), 1.0f);
         if (stream && set.elems.size() >= k_stream_chunk) flush();
         gt.info = glm::ivec4(int(base + set.elems.size()), int(list.size()), tile.page, tile.size);
-        gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
+        gt.tile = glm::ivec4(tile.x0, tile.y0, m.calculation_surface ? 1 : 0, 0);
         set_tile_map(gt, tile, p0, p1, p2);
         const std::vector<double> areas = element_areas(tile, list, area);
         size_t k = 0;

@@ -18,7 +18,7 @@ namespace rb {
 struct GpuTri {
     glm::vec4 p[3];
     glm::ivec4 info;  // first element, element count, page, tile size
-    glm::ivec4 tile;  // tile origin x, y
+    glm::ivec4 tile;  // tile origin x, y; z: 1 on a calculation surface (core/scene.h)
     glm::vec4 texel_x, texel_y;  // world-space step of one texel along page x and y (affine map)
 };
 
@@ -49,7 +49,7 @@ struct ElementSet {
     // buffers (issue 10: memory); the GPU copy is the one the solve reads.
     std::vector<GpuElem> elems;
     std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
-    double total_area = 0.0;
+    double total_area = 0.0;              // calculation surfaces left out
 };
 
 // Global triangle order (by page) and the per-vertex corner stream for the raster pass:

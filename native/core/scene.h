@@ -39,6 +39,12 @@ struct Mesh {
     int normal_map_width = 0, normal_map_height = 0;
     std::vector<glm::vec3> normal_map;
     float normal_map_strength = 1.0f;
+    // A calculation surface (issue 15: a work plane at 0.75 m where a lighting designer reads
+    // lux): it receives light like any surface but is left out of every visibility map (it
+    // casts no shadow), its reflectance is 0 (it does not bounce), and it counts in no
+    // scene-wide sum (area, mean reflectance, the shots' energy check), so the rest of the
+    // bake is the same with it or without it. It cannot emit.
+    bool calculation_surface = false;
 
     size_t triangle_count() const { return triangles.size(); }
     bool has_albedo_texture() const { return !albedo.empty(); }

@@ -97,7 +97,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         for (const auto& m : scene.meshes) m_base_sizes.emplace_back(m.triangle_count(), m_settings.tile_size);
     double scene_area = 0.0;
     for (const auto& m : scene.meshes)
-        for (size_t t = 0; t < m.triangle_count(); ++t) scene_area += triangle_area(m, t);
+        for (size_t t = 0; t < m.triangle_count() && !m.calculation_surface; ++t) scene_area += triangle_area(m, t);
     for (const auto& m : scene.meshes) {
         m_levels.emplace_back(m.triangle_count(), 0);
         m_first_shot.emplace_back(m.triangle_count(), 0.0f);
@@ -221,6 +221,14 @@ void Engine::upload(const std::vector<glm::vec4>& residual, const std::vector<gl
 void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     const size_t t = m_set.tris.size();
     m_tris = upload_vector(m_set.tris, 0);
+    std::vector<bool> occludes(t, true);
+    m_calculation_surfaces = false;
+    for (size_t g = 0; g < t; ++g)
+        if (m_scene.meshes[size_t(m_set.tri_refs[g].mesh)].calculation_surface) {
+            occludes[g] = false;
+            m_calculation_surfaces = true;
+        }
+    m_occluders = occluder_runs(occludes);
     if (irradiance.empty()) {
         m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
         const glm::vec4 none(0.0f, 0.0f, 0.0f, 1.0f);
@@ -445,7 +453,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
                            : (shot && shot->coarse && !shot->full_map && m_reflected_visibility) ? *m_reflected_visibility
                                                                                : *m_visibility;
     m_last_pass = &pass;
-    pass.render(view, m_tris.id(), int(m_set.tris.size()));
+    pass.render(view, m_tris.id(), m_occluders);
     m_timers.begin(Phase::Gather);
     glUseProgram(m_gather.id());
     set_uniform(m_gather, "u_elem_count", int(m_elem_count));
@@ -751,6 +759,7 @@ void Engine::shot_scale(const ShooterElement& s, bool map_only) {
     const size_t groups = map_only ? (size_t(half) * size_t(half) + 255) / 256
                                    : partial_count(coarse ? m_coarse_count : m_elem_count);
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
@@ -769,6 +778,7 @@ void Engine::shot_scale(const ShooterElement& s, bool map_only) {
         set_uniform(sum, "u_elem_count", map_only ? 0 : int(m_elem_count));
     }
     set_uniform(sum, "u_vis_res", m_last_pass->resolution());  // the map of the shot just gathered
+    set_uniform(sum, "u_calculation_surfaces", m_calculation_surfaces ? 1 : 0);
     set_uniform(sum, "u_front", 1);
     glBindTextureUnit(1, m_last_pass->front_texture());
     glDispatchCompute(GLuint(groups), 1, 1);
@@ -825,7 +835,7 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views) {
         const int t = int(m_set.tris.size());
         std::vector<char> flag(t, 0);
         for (const auto& view : views) {
-            auto ratio = m_detector->visible_ratio(view, m_tris.id(), t);
+            auto ratio = m_detector->visible_ratio(view, m_tris.id(), t, m_occluders);
             for (int i = 0; i < t; ++i)
                 if (ratio[i] >= float(m_settings.subdivision_lower) && ratio[i] <= float(m_settings.subdivision_upper))
                     flag[i] = 1;

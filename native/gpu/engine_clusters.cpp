@@ -32,12 +32,13 @@ constexpr float k_cluster_near = 8.0f;
 void Engine::build_cluster_buffers() {
     m_clusters = {};
     if (m_use_clusters) {
-        std::vector<bool> emissive(m_set.tris.size(), false);
+        std::vector<bool> alone(m_set.tris.size(), false);
         for (size_t g = 0; g < m_set.tris.size(); ++g) {
             const TriangleRef r = m_set.tri_refs[g];
-            emissive[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]);
+            // Calculation surfaces never hold power: alone, they stay out of the clusters' areas.
+            alone[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]) || m_scene.meshes[r.mesh].calculation_surface;
         }
-        ClusterProbe probe = probe_clusters(m_set, build_clusters(m_set, emissive, m_settings.cluster_cells),
+        ClusterProbe probe = probe_clusters(m_set, build_clusters(m_set, alone, m_settings.cluster_cells),
                                             far_distance(), m_settings.cluster_splits);
         m_clusters = std::move(probe.clusters);
         m_cluster_capture = std::move(probe.capture);

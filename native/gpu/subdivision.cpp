@@ -23,7 +23,8 @@ ShadowBoundaryDetector::ShadowBoundaryDetector(int resolution)
 }
 
 std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& view, GLuint tri_buffer,
-                                                         int tri_count, int min_fragments) {
+                                                         int tri_count, const OccluderRuns& occluders,
+                                                         int min_fragments) {
     while (int(m_queries.size()) < 2 * tri_count) m_queries.push_back(make_query());
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
     glViewport(0, 0, m_resolution, m_resolution);
@@ -44,7 +45,7 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     glEnable(GL_DEPTH_TEST);
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
-    glDrawArrays(GL_PATCHES, 0, 3 * tri_count);
+    occluders.draw();
     // Step 3: LEQUAL, the visible fragments.
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_FALSE);

@@ -20,8 +20,10 @@ class ShadowBoundaryDetector {
 public:
     explicit ShadowBoundaryDetector(int resolution);
     // n_v / n_r per global triangle, -1 where the triangle covers fewer than `min_fragments`.
+    // Every triangle is measured; only `occluders` fill the depth (calculation surfaces
+    // receive shadows and cast none).
     std::vector<float> visible_ratio(const VisibilityView& view, GLuint tri_buffer, int tri_count,
-                                     int min_fragments = 4);
+                                     const OccluderRuns& occluders, int min_fragments = 4);
 
 private:
     int m_resolution;

@@ -14,6 +14,24 @@ glm::mat3 frame_from_normal(const glm::vec3& n) {
     return glm::transpose(glm::mat3(t, b, n));  // columns t,b,n -> rows
 }
 
+OccluderRuns occluder_runs(const std::vector<bool>& occludes) {
+    OccluderRuns r;
+    for (size_t t = 0; t < occludes.size(); ++t) {
+        if (!occludes[t]) continue;
+        if (!r.first.empty() && size_t(r.first.back() + r.count.back()) == 3 * t) r.count.back() += 3;
+        else {
+            r.first.push_back(GLint(3 * t));
+            r.count.push_back(3);
+        }
+    }
+    return r;
+}
+
+void OccluderRuns::draw() const {
+    if (first.size() == 1) glDrawArrays(GL_PATCHES, first[0], count[0]);
+    else if (!first.empty()) glMultiDrawArrays(GL_PATCHES, first.data(), count.data(), GLsizei(first.size()));
+}
+
 void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view, int resolution,
                              GLuint tri_buffer) {
     glUseProgram(program.id());
@@ -43,7 +61,7 @@ VisibilityPass::VisibilityPass(int resolution)
     check_gl("create visibility map");
 }
 
-void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int tri_count) {
+void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders) {
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
     glViewport(0, 0, m_resolution, m_resolution);
     glEnable(GL_DEPTH_TEST);
@@ -57,7 +75,7 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, int t
     const float zero[4] = {0, 0, 0, 0};
     glClearBufferfv(GL_COLOR, 0, zero);
     bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
-    glDrawArrays(GL_PATCHES, 0, tri_count * 3);
+    occluders.draw();
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);
     glDisable(GL_DEPTH_TEST);

@@ -2,6 +2,8 @@
 // stereographic hemisphere projection (or orthographic, for parallel light).
 #pragma once
 
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "gpu/gl_handles.h"
@@ -16,6 +18,17 @@ struct VisibilityView {
     glm::vec3 ortho_scale{1.0f};
 };
 
+// The triangles that occlude, as runs of the Tri buffer: all of them but the calculation
+// surfaces' (core/scene.h), which receive light and cast no shadow. A mesh's triangles are
+// contiguous within a page (atlas/elements.h), so a handful of runs; one draw call
+// (glMultiDrawArrays) either way.
+struct OccluderRuns {
+    std::vector<GLint> first;    // in vertices (3 per triangle)
+    std::vector<GLsizei> count;
+    void draw() const;           // GL_PATCHES, the visibility program bound
+};
+OccluderRuns occluder_runs(const std::vector<bool>& occludes);
+
 // Frame whose third row is n (any tangent): v -> (t·v, b·v, n·v).
 glm::mat3 frame_from_normal(const glm::vec3& n);
 
@@ -27,8 +40,8 @@ void bind_visibility_program(const Program& program, const VertexArray& vao, con
 class VisibilityPass {
 public:
     explicit VisibilityPass(int resolution);
-    // Renders all `tri_count` triangles of the Tri buffer (binding 0 layout of common.glsl).
-    void render(const VisibilityView& view, GLuint tri_buffer, int tri_count);
+    // Renders the occluding triangles of the Tri buffer (binding 0 layout of common.glsl).
+    void render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders);
     GLuint depth_texture() const { return m_depth.id(); }
     GLuint front_texture() const { return m_front.id(); }  // R8: 1 where a front face is nearest
     int resolution() const { return m_resolution; }

@@ -62,9 +62,10 @@ void read_corner_normals(Mesh& m, const py::handle& normals, size_t nv, size_t n
 int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles, const py::handle& reflectance,
              const py::handle& emission, const py::handle& normals, const std::string& name,
              const py::handle& texcoords, const py::handle& albedo_texture, const py::handle& tangents,
-             const py::handle& normal_map, float normal_map_strength, int tile_size) {
+             const py::handle& normal_map, float normal_map_strength, int tile_size, bool calculation_surface) {
     Mesh m;
     m.name = name;
+    m.calculation_surface = calculation_surface;
     if (tile_size != 0 && (tile_size < 4 || tile_size > 4096 || (tile_size & (tile_size - 1))))
         throw InputError("tile_size must be 0 (the Settings' tile) or a power of two in [4, 4096], got " +
                          std::to_string(tile_size));
@@ -81,6 +82,11 @@ int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles,
     check_range(m.reflectance, "reflectance", 0.0f, 1.0f, true);
     m.emission = emission.is_none() ? std::vector<glm::vec3>(nt, glm::vec3(0.0f)) : per_row_rgb(emission, "emission", nt);
     check_range(m.emission, "emission", 0.0f, float(k_max_light), false);
+    if (calculation_surface) {
+        for (const glm::vec3& e : m.emission)
+            if (e != glm::vec3(0.0f)) throw InputError("a calculation surface cannot emit: pass emission=None");
+        std::fill(m.reflectance.begin(), m.reflectance.end(), glm::vec3(0.0f));  // it does not bounce
+    }
     if (!normals.is_none()) read_corner_normals(m, normals, nv, nt);
     if (!texcoords.is_none()) m.corner_texcoords = as_vecs<glm::vec2>(as_float_array(texcoords, "texcoords", {long(nt), 3, 2}));
     if (!albedo_texture.is_none()) {
@@ -149,9 +155,11 @@ void bind_scene(py::module_& m) {
              py::arg("normals") = py::none(), py::arg("name") = "", py::arg("texcoords") = py::none(),
              py::arg("albedo_texture") = py::none(), py::arg("tangents") = py::none(),
              py::arg("normal_map") = py::none(), py::arg("normal_map_strength") = 1.0f,
-             py::arg("tile_size") = 0,
+             py::arg("tile_size") = 0, py::arg("calculation_surface") = false,
              "Adds a mesh; returns its id. Emission is Lambertian exitance (W/m²) from the front side. "
-             "tile_size: this mesh's tile edge (0 = the Settings')")
+             "tile_size: this mesh's tile edge (0 = the Settings'). calculation_surface: it receives "
+             "light (read its irradiance) but casts no shadow and does not bounce (reflectance "
+             "ignored), e.g. a work plane; it cannot emit")
         .def("add_point_light", [](Scene& s, const py::handle& pos, const py::handle& intensity, const std::string& name) {
             s.point_lights.push_back({name, as_vec3(pos, "position"), light_value(intensity, "intensity")});
             return int(s.point_lights.size()) - 1;

@@ -111,7 +111,9 @@ ReferenceScene::ReferenceScene(const Scene& scene, bool photometric)
     std::vector<BvhTriangle> occluders;
     for (size_t t = 0; t < m_triangles.size(); ++t) {
         const RefTriangle& tri = m_triangles[t];
-        if (tri.area > 0.0) occluders.push_back({tri.p[0], tri.p[1], tri.p[2], int(t)});
+        // A calculation surface (core/scene.h) receives light and casts no shadow.
+        if (tri.area > 0.0 && !m_scene->meshes[size_t(tri.mesh)].calculation_surface)
+            occluders.push_back({tri.p[0], tri.p[1], tri.p[2], int(t)});
     }
     m_bvh = Bvh(std::move(occluders));
 }
