@@ -1,4 +1,4 @@
-"""Object Properties ▸ RadBake: the two roles an object can have in a bake."""
+"""Object Properties ▸ RadBake: the roles an object can have in a bake."""
 import bpy
 
 
@@ -21,6 +21,9 @@ class RADBAKE_PT_object(bpy.types.Panel):
         # An object RadBake ignores cannot receive a lightmap either.
         row.active = props.light_transport
         row.prop(props, "bake_target")
+        row = col.row()
+        row.active = props.light_transport and props.bake_target  # measured only when baked
+        row.prop(props, "calculation_surface")
 
 
 CLASSES = (RADBAKE_PT_object,)

@@ -68,6 +68,14 @@ class RadBakeObjectSettings(bpy.types.PropertyGroup):
         name="Casts Shadows and Bounces Light", default=True,
         description="Take part in the light transport of every bake (off: RadBake ignores "
                     "the object entirely)")
+    # A lighting designer's third role (issue 15): a work plane where illuminance is read.
+    calculation_surface: BoolProperty(
+        name="Calculation Surface", default=False,
+        description="Measure illuminance here (a work plane, a task area): the object receives "
+                    "light but casts no shadow and bounces none (its material is ignored); its "
+                    "lightmap holds the irradiance it receives and the report and the CSV its "
+                    "lux. It must render to be baked: keep it out of the final image with "
+                    "Object > Visibility > Camera off")
 
 
 CLASSES = (RadBakeSettings, RadBakeLightSettings, RadBakeObjectSettings)

@@ -81,9 +81,17 @@ def _tangents_per_loop(me, uv_name, mat3, flip):
     return np.concatenate([t, s[:, None]], axis=1)
 
 
+def calculation_surface(ob):
+    props = getattr(ob, "radbake", None)
+    return bool(getattr(props, "calculation_surface", False)) if props is not None else False
+
+
 def _export_one(item, me, desc):
     """Returns whether the surface had triangles."""
     ob = item.ob
+    calc = calculation_surface(ob)
+    if calc and (item.instance or not item.target):
+        return False          # it only measures light: without its own bake it is nothing
     tri_loops, tri_verts, tri_polys, tri_mats = _loop_triangles(me)
     if len(tri_loops) == 0:
         return False
@@ -109,6 +117,16 @@ def _export_one(item, me, desc):
                            tri_part=np.zeros(len(tri_loops), dtype=np.int64),
                            tri_local=np.zeros(len(tri_loops), dtype=np.int64),
                            flipped=bool(flip))
+    if calc:
+        if rmap is None:
+            return False      # (the topology warning says why it is not baked)
+        desc.meshes.append(MeshDesc(name=f"{item.name}/calculation surface", positions=world,
+                                    triangles=tri_verts.astype(np.int32), reflectance=(0.0, 0.0, 0.0),
+                                    normals=normals[tri_loops], calculation_surface=True))
+        rmap.parts.append(len(desc.meshes) - 1)
+        rmap.tri_local[:] = np.arange(len(tri_loops))
+        desc.receivers.append(rmap)
+        return True
     slots = [s.material for s in item.ob_eval.material_slots]
     for part_no, slot in enumerate(np.unique(tri_mats)):
         sel = np.nonzero(tri_mats == slot)[0]

@@ -25,6 +25,7 @@ class MeshDesc:
     normal_map: Optional[np.ndarray] = None  # (H,W,3) in [0,1], OpenGL convention
     normal_map_strength: float = 1.0
     tile_size: int = 0                     # 0: the Settings' tile (see radbake_core add_mesh)
+    calculation_surface: bool = False      # receives light only (radbake_core add_mesh)
 
 
 @dataclass
@@ -118,6 +119,8 @@ def _add_mesh(scene, m):
             kwargs["normal_map_strength"] = float(m.normal_map_strength)
     if m.tile_size:
         kwargs["tile_size"] = int(m.tile_size)
+    if m.calculation_surface:
+        kwargs["calculation_surface"] = True
     return scene.add_mesh(m.positions, m.triangles, **kwargs)
 
 

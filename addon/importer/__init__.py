@@ -28,8 +28,10 @@ def import_results(desc, result, mids, chart_size, options):
                                 rmap.loop_count, chart_size)
             st = _illuminance(result, desc, mids, rmap)
             stats.append(st)
-            staged.write(ob.name, _sample(result, mids, rmap, lay),
-                         dict(metadata, **{"radbake:object": ob.name}, **_stats_metadata(st)))
+            extra = {"radbake:object": ob.name, **_stats_metadata(st)}
+            if st.calculation:
+                extra["radbake:quantity"] = "irradiance (calculation surface)"
+            staged.write(ob.name, _sample(result, desc, mids, rmap, lay), dict(metadata, **extra))
             loop_uvs[ob.name] = lay.loop_uv
             del lay                   # one object's texel lists at a time
         staged.commit()
@@ -61,7 +63,8 @@ def _illuminance(result, desc, mids, rmap):
         if len(tri):
             e = illuminance.lux(result.sample_irradiance(mids[mesh_index], tri, bary))
             parts.append((e, weight))
-    return illuminance.merge(rmap.object_name, parts)
+    calc = any(desc.meshes[i].calculation_surface for i in rmap.parts)
+    return illuminance.merge(rmap.object_name, parts, calculation=calc)
 
 
 def _stats_metadata(st):
@@ -120,8 +123,9 @@ def _metadata(result):
     return md
 
 
-def _sample(result, mids, rmap, lay):
-    """(H,W,4) image: radiosity W/m² at the surface point each chart texel shows."""
+def _sample(result, desc, mids, rmap, lay):
+    """(H,W,4) image: radiosity W/m² at the surface point each chart texel shows; on a
+    calculation surface (which reflects nothing) the irradiance it receives."""
     rgba = np.zeros((lay.height * lay.width, 4), dtype=np.float32)
     part_of = rmap.tri_part[lay.texel_tri]
     for part_no, mesh_index in enumerate(rmap.parts):
@@ -132,7 +136,8 @@ def _sample(result, mids, rmap, lay):
         bary = lay.texel_bary[sel]
         if rmap.flipped:
             bary = np.ascontiguousarray(bary[:, ::-1])
-        value = np.asarray(result.sample(mids[mesh_index], tri, bary))
+        read = result.sample_irradiance if desc.meshes[mesh_index].calculation_surface else result.sample
+        value = np.asarray(read(mids[mesh_index], tri, bary))
         rgba[lay.texel_index[sel], :3] = value
         rgba[lay.texel_index[sel], 3] = 1.0
     return rgba.reshape(lay.height, lay.width, 4)

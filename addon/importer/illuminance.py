@@ -23,7 +23,9 @@ SPACING_M = 0.1            # calculation points about every 10 cm
 MAX_POINTS = 200_000       # per object: coarser spacing beyond (a 2000 m² ground: 45 cm)
 MAX_SPLIT = 64             # a triangle's points: at most 64² sub-triangles
 CSV_NAME = "RadBake_illuminance.csv"
-CSV_FIELDS = ("object", "area_m2", "E_min_lx", "E_avg_lx", "E_max_lx", "U0", "points")
+CSV_FIELDS = ("object", "area_m2", "E_min_lx", "E_avg_lx", "E_max_lx", "U0", "points", "surface")
+# "surface": "object", or "calculation" for a calculation surface (a work plane that only
+# measures light); rows of tables written before the column read as "object".
 UNITS_NOTE = "lux = 683 lm/W x luminance of the irradiance (exact for photometric files; " \
              "Blender lamps in watts taken as 555 nm light)"
 
@@ -36,6 +38,7 @@ class SurfaceStats:
     e_avg: float
     e_max: float
     points: int
+    calculation: bool = False
 
     @property
     def u0(self):
@@ -44,7 +47,7 @@ class SurfaceStats:
     def row(self):
         return {"object": self.object, "area_m2": f"{self.area_m2:.4f}", "E_min_lx": f"{self.e_min:.4g}",
                 "E_avg_lx": f"{self.e_avg:.4g}", "E_max_lx": f"{self.e_max:.4g}", "U0": f"{self.u0:.3f}",
-                "points": str(self.points)}
+                "points": str(self.points), "surface": "calculation" if self.calculation else "object"}
 
 
 def lux(irradiance_rgb):
@@ -89,29 +92,31 @@ def surface_points(P, T, spacing=SPACING_M, max_points=MAX_POINTS):
     return np.concatenate(tris), np.concatenate(barys), np.concatenate(weights)
 
 
-def statistics(name, values, weights):
+def statistics(name, values, weights, calculation=False):
     """SurfaceStats of lux values at points of the given areas (m²)."""
     values, weights = np.asarray(values, dtype=np.float64), np.asarray(weights, dtype=np.float64)
     area = float(weights.sum())
     if len(values) == 0 or area <= 0.0:
-        return SurfaceStats(name, 0.0, 0.0, 0.0, 0.0, 0)
+        return SurfaceStats(name, 0.0, 0.0, 0.0, 0.0, 0, calculation)
     return SurfaceStats(name, area, float(values.min()), float(values @ weights / area), float(values.max()),
-                        len(values))
+                        len(values), calculation)
 
 
-def merge(name, parts):
+def merge(name, parts, calculation=False):
     """One object's statistics from its parts' (lux values, weights)."""
     if not parts:
-        return statistics(name, [], [])
-    return statistics(name, np.concatenate([v for v, _ in parts]), np.concatenate([w for _, w in parts]))
+        return statistics(name, [], [], calculation)
+    return statistics(name, np.concatenate([v for v, _ in parts]), np.concatenate([w for _, w in parts]),
+                      calculation)
 
 
 def report_lines(stats, csv_path=None, limit=8):
     """The report's lines: the largest surfaces first, the CSV named for the rest."""
     if not stats:
         return []
-    shown = sorted(stats, key=lambda s: -s.area_m2)[:limit]
-    parts = [f"{s.object} E_avg {s.e_avg:.0f} lx (min {s.e_min:.0f}, max {s.e_max:.0f}, U0 {s.u0:.2f}, "
+    # Calculation surfaces first: they are what a design is checked against.
+    shown = sorted(stats, key=lambda s: (not s.calculation, -s.area_m2))[:limit]
+    parts = [f"{s.object}{' (calculation surface)' if s.calculation else ''} E_avg {s.e_avg:.0f} lx (min {s.e_min:.0f}, max {s.e_max:.0f}, U0 {s.u0:.2f}, "
              f"{s.area_m2:.1f} m²)" for s in shown]
     more = len(stats) - len(shown)
     line = "illuminance: " + "; ".join(parts) + (f"; {more} more" if more > 0 else "")
@@ -143,7 +148,10 @@ def _old_rows(path):
         rows = read_csv(path)
     except (OSError, csv.Error, UnicodeDecodeError):
         return []           # unreadable or not ours: rewritten from this bake
-    return [r for r in rows if set(CSV_FIELDS) <= set(r)]
+    rows = [r for r in rows if set(CSV_FIELDS[:-1]) <= set(r)]
+    for r in rows:
+        r["surface"] = r.get("surface") or "object"
+    return rows
 
 
 def update_csv(path, stats, keep=lambda name: True):

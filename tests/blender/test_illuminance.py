@@ -122,6 +122,58 @@ def test_report_lists_lux_and_clear_removes_the_table():
     expect(not os.path.exists(path), "table left after Clear")
 
 
+def _lightmap(rb, name):
+    img = next(i for i in bpy.data.images if i.get("radbake_object") == name)
+    return rb.read_exr(bpy.path.abspath(img.filepath))
+
+
+def test_calculation_surface_measures_without_shading():
+    """A 1 x 1 m desk plane 0.75 m over the white plane, under its lamp, marked as a
+    calculation surface: the plane's lightmap is the same texel for texel as with no desk
+    (a desk that shadowed would darken ~1/16 of it), and the desk's row in the CSV is marked
+    "calculation" with the closed form's lux at its points (h = 1.25 m); its lightmap holds
+    the irradiance it receives, its header says so."""
+    _scene()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=5, y_subdivisions=5, size=1.0, location=(0.3, -0.2, 0.75))
+    desk = bpy.context.active_object
+    desk.name = "desk"
+    desk.radbake.calculation_surface = True
+    desk.radbake.bake_target = False          # first bake: as if there were no desk
+    rb = radbake.core_loader.load()
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake without the desk")
+    before, _ = _lightmap(rb, "white")
+    before = np.array(before, copy=True)
+    expect(not any(i.get("radbake_object") == "desk" for i in bpy.data.images), "desk baked while not a target")
+    desk.radbake.bake_target = True
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake with the desk")
+    after, _ = _lightmap(rb, "white")
+    lit = before[..., 3] > 0
+    rel = np.abs(after[..., :3][lit] / np.maximum(before[..., :3][lit], 1e-9) - 1.0)
+    print(f"CALC white plane with / without the desk: largest change {rel.max():.2e}")
+    expect(after.shape == before.shape and rel.max() < 1e-3, f"the desk changed the plane by {rel.max()}")
+    path = os.path.join(output_paths.folder(bpy.data.filepath), illuminance.CSV_NAME)
+    rows = {r["object"]: r for r in illuminance.read_csv(path)}
+    expect(rows["desk"]["surface"] == "calculation" and rows["white"]["surface"] == "object", str(rows))
+    mesh = desk.data
+    mesh.calc_loop_triangles()
+    P = np.array([desk.matrix_world @ v.co for v in mesh.vertices])
+    T = np.array([t.vertices for t in mesh.loop_triangles])
+    tri, bary, w = illuminance.surface_points(P, T)
+    a, b, c = P[T[tri, 0]], P[T[tri, 1]], P[T[tri, 2]]
+    x = a + bary[:, :1] * (b - a) + bary[:, 1:] * (c - a)
+    h = HEIGHT - 0.75
+    d2 = ((x - np.array([0.0, 0.0, HEIGHT])) ** 2).sum(axis=1)
+    e = illuminance.LUMENS_PER_WATT * POWER / (4 * math.pi) * h / d2 ** 1.5
+    got, want = float(rows["desk"]["E_avg_lx"]), float(e @ w / w.sum())
+    print(f"CALC desk E_avg {got:.1f} lx, closed form {want:.1f}")
+    expect(abs(got / want - 1.0) < 0.01, f"desk E_avg {got} vs {want}")
+    pixels, meta = _lightmap(rb, "desk")
+    expect(meta["radbake:quantity"] == "irradiance (calculation surface)", meta["radbake:quantity"])
+    texels = np.asarray(pixels)[np.asarray(pixels)[..., 3] > 0][:, :3]
+    lux = illuminance.lux(texels)
+    expect(abs(lux.mean() / want - 1.0) < 0.05 and lux.min() > 0.8 * e.min(), f"desk lightmap {lux.min()}..{lux.max()} lx")
+
+
 def test_cli_lux_view_shows_the_band_of_the_closed_form():
     """`--lux-render`: the camera's view in false colour with its legend. Looking straight
     down at the white plane's centre, the centre pixel shows the band of E = I / h²

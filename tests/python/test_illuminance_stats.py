@@ -70,6 +70,25 @@ def test_csv_keeps_other_objects_rows_and_clear_drops_them(tmp_path):
     assert [r["object"] for r in il.read_csv(path)] == ["b"]
 
 
+def test_calculation_surfaces_lead_the_report_and_are_marked_in_the_csv(tmp_path):
+    """A work plane (calculation surface) is listed first and marked, in the report and in
+    the CSV's "surface" column; a table written before that column keeps its rows, read as
+    objects."""
+    path = str(tmp_path / il.CSV_NAME)
+    with open(path, "w", newline="") as f:                       # the earlier format
+        f.write("object,area_m2,E_min_lx,E_avg_lx,E_max_lx,U0,points\nold,1.0,1,2,3,0.5,10\n")
+    floor = il.statistics("floor", [100.0, 300.0], [10.0, 10.0])
+    plane = il.statistics("desk plane", [400.0, 600.0], [0.5, 0.5], calculation=True)
+    il.update_csv(path, [floor, plane])
+    rows = {r["object"]: r for r in il.read_csv(path)}
+    assert {k: r["surface"] for k, r in rows.items()} == {"floor": "object", "desk plane": "calculation",
+                                                         "old": "object"}
+    assert float(rows["desk plane"]["E_avg_lx"]) == 500.0 and float(rows["desk plane"]["U0"]) == 0.8
+    line = il.report_lines([floor, plane])[0]
+    assert line.startswith("illuminance: desk plane (calculation surface) E_avg 500 lx (min 400, max 600, "
+                           "U0 0.80, 1.0 m²); floor E_avg 200 lx"), line
+
+
 def test_illuminance_of_a_core_bake_at_the_points():
     """radbake_core's irradiance sampled at the calculation points is the point lamp's
     I cos θ / d² (the numbers the add-on writes)."""
