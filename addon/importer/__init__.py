@@ -20,14 +20,16 @@ def import_results(desc, result, mids, chart_size, options):
     warnings = []
     targets = _targets(desc, warnings)
     staged = images.StagedFiles(core_loader.load(), bpy.data.filepath, options)
-    loop_uvs, stats = {}, []
+    loop_uvs, stats, points = {}, [], {}
     try:
         metadata = _metadata(result)
         for ob, rmap in targets:
             lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
                                 rmap.loop_count, chart_size)
-            st = _illuminance(result, desc, mids, rmap)
+            st, pts = _illuminance(result, desc, mids, rmap)
             stats.append(st)
+            if pts is not None:
+                points[ob.name] = pts
             extra = {"radbake:object": ob.name, **_stats_metadata(st)}
             if st.calculation:
                 extra["radbake:quantity"] = "irradiance (calculation surface)"
@@ -45,6 +47,11 @@ def import_results(desc, result, mids, chart_size, options):
         except OSError as e:
             warnings.append(f"illuminance table not written: {e}")
             csv_path = None
+        for name, (xyz, e, w) in points.items():
+            try:
+                illuminance.write_points(os.path.join(staged.dir, output_paths.points_file_name(name)), xyz, e, w)
+            except OSError as err:
+                warnings.append(f"{name}: point readout not written: {err}")
     try:
         written, orphans = _apply(targets, loop_uvs, staged, options, warnings)
     finally:
@@ -55,16 +62,23 @@ def import_results(desc, result, mids, chart_size, options):
 
 
 def _illuminance(result, desc, mids, rmap):
-    """Lux over the object's surface at stratified points (importer/illuminance.py)."""
-    parts = []
+    """Lux over the object's surface at stratified points (importer/illuminance.py), and
+    for a calculation surface the points themselves: (world xyz, lux, area), else None."""
+    parts, xyz = [], []
+    calc = any(desc.meshes[i].calculation_surface for i in rmap.parts)
     for mesh_index in rmap.parts:
         m = desc.meshes[mesh_index]
         tri, bary, weight = illuminance.surface_points(m.positions, m.triangles)
         if len(tri):
             e = illuminance.lux(result.sample_irradiance(mids[mesh_index], tri, bary))
             parts.append((e, weight))
-    calc = any(desc.meshes[i].calculation_surface for i in rmap.parts)
-    return illuminance.merge(rmap.object_name, parts, calculation=calc)
+            if calc:
+                xyz.append(illuminance.point_positions(m.positions, m.triangles, tri, bary))
+    st = illuminance.merge(rmap.object_name, parts, calculation=calc)
+    if not (calc and parts):
+        return st, None
+    return st, (np.concatenate(xyz), np.concatenate([e for e, _ in parts]),
+                np.concatenate([w for _, w in parts]))
 
 
 def _stats_metadata(st):
@@ -184,7 +198,15 @@ def _clear_illuminance(blend, wanted):
     """The illuminance table goes with the bake: all of it, or the cleared objects' rows."""
     if not blend:
         return
-    path = os.path.join(output_paths.folder(blend), illuminance.CSV_NAME)
+    folder = output_paths.folder(blend)
+    if os.path.isdir(folder):   # calculation surfaces' point readouts (only our own names)
+        mine = None if wanted is None else {output_paths.points_file_name(n) for n in wanted}
+        for name in os.listdir(folder):
+            path = os.path.join(folder, name)
+            if (output_paths.POINTS_RE.match(name) and (mine is None or name in mine)
+                    and os.path.isfile(path) and not os.path.islink(path)):
+                os.remove(path)
+    path = os.path.join(folder, illuminance.CSV_NAME)
     if os.path.islink(path) or not os.path.isfile(path):
         return
     if wanted is None:

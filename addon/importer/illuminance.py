@@ -80,7 +80,8 @@ def surface_points(P, T, spacing=SPACING_M, max_points=MAX_POINTS):
     if total <= 0.0:
         return np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0)
     spacing = max(spacing, math.sqrt(total / max_points))
-    k = np.clip(np.ceil(np.sqrt(2.0 * areas) / spacing), 1, MAX_SPLIT).astype(int)
+    # (less a hair: a 0.2 m grid at 0.1 m spacing must not split 2 or 3 ways on rounding)
+    k = np.clip(np.ceil(np.sqrt(2.0 * areas) / spacing - 1e-6), 1, MAX_SPLIT).astype(int)
     k[areas <= 0.0] = 0
     tris, barys, weights = [], [], []
     for kk in np.unique(k[k > 0]):
@@ -110,6 +111,33 @@ def merge(name, parts, calculation=False):
                       calculation)
 
 
+def point_positions(P, T, tri, bary):
+    """(N,3) world positions of calculation points (tri, barycentrics u, v)."""
+    P, T = np.asarray(P, dtype=np.float64), np.asarray(T)
+    a, b, c = P[T[tri, 0]], P[T[tri, 1]], P[T[tri, 2]]
+    return a + bary[:, :1] * (b - a) + bary[:, 1:2] * (c - a)
+
+
+POINT_FIELDS = ("x_m", "y_m", "z_m", "E_lx", "area_m2")
+
+
+def write_points(path, xyz, values, weights):
+    """A calculation surface's readout: every calculation point (world metres), its lux and
+    the area it stands for, so a designer can check a spec at any point of a work plane.
+    Atomic, like the table."""
+    tmp = f"{path}.tmp-{os.getpid()}"
+    try:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(POINT_FIELDS)
+            for (x, y, z), e, a in zip(np.asarray(xyz), np.asarray(values), np.asarray(weights)):
+                w.writerow((f"{x:.4f}", f"{y:.4f}", f"{z:.4f}", f"{e:.5g}", f"{a:.5g}"))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
 def report_lines(stats, csv_path=None, limit=8):
     """The report's lines: the largest surfaces first, the CSV named for the rest."""
     if not stats:
@@ -121,7 +149,11 @@ def report_lines(stats, csv_path=None, limit=8):
     more = len(stats) - len(shown)
     line = "illuminance: " + "; ".join(parts) + (f"; {more} more" if more > 0 else "")
     where = f" (all in {csv_path})" if csv_path else ""
-    return [line + where, "illuminance units: " + UNITS_NOTE]
+    out = [line + where]
+    if csv_path and any(s.calculation for s in stats):
+        out.append("calculation points (x, y, z in m, lux, area): RadBake_points_<object>_*.csv "
+                   f"in {os.path.dirname(csv_path)}")
+    return out + ["illuminance units: " + UNITS_NOTE]
 
 
 def _write_rows(path, rows):

@@ -39,6 +39,15 @@ def file_name(object_name):
     return f"RadBake_{_safe(object_name)[:80]}_{digest}.exr"
 
 
+def points_file_name(object_name):
+    """A calculation surface's point readout (importer/illuminance.py write_points)."""
+    digest = hashlib.sha1(object_name.encode("utf-8")).hexdigest()[:8]
+    return f"RadBake_points_{_safe(object_name)[:80]}_{digest}.csv"
+
+
+POINTS_RE = re.compile(r"^RadBake_points_[A-Za-z0-9._-]*_[0-9a-f]{8}\.csv$")
+
+
 def relative_folder(blend_path):
     """'//radbake/<stem>' — Blender's notation for 'relative to the .blend'."""
     return f"//{ROOT}/{blend_stem(blend_path)}"

@@ -167,6 +167,18 @@ def test_calculation_surface_measures_without_shading():
     got, want = float(rows["desk"]["E_avg_lx"]), float(e @ w / w.sum())
     print(f"CALC desk E_avg {got:.1f} lx, closed form {want:.1f}")
     expect(abs(got / want - 1.0) < 0.01, f"desk E_avg {got} vs {want}")
+    # The point readout: every calculation point with its lux, as the statistics saw them.
+    pts_path = os.path.join(output_paths.folder(bpy.data.filepath), output_paths.points_file_name("desk"))
+    pts = np.loadtxt(pts_path, delimiter=",", skiprows=1)
+    expect(pts.shape == (len(x), 5), f"points {pts.shape}, {len(x)} wanted")
+    expect(np.abs(pts[:, :3] - x).max() < 1e-3, f"points off by {np.abs(pts[:, :3] - x).max()}")
+    err = np.abs(pts[:, 3] / e - 1.0)
+    print(f"CALC desk points: {len(pts)}, |E / closed form - 1| max {err.max():.4f}")
+    expect(err.max() < 0.01 and abs(pts[:, 4].sum() - 1.0) < 1e-3, f"point lux off by {err.max()}")
+    importer_mod = sys.modules["radbake.importer"]
+    importer_mod.clear_results(["desk"])
+    expect(not os.path.exists(pts_path), "point readout left after Clear")
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake with the desk again")
     pixels, meta = _lightmap(rb, "desk")
     expect(meta["radbake:quantity"] == "irradiance (calculation surface)", meta["radbake:quantity"])
     texels = np.asarray(pixels)[np.asarray(pixels)[..., 3] > 0][:, :3]
