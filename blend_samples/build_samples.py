@@ -179,6 +179,17 @@ def museum():
                                matrix=geo.matrix((-2.2, 0, 1.35), (1, 1, 1.4)))
     bm_object("statue", bm, material("statue marble", (0.85, 0.85, 0.82)),
               outside=(-2.2, 0, 1.35), smooth=True)
+    # The wall's task area, where a lighting designer checks the wash (issue 15): a calculation
+    # surface 5 cm in front of the -X wall, 4 x 2.5 m; it measures the light and changes none,
+    # and the camera does not see it.
+    ny, nz = 8, 5
+    verts = [(-3.95, -2.0 + 4.0 * i / ny, 0.5 + 2.5 * j / nz) for j in range(nz + 1) for i in range(ny + 1)]
+    faces = [[j * (ny + 1) + i, j * (ny + 1) + i + 1, (j + 1) * (ny + 1) + i + 1, (j + 1) * (ny + 1) + i]
+             for j in range(nz) for i in range(ny)]
+    task = mesh_object("wall task area", verts, faces, [material("task area", (0.5, 0.5, 0.5))],
+                       inside=(0, 0, 2))
+    task.radbake.calculation_surface = True
+    task.visible_camera = False
     # Nadir down, C0 (the beam side) towards the -X wall: turn the lamp 180° about Z.
     ww = light("wall washer", 'POINT', (-3.2, 0, 3.7), rotation=(0, 0, math.pi), energy=0.0)
     ww.data.radbake.photometry_file = "//museum_wallwasher.ldt"
