@@ -34,7 +34,11 @@ class BakeJob:
             preview=bool(getattr(settings, "preview", True)),
             pack=bool(getattr(settings, "pack_lightmaps", False)),
             half=getattr(settings, "exr_depth", "32") == "16",
-            codec=str(getattr(settings, "exr_codec", "ZIP")).lower())
+            codec=str(getattr(settings, "exr_codec", "ZIP")).lower(),
+            lux=bool(getattr(settings, "lux_view", True)),
+            lux_steps=str(getattr(settings, "lux_steps", importer.OutputOptions.lux_steps)),
+            lux_scale=str(getattr(settings, "lux_scale", "STEPPED")),
+            preview_view=str(getattr(settings, "preview_view", "LIT")))
 
     def start(self):
         self.solver.start()

@@ -135,3 +135,35 @@ def with_legend(picture, steps=DEFAULT_STEPS, scale="stepped"):
         picture = np.concatenate([picture, pad])
     return np.concatenate([picture, lg], axis=1)
 
+
+
+# The viewport's lux view (importer/lux_preview.py) maps lux to a colour with shader nodes:
+# f = E / (E + c) (two Math nodes, monotone, bounded), then a Color Ramp whose stops sit at
+# f of each step: constant interpolation gives exactly the stepped bands above whatever the
+# steps; the log scale samples log_colours at RAMP_LOG_STOPS lux values, linearly between.
+RAMP_LOG_STOPS = 31       # a Color Ramp holds at most 32 stops
+
+
+def ramp_constant(steps):
+    """c of f = E / (E + c): the middle of the positive steps, so the bands spread over f."""
+    positive = [s for s in steps if s > 0]
+    return float(np.sqrt(positive[0] * positive[-1])) if positive else 1.0
+
+
+def ramp_factor(lux, c):
+    lux = np.maximum(np.asarray(lux, dtype=np.float64), 0.0)
+    return lux / (lux + c)
+
+
+def ramp_stops(steps, scale="stepped"):
+    """(c, [(position, sRGB uint8 colour)], interpolation) of the lux view's Color Ramp."""
+    c = ramp_constant(steps)
+    if scale == "stepped":
+        pos = ramp_factor(steps, c)
+        pos[0] = 0.0                       # below the first step: the first band (bands())
+        return c, list(zip(pos.tolist(), palette(steps).tolist())), "CONSTANT"
+    lo = next(s for s in steps if s > 0)
+    lux = np.geomspace(lo, steps[-1], RAMP_LOG_STOPS)
+    stops = [(0.0, log_colours(np.array([0.0]), steps)[0].tolist())]
+    stops += list(zip(ramp_factor(lux, c).tolist(), log_colours(lux, steps).tolist()))
+    return c, stops, "LINEAR"

@@ -31,6 +31,7 @@ class RADBAKE_PT_render(bpy.types.Panel):
         if s.selection == 'COLLECTION':
             layout.prop(s, "collection")
         layout.prop(s, "preview")
+        _draw_lux(layout, s)
         col = layout.column(align=True)
         col.prop(s, "pack_lightmaps")
         row = col.row(align=True)
@@ -67,6 +68,27 @@ class RADBAKE_PT_light(bpy.types.Panel):
 def _folder_text():
     from .importer import output_paths
     return output_paths.relative_folder(bpy.data.filepath) + "/"
+
+
+def _draw_lux(layout, s):
+    col = layout.column(align=True)
+    col.active = s.preview
+    col.prop(s, "lux_view")
+    if not s.lux_view:
+        return
+    col.row(align=True).prop(s, "preview_view", expand=True)
+    col.prop(s, "lux_steps", text="")
+    col.prop(s, "lux_scale", text="")
+    from . import lux_view
+    try:
+        lux_view.parse_steps(s.lux_steps)
+    except ValueError as e:
+        box = layout.box()
+        box.alert = True
+        for chunk in _wrap(str(e), 60):
+            box.label(text=chunk)
+    if s.preview_view == 'LUX':
+        col.label(text="Legend: image 'RadBake lux legend' (Image Editor)")
 
 
 def _draw_missing(layout):

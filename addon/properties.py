@@ -6,6 +6,12 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, P
 from . import presets
 
 
+def _recolour(settings, context):
+    """The lux view's colours follow the steps, the scale and Lit / Lux at once."""
+    from .importer import lux_preview
+    lux_preview.refresh(settings)
+
+
 class RadBakeSettings(bpy.types.PropertyGroup):
     preset: EnumProperty(
         name="Quality", default=presets.DEFAULT,
@@ -35,6 +41,21 @@ class RadBakeSettings(bpy.types.PropertyGroup):
     collection: PointerProperty(name="Collection", type=bpy.types.Collection)
     preview: BoolProperty(name="Preview in Materials", default=True,
                           description="Add nodes that show the bake in the objects' materials")
+    lux_view: BoolProperty(
+        name="Lux View", default=True,
+        description="Also keep each object's illuminance (a float image packed in the .blend, "
+                    "the lightmap's size) so the preview can show lux in false colour")
+    preview_view: EnumProperty(
+        name="Preview Shows", default='LIT', update=_recolour,
+        items=[('LIT', "Lit", "The lightmap: the scene as the bake lights it"),
+               ('LUX', "Lux", "Illuminance in false colour, on the steps below")])
+    lux_steps: StringProperty(
+        name="Lux Steps", default="0,50,100,200,300,500,750,1000,2000", update=_recolour,
+        description="Band edges in lux, increasing (up to 9); the last band is open above")
+    lux_scale: EnumProperty(
+        name="Lux Scale", default='STEPPED', update=_recolour,
+        items=[('STEPPED', "Stepped", "One colour per band, as lighting reports draw it"),
+               ('LOG', "Logarithmic", "A continuous ramp over log lux")])
     pack_lightmaps: BoolProperty(
         name="Pack Lightmaps", default=False,
         description="Store the lightmap EXRs inside the .blend (it can then be moved alone); "

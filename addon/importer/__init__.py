@@ -10,7 +10,7 @@ import bpy
 import numpy as np
 
 from .. import core_loader
-from . import charts, illuminance, images, names, output_paths, preview, uvs
+from . import charts, illuminance, images, lux_preview, names, output_paths, preview, uvs
 from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
 
@@ -20,7 +20,7 @@ def import_results(desc, result, mids, chart_size, options):
     warnings = []
     targets = _targets(desc, warnings)
     staged = images.StagedFiles(core_loader.load(), bpy.data.filepath, options)
-    loop_uvs, stats, points = {}, [], {}
+    loop_uvs, stats, points, lux_maps = {}, [], {}, {}
     try:
         metadata = _metadata(result)
         for ob, rmap in targets:
@@ -33,7 +33,11 @@ def import_results(desc, result, mids, chart_size, options):
             extra = {"radbake:object": ob.name, **_stats_metadata(st)}
             if st.calculation:
                 extra["radbake:quantity"] = "irradiance (calculation surface)"
-            staged.write(ob.name, _sample(result, desc, mids, rmap, lay), dict(metadata, **extra))
+            rgba, lux = _sample(result, desc, mids, rmap, lay, options.lux and options.preview)
+            staged.write(ob.name, rgba, dict(metadata, **extra))
+            del rgba
+            if lux is not None:
+                lux_maps[ob.name] = lux
             loop_uvs[ob.name] = lay.loop_uv
             del lay                   # one object's texel lists at a time
         staged.commit()
@@ -53,7 +57,7 @@ def import_results(desc, result, mids, chart_size, options):
             except OSError as err:
                 warnings.append(f"{name}: point readout not written: {err}")
     try:
-        written, orphans = _apply(targets, loop_uvs, staged, options, warnings)
+        written, orphans = _apply(targets, loop_uvs, lux_maps, staged, options, warnings)
     finally:
         staged.cleanup()
     for path in orphans:              # files of an earlier bake that now packs
@@ -101,22 +105,26 @@ def _targets(desc, warnings):
     return out
 
 
-def _apply(targets, loop_uvs, staged, options, warnings):
+def _apply(targets, loop_uvs, lux_maps, staged, options, warnings):
     written, orphans, owners = [], [], {}
     for ob, _ in targets:
         uvs.write_uv_layer(ob.data, loop_uvs[ob.name])
         img, orphan = images.load_image(ob.name, staged)
         if orphan:
             orphans.append(orphan)
+        lux = lux_maps.pop(ob.name, None)
+        lux_img = lux_preview.store_image(ob.name, *lux) if lux is not None else None
         if options.preview:
             for slot in ob.material_slots:
                 if slot.material is None:
                     continue
                 users = owners.setdefault(slot.material.name, [])
                 users.append(ob.name)
-                if len(users) == 1:
-                    preview.add_preview(slot.material, img)
+                if len(users) == 1 and preview.add_preview(slot.material, img) and lux_img is not None:
+                    lux_preview.add_nodes(slot.material, lux_img, options)
         written.append(ob.name)
+    if options.preview and options.lux:
+        lux_preview.legend_image(options)
     for mat, users in owners.items():
         if len(users) > 1:   # one image node per material: it can show one object's bake
             warnings.append(f"material {mat} is shared by {', '.join(users)}: its preview "
@@ -137,10 +145,12 @@ def _metadata(result):
     return md
 
 
-def _sample(result, desc, mids, rmap, lay):
+def _sample(result, desc, mids, rmap, lay, with_lux=False):
     """(H,W,4) image: radiosity W/m² at the surface point each chart texel shows; on a
-    calculation surface (which reflects nothing) the irradiance it receives."""
+    calculation surface (which reflects nothing) the irradiance it receives. With with_lux
+    also ((H,W) lux, (H,W) coverage) at the same texels for the lux view, else None."""
     rgba = np.zeros((lay.height * lay.width, 4), dtype=np.float32)
+    lux = np.zeros(lay.height * lay.width, dtype=np.float32) if with_lux else None
     part_of = rmap.tri_part[lay.texel_tri]
     for part_no, mesh_index in enumerate(rmap.parts):
         sel = np.nonzero(part_of == part_no)[0]
@@ -154,7 +164,14 @@ def _sample(result, desc, mids, rmap, lay):
         value = np.asarray(read(mids[mesh_index], tri, bary))
         rgba[lay.texel_index[sel], :3] = value
         rgba[lay.texel_index[sel], 3] = 1.0
-    return rgba.reshape(lay.height, lay.width, 4)
+        if with_lux:
+            irr = value if desc.meshes[mesh_index].calculation_surface else \
+                result.sample_irradiance(mids[mesh_index], tri, bary)
+            lux[lay.texel_index[sel]] = illuminance.lux(irr)
+    rgba = rgba.reshape(lay.height, lay.width, 4)
+    if not with_lux:
+        return rgba, None
+    return rgba, (lux.reshape(lay.height, lay.width), rgba[..., 3].copy())
 
 
 def clear_results(object_names=None):
@@ -189,6 +206,7 @@ def clear_results(object_names=None):
             counts["files"] += 1
         bpy.data.images.remove(img)
         counts["images"] += 1
+    counts["images"] += lux_preview.remove_images(wanted)
     _clear_illuminance(blend, wanted)
     _remove_empty_folder(blend)
     return counts

@@ -25,6 +25,10 @@ class OutputOptions:
     pack: bool = False           # store the EXRs inside the .blend (always when unsaved)
     half: bool = False           # 16-bit float EXR
     codec: str = "zip"           # "zip" or "piz" (both lossless)
+    lux: bool = True             # keep each object's lux image for the preview's lux view
+    lux_steps: str = "0,50,100,200,300,500,750,1000,2000"   # its colours (lux_preview.py)
+    lux_scale: str = "STEPPED"
+    preview_view: str = "LIT"    # what the preview shows first: "LIT" or "LUX"
 
 
 class StagedFiles:

@@ -7,6 +7,7 @@ IMAGE_FILE_MARKER = "radbake_file"    # '//radbake/<blend>/<file>' we wrote for 
 NODE_PREFIX = "RadBake "              # every node we add to a material is named so
 FRAME_LABEL = "RadBake preview (Clear Bake removes it)"
 PREV_OUTPUT_KEY = "radbake_previous_output"  # material property: output active before preview
+LUX_NODES = ("LuxImage", "LuxAdd", "LuxDivide", "LuxRamp")  # lux_preview.py's, after NODE_PREFIX
 
 
 def image_name(object_name):

@@ -9,7 +9,7 @@ import math
 
 from . import names
 
-_NODES = ("Frame", "UV", "Image", "Emission", "Output")
+_NODES = ("Frame", "UV", "Image", "Emission", "Output") + names.LUX_NODES
 
 
 def _node(tree, key, bl_idname):

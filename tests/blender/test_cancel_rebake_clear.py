@@ -51,7 +51,8 @@ def test_rebake_replaces_and_clear_removes():
     expect(bpy.ops.radbake.bake() == {'FINISHED'}, "first bake")
     first = harness.snapshot()
     ours = [i for i in bpy.data.images if i.get("radbake_object")]
-    expect(len(ours) == 3, f"one image per object, got {len(ours)}")
+    expect(sorted(i["radbake_object"] for i in ours) == ["gallery", "plinth", "statue", "wall task area"],
+           f"one image per object, got {[i.name for i in ours]}")
     floor_uv = [l.name for l in bpy.data.objects["gallery"].data.uv_layers]
     expect(floor_uv.count("RadBake") == 1 and "MyUV" in floor_uv, str(floor_uv))
     expect(bpy.data.objects["gallery"].data.uv_layers.active.name != "RadBake", "active UV kept")

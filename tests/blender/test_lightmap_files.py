@@ -86,7 +86,7 @@ def test_exr_holds_the_solvers_linear_values():
     rmap = job.desc.receivers[0]
     lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops, rmap.loop_count,
                         job.chart_size)
-    want = importer._sample(result, job.mids, rmap, lay)
+    want, _ = importer._sample(result, job.desc, job.mids, rmap, lay)
     img = _image("floor")
     path = bpy.path.abspath(img.filepath)
     expect(img.filepath.startswith("//radbake/scene/RadBake_floor_"), img.filepath)
