@@ -16,7 +16,9 @@ struct Elem {        // 48 bytes: on llvmpipe every byte per element is host mem
     uint texel;     // page texel x | y << 16 (elem_texel)
 };
 
-ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0xffffu), int(el.texel >> 16)); }
+ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0x7fffu), int(el.texel >> 16)); }
+// A calculation surface's element (core/scene.h, atlas/elements.h k_calculation_bit).
+bool elem_calculation(Elem el) { return (el.texel & 0x8000u) != 0u; }
 
 struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area

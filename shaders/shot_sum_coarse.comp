@@ -3,7 +3,6 @@
 // coarse receivers (F_c times the block's area) and from the near list's fine elements, so
 // that the pass reads a fraction of the elements; the map's coverage as in shot_sum.comp.
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 9) writeonly buffer Partials { vec4 partials[]; };
@@ -13,12 +12,9 @@ layout(std430, binding = 21) readonly buffer Coarse { Elem coarse[]; };
 uniform int u_coarse_count;
 uniform int u_vis_res;
 // Calculation surfaces (core/scene.h) take light but are not in the map: left out of Σ F A,
-// or a work plane would dim every other receiver of the shot.
-uniform bool u_calculation_surfaces;
-float taken(Elem el, float ff) {
-    if (u_calculation_surfaces && tris[int(el.normal.w)].tile.z != 0) return 0.0;
-    return ff * el.pos_area.w;
-}
+// or a work plane would dim every other receiver of the shot. (Their elements carry the flag:
+// a per-triangle lookup here cost the normalise phase 9%.)
+float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.pos_area.w; }
 uniform sampler2D u_front;
 shared vec4 s_sum[256];
 void main() {

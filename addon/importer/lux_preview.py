@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import lux_view
 from ..export.texture_math import srgb_to_linear
-from . import names
+from . import names, preview
 
 LUX_MARKER = "radbake_lux_object"     # custom property on our lux images: the object's name
 LUX_PREFIX = "RadBake lux "
@@ -63,28 +63,19 @@ def remove_images(object_names=None):
     return n
 
 
-def _node(tree, key, bl_idname):
-    name = names.NODE_PREFIX + key
-    node = tree.nodes.get(name)
-    if node is None:
-        node = tree.nodes.new(bl_idname)
-        node.name = name
-    return node
-
-
 def add_nodes(mat, image, settings):
     """The lux branch beside the preview's nodes (importer/preview.py made them first)."""
     tree = mat.node_tree
     frame = tree.nodes.get(names.NODE_PREFIX + "Frame")
     uv = tree.nodes.get(names.NODE_PREFIX + "UV")
-    tex = _node(tree, "LuxImage", "ShaderNodeTexImage")
+    tex = preview.node(tree, "LuxImage", "ShaderNodeTexImage")
     tex.image = image
     tex.interpolation = 'Closest'       # bands stay crisp; no blend with the empty gutter
-    add = _node(tree, "LuxAdd", "ShaderNodeMath")
+    add = preview.node(tree, "LuxAdd", "ShaderNodeMath")
     add.operation = 'ADD'
-    div = _node(tree, "LuxDivide", "ShaderNodeMath")
+    div = preview.node(tree, "LuxDivide", "ShaderNodeMath")
     div.operation = 'DIVIDE'
-    ramp = _node(tree, "LuxRamp", "ShaderNodeValToRGB")
+    ramp = preview.node(tree, "LuxRamp", "ShaderNodeValToRGB")
     x0 = uv.location.x if uv is not None else 0.0
     for i, node in enumerate((tex, add, div, ramp)):
         node.parent = frame

@@ -12,13 +12,14 @@ from . import names
 _NODES = ("Frame", "UV", "Image", "Emission", "Output") + names.LUX_NODES
 
 
-def _node(tree, key, bl_idname):
+def node(tree, key, bl_idname):
+    """Our node named NODE_PREFIX + key, made if missing (lux_preview.py uses it too)."""
     name = names.NODE_PREFIX + key
-    node = tree.nodes.get(name)
-    if node is None:
-        node = tree.nodes.new(bl_idname)
-        node.name = name
-    return node
+    found = tree.nodes.get(name)
+    if found is None:
+        found = tree.nodes.new(bl_idname)
+        found.name = name
+    return found
 
 
 def add_preview(mat, image):
@@ -26,21 +27,21 @@ def add_preview(mat, image):
     if mat is None or not mat.use_nodes or mat.node_tree is None:
         return False
     tree = mat.node_tree
-    frame = _node(tree, "Frame", "NodeFrame")
+    frame = node(tree, "Frame", "NodeFrame")
     frame.label = names.FRAME_LABEL
-    uv = _node(tree, "UV", "ShaderNodeUVMap")
+    uv = node(tree, "UV", "ShaderNodeUVMap")
     uv.uv_map = names.UV_LAYER
-    tex = _node(tree, "Image", "ShaderNodeTexImage")
+    tex = node(tree, "Image", "ShaderNodeTexImage")
     tex.image = image
     tex.interpolation = 'Linear'
-    emit = _node(tree, "Emission", "ShaderNodeEmission")
+    emit = node(tree, "Emission", "ShaderNodeEmission")
     emit.inputs['Strength'].default_value = 1.0 / math.pi
-    out = _node(tree, "Output", "ShaderNodeOutputMaterial")
+    out = node(tree, "Output", "ShaderNodeOutputMaterial")
     x0 = max((n.location.x for n in tree.nodes if not n.name.startswith(names.NODE_PREFIX)),
              default=0.0) + 300.0
-    for i, node in enumerate((uv, tex, emit, out)):
-        node.parent = frame
-        node.location = (x0 + 250.0 * i, -600.0)
+    for i, n in enumerate((uv, tex, emit, out)):
+        n.parent = frame
+        n.location = (x0 + 250.0 * i, -600.0)
     tree.links.new(uv.outputs['UV'], tex.inputs['Vector'])
     tree.links.new(tex.outputs['Color'], emit.inputs['Color'])
     tree.links.new(emit.outputs['Emission'], out.inputs['Surface'])
@@ -59,12 +60,12 @@ def remove_preview(mat):
     tree = mat.node_tree
     ours = [n for n in tree.nodes if n.name.startswith(names.NODE_PREFIX)
             and n.name[len(names.NODE_PREFIX):].split(".")[0] in _NODES]
-    for node in ours:
-        tree.nodes.remove(node)
+    for n in ours:
+        tree.nodes.remove(n)
     prev = mat.get(names.PREV_OUTPUT_KEY)
     if prev is not None:
-        node = tree.nodes.get(prev)
-        if node is not None:
-            node.is_active_output = True
+        user_output = tree.nodes.get(prev)
+        if user_output is not None:
+            user_output.is_active_output = True
         del mat[names.PREV_OUTPUT_KEY]
     return bool(ours) or prev is not None

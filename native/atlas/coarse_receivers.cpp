@@ -31,7 +31,8 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, i
             int& c = slot[size_t(b.y) * per_row + b.x];
             if (c < 0) {
                 c = int(out.elems.size());
-                out.elems.push_back({glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, float(g)), glm::vec3(0.0f), 0u});
+                out.elems.push_back({glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, float(g)), glm::vec3(0.0f),
+                                     el.texel & k_calculation_bit});
                 count.push_back(0);
             }
             GpuElem& ce = out.elems[size_t(c)];

@@ -209,7 +209,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
                 rho *= sample_image(m.albedo, m.albedo_width, m.albedo_height, interp(m.corner_texcoords, ti, u, v));
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
             const float elem_area = float(areas[k++]);
-            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel)});
+            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel, m.calculation_surface)});
             set.emission.emplace_back(m.emission[ti], 1.0f);
         }
         std::vector<glm::ivec2>().swap(texels[g]);  // done with it: the lists shrink as elements grow

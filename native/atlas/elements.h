@@ -22,16 +22,22 @@ struct GpuTri {
     glm::vec4 texel_x, texel_y;  // world-space step of one texel along page x and y (affine map)
 };
 
+constexpr uint32_t k_texel_x_mask = 0x7fffu;     // (as common.glsl's elem_texel)
+constexpr uint32_t k_calculation_bit = 0x8000u;  // the shots' energy check skips these
+
 struct GpuElem {
     glm::vec4 pos_area;
     glm::vec4 normal;  // w = global triangle index
     glm::vec3 rho;
-    uint32_t texel;    // page texel x | y << 16 (pages are at most 16384 texels wide)
-    glm::ivec2 texel_xy() const { return {int(texel & 0xffffu), int(texel >> 16)}; }
+    uint32_t texel;    // page texel x | y << 16 (pages are at most 16384 texels wide), and
+                       // k_calculation_bit on a calculation surface's element (core/scene.h)
+    glm::ivec2 texel_xy() const { return {int(texel & k_texel_x_mask), int(texel >> 16)}; }
 };
 static_assert(sizeof(GpuElem) == 48, "GpuElem mirrors the std430 Elem of shaders/common.glsl");
 
-inline uint32_t pack_texel(glm::ivec2 t) { return uint32_t(t.x) | (uint32_t(t.y) << 16); }
+inline uint32_t pack_texel(glm::ivec2 t, bool calculation = false) {
+    return uint32_t(t.x) | (uint32_t(t.y) << 16) | (calculation ? k_calculation_bit : 0u);
+}
 
 // Barycentrics (u, v) of an element's position: its texel centre on the triangle, moved
 // inside by a quarter texel where the centre lies outside (outline texels).

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "atlas/elements.h"
 #include "core/errors.h"
 
 namespace rb {
@@ -63,7 +64,7 @@ std::vector<float> Result::page_image(int page, bool irr) const {
     std::vector<float> img(size_t(s) * s * 4, 0.0f);
     const auto& values = irr ? irradiance : radiosity;
     for (size_t e = pg.first; e < pg.first + pg.count; ++e) {
-        const size_t x = texels[e] & 0xffffu, y = texels[e] >> 16;
+        const size_t x = texels[e] & k_texel_x_mask, y = texels[e] >> 16;
         float* p = &img[(y * size_t(s) + x) * 4];
         p[0] = values[e].r;
         p[1] = values[e].g;

@@ -222,12 +222,7 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     const size_t t = m_set.tris.size();
     m_tris = upload_vector(m_set.tris, 0);
     std::vector<bool> occludes(t, true);
-    m_calculation_surfaces = false;
-    for (size_t g = 0; g < t; ++g)
-        if (m_scene.meshes[size_t(m_set.tri_refs[g].mesh)].calculation_surface) {
-            occludes[g] = false;
-            m_calculation_surfaces = true;
-        }
+    for (size_t g = 0; g < t; ++g) occludes[g] = !m_scene.meshes[size_t(m_set.tri_refs[g].mesh)].calculation_surface;
     m_occluders = occluder_runs(occludes);
     if (irradiance.empty()) {
         m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
@@ -759,7 +754,6 @@ void Engine::shot_scale(const ShooterElement& s, bool map_only) {
     const size_t groups = map_only ? (size_t(half) * size_t(half) + 255) / 256
                                    : partial_count(coarse ? m_coarse_count : m_elem_count);
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, m_partials.id());
@@ -778,7 +772,6 @@ void Engine::shot_scale(const ShooterElement& s, bool map_only) {
         set_uniform(sum, "u_elem_count", map_only ? 0 : int(m_elem_count));
     }
     set_uniform(sum, "u_vis_res", m_last_pass->resolution());  // the map of the shot just gathered
-    set_uniform(sum, "u_calculation_surfaces", m_calculation_surfaces ? 1 : 0);
     set_uniform(sum, "u_front", 1);
     glBindTextureUnit(1, m_last_pass->front_texture());
     glDispatchCompute(GLuint(groups), 1, 1);

@@ -102,6 +102,15 @@ def black_world():
     return world
 
 
+def pixels(img):
+    """(H, W, 4) float32 of a Blender image, row 0 = bottom."""
+    import numpy as np
+    w, h = img.size
+    px = np.empty(w * h * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    return px.reshape(h, w, 4)
+
+
 def expect(cond, message):
     if not cond:
         raise AssertionError(message)

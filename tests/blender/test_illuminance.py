@@ -47,15 +47,19 @@ def _scene(rho_white=0.8, rho_black=0.0):
     return planes
 
 
-def _closed_form(ob):
-    """Lux at the add-on's calculation points of the object, and their weights."""
+def _points(ob):
+    """The add-on's calculation points on the object (world), and their weights (m²)."""
     mesh = ob.data
     mesh.calc_loop_triangles()
     P = np.array([ob.matrix_world @ v.co for v in mesh.vertices])
     T = np.array([t.vertices for t in mesh.loop_triangles])
     tri, bary, w = illuminance.surface_points(P, T)
-    a, b, c = P[T[tri, 0]], P[T[tri, 1]], P[T[tri, 2]]
-    x = a + bary[:, :1] * (b - a) + bary[:, 1:] * (c - a)
+    return illuminance.point_positions(P, T, tri, bary), w
+
+
+def _closed_form(ob):
+    """Lux at the add-on's calculation points of the object, and their weights."""
+    x, w = _points(ob)
     lamp = np.array([ob.location.x, 0.0, HEIGHT])
     d2 = ((x - lamp) ** 2).sum(axis=1)
     intensity = POWER / (4 * math.pi)
@@ -154,13 +158,7 @@ def test_calculation_surface_measures_without_shading():
     path = os.path.join(output_paths.folder(bpy.data.filepath), illuminance.CSV_NAME)
     rows = {r["object"]: r for r in illuminance.read_csv(path)}
     expect(rows["desk"]["surface"] == "calculation" and rows["white"]["surface"] == "object", str(rows))
-    mesh = desk.data
-    mesh.calc_loop_triangles()
-    P = np.array([desk.matrix_world @ v.co for v in mesh.vertices])
-    T = np.array([t.vertices for t in mesh.loop_triangles])
-    tri, bary, w = illuminance.surface_points(P, T)
-    a, b, c = P[T[tri, 0]], P[T[tri, 1]], P[T[tri, 2]]
-    x = a + bary[:, :1] * (b - a) + bary[:, 1:] * (c - a)
+    x, w = _points(desk)
     h = HEIGHT - 0.75
     d2 = ((x - np.array([0.0, 0.0, HEIGHT])) ** 2).sum(axis=1)
     e = illuminance.LUMENS_PER_WATT * POWER / (4 * math.pi) * h / d2 ** 1.5

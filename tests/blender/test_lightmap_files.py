@@ -48,13 +48,6 @@ def _image(object_name):
     return next(i for i in bpy.data.images if i.get("radbake_object") == object_name)
 
 
-def _pixels(img):
-    w, h = img.size
-    px = np.empty(w * h * 4, dtype=np.float32)
-    img.pixels.foreach_get(px)
-    return px.reshape(h, w, 4)
-
-
 def _sha(path):
     with open(path, "rb") as f:
         return hashlib.sha256(f.read()).hexdigest()
@@ -104,7 +97,7 @@ def test_exr_holds_the_solvers_linear_values():
     img = _image("floor")
     expect(img.colorspace_settings.name in ("Linear", "Linear Rec.709"),
            img.colorspace_settings.name)
-    px = _pixels(img)
+    px = harness.pixels(img)
     rel = np.abs(px[lit, :3] - want[lit, :3]) / np.maximum(want[lit, :3], 1e-6)
     expect(rel.max() <= 1e-4, f"reopened image differs by {rel.max():.2e}")
 
@@ -159,7 +152,7 @@ def test_names_differing_in_punctuation_get_their_own_files():
     print("peaks", peaks)
     expect(peaks[0] > peaks[1] > peaks[2], f"peaks {peaks}")
     for n in names:
-        expect(np.allclose(_pixels(_image(n)), rb.read_exr(paths[n])[0]), f"{n}: image = file")
+        expect(np.allclose(harness.pixels(_image(n)), rb.read_exr(paths[n])[0]), f"{n}: image = file")
 
 
 def test_clear_in_a_copied_project_leaves_the_original_files():
@@ -225,7 +218,7 @@ def test_pack_lets_the_blend_move_alone():
     shutil.move(os.path.join(folder, "m.blend"), os.path.join(moved, "m.blend"))
     bpy.ops.wm.open_mainfile(filepath=os.path.join(moved, "m.blend"))
     expect(missing_lightmaps.missing() == [], str(missing_lightmaps.missing()))
-    got = _pixels(_image("floor"))
+    got = harness.pixels(_image("floor"))
     expect(np.allclose(got, want, rtol=1e-6, atol=0), "packed pixels survive the move")
 
 
@@ -251,7 +244,7 @@ def test_failed_write_changes_nothing():
     before_files = _files(folder)
     before = harness.snapshot()
     img = _image("floor")
-    before_px = _pixels(img)
+    before_px = harness.pixels(img)
     bpy.context.scene.radbake.exr_depth = '16'
     try:
         bpy.ops.radbake.bake()
@@ -261,7 +254,7 @@ def test_failed_write_changes_nothing():
     bpy.context.scene.radbake.exr_depth = '32'
     expect(harness.snapshot() == before, "the failed bake changed datablocks")
     expect(_files(folder) == before_files, "the failed bake changed or left files")
-    expect(np.array_equal(_pixels(_image("floor")), before_px), "image pixels changed")
+    expect(np.array_equal(harness.pixels(_image("floor")), before_px), "image pixels changed")
     # A file where the output folder should be: the very first write fails.
     _plane_scene()
     second = _folder("blocked")

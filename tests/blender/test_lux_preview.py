@@ -50,13 +50,6 @@ def _set_rho(mat, rho):
     mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (rho, rho, rho, 1.0)
 
 
-def _pixels(img):
-    w, h = img.size
-    px = np.empty(w * h * 4, dtype=np.float32)
-    img.pixels.foreach_get(px)
-    return px.reshape(h, w, 4)
-
-
 def _nodes(mat):
     return {k: mat.node_tree.nodes.get(names.NODE_PREFIX + k) for k in ("Image", "Emission", "LuxRamp", "LuxAdd")}
 
@@ -71,8 +64,8 @@ def test_lux_images_ramp_and_switch():
     expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake")
     img = lux_preview.find_image("plane")
     expect(img is not None and img.packed_file is not None, "no packed lux image")
-    lux = _pixels(img)
-    lit = _pixels(next(i for i in bpy.data.images if i.get(names.IMAGE_MARKER) == "plane"))
+    lux = harness.pixels(img)
+    lit = harness.pixels(next(i for i in bpy.data.images if i.get(names.IMAGE_MARKER) == "plane"))
     expect(lit.shape == lux.shape, f"sizes {lit.shape} {lux.shape}")
     cov = lit[..., 3] > 0
     expect(np.array_equal(cov, lux[..., 3] > 0), "coverage differs from the lightmap's")
@@ -87,7 +80,7 @@ def test_lux_images_ramp_and_switch():
     _set_rho(mat, 0.0)
     expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake black")
     black = lux_preview.find_image("plane")
-    d = np.abs(_pixels(black)[cov][:, 0] / lux[cov][:, 0] - 1.0)
+    d = np.abs(harness.pixels(black)[cov][:, 0] / lux[cov][:, 0] - 1.0)
     print(f"LUXPREVIEW black vs white plane: largest difference {d.max():.2e} over {cov.sum()} texels")
     expect(d.max() < 1e-3, f"black plane's lux differs from white's by {d.max()}")
     expect(sum(i.get(lux_preview.LUX_MARKER) == "plane" for i in bpy.data.images) == 1, "old lux image kept")
