@@ -16,6 +16,20 @@ constexpr double k_near_radii = 2.0;  // split when the nearest tenth of the ray
 constexpr int k_near_share = 32;      // ... the rays / k_near_share-th nearest hit (2 of 64:
                                       // a cluster that sees a wall in a few rays is near it)
 
+// Apertures (the ground outside a window, lighting the room through it): a cluster shoots
+// from one point with that point's visibility, and through an opening the light that point
+// sees pass is not what the rest of the cluster sees (tests/bench/aperture_visibility.py: a
+// 5 m ground cluster sends 1.24x the exact power through the open scene's windows, 1.25 m
+// ones 1.08x). Where the light escapes (capture below k_open_capture: a closed room never
+// splits this way) and more than k_aperture_share of the surfaces one member point's rays
+// reach are hidden from another member point, the cluster is split, up to
+// k_aperture_levels times (5 m -> 1.25 m cells), whatever cluster_splits says. Open scene at
+// 51 k, converged ceiling against Cycles: +9.2% unsplit; share 0.15: +7.2% (186 clusters,
+// 152 before); 0.05: +3.9% (212); 0.05 with 3 levels: +4.1% (260).
+constexpr float k_open_capture = 0.9f;
+constexpr double k_aperture_share = 0.05;
+constexpr int k_aperture_levels = 2;
+
 glm::dvec3 corner(const GpuTri& t, int c) { return glm::dvec3(t.p[c]); }
 
 void frame(const glm::dvec3& n, glm::dvec3& u, glm::dvec3& v) {
@@ -33,6 +47,7 @@ struct Probe {
     float capture = 1.0f;
     double near = std::numeric_limits<double>::infinity();  // the k-th nearest hit distance
     double radius = 0.0;
+    double hidden = 0.0;  // share of the hits another member point does not see (apertures)
 };
 
 Probe probe(const ElementSet& set, const reference::Bvh& bvh, const std::vector<int>& tris, double reach,
@@ -55,6 +70,13 @@ Probe probe(const ElementSet& set, const reference::Bvh& bvh, const std::vector<
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> uni(0.0, 1.0);
     std::vector<double> hits;
+    struct Hit {
+        glm::dvec3 at;
+        int from;  // the ray's origin, as an index into `origins`
+    };
+    std::vector<Hit> hit_points;
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> origins;  // (point, normal)
+    std::vector<int> origin_tri;
     for (int k = 0; k < rays; ++k) {
         const size_t i = std::min(size_t(std::lower_bound(cdf.begin(), cdf.end(), uni(rng) * total) - cdf.begin()),
                                   cdf.size() - 1);
@@ -73,8 +95,24 @@ Probe probe(const ElementSet& set, const reference::Bvh& bvh, const std::vector<
         frame(n, u, v);
         const glm::dvec3 dir = r * std::cos(phi) * u + r * std::sin(phi) * v + std::sqrt(std::max(0.0, 1.0 - r * r)) * n;
         const double th = bvh.closest_hit(x, x + reach * dir, g);
-        if (std::isfinite(th)) hits.push_back(th * reach);
+        origins.emplace_back(x, n);
+        origin_tri.push_back(g);
+        if (std::isfinite(th)) {
+            hits.push_back(th * reach);
+            hit_points.push_back({x + th * reach * dir, int(origins.size()) - 1});
+        }
     }
+    // Each hit seen from another ray's origin (half the rays on): hidden there means the
+    // cluster's members do not share their view.
+    size_t tested = 0, hidden = 0;
+    for (const Hit& h : hit_points) {
+        const size_t o = (size_t(h.from) + origins.size() / 2) % origins.size();
+        const auto& [y, ny] = origins[o];
+        if (o == size_t(h.from) || glm::dot(ny, h.at - y) <= 0.0) continue;  // behind that member
+        ++tested;
+        if (bvh.occluded(y, h.at, origin_tri[o], -1)) ++hidden;
+    }
+    p.hidden = tested > 0 ? double(hidden) / double(tested) : 0.0;
     p.capture = std::clamp(float(hits.size()) / float(std::max(rays, 1)), 0.02f, 1.0f);
     const size_t k = size_t(std::max(1, rays / k_near_share));
     if (hits.size() >= k) {
@@ -110,7 +148,9 @@ void refine(const ElementSet& set, const reference::Bvh& bvh, const ClusterSet& 
         Work w = std::move(work.back());
         work.pop_back();
         const Probe p = probe(set, bvh, w.tris, double(far), rays, seed++ * 2654435761u);
-        if (w.level < max_splits && w.tris.size() > 1 && p.near < k_near_radii * p.radius) {
+        const bool near = w.level < max_splits && p.near < k_near_radii * p.radius;
+        const bool aperture = w.level < k_aperture_levels && p.capture < k_open_capture && p.hidden > k_aperture_share;
+        if (w.tris.size() > 1 && (near || aperture)) {
             ++out.splits;
             for (auto& part : split(set, base, w)) work.push_back({std::move(part), w.level + 1});
             continue;
