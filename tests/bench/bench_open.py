@@ -80,28 +80,28 @@ def at(curve, conv):
     return next((c for c in curve if c["conv"] >= conv), None)
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--densities", default="1.6,3.5,7")
-    ap.add_argument("--cap", type=float, default=300.0)
-    ap.add_argument("--splits", default="3,0", help="cluster_splits values to compare")
-    args = ap.parse_args()
-    truth, cycles_s = cycles_truth()
-    runs = [run(float(d), int(s), truth, args.cap) for s in args.splits.split(",")
-            for d in args.densities.split(",")]
-    gpu = rb.gpu_info()
+def within(curve, conv, bound=0.05):
+    """The first snapshot at >= conv shot with floor and ceiling means within bound."""
+    return next((c for c in curve if c["conv"] >= conv and abs(c["floor"]) <= bound and abs(c["ceiling"]) <= bound),
+                None)
+
+
+def write_table(runs, cycles_s, gpu, truth_means, load):
     lines = ["# Open sun-lit scene: interior against Cycles (bench_open.py)", "",
              f"Device: {gpu.get('renderer', '?')} ({gpu.get('version', '?')}), {platform.node()}, "
-             f"load {os.getloadavg()[0]:.2f} at the end. Cycles (CPU, 64 samples, 64 bounces): {cycles_s:.1f} s; "
-             f"interior means floor {truth[:: 2].mean():.2f}, ceiling {truth[1:: 2].mean():.2f} W/m².", "",
+             f"load {load:.2f} at the end. Cycles (CPU, 64 samples, 64 bounces): {cycles_s:.1f} s; "
+             f"interior means floor {truth_means[0]:.2f}, ceiling {truth_means[1]:.2f} W/m².", "",
              "| triangles | cluster_splits | clusters | sun map | first snapshot at >= 95% shot | "
-             "floor / ceiling there | at the end (shot, time) | floor / ceiling at the end |",
-             "|---|---|---|---|---|---|---|---|"]
+             "floor / ceiling there | first >= 95% with both within 5% | at the end (shot, time) | "
+             "floor / ceiling at the end |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
-        c95, end = at(r["curve"], 0.95), r["curve"][-1]
+        c95, ok, end = at(r["curve"], 0.95), within(r["curve"], 0.95), r["curve"][-1]
         t95 = f"{c95['t']:.1f} s ({100 * c95['conv']:.1f}%)" if c95 else "not reached"
         f95 = f"{100 * c95['floor']:+.1f}% / {100 * c95['ceiling']:+.1f}%" if c95 else "-"
-        lines.append(f"| {r['triangles']} | {r['splits']} | {r['clusters']} | {r['sun_map']} | {t95} | {f95} | "
+        tok = (f"{ok['t']:.1f} s ({100 * ok['conv']:.2f}%: {100 * ok['floor']:+.1f}% / {100 * ok['ceiling']:+.1f}%)"
+               if ok else "not reached")
+        lines.append(f"| {r['triangles']} | {r['splits']} | {r['clusters']} | {r['sun_map']} | {t95} | {f95} | {tok} | "
                      f"{100 * end['conv']:.2f}%, {end['t']:.1f} s | "
                      f"{100 * end['floor']:+.1f}% / {100 * end['ceiling']:+.1f}% |")
     text = "\n".join(lines) + "\n"
@@ -109,8 +109,28 @@ def main():
     os.makedirs(RESULTS, exist_ok=True)
     with open(os.path.join(RESULTS, "open.md"), "w") as f:
         f.write(text)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--densities", default="1.6,3.5,7")
+    ap.add_argument("--cap", type=float, default=300.0)
+    ap.add_argument("--splits", default="3,0", help="cluster_splits values to compare")
+    ap.add_argument("--replot", action="store_true", help="open.md again from results/open.json")
+    args = ap.parse_args()
+    if args.replot:
+        with open(os.path.join(RESULTS, "open.json")) as f:
+            z = json.load(f)
+        write_table(z["runs"], z["cycles_s"], z["gpu"], z["truth_means"], z["load"])
+        return
+    truth, cycles_s = cycles_truth()
+    runs = [run(float(d), int(s), truth, args.cap) for s in args.splits.split(",")
+            for d in args.densities.split(",")]
+    gpu, load = rb.gpu_info(), os.getloadavg()[0]
+    means = [float(truth[:: 2].mean()), float(truth[1:: 2].mean())]
+    write_table(runs, cycles_s, gpu, means, load)
     with open(os.path.join(RESULTS, "open.json"), "w") as f:
-        json.dump(dict(runs=runs, cycles_s=cycles_s, gpu=gpu), f, indent=1)
+        json.dump(dict(runs=runs, cycles_s=cycles_s, gpu=gpu, truth_means=means, load=load), f, indent=1)
 
 
 if __name__ == "__main__":
