@@ -1,11 +1,14 @@
 // Shooter clusters, second step (issue 10): rays cast from every cluster against the whole
-// scene (cosine-distributed, from area-weighted points on its triangles) say two things
+// scene (cosine-distributed, from area-weighted points on its triangles) say three things
 // before anything is shot:
 // - how near the surfaces it lights are: a cluster shoots from one point as one disc, which
 //   is only right for receivers a few cluster radii away; where the nearest few of its
 //   rays end closer than two radii (a ground patch in front of a window, a floor around a
 //   box), it is split into the 8 half-size cells of its grid cell, up to 3 times, so
-//   clusters are small near geometry and large in the open;
+//   clusters are small near geometry and large in the open (up to cluster_splits times);
+// - whether its members share their view: where its light escapes and the surfaces one
+//   member point reaches are hidden from another (the ground outside a window), it is split
+//   up to twice whatever cluster_splits says (cluster_probe.cpp, "Apertures");
 // - its capture: the share of its reflected light that lands on the scene at all, which
 //   ranks its shots (Engine::seed_capture).
 #pragma once

@@ -10,16 +10,11 @@
 
 #include "atlas/cluster_probe.h"
 #include "atlas/clusters.h"
+#include "element_scenes.h"
 
 namespace {
 
-rb::GpuTri tri(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
-    rb::GpuTri t{};
-    t.p[0] = glm::vec4(a, 1.0f);
-    t.p[1] = glm::vec4(b, 1.0f);
-    t.p[2] = glm::vec4(c, 1.0f);
-    return t;
-}
+using rb::test::tri;
 
 // n_u x n_v quads of o + s u + t v; keep(i, j) false leaves quad (i, j) out.
 template <class Keep>

@@ -7,16 +7,11 @@
 
 #include "atlas/cluster_frame.h"
 #include "atlas/clusters.h"
+#include "element_scenes.h"
 
 namespace {
 
-rb::GpuTri tri(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
-    rb::GpuTri t{};
-    t.p[0] = glm::vec4(a, 1.0f);
-    t.p[1] = glm::vec4(b, 1.0f);
-    t.p[2] = glm::vec4(c, 1.0f);
-    return t;
-}
+using rb::test::tri;
 
 // A 2 x 2 m floor of 8 x 8 quads facing +Z (128 triangles), then a box top 0.2 m above it,
 // a wall, the floor's first triangle turned over, and an emissive floor triangle.
