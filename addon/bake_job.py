@@ -37,8 +37,8 @@ class BakeJob:
             codec=str(getattr(settings, "exr_codec", "ZIP")).lower(),
             lux=bool(getattr(settings, "lux_view", True)),
             lux_steps=str(getattr(settings, "lux_steps", importer.OutputOptions.lux_steps)),
-            lux_scale=str(getattr(settings, "lux_scale", "STEPPED")),
-            preview_view=str(getattr(settings, "preview_view", "LIT")))
+            lux_scale=str(getattr(settings, "lux_scale", importer.OutputOptions.lux_scale)),
+            preview_view=str(getattr(settings, "preview_view", importer.OutputOptions.preview_view)))
 
     def start(self):
         self.solver.start()

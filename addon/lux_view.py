@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 DEFAULT_STEPS = (0, 50, 100, 200, 300, 500, 750, 1000, 2000)
+DEFAULT_STEPS_TEXT = ",".join(str(s) for s in DEFAULT_STEPS)   # as the CLI and the panel take them
 # One colour per band (sRGB), dark blue for the darkest to magenta above the last step.
 PALETTE = np.array([(20, 20, 120), (0, 70, 230), (0, 170, 240), (0, 190, 90), (150, 210, 0),
                     (250, 225, 0), (250, 150, 0), (225, 35, 30), (190, 0, 190)], dtype=np.uint8)

@@ -3,7 +3,7 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
-from . import presets
+from . import lux_view, presets
 
 
 def _recolour(settings, context):
@@ -50,7 +50,7 @@ class RadBakeSettings(bpy.types.PropertyGroup):
         items=[('LIT', "Lit", "The lightmap: the scene as the bake lights it"),
                ('LUX', "Lux", "Illuminance in false colour, on the steps below")])
     lux_steps: StringProperty(
-        name="Lux Steps", default="0,50,100,200,300,500,750,1000,2000", update=_recolour,
+        name="Lux Steps", default=lux_view.DEFAULT_STEPS_TEXT, update=_recolour,
         description="Band edges in lux, increasing (up to 9); the last band is open above")
     lux_scale: EnumProperty(
         name="Lux Scale", default='STEPPED', update=_recolour,

@@ -4,7 +4,7 @@
 struct Tri {
     vec4 p[3];      // world positions (w unused)
     ivec4 info;     // first element, element count, page, tile size
-    ivec4 tile;     // tile origin x, y in page texels; z: 1 on a calculation surface
+    ivec4 tile;     // tile origin x, y in page texels
     vec4 texel_x;   // world step of one texel along page x (the tile map is affine)
     vec4 texel_y;   // world step of one texel along page y
 };
@@ -19,6 +19,10 @@ struct Elem {        // 48 bytes: on llvmpipe every byte per element is host mem
 ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0x7fffu), int(el.texel >> 16)); }
 // A calculation surface's element (core/scene.h, atlas/elements.h k_calculation_bit).
 bool elem_calculation(Elem el) { return (el.texel & 0x8000u) != 0u; }
+// What a receiver takes of a shot in its energy check (shot_sum*.comp): F A, but nothing on a
+// calculation surface, which is in no map (else a work plane would dim every other receiver).
+// The flag is on the element: a per-triangle lookup cost the normalise phase 9%.
+float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.pos_area.w; }
 
 struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area

@@ -10,10 +10,6 @@ layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 9) writeonly buffer Partials { vec4 partials[]; };
 uniform int u_elem_count;
 uniform int u_vis_res;
-// Calculation surfaces (core/scene.h) take light but are not in the map: left out of Σ F A,
-// or a work plane would dim every other receiver of the shot. (Their elements carry the flag:
-// a per-triangle lookup here cost the normalise phase 9%.)
-float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.pos_area.w; }
 uniform sampler2D u_front;
 shared vec4 s_sum[256];
 void main() {

@@ -9,6 +9,7 @@ light.  Which objects these are is objects.py's decision.
 import numpy as np
 
 from . import materials
+from .objects import flag
 from ..importer import names
 from .scene_desc import MeshDesc, ReceiverMap
 
@@ -81,15 +82,10 @@ def _tangents_per_loop(me, uv_name, mat3, flip):
     return np.concatenate([t, s[:, None]], axis=1)
 
 
-def calculation_surface(ob):
-    props = getattr(ob, "radbake", None)
-    return bool(getattr(props, "calculation_surface", False)) if props is not None else False
-
-
 def _export_one(item, me, desc):
     """Returns whether the surface had triangles."""
     ob = item.ob
-    calc = calculation_surface(ob)
+    calc = flag(ob, "calculation_surface", default=False)
     if calc and (item.instance or not item.target):
         return False          # it only measures light: without its own bake it is nothing
     tri_loops, tri_verts, tri_polys, tri_mats = _loop_triangles(me)

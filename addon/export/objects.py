@@ -85,9 +85,10 @@ def lamps(context):
     return [i for i in transport(context, None, None) if i.ob.type == 'LIGHT']
 
 
-def _flag(ob, name):
+def flag(ob, name, default=True):
+    """An object's RadBake setting (Object ▸ RadBake), `default` where it has none."""
     props = getattr(ob, "radbake", None)
-    return bool(getattr(props, name, True)) if props is not None else True
+    return bool(getattr(props, name, default)) if props is not None else default
 
 
 class _Rule:
@@ -107,7 +108,7 @@ class _Rule:
             self._walk(child)
 
     def renders(self, ob):
-        return (not ob.hide_render and _flag(ob, "light_transport")
+        return (not ob.hide_render and flag(ob, "light_transport")
                 and ob.as_pointer() in self.in_render)
 
     def instanced(self, collection):
@@ -131,7 +132,7 @@ def _members(collection):
     while stack:
         c = stack.pop()
         for ob in c.objects:
-            if not ob.hide_render and _flag(ob, "light_transport"):
+            if not ob.hide_render and flag(ob, "light_transport"):
                 out[ob.as_pointer()] = ob
         stack.extend(ch for ch in c.children if not ch.hide_render)
     return list(out.values())
@@ -154,9 +155,9 @@ def _chosen(context, settings, desc):
         obs = list(layer)
     out = set()
     for ob in obs:
-        if ob.type != 'MESH' or not ob.visible_get() or not _flag(ob, "bake_target"):
+        if ob.type != 'MESH' or not ob.visible_get() or not flag(ob, "bake_target"):
             continue
-        if not _flag(ob, "light_transport"):
+        if not flag(ob, "light_transport"):
             desc.warnings.append(f"{ob.name}: 'Casts Shadows and Bounces Light' is off, so "
                                  f"RadBake ignores it and does not bake it")
             continue

@@ -160,13 +160,12 @@ def _sample(result, desc, mids, rmap, lay, with_lux=False):
         bary = lay.texel_bary[sel]
         if rmap.flipped:
             bary = np.ascontiguousarray(bary[:, ::-1])
-        read = result.sample_irradiance if desc.meshes[mesh_index].calculation_surface else result.sample
-        value = np.asarray(read(mids[mesh_index], tri, bary))
+        calc = desc.meshes[mesh_index].calculation_surface
+        value = np.asarray((result.sample_irradiance if calc else result.sample)(mids[mesh_index], tri, bary))
         rgba[lay.texel_index[sel], :3] = value
         rgba[lay.texel_index[sel], 3] = 1.0
         if with_lux:
-            irr = value if desc.meshes[mesh_index].calculation_surface else \
-                result.sample_irradiance(mids[mesh_index], tri, bary)
+            irr = value if calc else result.sample_irradiance(mids[mesh_index], tri, bary)
             lux[lay.texel_index[sel]] = illuminance.lux(irr)
     rgba = rgba.reshape(lay.height, lay.width, 4)
     if not with_lux:
@@ -213,7 +212,8 @@ def clear_results(object_names=None):
 
 
 def _clear_illuminance(blend, wanted):
-    """The illuminance table goes with the bake: all of it, or the cleared objects' rows."""
+    """The illuminance table goes with the bake: all of it, or the cleared objects' rows; and
+    so do the calculation surfaces' point readouts."""
     if not blend:
         return
     folder = output_paths.folder(blend)

@@ -10,6 +10,7 @@ enter as candela / 683 W/sr (paper eq. 12), so 683 lm/W gives their lux back exa
 Blender lamps in watts are read at the same 683 lm/W (light of 555 nm), which the report
 states.  Luminance of the RGB irradiance with Rec. 709 weights (linear sRGB primaries).
 """
+import contextlib
 import csv
 import math
 import os
@@ -125,17 +126,11 @@ def write_points(path, xyz, values, weights):
     """A calculation surface's readout: every calculation point (world metres), its lux and
     the area it stands for, so a designer can check a spec at any point of a work plane.
     Atomic, like the table."""
-    tmp = f"{path}.tmp-{os.getpid()}"
-    try:
-        with open(tmp, "w", newline="", encoding="utf-8") as f:
-            w = csv.writer(f)
-            w.writerow(POINT_FIELDS)
-            for (x, y, z), e, a in zip(np.asarray(xyz), np.asarray(values), np.asarray(weights)):
-                w.writerow((f"{x:.4f}", f"{y:.4f}", f"{z:.4f}", f"{e:.5g}", f"{a:.5g}"))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    with _atomic(path) as f:
+        w = csv.writer(f)
+        w.writerow(POINT_FIELDS)
+        for (x, y, z), e, a in zip(np.asarray(xyz), np.asarray(values), np.asarray(weights)):
+            w.writerow((f"{x:.4f}", f"{y:.4f}", f"{z:.4f}", f"{e:.5g}", f"{a:.5g}"))
 
 
 def report_lines(stats, csv_path=None, limit=8):
@@ -156,18 +151,25 @@ def report_lines(stats, csv_path=None, limit=8):
     return out + ["illuminance units: " + UNITS_NOTE]
 
 
-def _write_rows(path, rows):
-    """Atomically: a failed write leaves the previous file."""
+@contextlib.contextmanager
+def _atomic(path):
+    """A text file written beside `path` and renamed onto it when complete: a failed write
+    leaves the previous file."""
     tmp = f"{path}.tmp-{os.getpid()}"
     try:
         with open(tmp, "w", newline="", encoding="utf-8") as f:
-            w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
-            w.writeheader()
-            w.writerows(rows)
+            yield f
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def _write_rows(path, rows):
+    with _atomic(path) as f:
+        w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def read_csv(path):

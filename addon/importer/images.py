@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import bpy
 
+from .. import lux_view
 from . import names, output_paths
 
 
@@ -26,7 +27,7 @@ class OutputOptions:
     half: bool = False           # 16-bit float EXR
     codec: str = "zip"           # "zip" or "piz" (both lossless)
     lux: bool = True             # keep each object's lux image for the preview's lux view
-    lux_steps: str = "0,50,100,200,300,500,750,1000,2000"   # its colours (lux_preview.py)
+    lux_steps: str = lux_view.DEFAULT_STEPS_TEXT            # its colours (lux_preview.py)
     lux_scale: str = "STEPPED"
     preview_view: str = "LIT"    # what the preview shows first: "LIT" or "LUX"
 
@@ -83,10 +84,10 @@ class StagedFiles:
         return output_paths.relative_file(self.blend, object_name)
 
 
-def find_image(object_name, exclude=None):
-    """The lightmap image of an object (other than `exclude`), or None."""
+def find_image(object_name, exclude=None, marker=names.IMAGE_MARKER):
+    """The object's image marked `marker` (its lightmap by default), other than `exclude`."""
     for img in bpy.data.images:
-        if img != exclude and img.get(names.IMAGE_MARKER) == object_name:
+        if img != exclude and img.get(marker) == object_name:
             return img
     return None
 

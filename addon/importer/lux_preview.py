@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import lux_view
 from ..export.texture_math import srgb_to_linear
-from . import names, preview
+from . import images, names, preview
 
 LUX_MARKER = "radbake_lux_object"     # custom property on our lux images: the object's name
 LUX_PREFIX = "RadBake lux "
@@ -44,10 +44,7 @@ def store_image(object_name, lux, covered):
 
 
 def find_image(object_name, exclude=None):
-    for img in bpy.data.images:
-        if img != exclude and img.get(LUX_MARKER) == object_name:
-            return img
-    return None
+    return images.find_image(object_name, exclude, marker=LUX_MARKER)
 
 
 def remove_images(object_names=None):

@@ -34,15 +34,18 @@ def blend_stem(blend_path):
     return _safe(stem).lstrip(".") or "blend"
 
 
-def file_name(object_name):
+def _owned_name(prefix, object_name, ext):
     digest = hashlib.sha1(object_name.encode("utf-8")).hexdigest()[:8]
-    return f"RadBake_{_safe(object_name)[:80]}_{digest}.exr"
+    return f"{prefix}{_safe(object_name)[:80]}_{digest}{ext}"
+
+
+def file_name(object_name):
+    return _owned_name("RadBake_", object_name, ".exr")
 
 
 def points_file_name(object_name):
     """A calculation surface's point readout (importer/illuminance.py write_points)."""
-    digest = hashlib.sha1(object_name.encode("utf-8")).hexdigest()[:8]
-    return f"RadBake_points_{_safe(object_name)[:80]}_{digest}.csv"
+    return _owned_name("RadBake_points_", object_name, ".csv")
 
 
 POINTS_RE = re.compile(r"^RadBake_points_[A-Za-z0-9._-]*_[0-9a-f]{8}\.csv$")

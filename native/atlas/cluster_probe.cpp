@@ -168,7 +168,8 @@ void refine(const ElementSet& set, const reference::Bvh& bvh, const ClusterSet& 
 
 }  // namespace
 
-ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, float far, int max_splits, int rays) {
+ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, const std::vector<bool>& occludes, float far,
+                            int max_splits, int rays) {
     ClusterProbe out;
     if (clusters.ranges.empty()) {
         out.clusters = std::move(clusters);
@@ -177,7 +178,7 @@ ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, float fa
     std::vector<reference::BvhTriangle> tris;  // what blocks: not the calculation surfaces
     tris.reserve(set.tris.size());
     for (size_t g = 0; g < set.tris.size(); ++g)
-        if (set.tris[g].tile.z == 0)
+        if (g >= occludes.size() || occludes[g])
             tris.push_back({corner(set.tris[g], 0), corner(set.tris[g], 1), corner(set.tris[g], 2), int(g)});
     const reference::Bvh bvh(std::move(tris));
     out.clusters.origin = clusters.origin;

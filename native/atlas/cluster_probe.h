@@ -26,7 +26,8 @@ struct ClusterProbe {
     int splits = 0;               // clusters split
 };
 
-ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, float far, int max_splits = 3,
-                            int rays = 64);
+// occludes: per global triangle, whether it blocks rays (false: a calculation surface).
+ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, const std::vector<bool>& occludes, float far,
+                            int max_splits = 3, int rays = 64);
 
 }  // namespace rb

@@ -193,7 +193,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         gt.p[2] = glm::vec4(glm::vec3(p2), 1.0f);
         if (stream && set.elems.size() >= k_stream_chunk) flush();
         gt.info = glm::ivec4(int(base + set.elems.size()), int(list.size()), tile.page, tile.size);
-        gt.tile = glm::ivec4(tile.x0, tile.y0, m.calculation_surface ? 1 : 0, 0);
+        gt.tile = glm::ivec4(tile.x0, tile.y0, 0, 0);
         set_tile_map(gt, tile, p0, p1, p2);
         const std::vector<double> areas = element_areas(tile, list, area);
         size_t k = 0;

@@ -18,7 +18,7 @@ namespace rb {
 struct GpuTri {
     glm::vec4 p[3];
     glm::ivec4 info;  // first element, element count, page, tile size
-    glm::ivec4 tile;  // tile origin x, y; z: 1 on a calculation surface (core/scene.h)
+    glm::ivec4 tile;  // tile origin x, y
     glm::vec4 texel_x, texel_y;  // world-space step of one texel along page x and y (affine map)
 };
 

@@ -97,7 +97,8 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         for (const auto& m : scene.meshes) m_base_sizes.emplace_back(m.triangle_count(), m_settings.tile_size);
     double scene_area = 0.0;
     for (const auto& m : scene.meshes)
-        for (size_t t = 0; t < m.triangle_count() && !m.calculation_surface; ++t) scene_area += triangle_area(m, t);
+        if (!m.calculation_surface)  // not part of the scene's physics (core/scene.h)
+            for (size_t t = 0; t < m.triangle_count(); ++t) scene_area += triangle_area(m, t);
     for (const auto& m : scene.meshes) {
         m_levels.emplace_back(m.triangle_count(), 0);
         m_first_shot.emplace_back(m.triangle_count(), 0.0f);
@@ -221,9 +222,7 @@ void Engine::upload(const std::vector<glm::vec4>& residual, const std::vector<gl
 void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     const size_t t = m_set.tris.size();
     m_tris = upload_vector(m_set.tris, 0);
-    std::vector<bool> occludes(t, true);
-    for (size_t g = 0; g < t; ++g) occludes[g] = !m_scene.meshes[size_t(m_set.tri_refs[g].mesh)].calculation_surface;
-    m_occluders = occluder_runs(occludes);
+    m_occluders = occluder_runs(occluding_triangles());
     if (irradiance.empty()) {
         m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
         const glm::vec4 none(0.0f, 0.0f, 0.0f, 1.0f);
@@ -244,6 +243,14 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     m_partials = make_buffer(GLsizeiptr(partial_count(m_elem_count) * sizeof(glm::vec4)), nullptr);
     m_shot_scale_buf = make_buffer(GLsizeiptr(sizeof(glm::vec4)), nullptr);
     check_gl("upload scene buffers");
+}
+
+// Per global triangle: does it block light? All but the calculation surfaces' (core/scene.h).
+std::vector<bool> Engine::occluding_triangles() const {
+    std::vector<bool> occludes(m_set.tris.size());
+    for (size_t g = 0; g < occludes.size(); ++g)
+        occludes[g] = !m_scene.meshes[size_t(m_set.tri_refs[g].mesh)].calculation_surface;
+    return occludes;
 }
 
 void Engine::upload_elements() {

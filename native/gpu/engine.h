@@ -164,6 +164,7 @@ private:
     // Reflected light (Settings::reflected_resolution); null where it is the same edge.
     std::unique_ptr<VisibilityPass> m_reflected_visibility;
     OccluderRuns m_occluders;             // what the visibility maps draw (calculation surfaces not)
+    std::vector<bool> occluding_triangles() const;
     VisibilityPass* m_last_pass = nullptr;  // the map of the last gather (normalisation reads it)
     std::unique_ptr<VisibilityPass> m_sun_visibility;  // sun_pass(): while a parallel light shoots
     VisibilityPass& sun_pass();

@@ -32,13 +32,14 @@ constexpr float k_cluster_near = 8.0f;
 void Engine::build_cluster_buffers() {
     m_clusters = {};
     if (m_use_clusters) {
+        const std::vector<bool> occludes = occluding_triangles();
         std::vector<bool> alone(m_set.tris.size(), false);
         for (size_t g = 0; g < m_set.tris.size(); ++g) {
             const TriangleRef r = m_set.tri_refs[g];
             // Calculation surfaces never hold power: alone, they stay out of the clusters' areas.
-            alone[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]) || m_scene.meshes[r.mesh].calculation_surface;
+            alone[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]) || !occludes[g];
         }
-        ClusterProbe probe = probe_clusters(m_set, build_clusters(m_set, alone, m_settings.cluster_cells),
+        ClusterProbe probe = probe_clusters(m_set, build_clusters(m_set, alone, m_settings.cluster_cells), occludes,
                                             far_distance(), m_settings.cluster_splits);
         m_clusters = std::move(probe.clusters);
         m_cluster_capture = std::move(probe.capture);

@@ -50,7 +50,8 @@ constexpr int k_ground = 512;
 std::pair<size_t, int> ground_clusters(bool window) {
     const rb::ElementSet s = scene(window);
     // 3 cells along the 12 m extent: 4 m cells, the ground in 2 x 2 of them.
-    rb::ClusterProbe p = rb::probe_clusters(s, rb::build_clusters(s, std::vector<bool>(s.tris.size(), false), 3), 100.0f, 0);
+    rb::ClusterProbe p = rb::probe_clusters(s, rb::build_clusters(s, std::vector<bool>(s.tris.size(), false), 3),
+                                            std::vector<bool>(s.tris.size(), true), 100.0f, 0);
     std::set<int> ids;
     for (int t = 0; t < k_ground; ++t) ids.insert(p.clusters.tri_cluster[size_t(t)]);
     int largest = 0;
@@ -70,7 +71,8 @@ TEST(ClusterApertures, GroundBeforeAWindowSplitsAndBeforeASolidWallDoesNot) {
     // Split at most twice (4 m -> 1 m cells: 8 triangles each), and only near the window:
     // the far row of ground cells (y -8..-4) keeps its 4 m clusters.
     const rb::ElementSet s = scene(true);
-    rb::ClusterProbe p = rb::probe_clusters(s, rb::build_clusters(s, std::vector<bool>(s.tris.size(), false), 3), 100.0f, 0);
+    rb::ClusterProbe p = rb::probe_clusters(s, rb::build_clusters(s, std::vector<bool>(s.tris.size(), false), 3),
+                                            std::vector<bool>(s.tris.size(), true), 100.0f, 0);
     for (int t = 0; t < k_ground; ++t)
         EXPECT_GE(p.clusters.ranges[size_t(p.clusters.tri_cluster[size_t(t)])].y, 8) << "triangle " << t;
     EXPECT_EQ(p.clusters.ranges[size_t(p.clusters.tri_cluster[0])].y, 128) << "a far ground cell was split";
