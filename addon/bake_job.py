@@ -68,7 +68,7 @@ class BakeJob:
         lines += importer.illuminance.report_lines(lux, csv_path)
         if self.desc.lamp_notes:
             lines.append("lights: " + "; ".join(self.desc.lamp_notes))
-        lines += [f"warning: {w}" for w in self.desc.warnings + warnings]
+        lines += [f"warning: {w}" for w in self.desc.warnings + warnings + list(stats.get("warnings") or [])]
         if self.desc.instance_count:
             lines.append(f"{self.desc.instance_count} instance(s) cast shadows and bounce "
                          f"light (instances receive no lightmap)")
@@ -89,6 +89,8 @@ def _make_solver(desc, settings):
         return scene, mids, rb.Solver(scene, core_set), chart_size
     except rb.GpuError as e:
         raise BakeError(f"no usable GPU device: {e}") from None
+    except MemoryError as e:  # rb.MemoryLimitError: refused before anything was allocated
+        raise BakeError(f"not enough memory: {e}") from None
     except ValueError as e:
         raise BakeError(f"invalid settings or scene data: {e}") from None
 

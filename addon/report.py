@@ -7,7 +7,16 @@ def summary(stats, seconds, objects):
     return (f"RadBake: {len(objects)} object(s), {stats.get('triangles', '?')} triangles, "
             f"{stats.get('elements', '?')} elements, {stats.get('iterations', '?')} "
             f"iterations, {conv_text}, stopped by {stats.get('stop_reason', '?')}, "
-            f"{seconds:.1f} s{_subdivision_text(stats)}{_error_text(stats)}")
+            f"{seconds:.1f} s{_subdivision_text(stats)}{_memory_text(stats)}{_error_text(stats)}")
+
+
+def _memory_text(stats):
+    """The solver's memory estimate (checked before the bake allocated anything)."""
+    peak = stats.get("memory_estimate_bytes")
+    if not peak:
+        return ""
+    text = f"{peak / 1e9:.1f} GB" if peak >= 1e9 else f"{peak / 1e6:.0f} MB"
+    return f", memory about {text}"
 
 
 def _subdivision_text(stats):

@@ -67,6 +67,15 @@ bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& 
     return area2 > 1e-12 * scale && area2 > 0.0;
 }
 
+bool too_far_to_resolve(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+    for (const auto& v : {a, b, c})
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return false;
+    float far = 0.0f;
+    for (const auto& v : {a, b, c}) far = std::max({far, std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)});
+    const float size = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    return far >= 1e4f * size && far > 0.0f && (a != b || b != c);
+}
+
 namespace {
 
 int pow2_tile(double need, const Settings& settings) {
@@ -116,6 +125,8 @@ AtlasLayout layout_atlas(const Scene& scene, const Settings& settings,
                          const std::vector<std::vector<int>>& tile_sizes) {
     AtlasLayout out;
     out.tiles.resize(scene.meshes.size());
+    out.skipped_in_mesh.assign(scene.meshes.size(), 0);
+    out.skipped_far.assign(scene.meshes.size(), 0);
     for (size_t m = 0; m < scene.meshes.size(); ++m) {
         const Mesh& mesh = scene.meshes[m];
         auto& tiles = out.tiles[m];
@@ -125,8 +136,11 @@ AtlasLayout layout_atlas(const Scene& scene, const Settings& settings,
         int largest = 0;
         for (size_t t = 0; t < mesh.triangle_count(); ++t) {
             const auto& tri = mesh.triangles[t];
-            if (!triangle_is_valid(mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z])) {
+            const glm::vec3 &a = mesh.positions[tri.x], &b = mesh.positions[tri.y], &c = mesh.positions[tri.z];
+            if (!triangle_is_valid(a, b, c)) {
                 ++out.skipped;
+                ++out.skipped_in_mesh[m];
+                out.skipped_far[m] += too_far_to_resolve(a, b, c);
                 continue;
             }
             int s = tile_sizes.empty() ? settings.tile_size : tile_sizes[m][t];

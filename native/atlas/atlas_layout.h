@@ -30,7 +30,14 @@ struct AtlasLayout {
     std::vector<AtlasPage> pages;
     std::vector<std::vector<TriangleTile>> tiles;  // [mesh][triangle]
     size_t skipped = 0;                            // zero-area / non-finite triangles
+    // Per mesh: triangles skipped, and how many of them lie so far from the origin (10^4 of
+    // their own size and more) that float32 positions cannot resolve them.
+    std::vector<size_t> skipped_in_mesh, skipped_far;
 };
+
+// True when a triangle without usable area is far from the origin for its size: float32
+// keeps ~7 digits, so at 10^4 x its size its vertices are rounded by ~1e-3 of its edges.
+bool too_far_to_resolve(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
 // True when the triangle has a usable area (not NaN, area above round-off of its edges).
 bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);

@@ -160,6 +160,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             }
     }
     set.tris.resize(n_tris);
+    set.clamped_reflectance.assign(scene.meshes.size(), 0);
     // Exact sizes: growth by doubling would hold up to twice the element array at its peak.
     size_t base = 0;  // global index of set.elems[0]: advances as chunks are streamed out
     if (stream) {
@@ -207,6 +208,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             glm::vec3 rho = m.reflectance[ti];
             if (m.has_albedo_texture())
                 rho *= sample_image(m.albedo, m.albedo_width, m.albedo_height, interp(m.corner_texcoords, ti, u, v));
+            if (rho.x > 1.0f || rho.y > 1.0f || rho.z > 1.0f) ++set.clamped_reflectance[size_t(mi)];
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
             const float elem_area = float(areas[k++]);
             set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel, m.calculation_surface)});

@@ -56,6 +56,9 @@ struct ElementSet {
     std::vector<GpuElem> elems;
     std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
     double total_area = 0.0;              // calculation surfaces left out
+    // Per mesh: elements whose reflectance times albedo texture was above 1 and was clamped
+    // (a surface cannot reflect more than it receives); the engine warns of them.
+    std::vector<size_t> clamped_reflectance;
 };
 
 // Global triangle order (by page) and the per-vertex corner stream for the raster pass:

@@ -1,5 +1,6 @@
 // Typed errors with context (DESIGN.md habit 5). The Python module maps them to
-// ValueError, radbake_core.PhotometryError and radbake_core.GpuError.
+// ValueError, radbake_core.PhotometryError, radbake_core.MemoryLimitError and
+// radbake_core.GpuError.
 #pragma once
 
 #include <stdexcept>
@@ -23,6 +24,12 @@ struct PhotometryError : std::runtime_error {
 private:
     std::string m_file;
     int m_line;
+};
+
+// A bake that would not fit in memory, refused before allocating (core/memory_estimate.h).
+// Python: radbake_core.MemoryLimitError, a MemoryError.
+struct MemoryLimitError : std::runtime_error {
+    using std::runtime_error::runtime_error;
 };
 
 // An EGL or OpenGL failure: the call and the error code or log.

@@ -125,8 +125,7 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         plan.push_back({"shooter_clusters", on, why});
     }
     {
-        const bool on = settings.receiver_hierarchy == Switch::On ||
-                        (settings.receiver_hierarchy == Switch::Auto && triangles >= k_cluster_triangles);
+        const bool on = plans_receiver_hierarchy(settings, triangles);
         const int b = 1 << settings.receiver_level;
         std::string why = count(triangles, "triangles");
         if (settings.receiver_hierarchy != Switch::Auto)
@@ -153,6 +152,11 @@ EffectDecision plan_shot_cache(const Settings& settings, size_t elements, size_t
         return {"shot_cache", false,
                 need + " > shot_cache_mb = " + std::to_string(settings.shot_cache_mb) + ": every shot renders its map"};
     return {"shot_cache", true, need + ": a block's later shots replay its first shot's row"};
+}
+
+bool plans_receiver_hierarchy(const Settings& settings, size_t triangles) {
+    return settings.receiver_hierarchy == Switch::On ||
+           (settings.receiver_hierarchy == Switch::Auto && triangles >= k_cluster_triangles);
 }
 
 bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name) {

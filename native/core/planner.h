@@ -23,6 +23,9 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
 // every re-shot replays its row; off where they do not (a partly filled cache would still
 // cost its whole budget in memory for the few triangles it holds).
 EffectDecision plan_shot_cache(const Settings& settings, size_t elements, size_t blocks);
+// The receiver hierarchy's rule (Settings::receiver_hierarchy; Auto: from as many triangles as
+// shooter clusters), shared with the memory estimate.
+bool plans_receiver_hierarchy(const Settings& settings, size_t triangles);
 bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name);
 
 }  // namespace rb

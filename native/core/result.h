@@ -51,8 +51,15 @@ struct Stats {
     double estimated_error = 0.0;
     double mean_radiosity = 0.0;   // area-weighted luminance, W/m²
     std::string units = "radiometric";
+    // core/memory_estimate.h: the estimated peak growth of the process (refinement included)
+    // and the GPU buffers' share; why refinement stopped early, empty if it did not.
+    double memory_estimate_bytes = 0.0, memory_estimate_device_bytes = 0.0;
+    std::string refinement_stopped;
     std::map<std::string, std::string> gpu;
     std::vector<EffectDecision> effects;
+    // What the input lost on its way in, per mesh, in words (skipped triangles and why,
+    // reflectance clamped to 1); empty when nothing was.
+    std::vector<std::string> warnings;
 };
 
 struct ResultPage {

@@ -47,6 +47,9 @@ void Settings::validate() const {
     if (reflected_resolution != 0 && (reflected_resolution < 16 || reflected_resolution > 8192))
         throw InputError("reflected_resolution must be 0 (half of visibility_resolution) or in [16, 8192], got " +
                          std::to_string(reflected_resolution));
+    if (memory_limit_mb < 0)
+        throw InputError("memory_limit_mb must be >= 0 (0: what the machine has available), got " +
+                         std::to_string(memory_limit_mb));
     if (shot_cache_mb < 0 || shot_cache_mb > (1 << 20))
         throw InputError("shot_cache_mb must be in [0, 1048576] (0: off), got " + std::to_string(shot_cache_mb));
     if (dilation_passes < 0 || dilation_passes > 8) throw InputError("dilation_passes must be in [0, 8]");

@@ -115,6 +115,11 @@ struct Settings {
     // Auto: on where shooter clusters are (planner.cpp).
     Switch receiver_hierarchy = Switch::Auto;
     int receiver_level = 1;
+    // Memory the bake may use, MiB (core/memory_estimate.h): a bake whose estimated peak is
+    // above it is refused before anything is allocated, and refinement at shadow boundaries
+    // stops short of it. 0: what the machine has available when the bake starts (Linux
+    // MemAvailable; the driver's free device memory for the GPU's buffers where it says).
+    int memory_limit_mb = 0;
 
     void validate() const;  // throws InputError naming the field
 };

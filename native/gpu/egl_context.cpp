@@ -1,5 +1,6 @@
 #include "gpu/egl_context.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -33,6 +34,26 @@ std::string egl_error_name(EGLint e) {
 
 [[noreturn]] void fail(const std::string& call) {
     throw GpuError(call, egl_error_name(eglGetError()));
+}
+
+// Free device memory where the driver reports it, in bytes (0: unknown).
+long long free_device_memory() {
+    GLint kb[4] = {0, 0, 0, 0};
+    if (epoxy_has_gl_extension("GL_NVX_gpu_memory_info")) {
+        glGetIntegerv(GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX, kb);
+    } else if (epoxy_has_gl_extension("GL_ATI_meminfo")) {
+        glGetIntegerv(GL_VBO_FREE_MEMORY_ATI, kb);  // [0]: total free in the pool, KiB
+    }
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    return 1024LL * std::max(kb[0], 0);
+}
+
+void query_limits(GpuInfo& info) {
+    GLint64 block = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &block);
+    info.max_storage_block_bytes = block;
+    info.free_device_bytes = free_device_memory();
 }
 
 bool is_software(const char* exts) {
@@ -110,6 +131,7 @@ EglContext::EglContext() {
     m_info.device_index = index;
     m_info.device_count = count;
     m_info.software = is_software(exts);
+    query_limits(m_info);
 }
 
 EglContext::~EglContext() {

@@ -15,6 +15,12 @@ struct GpuInfo {
     int device_index = -1;
     int device_count = 0;
     bool software = false;
+    // Limits the memory estimate checks before allocating (core/memory_estimate.h):
+    // the largest buffer one shader may bind, and the device memory still free where the
+    // driver says (GL_NVX_gpu_memory_info, GL_ATI_meminfo; 0 = not reported, as on
+    // llvmpipe, whose buffers are host memory).
+    long long max_storage_block_bytes = 0;
+    long long free_device_bytes = 0;
 };
 
 class EglContext {

@@ -87,9 +87,36 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+std::string mesh_label(const Scene& scene, size_t m) {
+    const std::string& name = scene.meshes[m].name;
+    return "mesh " + (name.empty() ? std::to_string(m) : "'" + name + "'");
+}
+
+// The input's losses a user should hear of (Stats::warnings).
+std::vector<std::string> input_warnings(const Scene& scene, const AtlasLayout& layout, const ElementSet& set) {
+    std::vector<std::string> out;
+    for (size_t m = 0; m < scene.meshes.size(); ++m) {
+        const size_t skipped = layout.skipped_in_mesh[m], far = layout.skipped_far[m];
+        const std::string of = " of " + std::to_string(scene.meshes[m].triangle_count()) + " triangles";
+        if (far > 0)
+            out.push_back(mesh_label(scene, m) + ": " + std::to_string(far) + of +
+                          " skipped: too small for float32 to resolve at their distance from the origin "
+                          "(10^4 times their size or more); move the scene nearer the origin");
+        if (skipped > far)
+            out.push_back(mesh_label(scene, m) + ": " + std::to_string(skipped - far) + of +
+                          " skipped: zero area, not finite, or slivers thinner than 1e-6 of their length");
+        if (set.clamped_reflectance[m] > 0)
+            out.push_back(mesh_label(scene, m) + ": reflectance x albedo texture above 1 at " +
+                          std::to_string(set.clamped_reflectance[m]) +
+                          " elements, clamped to 1 (a surface cannot reflect more light than it receives)");
+    }
+    return out;
+}
+
 }  // namespace
 
-Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m_settings(settings) {
+Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits& limits)
+    : m_scene(scene), m_settings(settings), m_limits(limits) {
     auto t0 = std::chrono::steady_clock::now();
     m_settings.validate();
     m_base_sizes = density_tile_sizes(scene, m_settings);
@@ -105,6 +132,13 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
         m_emitter_blocks.push_back(emitter_block_shares(m, m_settings.emitter_blocks, scene_area));
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
+    {
+        // Before the first large allocation: refuse what would not fit (issue 14).
+        const MemoryEstimate est = estimate_memory(scene, m_settings, m_layout);
+        check_memory(est, m_limits, m_settings, "this bake");
+        m_stats.memory_estimate_bytes = est.peak_bytes(m_limits.software);
+        m_stats.memory_estimate_device_bytes = est.device_bytes;
+    }
     m_set = order_triangles(scene, m_layout);
     // The elements stream to the GPU as they are made, so their CPU copy never exists whole
     // beside the GPU's (issue 10, memory). Initially B = ΔB = E (progressive radiosity starts
@@ -133,6 +167,7 @@ Engine::Engine(const Scene& scene, const Settings& settings) : m_scene(scene), m
     };
     build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set, &stream);
     check_gl("upload elements");
+    m_stats.warnings = input_warnings(scene, m_layout, m_set);
     return_free_memory();  // the raster's and the texel lists' temporaries
     m_emitters = collect_emitters(scene, m_settings);
 
@@ -843,21 +878,41 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views) {
         std::vector<TriangleRef> flagged;
         for (int i = 0; i < t; ++i)
             if (flag[i]) flagged.push_back(m_set.tri_refs[i]);
+        const auto levels_before = m_levels;
         if (flagged.empty() || refine_levels(m_scene, flagged, m_settings.subdivision_levels, m_levels) == 0) break;
-        rebuild_atlas();
+        if (!rebuild_atlas()) {
+            // Over the memory limit: keep the atlas as it is and refine nothing more.
+            m_levels = levels_before;
+            m_detector.reset();
+            break;
+        }
     }
     m_stats.subdivision_s += seconds_since(t0);
 }
 
-void Engine::rebuild_atlas() {
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+bool Engine::rebuild_atlas() {
     const size_t n = m_elem_count;
+    AtlasLayout layout = layout_atlas(m_scene, m_settings, tile_sizes());
+    {
+        // The refined atlas's buffers beside the old elements read back for resampling.
+        MemoryEstimate est = estimate_memory(m_scene, m_settings, layout);
+        est.host_bytes += double(n) * (sizeof(GpuElem) + 32);
+        try {
+            check_memory(est, m_limits, m_settings, "refining at shadow boundaries");
+        } catch (const MemoryLimitError& e) {
+            m_stats.refinement_stopped = e.what();
+            return false;
+        }
+        m_stats.memory_estimate_bytes = std::max(m_stats.memory_estimate_bytes, est.peak_bytes(m_limits.software));
+        m_stats.memory_estimate_device_bytes = std::max(m_stats.memory_estimate_device_bytes, est.device_bytes);
+    }
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     auto res = read_buffer<glm::vec4>(m_residual.id(), n);
     auto irr = read_buffer<glm::vec4>(m_irradiance.id(), n);
     m_set.elems = read_buffer<GpuElem>(m_elems.id(), n);  // resampling reads the old elements
     AtlasLayout old_layout = std::move(m_layout);
     ElementSet old_set = std::move(m_set);
-    m_layout = layout_atlas(m_scene, m_settings, tile_sizes());
+    m_layout = std::move(layout);
     m_set = order_triangles(m_scene, m_layout);
     build_elements(m_scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set);
     // Children inherit the parent's radiosity and residual by linear interpolation (paper 4);
@@ -871,6 +926,7 @@ void Engine::rebuild_atlas() {
     reset_shot_cache();  // element indices changed: every stored row is stale
     seed_capture();  // new triangles: their shares are not measured yet
     select();
+    return true;
 }
 
 glm::dvec3 Engine::ambient() const {
@@ -964,6 +1020,9 @@ Result Engine::finish() {
             e.reason = e.on ? std::to_string(m_stats.refined_triangles) + " triangles refined at shadow boundaries (up to level " +
                                   std::to_string(m_stats.max_level) + ")"
                             : "no shooter saw a shadow boundary: nothing subdivided";
+            if (!m_stats.refinement_stopped.empty())
+                e.reason = e.on ? e.reason + "; stopped there: " + m_stats.refinement_stopped
+                                : "shadow boundaries found but not refined: " + m_stats.refinement_stopped;
         }
     m_stats.absorbed_power = absorbed;
     m_stats.unshot_power = unshot + m_emitter_unshot;

@@ -9,6 +9,7 @@
 #include "atlas/cluster_frame.h"
 #include "atlas/clusters.h"
 #include "atlas/elements.h"
+#include "core/memory_estimate.h"
 #include "core/result.h"
 #include "core/scene.h"
 #include "core/settings.h"
@@ -53,7 +54,9 @@ struct ElementShot {           // what the gather of an element shot needs besid
 
 class Engine {
 public:
-    Engine(const Scene& scene, const Settings& settings);
+    // limits: what the device lets the bake use (core/memory_estimate.h): the bake is refused
+    // before allocating when its estimate is above them.
+    Engine(const Scene& scene, const Settings& settings, const MemoryLimits& limits = {});
     ~Engine();
 
     bool has_work() const;       // something left with non-zero unshot power
@@ -92,7 +95,8 @@ private:
     double sky_share(const Scene& scene, double total_area) const;  // the sky's share of the light
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     void maybe_subdivide(const std::vector<VisibilityView>& views);
-    void rebuild_atlas();
+    // False (nothing changed) when the refined atlas would not fit the memory limits.
+    bool rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
     // The deferred shot just gathered: scaled to its map's covered hemisphere when
     // `normalise`, applied, and its row written to `row` when that is not 0 (the shot cache).
@@ -137,6 +141,7 @@ private:
 
     const Scene& m_scene;
     Settings m_settings;
+    MemoryLimits m_limits;
     bool m_normalise = false;  // the planner's shot_normalisation decision
     AtlasLayout m_layout;
     ElementSet m_set;

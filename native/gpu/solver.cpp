@@ -39,7 +39,11 @@ Solver::Solver(Scene scene, Settings settings) : m_scene(std::move(scene)), m_se
         submit([this] {
             m_context = std::make_unique<EglContext>();
             m_info = m_context->info();
-            m_engine = std::make_unique<Engine>(m_scene, m_settings);
+            MemoryLimits limits;
+            limits.software = m_info.software;
+            limits.free_device_bytes = m_info.free_device_bytes;
+            limits.max_storage_block_bytes = m_info.max_storage_block_bytes;
+            m_engine = std::make_unique<Engine>(m_scene, m_settings, limits);
             m_engine->set_shot_callback([this](int done, int total) {
                 std::lock_guard<std::mutex> lock(m_mutex);
                 m_progress.shot = done;

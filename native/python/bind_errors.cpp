@@ -7,6 +7,7 @@ void bind_errors(pybind11::module_& m) {
     namespace py = pybind11;
     static py::exception<PhotometryError> phot(m, "PhotometryError", PyExc_ValueError);
     static py::exception<GpuError> gpu(m, "GpuError", PyExc_RuntimeError);
+    static py::exception<MemoryLimitError> memory(m, "MemoryLimitError", PyExc_MemoryError);
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p) std::rethrow_exception(p);
@@ -18,6 +19,8 @@ void bind_errors(pybind11::module_& m) {
             err.attr("file") = e.file();
             err.attr("line") = e.line();
             PyErr_SetObject(phot.ptr(), err.ptr());
+        } catch (const MemoryLimitError& e) {
+            PyErr_SetString(memory.ptr(), e.what());
         } catch (const GpuError& e) {
             PyErr_SetString(gpu.ptr(), e.what());
         }

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "core/errors.h"
+#include "core/memory_estimate.h"
 #include "core/result.h"
 #include "gpu/preview_render.h"
 #include "gpu/solver.h"
@@ -25,6 +26,10 @@ py::dict stats_dict(const Stats& s) {
     d["iterations"] = s.iterations;
     d["triangles"] = s.triangles;
     d["skipped_triangles"] = s.skipped_triangles;
+    d["memory_estimate_bytes"] = s.memory_estimate_bytes;
+    d["memory_estimate_device_bytes"] = s.memory_estimate_device_bytes;
+    d["refinement_stopped"] = s.refinement_stopped;
+    d["warnings"] = s.warnings;
     d["elements"] = s.elements;
     d["shooter_elements"] = s.shooter_elements;
     d["element_updates"] = s.element_updates;
@@ -279,6 +284,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("receiver_level", s.receiver_level);
     set_bool("coarse_reshots", s.coarse_reshots);
     set_int("shot_cache_mb", s.shot_cache_mb);
+    set_int("memory_limit_mb", s.memory_limit_mb);
     set_float("merge_tolerance", s.merge_tolerance);
     set_int("reflected_resolution", s.reflected_resolution);
     set_bool("match_normal_maps", s.match_normal_maps);
@@ -306,6 +312,8 @@ void bind_solver(py::module_& m) {
         d["device_index"] = i.device_index;
         d["device_count"] = i.device_count;
         d["software"] = i.software;
+        d["max_storage_block_bytes"] = i.max_storage_block_bytes;
+        d["free_device_bytes"] = i.free_device_bytes;
         return d;
     }, "The EGL device the solver uses (RADBAKE_EGL_DEVICE=N picks one).");
 
@@ -334,6 +342,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("receiver_level", &Settings::receiver_level)
         .def_readonly("coarse_reshots", &Settings::coarse_reshots)
         .def_readonly("shot_cache_mb", &Settings::shot_cache_mb)
+        .def_readonly("memory_limit_mb", &Settings::memory_limit_mb)
         .def_readonly("merge_tolerance", &Settings::merge_tolerance)
         .def_readonly("reflected_resolution", &Settings::reflected_resolution)
         .def_property_readonly("reflected_map_resolution", &Settings::reflected_map_resolution)
@@ -416,14 +425,41 @@ void bind_solver(py::module_& m) {
         .def("snapshot", &gpu::Solver::snapshot, py::call_guard<py::gil_scoped_release>(),
              "The current state as a Result without ending the solve (between step() calls).");
 
+    m.def("estimate_memory", [](const Scene& scene, const Settings& settings) {
+        settings.validate();
+        auto sizes = density_tile_sizes(scene, settings);
+        const AtlasLayout layout = layout_atlas(scene, settings, sizes);
+        const MemoryEstimate e = estimate_memory(scene, settings, layout);
+        py::dict d;
+        d["triangles"] = e.triangles;
+        d["elements"] = e.elements;
+        d["coarse_receivers"] = e.coarse_receivers;
+        d["device_bytes"] = e.device_bytes;
+        d["host_bytes"] = e.host_bytes;
+        d["fixed_bytes"] = e.fixed_bytes;
+        d["largest_buffer_bytes"] = e.largest_buffer_bytes;
+        d["peak_bytes_software"] = e.peak_bytes(true);
+        d["peak_bytes_host_of_gpu"] = e.peak_bytes(false);
+        d["available_host_bytes"] = available_host_bytes();
+        return d;
+    }, py::arg("scene"), py::arg("settings"),
+       "What a bake of this scene would need, estimated from its atlas before anything is allocated "
+       "(no GPU used). peak_bytes_software: the process's growth on llvmpipe, whose GPU buffers are host "
+       "memory; peak_bytes_host_of_gpu: the host's share on a hardware GPU, device_bytes on the GPU.");
+
     m.def("bake", [](const Scene& scene, const Settings& settings) {
         std::unique_ptr<gpu::Solver> s;
         {
             py::gil_scoped_release release;
             s = std::make_unique<gpu::Solver>(scene, settings);
         }
-        return result_interruptibly(*s);  // the engine is freed; the Result is shared, not copied
-    }, py::arg("scene"), py::arg("settings") = Settings{}, "Runs the solver to the end and returns its Result.");
+        auto r = result_interruptibly(*s);  // the engine is freed; the Result is shared, not copied
+        for (const auto& w : r->stats.warnings)  // also in stats["warnings"], for Solver users
+            if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) < 0) throw py::error_already_set();
+        return r;
+    }, py::arg("scene"), py::arg("settings") = Settings{},
+       "Runs the solver to the end and returns its Result; what the input lost (stats['warnings']) is "
+       "also issued as a UserWarning.");
 
     m.def("render_preview", [](const Scene& scene, const Result& result, const py::handle& eye, const py::handle& target,
                                const py::handle& up, float fov, int width, int height, bool irradiance) {

@@ -51,6 +51,7 @@ def run_one(split):
     scene = ss.scenes.add_meshes(rb, ss.scenes.box_grid_room(ss.REFERENCE["split"], split))
     st = ss.sample_points()
     tri, bary = ss.locate(ss.REFERENCE["split"], st)
+    est = rb.estimate_memory(scene, rb.Settings(**SETTINGS))  # before anything is allocated
     base = _status()["VmRSS"]
     peaks, held = {}, {}
     state = {}
@@ -77,7 +78,8 @@ def run_one(split):
         phase("save_exr", lambda: r.save_exr(os.path.join(d, "bake")))
     stats = r.stats
     return dict(split=split, triangles=stats["triangles"], elements=stats["elements"], texels=sum(texels),
-                base=base, peak=peaks, held=held, overall_peak=max(peaks.values()))
+                base=base, peak=peaks, held=held, overall_peak=max(peaks.values()),
+                estimate=est["peak_bytes_software"], estimate_stats=stats["memory_estimate_bytes"])
 
 
 def write_outputs(runs, device, load):
@@ -88,15 +90,17 @@ def write_outputs(runs, device, load):
              f"load {load[0]:.1f} on {os.cpu_count()} CPUs)", "",
              "Bytes per element; each phase's own peak (VmHWM reset before it). `base`: the process before "
              "the Solver (Python, numpy, scene, libraries). `peak − base`: what the bake itself adds at its "
-             "highest.", "",
+             "highest. `estimated`: `rb.estimate_memory` before the bake (the growth it predicts), and its ratio to "
+             "peak − base.", "",
              "| triangles | elements | page texels / element | base | " + " | ".join(PHASES) +
-             " | peak | peak − base | held after the bake |",
-             "|---:|---:|---:|---:|" + "---:|" * len(PHASES) + "---:|---:|---:|"]
+             " | peak | peak − base | estimated (rb.estimate_memory) | held after the bake |",
+             "|---:|---:|---:|---:|" + "---:|" * len(PHASES) + "---:|---:|---:|---:|"]
     for r in runs:
         n = r["elements"]
         cells = [f"{r['peak'][p] / n:.0f}" for p in PHASES]
         lines.append(f"| {r['triangles']} | {n} | {r['texels'] / n:.2f} | {r['base'] / n:.0f} | " + " | ".join(cells) +
                      f" | **{r['overall_peak'] / n:.0f}** | {(r['overall_peak'] - r['base']) / n:.0f} | "
+                     f"{r['estimate'] / n:.0f} ({r['estimate'] / (r['overall_peak'] - r['base']):.2f}x) | "
                      f"{(r['held']['save_exr'] - r['base']) / n:.0f} |")
     with open(os.path.join(RESULTS, "memory.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

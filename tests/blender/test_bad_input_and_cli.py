@@ -1,6 +1,7 @@
 """Bad photometric files fail clearly and change nothing (the CLI tests: test_cli_batch.py)."""
 import os
 import sys
+import time
 
 import bpy
 
@@ -45,6 +46,33 @@ def test_malformed_photometric_file():
     msg = _operator_error()
     expect("photometric" in msg and "broken.ldt" in msg, msg)
     expect(harness.snapshot() == before, "scene changed")
+
+
+def test_scene_too_large_for_memory():
+    # 1 M triangles at the "high" preset's 64-texel tiles: ~2e9 elements, hundreds of GB.
+    # The solver refuses it from its estimate before allocating, and the scene is as it was.
+    harness.open_sample("simple_box.blend")
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=708, y_subdivisions=708, size=4.0, location=(0, 0, 0.5))
+    bpy.context.scene.radbake.preset = "high"
+    before = harness.snapshot()
+    t0 = time.monotonic()
+    msg = _operator_error()
+    print(f"radbake: refused in {time.monotonic() - t0:.1f} s: {msg[:200]}")
+    expect("not enough memory" in msg and "GB" in msg and "tile_size" in msg, msg)
+    expect(harness.snapshot() == before, "scene changed")
+
+
+def test_skipped_triangles_are_reported():
+    harness.open_sample("simple_box.blend")
+    mesh = bpy.data.meshes.new("sliver")
+    mesh.from_pydata([(0, 0, 1), (1, 0, 1), (2, 0, 1), (0, 1, 1)], [], [(0, 1, 2), (0, 1, 3)])
+    ob = bpy.data.objects.new("sliver", mesh)
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.scene.radbake.preset = "fast"
+    bpy.ops.radbake.bake()
+    report = bpy.context.scene.radbake.last_report
+    print("radbake:", [l for l in report.splitlines() if "skipped" in l])
+    expect("warning: mesh 'sliver/(none)': 1 of 2 triangles skipped: zero area" in report, report)
 
 
 harness.run(globals())
