@@ -23,7 +23,7 @@ void main() {
         near_list[atomicAdd(near_count, 1u)] = e;
     } else if (f > 0.0) {
         vec3 irr = f * u_shooter_radiosity;
-        vec3 db = elems[e].rho.rgb * irr;
+        vec3 db = shooting_rho(elems[e]) * irr;
         residual[e].rgb += db;
         irradiance[e].rgb += irr;
     }

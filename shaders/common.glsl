@@ -17,12 +17,17 @@ struct Elem {        // 48 bytes: on llvmpipe every byte per element is host mem
 };
 
 ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0x7fffu), int(el.texel >> 16)); }
-// A calculation surface's element (core/scene.h, atlas/elements.h k_calculation_bit).
+// A passive element: a calculation surface's (core/scene.h) or an in-place duplicate's
+// (atlas/passive_triangles.h); atlas/elements.h k_calculation_bit.
 bool elem_calculation(Elem el) { return (el.texel & 0x8000u) != 0u; }
 // What a receiver takes of a shot in its energy check (shot_sum*.comp): F A, but nothing on a
 // calculation surface, which is in no map (else a work plane would dim every other receiver).
 // The flag is on the element: a per-triangle lookup cost the normalise phase 9%.
 float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.pos_area.w; }
+// The reflectance that re-shoots what an element receives: none for passive elements
+// (calculation surfaces, in-place duplicates: atlas/passive_triangles.h), whose rho is for
+// display only.
+vec3 shooting_rho(Elem el) { return elem_calculation(el) ? vec3(0.0) : el.rho.rgb; }
 
 struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area

@@ -101,9 +101,23 @@ float ortho_plane_depth(ivec2 q, vec4 plane, float own) {
     return vz * u_ortho_scale.z * 0.5 + 0.5;
 }
 
+// The receiver's depth at hemisphere-map texel q: its plane's on q's centre ray (what the map
+// holds there when q shows this surface) where exact_depth takes it, and also where that ray
+// meets the plane nearer than the receiver by more: a plane seen at a grazing angle from a
+// shooter close to it (a floor 2 cm below the shooter block of the wall sliver above it)
+// changes depth by far more than 1% of the range across one texel, and the receiver's own,
+// farther distance then read as hidden behind its own surface (a closed cube of aspect-30
+// slivers: floor points 1 mm from the wall got 40% of the wall's light, 0.975 with this).
+// Where the ray meets the plane farther than the receiver, its own distance stays: what
+// the map shows between the two lies behind the receiver.
+float receiver_depth(ivec2 q, vec4 plane, float z) {
+    float e = plane_depth(texel_centre(q, u_vis_res), plane, u_near_far);
+    return (e >= 0.0 && (e < z || abs(e - z) < 0.01)) ? e : z;
+}
+
 vec2 depths_at(ivec2 q, vec4 plane, float z, bool own_texel) {
     q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
-    if (u_mode != MODE_DIRECTIONAL) z = exact_depth(q, u_vis_res, plane, u_near_far, z);
+    if (u_mode != MODE_DIRECTIONAL) z = receiver_depth(q, plane, z);
     else if (own_texel) z = ortho_plane_depth(q, plane, z);
     return vec2(z, texelFetch(u_depth, q, 0).r);
 }
@@ -338,7 +352,7 @@ void main() {
         irr = u_sun_irradiance * cos_i;
     }
     if (!visible(el)) return;
-    vec3 db = el.rho.rgb * irr;
+    vec3 db = shooting_rho(el) * irr;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;
 }

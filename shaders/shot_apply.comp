@@ -31,7 +31,7 @@ void main() {
     if (u_store_row) row[e] = f;
     if (f <= 0.0) return;
     vec3 irr = f * u_shooter_radiosity;
-    vec3 db = elems[e].rho.rgb * irr;
+    vec3 db = shooting_rho(elems[e]) * irr;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;
 }

@@ -1,5 +1,7 @@
 #include "atlas/elements.h"
 
+#include "atlas/passive_triangles.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -128,6 +130,7 @@ ElementSet order_triangles(const Scene& scene, AtlasLayout& layout) {
         }
         layout.pages[p].tri_end = static_cast<int>(set.tri_refs.size());
     }
+    mark_passive_triangles(scene, set);
     return set;
 }
 
@@ -186,7 +189,8 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
         glm::dvec3 cr = glm::cross(p1 - p0, p2 - p0);
         double area = 0.5 * glm::length(cr);
         glm::vec3 face_n = glm::vec3(glm::normalize(cr));
-        if (!m.calculation_surface) set.total_area += area;  // not part of the scene's physics
+        const bool passive = set.passive[g] != 0;
+        if (!passive) set.total_area += area;  // not part of the scene's physics
         const auto& list = texels[g];
         GpuTri& gt = set.tris[g];
         gt.p[0] = glm::vec4(glm::vec3(p0), 1.0f);
@@ -211,8 +215,8 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             if (rho.x > 1.0f || rho.y > 1.0f || rho.z > 1.0f) ++set.clamped_reflectance[size_t(mi)];
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
             const float elem_area = float(areas[k++]);
-            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel, m.calculation_surface)});
-            set.emission.emplace_back(m.emission[ti], 1.0f);
+            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel, passive)});
+            set.emission.emplace_back(passive ? glm::vec3(0.0f) : m.emission[ti], 1.0f);  // a duplicate's is its original's
         }
         std::vector<glm::ivec2>().swap(texels[g]);  // done with it: the lists shrink as elements grow
     }

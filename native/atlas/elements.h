@@ -59,6 +59,12 @@ struct ElementSet {
     // Per mesh: elements whose reflectance times albedo texture was above 1 and was clamped
     // (a surface cannot reflect more than it receives); the engine warns of them.
     std::vector<size_t> clamped_reflectance;
+    // Per global triangle: receives light but takes no part in its transport (calculation
+    // surfaces, in-place duplicates: atlas/passive_triangles.h). Per mesh: its duplicates,
+    // and the mesh of the first original they duplicate (-1: none).
+    std::vector<char> passive;
+    std::vector<size_t> duplicates;
+    std::vector<int> duplicate_of_mesh;
 };
 
 // Global triangle order (by page) and the per-vertex corner stream for the raster pass:

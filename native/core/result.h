@@ -45,10 +45,12 @@ struct Stats {
     double emitted_power = 0.0;    // luminance-weighted W (or lm): the emitters' power
     double unshot_power = 0.0, absorbed_power = 0.0, arrived_power = 0.0;
     glm::dvec3 ambient{0.0};       // eq. 4 ambient radiosity at the end (W/m²), if displayed
-    // What a user can act on: the radiosity still unshot, estimated by the ambient term
-    // (eqs. 4-6: ρ̄ · R · unshot / total area), relative to the mean baked radiosity. In a
-    // closed scene it is the expected mean shortfall; an open scene loses some of it.
+    // What a user can act on: the radiosity still to arrive, relative to the mean baked
+    // radiosity. The ambient term's closed-scene estimate (eqs. 4-6: ρ̄ · R · unshot / total
+    // area) scaled by `capture`, the share of the surfaces' shot power that reached surfaces
+    // so far (1 in a closed room, ~0 for a lone plane under the sky), R = 1/(1 - ρ̄ capture).
     double estimated_error = 0.0;
+    double capture = 1.0;
     double mean_radiosity = 0.0;   // area-weighted luminance, W/m²
     std::string units = "radiometric";
     // core/memory_estimate.h: the estimated peak growth of the process (refinement included)

@@ -105,6 +105,13 @@ std::vector<std::string> input_warnings(const Scene& scene, const AtlasLayout& l
         if (skipped > far)
             out.push_back(mesh_label(scene, m) + ": " + std::to_string(skipped - far) + of +
                           " skipped: zero area, not finite, or slivers thinner than 1e-6 of their length");
+        if (set.duplicates[m] > 0)
+            out.push_back(mesh_label(scene, m) + ": " + std::to_string(set.duplicates[m]) + of +
+                          " duplicate triangles of " +
+                          (size_t(set.duplicate_of_mesh[m]) == m ? std::string("the same mesh")
+                                                                 : mesh_label(scene, size_t(set.duplicate_of_mesh[m]))) +
+                          " in place (same vertices, same side): they show the light there but add none "
+                          "(no emission, reflection or shadow of their own)");
         if (set.clamped_reflectance[m] > 0)
             out.push_back(mesh_label(scene, m) + ": reflectance x albedo texture above 1 at " +
                           std::to_string(set.clamped_reflectance[m]) +
@@ -162,7 +169,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
             m_bounds_min = first ? p : glm::min(m_bounds_min, p);
             m_bounds_max = first ? p : glm::max(m_bounds_max, p);
             first = false;
-            rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
+            if (!(el.texel & k_calculation_bit)) rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
         }
     };
     build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set, &stream);
@@ -195,6 +202,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
                          m_emitters.end());
     for (const auto& e : m_emitters) m_emitter_unshot += e.power;
     m_emitted = m_emitter_unshot;
+    if (m_emitters.empty()) m_lamp_arrived = 0.0;  // only emissive surfaces: all arrival is theirs
 
     if (m_settings.subdivision_levels > 0)
         m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
@@ -284,7 +292,7 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
 std::vector<bool> Engine::occluding_triangles() const {
     std::vector<bool> occludes(m_set.tris.size());
     for (size_t g = 0; g < occludes.size(); ++g)
-        occludes[g] = !m_scene.meshes[size_t(m_set.tri_refs[g].mesh)].calculation_surface;
+        occludes[g] = !m_set.passive[g];
     return occludes;
 }
 
@@ -381,9 +389,12 @@ void Engine::iterate() {
             double before = arrived_power();
             shoot_emitter(e);
             m_sun_visibility.reset();  // its map is large; another sun makes its own
-            m_emitted += arrived_power() - before - e.power;  // replace the bound by what arrived
+            const double after = arrived_power();
+            m_emitted += after - before - e.power;  // replace the bound by what arrived
+            if (m_next_emitter == m_emitters.size()) m_lamp_arrived = after;
         } else {
             shoot_emitter(e);
+            if (m_next_emitter == m_emitters.size()) m_lamp_arrived = arrived_power();
         }
     } else if (shoot_whole_cluster()) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
@@ -456,7 +467,8 @@ double Engine::arrived_power() {
     for_chunks(m_elem_count, [&](size_t first, size_t count) {
         read_range(m_irradiance.id(), first, count, h);
         read_range(m_elems.id(), first, count, el);
-        for (size_t i = 0; i < count; ++i) sum += luminance(h[i]) * el[i].pos_area.w;
+        for (size_t i = 0; i < count; ++i)
+            if (!(el[i].texel & k_calculation_bit)) sum += luminance(h[i]) * el[i].pos_area.w;
     });
     return sum;
 }
@@ -990,10 +1002,12 @@ Result Engine::finish() {
             const double a = el[i].pos_area.w;
             const glm::vec3 rho = el[i].rho;
             const glm::vec3 b = shot_radiosity_of(el[i], glm::vec3(h[i]));
-            absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
-            unshot += luminance(u[i]) * a;
-            arrived += luminance(h[i]) * a;
-            shot_radiosity += luminance(b) * a;
+            if (!(el[i].texel & k_calculation_bit)) {  // passive elements are not in the energy balance
+                absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
+                unshot += luminance(u[i]) * a;
+                arrived += luminance(h[i]) * a;
+                shot_radiosity += luminance(b) * a;
+            }
             if (!std::isfinite(b.x + b.y + b.z) || !std::isfinite(h[i].x + h[i].y + h[i].z))
                 throw InputError("the solve left float32's range: element " + std::to_string(first + i) +
                                  " has a non-finite radiosity; lower the emission or intensity, or bring the "
@@ -1031,9 +1045,23 @@ Result Engine::finish() {
     m_stats.shot_fraction = convergence();
     m_stats.ambient = m_settings.ambient ? unshot_ambient : glm::dvec3(0.0);
     m_stats.mean_radiosity = m_set.total_area > 0.0 ? shot_radiosity / m_set.total_area : 0.0;
-    m_stats.estimated_error = m_stats.mean_radiosity > 0.0
-                                  ? luminance(m_reflectance_avg * unshot_ambient) / m_stats.mean_radiosity
-                                  : 0.0;
+    // What can still arrive: the ambient term's closed-scene assumption (eqs. 4-6: all unshot
+    // power lands, re-reflected 1/(1-ρ) times) scaled by the share c of their shot power that
+    // the surfaces' shots so far delivered to surfaces (1 in a closed room, near 0 for an open
+    // plane, whose light goes to the sky), with 1/(1-ρc) for the re-reflections. Unknown until
+    // a surface has shot: 1, as before.
+    double capture = 1.0;
+    const double surface_shot = shot_radiosity - unshot, surface_arrived = arrived - m_lamp_arrived;
+    if (m_lamp_arrived >= 0.0 && surface_shot > 1e-6 * std::max(shot_radiosity, 1e-30))
+        capture = std::clamp(surface_arrived / surface_shot, 0.0, 1.0);
+    m_stats.capture = capture;
+    if (m_stats.mean_radiosity > 0.0 && m_set.total_area > 0.0) {
+        const glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg * capture);
+        const glm::dvec3 can_arrive = r * capture * glm::dvec3(m_selection.total) / m_set.total_area;
+        m_stats.estimated_error = luminance(m_reflectance_avg * can_arrive) / m_stats.mean_radiosity;
+    } else {
+        m_stats.estimated_error = 0.0;
+    }
     m_stats.post_s = seconds_since(t0);
     result.layout = m_layout;
     result.stats = m_stats;

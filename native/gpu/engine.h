@@ -150,6 +150,10 @@ private:
     size_t m_next_emitter = 0;
     double m_emitter_unshot = 0.0;
     double m_emitted = 0.0;
+    // Power arrived on the surfaces once every lamp has shot (-1: not yet): what arrives
+    // after it came from surfaces, whose share of their shot power that is measures how much
+    // of the unshot power can still arrive (Stats::estimated_error in open scenes).
+    double m_lamp_arrived = -1.0;
     Selection m_selection;
     int m_iterations = 0;
     std::pair<int, int> m_last_shooter{-1, -1};

@@ -30,6 +30,7 @@ py::dict stats_dict(const Stats& s) {
     d["memory_estimate_device_bytes"] = s.memory_estimate_device_bytes;
     d["refinement_stopped"] = s.refinement_stopped;
     d["warnings"] = s.warnings;
+    d["capture"] = s.capture;
     d["elements"] = s.elements;
     d["shooter_elements"] = s.shooter_elements;
     d["element_updates"] = s.element_updates;

@@ -180,3 +180,19 @@ def demo_room_error():
 def all_pages(result):
     """Every radiosity page of a Result, flattened into one array."""
     return np.concatenate([p.ravel() for p in result.pages])
+
+
+def sliver_cube(strips, half=1.0):
+    """The cube [-half, half]^3 with every face cut into `strips` strips along one side, two
+    triangles each (aspect ~strips): long slivers along every edge. Normals inward."""
+    lo, d = np.full(3, -half), 2.0 * half
+    X, Y, Z = np.array([d, 0, 0]), np.array([0, d, 0]), np.array([0, 0, d])
+    P, T = [], []
+    for o, u, v in ((lo, X, Y), (lo + Z, Y, X), (lo, Z, X), (lo + Y, X, Z), (lo, Y, Z), (lo + X, Z, Y)):
+        base = len(P)
+        for j in range(strips + 1):
+            P += [o + v * j / strips, o + u + v * j / strips]
+        for j in range(strips):
+            a = base + 2 * j
+            T += [[a, a + 1, a + 3], [a, a + 3, a + 2]]
+    return np.array(P), np.array(T, np.int64)

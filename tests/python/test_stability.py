@@ -15,7 +15,7 @@ import radbake_core as rb
 from scenes import box, grid, locate
 from stability_helpers import (assert_energy_not_gained, assert_residual_never_increases,
                                cube_edge_distance, energy_balance, pathological_cube, polygon_ff, random_points,
-                               rect, rel_rms, run_stepwise, bad_inputs)
+                               rect, rel_rms, run_stepwise, bad_inputs, sliver_cube)
 
 UP, DOWN = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
 
@@ -337,6 +337,67 @@ def test_slivers_nonmanifold_and_degenerate_receivers():
     vf = result.sample(fin, [0, 1, 2], np.full((3, 2), 1 / 3))
     assert np.all(np.isfinite(vf)) and np.all(vf >= 0)
     assert np.all(vf <= RHO * INTENSITY / 1.5 ** 2 * 1.01)  # E <= I / d_min^2, d >= 1.5 m
+
+
+def test_sliver_cube_furnace_along_its_edges():
+    """Issue 14: a closed cube, E = 1 and rho = 0.5 (B = 2 everywhere), its faces cut into
+    strips of aspect 30 along the edges, 8-texel tiles, ambient on. The shooter block of
+    the wall strip beside a floor sits 2 cm above it, so it sees the floor strips at a
+    grazing angle; the floor's depth then changed by far more than the 1% the receiver's
+    plane depth was trusted within across one map texel, and floor points 1 mm from the
+    wall read as hidden behind the floor itself: 7.5% low at these points (12.5% 1 mm from
+    a wall, 11.8% at aspect 100). Now within 0.5% at every point, the edges included
+    (measured max 0.14%), and with rho = 0 the irradiance is 1 within 0.5% (0.06%)."""
+    P, T = sliver_cube(30)
+    pts = random_points(np.random.default_rng(3), len(T), 3000)
+    edge = cube_edge_distance(P, T, *pts) < 2.0 / 30
+    for rho, want in ((0.5, 2.0), (0.0, 1.0)):
+        scene = rb.Scene()
+        mid = scene.add_mesh(P, T, reflectance=rho, emission=1.0)
+        # rho = 0: every triangle shoots once, and all must have (no ambient term stands in).
+        result, conv = run_stepwise(scene, rb.Settings(tile_size=8, ambient=rho > 0,
+                                                       target_convergence=0.99 if rho > 0 else 0.99999,
+                                                       max_iterations=100000), 1000, 20)
+        assert_residual_never_increases(conv)
+        # Each element's irradiance is taken at one point of its 0.33 m x 2 mm sliver texel:
+        # the sum of E A over the receivers is 0.12% above what was shot, at any map
+        # resolution (0.000% for the cube of square faces).
+        assert_energy_not_gained(result.stats, tol=2e-3)
+        got = (result.sample(mid, *pts) if rho > 0 else result.sample_irradiance(mid, *pts))[:, 0]
+        err = np.abs(got / want - 1)
+        print(f"sliver cube rho {rho}: max error {100 * err.max():.2f}% ({100 * err[edge].max():.2f}% within "
+              f"one strip of an edge, {edge.sum()} points), mean {got.mean():.4f} of {want}")
+        assert np.all(np.isfinite(got)) and err.max() < 0.005
+
+
+def test_cube_with_faces_duplicated_in_place():
+    """Issue 14: the closed furnace cube (E = 1, rho = 0.5, B = 2) with its floor and one
+    wall added a second time in place. Both copies passed every visibility test, so each
+    received, reflected and emitted as one surface: B reached 3.7 and the cube absorbed 1.9x
+    what it emitted. A duplicate now shows the light at its place and adds none
+    (atlas/passive_triangles.h): B = 2 on every face and on both copies within 0.5%, the
+    balance within 1.5% (unshot included), and the report says which triangles."""
+    P, T = sliver_cube(10)
+    face = len(T) // 6
+    doubled = np.concatenate([T, T[:face], T[3 * face:4 * face][:, [1, 2, 0]]])  # any vertex order
+    scene = rb.Scene()
+    mid = scene.add_mesh(P, doubled, reflectance=0.5, emission=1.0, name="cube")
+    result, conv = run_stepwise(scene, rb.Settings(tile_size=8, ambient=True, target_convergence=0.99,
+                                                   max_iterations=100000), 500, 20)
+    assert_residual_never_increases(conv)
+    s = result.stats
+    assert_energy_not_gained(s)
+    pts = random_points(np.random.default_rng(4), len(doubled), 3000)
+    got = result.sample(mid, *pts)[:, 0]
+    copies = pts[0] >= len(T)
+    print(f"doubled cube: B {got.min():.4f} .. {got.max():.4f} (copies {got[copies].min():.4f} .. "
+          f"{got[copies].max():.4f}), balance {energy_balance(s):.4f}, emitted {s['emitted_power']:.2f}")
+    assert np.all(np.abs(got / 2.0 - 1) < 0.005)
+    assert abs(s["emitted_power"] - 24.0) < 0.01  # six 4 m² faces, the copies add none
+    assert abs(energy_balance(s) - 1) < 0.015
+    assert s["warnings"] == ["mesh 'cube': 40 of 160 triangles duplicate triangles of the same mesh in place "
+                             "(same vertices, same side): they show the light there but add none (no emission, "
+                             "reflection or shadow of their own)"]
 
 
 def test_duplicated_faces_both_lit():
