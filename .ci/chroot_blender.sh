@@ -68,6 +68,9 @@ for d in a b; do
   [ -f "$T/$d/in.blend" ] && [ "$n" -gt 0 ] || { status=1; say "extension install: nothing baked into $T/$d"; }
 done
 say "extension install: -c radbake and --python-expr each saved $(find "$T/a/radbake" -name '*.exr' | wc -l) lightmaps"
+# The samples every Blender must bake alike (.ci/test compares them with the host's 3.4).
+sh .ci/cross_bake.sh "/repo/build/cross/$SUITE" > "$T/cross.log" 2>&1 || { status=1; cat "$T/cross.log"; }
+say "$(tail -n 1 "$T/cross.log")"
 # The self-contained extension for blender.org's builds (.ci/package.sh), when it was built:
 # installed the same way, it bakes what the chroot's own build baked; on a Python it has no
 # wheel for, Blender refuses to install it and says why.

@@ -17,6 +17,9 @@ def core_settings(rb, settings):
     kwargs = presets.solver_settings(settings.preset, settings.tile_size, settings.shoot_level,
                                      settings.target_convergence, settings.time_limit_s,
                                      settings.max_iterations)
+    memory = int(getattr(settings, "memory_limit_mb", 0) or 0)
+    if memory > 0:
+        kwargs["memory_limit_mb"] = memory
     return rb.Settings(**kwargs), kwargs["tile_size"]
 
 

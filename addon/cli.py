@@ -96,6 +96,8 @@ def _bake_file(tag, path, target, args, many):
         settings.preset = args.preset
     if args.time_limit is not None:
         settings.time_limit_s = args.time_limit
+    if args.memory_limit is not None:
+        settings.memory_limit_mb = args.memory_limit
     if args.no_preview:
         settings.preview = False
     if args.pack:

@@ -7,7 +7,7 @@ import tempfile
 
 from . import lux_view, presets
 
-_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] '
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] '
             '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
             '[--lux-contours]] [--progress-seconds S]')
 USAGE = (f'blender -b -c radbake {_OPTIONS} scene.blend [more.blend ...]   (Blender 4.2+), or '
@@ -63,6 +63,9 @@ def parser():
     p.add_argument("--lux-scale", choices=("stepped", "log"), default="stepped",
                    help="one colour per band (default) or a logarithmic ramp")
     p.add_argument("--lux-contours", action="store_true", help="draw iso-lux lines at the band edges")
+    p.add_argument("--memory-limit", type=int, default=None, metavar="MIB",
+                   help="refuse a bake whose estimated memory is above MIB mebibytes, before it "
+                        "allocates anything (default: the scene's setting; 0 = what the machine has)")
     p.add_argument("--progress-seconds", type=float, default=2.0, metavar="S",
                    help="seconds between progress lines (finite, > 0; default 2)")
     return p
@@ -79,6 +82,8 @@ def parse(argv):
                                             and args.time_limit >= 0):
         raise CliError(f"--time-limit must be a finite number of seconds >= 0, "
                        f"not {args.time_limit}")
+    if args.memory_limit is not None and args.memory_limit < 0:
+        raise CliError(f"--memory-limit must be a number of MiB >= 0, not {args.memory_limit}")
     if not (math.isfinite(args.progress_seconds) and args.progress_seconds > 0):
         raise CliError(f"--progress-seconds must be a finite number of seconds > 0, "
                        f"not {args.progress_seconds}")

@@ -27,6 +27,7 @@ class RADBAKE_PT_render(bpy.types.Panel):
         col.prop(s, "target_convergence")
         col.prop(s, "max_iterations")
         layout.prop(s, "time_limit_s")
+        layout.prop(s, "memory_limit_mb")
         layout.prop(s, "selection")
         if s.selection == 'COLLECTION':
             layout.prop(s, "collection")

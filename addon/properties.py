@@ -33,6 +33,10 @@ class RadBakeSettings(bpy.types.PropertyGroup):
                                 description="0 = no cap beyond the solver's own")
     time_limit_s: FloatProperty(name="Time Limit", default=0.0, min=0.0, unit='TIME_ABSOLUTE',
                                 description="Stop after this many seconds (0 = none)")
+    memory_limit_mb: IntProperty(name="Memory Limit (MiB)", default=0, min=0,
+                                 description="Memory the bake may use; one estimated above it is refused "
+                                             "before anything is allocated (0 = what the machine has "
+                                             "available)")
     selection: EnumProperty(
         name="Objects", default='VISIBLE',
         items=[('VISIBLE', "All Visible", "Every visible, renderable mesh"),

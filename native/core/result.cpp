@@ -20,6 +20,14 @@ glm::vec3 bilinear(const std::vector<float>& img, int s, glm::vec2 texel) {
     return glm::mix(glm::mix(at(i, j), at(i + 1, j), tx), glm::mix(at(i, j + 1), at(i + 1, j + 1), tx), ty);
 }
 
+// Barycentrics (u, v) onto the triangle: u, v >= 0, u + v <= 1. Outside it the tile's
+// neighbours in the atlas hold other triangles' light (issue 14).
+glm::vec2 clamp_to_triangle(glm::vec2 b) {
+    b = glm::max(b, glm::vec2(0.0f));
+    const float s = b.x + b.y;
+    return s > 1.0f ? b / s : b;
+}
+
 }  // namespace
 
 std::vector<glm::vec3> Result::sample(int mesh, const std::vector<int>& triangles,
@@ -47,7 +55,7 @@ std::vector<glm::vec3> Result::sample(int mesh, const std::vector<int>& triangle
         const std::vector<float> img = page_image(int(p), irradiance);
         for (size_t k : by_page[p]) {
             const auto& tile = tiles[triangles[k]];
-            glm::vec2 b = barycentrics[k];
+            glm::vec2 b = clamp_to_triangle(barycentrics[k]);
             glm::vec2 q = tile.q[0] * (1.0f - b.x - b.y) + tile.q[1] * b.x + tile.q[2] * b.y;
             out[k] = bilinear(img, pages[p].size, q);
         }

@@ -384,7 +384,12 @@ void bind_solver(py::module_& m) {
             for (size_t i = 0; i < tiles.size(); ++i) a.mutable_data()[i] = tiles[i].page >= 0 ? tiles[i].size : 0;
             return a;
         }, py::arg("mesh_id"), "(T,) tile edge in texels per triangle (0: skipped)")
-        .def("page_mesh", [](const Result& r, int page) { return r.pages.at(page).mesh; })
+        .def("page_mesh", [](const Result& r, int page) {
+            if (page < 0 || page >= int(r.pages.size()))
+                throw py::index_error("page " + std::to_string(page) + " is out of range: the result has " +
+                                      std::to_string(r.pages.size()) + " pages");
+            return r.pages[size_t(page)].mesh;
+        }, py::arg("page"))
         .def("uvs", [](const Result& r, int mesh) {
             const auto& tiles = tiles_of(r, mesh);
             py::array_t<float> a({py::ssize_t(tiles.size()), py::ssize_t(3), py::ssize_t(2)});

@@ -133,6 +133,24 @@ def test_render_without_camera_fails_before_saving():
     expect(not os.path.exists(os.path.join(folder, "radbake")), "lightmaps written")
 
 
+def test_memory_limit_refuses_before_baking_and_saves_nothing():
+    # 50 MiB is below the GL driver's own share: the estimate refuses it at once; the
+    # same file with room bakes.
+    src = _sample("simple_box.blend", "memory_limit")
+    before = _sha(src)
+    rc, lines, _ = _cli(src, "--preset", "fast", "--memory-limit", "50")
+    expect(rc == 1, f"exit code {rc}")
+    expect(any("FAILED" in l and "not enough memory" in l and "memory_limit_mb = 50" in l for l in lines),
+           str(lines))
+    folder = os.path.dirname(src)
+    expect(_sha(src) == before, "input changed")
+    expect(not os.path.exists(os.path.join(folder, "simple_box_baked.blend")), "_baked written")
+    expect(not os.path.exists(os.path.join(folder, "radbake")), "lightmaps written")
+    rc, lines, _ = _cli(src, "--preset", "fast", "--memory-limit", "4096")
+    expect(rc == 0 and any("memory about" in l for l in lines), str(lines))
+    _baked_images(os.path.join(folder, "simple_box_baked.blend"))
+
+
 def test_same_file_name_twice_into_output_is_refused():
     a = _sample("simple_box.blend", "dup_a", "x.blend")
     b = _sample("simple_box.blend", "dup_b", "x.blend")

@@ -121,6 +121,19 @@ def test_sample_rejects_triangle_ids_past_int_range():
     assert np.all(np.isfinite(good)) and good[0, 0] > 0
 
 
+def test_sample_clamps_barycentrics_onto_the_triangle():
+    # Outside its triangle a point would read the neighbouring tiles of the atlas (other
+    # triangles' light): it is clamped onto the triangle, as API.md says.
+    _, mid, result = _plane_bake()
+    t = np.zeros(4, np.int64)
+    outside = result.sample(mid, t, np.array([[0.9, 0.9], [-0.5, 0.2], [0.3, -2.0], [-1.0, -1.0]]))
+    inside = result.sample(mid, t, np.array([[0.5, 0.5], [0.0, 0.2], [0.3, 0.0], [0.0, 0.0]]))
+    np.testing.assert_array_equal(outside, inside)
+    with pytest.raises(IndexError, match="out of range"):
+        result.page_mesh(len(result.pages))
+    assert result.page_mesh(0) == mid
+
+
 def _ies(tilt):
     return ("IESNA:LM-63-2002\n[TEST] pytest\nTILT=" + tilt + "\n"
             "1 1000 1 3 1 1 2 0 0 0\n1 1 100\n0 45 90\n0\n100 80 10\n")
