@@ -55,12 +55,18 @@ def test_ctrl_c_cancels_a_blocking_call(call):
     solver = _long_solver()
     if call == "wait":
         solver.start()
+    # Python's own Ctrl-C handler, whatever this process inherited: a shell starts background
+    # jobs with SIGINT ignored, and Python then installs none (the chroot runs of CI did).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        solver.wait(float("inf")) if call == "wait" else solver.result()
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            solver.wait(float("inf")) if call == "wait" else solver.result()
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - t0 < 30
     p = solver.progress
     assert p["done"] and p["stop_reason"] == "cancelled"

@@ -93,12 +93,17 @@ def test_over_the_limit_is_refused_before_allocating():
     assert time.monotonic() - t0 < 60 and _rss() - before < 400e6
 
 
-def test_a_scene_no_machine_holds_is_refused_at_once():
-    # 20 000 triangles at 1024-texel tiles: 1e10 elements, about a terabyte.
+def _lit_grid(half, n):
     s = rb.Scene()
-    P, T = grid(50.0, 100)
+    P, T = grid(half, n)
     s.add_mesh(P, T)
     s.add_point_light((0, 0, 5), 1.0)
+    return s
+
+
+def test_a_scene_no_machine_holds_is_refused_at_once():
+    # 20 000 triangles at 1024-texel tiles: 1e10 elements, about a terabyte.
+    s = _lit_grid(50.0, 100)
     st = rb.Settings(tile_size=1024, max_tile_size=1024)
     est = rb.estimate_memory(s, st)
     assert est["elements"] == 20000 * 1023 * 1022 // 2
@@ -113,10 +118,7 @@ def test_a_scene_no_machine_holds_is_refused_at_once():
 def test_a_buffer_past_the_binding_limit_is_refused():
     # 200 triangles at 1024-texel tiles: 104 M elements, 5 GB in the one element buffer, past
     # what a shader may bind (llvmpipe: 2 GiB). The memory limit is set out of the way.
-    s = rb.Scene()
-    P, T = grid(5.0, 10)
-    s.add_mesh(P, T)
-    s.add_point_light((0, 0, 5), 1.0)
+    s = _lit_grid(5.0, 10)
     st = rb.Settings(tile_size=1024, max_tile_size=1024, memory_limit_mb=2 ** 30)
     est = rb.estimate_memory(s, st)
     assert est["largest_buffer_bytes"] == est["elements"] * 48 > 2 ** 31
