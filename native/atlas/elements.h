@@ -23,14 +23,15 @@ struct GpuTri {
 };
 
 constexpr uint32_t k_texel_x_mask = 0x7fffu;     // (as common.glsl's elem_texel)
-constexpr uint32_t k_calculation_bit = 0x8000u;  // the shots' energy check skips these
+constexpr uint32_t k_calculation_bit = 0x8000u;  // a passive element (atlas/passive_triangles.h): no shot's
+                                                  // energy check, no re-shooting, no energy sums
 
 struct GpuElem {
     glm::vec4 pos_area;
     glm::vec4 normal;  // w = global triangle index
     glm::vec3 rho;
     uint32_t texel;    // page texel x | y << 16 (pages are at most 16384 texels wide), and
-                       // k_calculation_bit on a calculation surface's element (core/scene.h)
+                       // k_calculation_bit on a passive element (calculation surface, in-place duplicate)
     glm::ivec2 texel_xy() const { return {int(texel & k_texel_x_mask), int(texel >> 16)}; }
 };
 static_assert(sizeof(GpuElem) == 48, "GpuElem mirrors the std430 Elem of shaders/common.glsl");
