@@ -42,27 +42,30 @@ void mark_passive_triangles(const Scene& scene, ElementSet& out) {
     out.duplicates.assign(scene.meshes.size(), 0);
     out.duplicate_of_mesh.assign(scene.meshes.size(), -1);
     // Global order is by page, not by mesh: walk meshes in order so that the original is
-    // the first copy in mesh order, as the warning says.
+    // the first copy in mesh order, as the warning says - emitting copies first, so that a
+    // glowing face laid over a wall in place keeps its light (the wall's copy is the one
+    // that only shows it).
     std::unordered_map<Key, int, KeyHash> seen;
     seen.reserve(set.tri_refs.size());
-    for (size_t m = 0; m < scene.meshes.size(); ++m) {
-        const Mesh& mesh = scene.meshes[m];
-        for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-            const int g = set.global[m][t];
-            if (g < 0) continue;
-            if (mesh.calculation_surface) {
+    for (int emitting = 1; emitting >= 0; --emitting)
+        for (size_t m = 0; m < scene.meshes.size(); ++m) {
+            const Mesh& mesh = scene.meshes[m];
+            for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+                const int g = set.global[m][t];
+                if (g < 0 || emits(mesh.emission[t]) != (emitting == 1)) continue;
+                if (mesh.calculation_surface) {
+                    out.passive[size_t(g)] = 1;
+                    continue;
+                }
+                const glm::uvec3 i = mesh.triangles[t];
+                const glm::vec3 p[3] = {mesh.positions[i.x], mesh.positions[i.y], mesh.positions[i.z]};
+                auto [it, fresh] = seen.emplace(key_of(p), int(m));
+                if (fresh) continue;
                 out.passive[size_t(g)] = 1;
-                continue;
+                ++out.duplicates[m];
+                if (out.duplicate_of_mesh[m] < 0) out.duplicate_of_mesh[m] = it->second;
             }
-            const glm::uvec3 i = mesh.triangles[t];
-            const glm::vec3 p[3] = {mesh.positions[i.x], mesh.positions[i.y], mesh.positions[i.z]};
-            auto [it, fresh] = seen.emplace(key_of(p), int(m));
-            if (fresh) continue;
-            out.passive[size_t(g)] = 1;
-            ++out.duplicates[m];
-            if (out.duplicate_of_mesh[m] < 0) out.duplicate_of_mesh[m] = it->second;
         }
-    }
 }
 
 }  // namespace rb

@@ -5,7 +5,8 @@
 // received, reflected and emitted the light of one surface: a closed cube with two of its
 // faces doubled absorbed 1.9x the power it emitted (issue 14). A duplicate now shows the
 // light at its place like its original but neither emits, reflects into the solve, casts
-// shadows nor counts in the scene's area; the first copy in mesh order is the original.
+// shadows nor counts in the scene's area; the original is the first emitting copy in mesh
+// order, or the first copy where none emits.
 // Opposite windings (back-to-back faces of a thin wall) are not duplicates: each side
 // lights its own half-space. Coplanar overlaps that are triangulated differently are not
 // found here.

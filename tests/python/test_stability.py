@@ -400,6 +400,30 @@ def test_cube_with_faces_duplicated_in_place():
                              "reflection or shadow of their own)"]
 
 
+def test_glowing_copy_laid_over_a_face_keeps_its_light():
+    """A duplicate that emits is the one that stays (atlas/passive_triangles.h): a glowing
+    panel made by copying a ceiling face in place and giving it emission lights the floor
+    as the same panel 1 mm below the ceiling does, whichever mesh comes first."""
+    P, T = grid(0.5, 1, z=2.0, down=True)
+    Pf, Tf = grid(2.0, 4)
+    results = []
+    for order, drop in (("ceiling first", 0.0), ("panel first", 0.0), ("panel 1 mm below", 1e-3)):
+        scene = rb.Scene()
+        floor = scene.add_mesh(Pf, Tf, reflectance=0.5)
+        add = [lambda: scene.add_mesh(P, T, reflectance=0.5, name="ceiling"),
+               lambda: scene.add_mesh(P - np.array([0, 0, drop]), T, reflectance=0.0, emission=10.0, name="panel")]
+        for f in (add if order != "panel first" else add[::-1]):
+            f()
+        r = rb.bake(scene, rb.Settings(tile_size=8, max_iterations=4))
+        results.append(r.sample(floor, *random_points(np.random.default_rng(9), len(Tf), 200))[:, 0])
+        if drop == 0.0:
+            assert len(r.stats["warnings"]) == 1 and "'ceiling'" in r.stats["warnings"][0], r.stats["warnings"]
+    print("floor mean per variant:", [f"{v.mean():.4f}" for v in results])
+    assert results[0].mean() > 0
+    np.testing.assert_allclose(results[0], results[2], rtol=0.01)
+    np.testing.assert_allclose(results[1], results[2], rtol=0.01)
+
+
 def test_duplicated_faces_both_lit():
     """The same 2 x 2 m quad added twice (two meshes, identical vertices, same facing) under
     the point light: coplanar, neither can shadow the other, so each copy gets the full
