@@ -33,6 +33,9 @@ struct GpuElem {
     uint32_t texel;    // page texel x | y << 16 (pages are at most 16384 texels wide), and
                        // k_calculation_bit on a passive element (calculation surface, in-place duplicate)
     glm::ivec2 texel_xy() const { return {int(texel & k_texel_x_mask), int(texel >> 16)}; }
+    // Out of the transport and the energy sums (atlas/passive_triangles.h); elem_calculation
+    // in shaders/common.glsl.
+    bool passive() const { return (texel & k_calculation_bit) != 0; }
 };
 static_assert(sizeof(GpuElem) == 48, "GpuElem mirrors the std430 Elem of shaders/common.glsl");
 

@@ -37,8 +37,7 @@ struct KeyHash {
 }  // namespace
 
 void mark_passive_triangles(const Scene& scene, ElementSet& out) {
-    const ElementSet& set = out;
-    out.passive.assign(set.tri_refs.size(), 0);
+    out.passive.assign(out.tri_refs.size(), 0);
     out.duplicates.assign(scene.meshes.size(), 0);
     out.duplicate_of_mesh.assign(scene.meshes.size(), -1);
     // Global order is by page, not by mesh: walk meshes in order so that the original is
@@ -46,12 +45,12 @@ void mark_passive_triangles(const Scene& scene, ElementSet& out) {
     // glowing face laid over a wall in place keeps its light (the wall's copy is the one
     // that only shows it).
     std::unordered_map<Key, int, KeyHash> seen;
-    seen.reserve(set.tri_refs.size());
+    seen.reserve(out.tri_refs.size());
     for (int emitting = 1; emitting >= 0; --emitting)
         for (size_t m = 0; m < scene.meshes.size(); ++m) {
             const Mesh& mesh = scene.meshes[m];
             for (size_t t = 0; t < mesh.triangle_count(); ++t) {
-                const int g = set.global[m][t];
+                const int g = out.global[m][t];
                 if (g < 0 || emits(mesh.emission[t]) != (emitting == 1)) continue;
                 if (mesh.calculation_surface) {
                     out.passive[size_t(g)] = 1;

@@ -169,7 +169,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
             m_bounds_min = first ? p : glm::min(m_bounds_min, p);
             m_bounds_max = first ? p : glm::max(m_bounds_max, p);
             first = false;
-            if (!(el.texel & k_calculation_bit)) rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
+            if (!el.passive()) rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
         }
     };
     build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set, &stream);
@@ -468,7 +468,7 @@ double Engine::arrived_power() {
         read_range(m_irradiance.id(), first, count, h);
         read_range(m_elems.id(), first, count, el);
         for (size_t i = 0; i < count; ++i)
-            if (!(el[i].texel & k_calculation_bit)) sum += luminance(h[i]) * el[i].pos_area.w;
+            if (!el[i].passive()) sum += luminance(h[i]) * el[i].pos_area.w;
     });
     return sum;
 }
@@ -941,11 +941,12 @@ bool Engine::rebuild_atlas() {
     return true;
 }
 
-glm::dvec3 Engine::ambient() const {
-    // Eqs. 4-6: A = R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg), per channel.
+glm::dvec3 Engine::ambient(double capture) const {
+    // Eqs. 4-6: A = R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg), per channel; with the share c of
+    // the unshot power that can land (Stats::capture), A = c R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg c).
     if (m_set.total_area <= 0.0) return glm::dvec3(0.0);
-    glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg);
-    return r * glm::dvec3(m_selection.total) / m_set.total_area;
+    glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg * capture);
+    return capture * r * glm::dvec3(m_selection.total) / m_set.total_area;
 }
 
 void Engine::release_solve_buffers() {
@@ -1002,7 +1003,7 @@ Result Engine::finish() {
             const double a = el[i].pos_area.w;
             const glm::vec3 rho = el[i].rho;
             const glm::vec3 b = shot_radiosity_of(el[i], glm::vec3(h[i]));
-            if (!(el[i].texel & k_calculation_bit)) {  // passive elements are not in the energy balance
+            if (!el[i].passive()) {  // passive elements are not in the energy balance
                 absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
                 unshot += luminance(u[i]) * a;
                 arrived += luminance(h[i]) * a;
@@ -1055,13 +1056,9 @@ Result Engine::finish() {
     if (m_lamp_arrived >= 0.0 && surface_shot > 1e-6 * std::max(shot_radiosity, 1e-30))
         capture = std::clamp(surface_arrived / surface_shot, 0.0, 1.0);
     m_stats.capture = capture;
-    if (m_stats.mean_radiosity > 0.0 && m_set.total_area > 0.0) {
-        const glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg * capture);
-        const glm::dvec3 can_arrive = r * capture * glm::dvec3(m_selection.total) / m_set.total_area;
-        m_stats.estimated_error = luminance(m_reflectance_avg * can_arrive) / m_stats.mean_radiosity;
-    } else {
-        m_stats.estimated_error = 0.0;
-    }
+    m_stats.estimated_error = m_stats.mean_radiosity > 0.0
+                                  ? luminance(m_reflectance_avg * ambient(capture)) / m_stats.mean_radiosity
+                                  : 0.0;
     m_stats.post_s = seconds_since(t0);
     result.layout = m_layout;
     result.stats = m_stats;

@@ -137,7 +137,7 @@ private:
     double arrived_power();
     void begin_shots(int total);
     void shot_done();
-    glm::dvec3 ambient() const;
+    glm::dvec3 ambient(double capture = 1.0) const;  // eqs. 4-6 (capture: Stats::capture)
 
     const Scene& m_scene;
     Settings m_settings;

@@ -102,6 +102,16 @@ def black_world():
     return world
 
 
+def empty_dark_scene():
+    """Factory settings with nothing in them, the add-on enabled, a black world: the scene
+    holds only what a test adds.  Returns the scene."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    addon()
+    scene = bpy.context.scene
+    scene.world = black_world()
+    return scene
+
+
 def pixels(img):
     """(H, W, 4) float32 of a Blender image, row 0 = bottom."""
     import numpy as np

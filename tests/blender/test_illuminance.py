@@ -20,10 +20,7 @@ HEIGHT, POWER, HALF = 2.0, 1000.0, 2.0   # lamp 2 m over the centre of a 4 x 4 m
 
 
 def _scene(rho_white=0.8, rho_black=0.0):
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    scene = bpy.context.scene
-    scene.world = harness.black_world()
+    scene = harness.empty_dark_scene()
     planes = []
     for name, rho, x in (("white", rho_white, 0.0), ("black", rho_black, 50.0)):
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=9, y_subdivisions=9, size=2 * HALF, location=(x, 0, 0))
@@ -188,10 +185,7 @@ def test_luminaire_lux_on_a_calculation_surface():
     """The museum's wall washer (EULUMDAT, asymmetric) 2.5 m over a 6 x 6 m work plane (a
     calculation surface): every calculation point of its readout against the file's own
     I(C, γ) cos θ / d² in lux — photometric units end to end, no 1/683 for the user to undo."""
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    scene = bpy.context.scene
-    scene.world = harness.black_world()
+    scene = harness.empty_dark_scene()
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=13, y_subdivisions=13, size=6.0)
     plane = bpy.context.active_object
     plane.name = "work plane"

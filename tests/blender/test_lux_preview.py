@@ -22,10 +22,7 @@ RHO = 0.8
 
 
 def _scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    scene = bpy.context.scene
-    scene.world = harness.black_world()
+    scene = harness.empty_dark_scene()
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=5, y_subdivisions=5, size=4.0)
     ob = bpy.context.active_object
     ob.name = "plane"
