@@ -3,13 +3,14 @@
 # on the first call and cached in $RADBAKE_CHROOTS (default /var/cache/radbake-chroots) under a
 # name keyed by the suite and the package list.  Prints its path on the last line.  Used by
 # chroot_blender.sh (tests on that Blender) and package.sh (trixie's Python 3.13 headers).
-# Usage: sh .ci/chroot_create.sh SUITE   (root or sudo)
+# PACKAGES replaces that list (old_glibc_check.sh: a bare runtime without Blender).
+# Usage: sh .ci/chroot_create.sh SUITE [PACKAGES]   (root or sudo)
 set -u
 SUITE=${1:-trixie}
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-PKGS="blender python3 cmake g++ make pkg-config libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
-libglm-dev pybind11-dev libopenexr-dev libgtest-dev libpng-dev python3-dev python3-numpy python3-pytest"
+PKGS=${2:-"blender python3 cmake g++ make pkg-config libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
+libglm-dev pybind11-dev libopenexr-dev libgtest-dev libpng-dev python3-dev python3-numpy python3-pytest"}
 KEY=$(echo "$SUITE $PKGS" | sha1sum | cut -c1-12)
 CACHE=${RADBAKE_CHROOTS:-/var/cache/radbake-chroots}
 ROOT=$CACHE/$SUITE-$KEY

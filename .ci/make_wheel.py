@@ -1,8 +1,10 @@
 """Wrap one portable radbake_core module into a wheel (PEP 427) for the extension's wheels/.
 
 The platform tag is read from the module itself: manylinux_2_<Y> with Y the newest glibc
-symbol version it references, and the build fails if it needs a shared library beyond glibc
-and libgcc_s (libEGL is opened at run time by libepoxy, so it is not a link dependency).
+symbol version it references.  The build fails if that is newer than blender.org's floor,
+glibc 2.28 (native/python/portable/glibc_shims.cpp binds what is newer to older versions), if
+a wrapped symbol has no wrapper, or if the module needs a shared library beyond glibc and
+libgcc_s (libEGL is opened at run time by libepoxy, so it is not a link dependency).
 Usage: python3 make_wheel.py MODULE.so VERSION OUT_DIR   -> prints the wheel's path
 """
 import base64
@@ -13,7 +15,9 @@ import subprocess
 import sys
 import zipfile
 
-ALLOWED = {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2"}
+ALLOWED = {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2",
+           "libpthread.so.0", "libdl.so.2"}  # glibc's own: before 2.34 its pthread and dl functions
+GLIBC_FLOOR = (2, 28)  # blender.org's Linux builds: RHEL/Rocky 8, Ubuntu 20.04, Debian 10 on
 
 
 def needed(path):
@@ -21,10 +25,24 @@ def needed(path):
     return re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", out.stdout)
 
 
-def newest_glibc(path):
-    out = subprocess.run(["objdump", "-T", path], capture_output=True, text=True, check=True)
-    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_(\d+\.\d+)", out.stdout)}
-    return max(versions)
+def dynamic_symbols(path):
+    return subprocess.run(["objdump", "-T", path], capture_output=True, text=True, check=True).stdout
+
+
+def newest_glibc(table):
+    """The newest GLIBC_x.y version referenced, and the symbols that need it."""
+    found = {}
+    for line in table.splitlines():
+        m = re.search(r"\(?GLIBC_(\d+)\.(\d+)(?:\.\d+)?\)?\s+(\S+)$", line)
+        if m:
+            found.setdefault((int(m.group(1)), int(m.group(2))), []).append(m.group(3))
+    newest = max(found)
+    return newest, sorted(found[newest])
+
+
+def unwrapped(table):
+    """Undefined __wrap_ symbols: a name in the link's --wrap list that glibc_shims.cpp lacks."""
+    return sorted(set(re.findall(r"\*UND\*.*\s(__wrap_\S+)$", table, re.M)))
 
 
 def record_line(name, data):
@@ -40,7 +58,14 @@ def main(module, version, out_dir):
     if not m:
         sys.exit(f"make_wheel: {module}: no cpython tag in the name")
     py = f"cp{m.group(1)}"
-    major, minor = newest_glibc(module)
+    table = dynamic_symbols(module)
+    missing = unwrapped(table)
+    if missing:
+        sys.exit(f"make_wheel: {module} calls {', '.join(missing)}: no such wrapper in glibc_shims.cpp")
+    (major, minor), needs = newest_glibc(table)
+    if (major, minor) > GLIBC_FLOOR:
+        sys.exit(f"make_wheel: {module} needs glibc {major}.{minor} for {', '.join(needs)}; blender.org's "
+                 f"Blender runs on {GLIBC_FLOOR[0]}.{GLIBC_FLOOR[1]}: bind them in glibc_shims.cpp")
     tag = f"{py}-{py}-manylinux_{major}_{minor}_x86_64"
     dist = f"radbake_core-{version}"
     files = {

@@ -4,7 +4,7 @@
 #                                         Python and libraries (Blender 3.x, Debian's Blenders)
 #   build-portable/radbake-extension.zip  the Blender 4.2+ extension for blender.org's builds:
 #                                         self-contained wheels for Python 3.11 (Blender
-#                                         4.2–5.0) and 3.13 (5.1 on), glibc 2.34 or newer
+#                                         4.2–5.0) and 3.13 (5.1 on), glibc 2.28 or newer
 # The wheels' modules are built here (Debian 12: glibc 2.36, GCC 12) against static libraries
 # (.ci/portable_deps.sh); Python 3.13's headers and pybind11 2.13 come from the trixie chroot.
 # Usage: sh .ci/package.sh   (root or sudo on the first run: it creates caches in /var/cache)
