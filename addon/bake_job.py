@@ -6,20 +6,27 @@ nothing.
 """
 import time
 
-from . import core_loader, export, importer, presets, report
+from . import core_loader, export, importer, presets, report, texel_density
 
 
 class BakeError(Exception):
     """A bake that cannot run or finish; the message is meant for the user."""
 
 
-def core_settings(rb, settings):
+def core_settings(rb, settings, desc=None):
     kwargs = presets.solver_settings(settings.preset, settings.tile_size, settings.shoot_level,
                                      settings.target_convergence, settings.time_limit_s,
                                      settings.max_iterations)
     memory = int(getattr(settings, "memory_limit_mb", 0) or 0)
     if memory > 0:
         kwargs["memory_limit_mb"] = memory
+    density = float(getattr(settings, "texel_density", 0.0) or 0.0)
+    if density > 0.0:
+        kwargs["texels_per_metre"] = density
+    # A large polygon at a density (also an object's override) needs a large tile; what that
+    # costs is the memory estimate's to refuse, not a silent coarser texel.
+    if density > 0.0 or (desc is not None and any(m.texels_per_metre > 0.0 for m in desc.meshes)):
+        kwargs["max_tile_size"] = 1024
     return rb.Settings(**kwargs), kwargs["tile_size"]
 
 
@@ -63,11 +70,15 @@ class BakeJob:
     def finish(self):
         """Write the result into the Blender scene; returns the report lines."""
         result = self.result = self.solver.result()   # kept for the CLI's lux view
-        written, warnings, lux, csv_path = importer.import_results(
+        written, warnings, lux, csv_path, texel_edges = importer.import_results(
             self.desc, result, self.mids, self.chart_size, self.output)
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
+        texels = texel_density.describe(texel_edges)
+        if texels:
+            lines.append(texels + (f" at {self.desc.texel_density:g} texels/m"
+                                   if self.desc.texel_density > 0.0 else " (fixed charts: Texel Density 0)"))
         lines += importer.illuminance.report_lines(lux, csv_path)
         if self.desc.lamp_notes:
             lines.append("lights: " + "; ".join(self.desc.lamp_notes))
@@ -88,7 +99,7 @@ def _make_solver(desc, settings):
         raise BakeError(str(e)) from None
     scene, mids = _to_core(rb, desc)
     try:
-        core_set, chart_size = core_settings(rb, settings)
+        core_set, chart_size = core_settings(rb, settings, desc)
         return scene, mids, rb.Solver(scene, core_set), chart_size
     except rb.GpuError as e:
         raise BakeError(f"no usable GPU device: {e}") from None

@@ -98,6 +98,8 @@ def _bake_file(tag, path, target, args, many):
         settings.time_limit_s = args.time_limit
     if args.memory_limit is not None:
         settings.memory_limit_mb = args.memory_limit
+    if args.texel_density is not None:
+        settings.texel_density = args.texel_density
     if args.no_preview:
         settings.preview = False
     if args.pack:

@@ -7,7 +7,7 @@ import tempfile
 
 from . import lux_view, presets
 
-_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] '
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] '
             '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
             '[--lux-contours]] [--progress-seconds S]')
 USAGE = (f'blender -b -c radbake {_OPTIONS} scene.blend [more.blend ...]   (Blender 4.2+), or '
@@ -66,6 +66,9 @@ def parser():
     p.add_argument("--memory-limit", type=int, default=None, metavar="MIB",
                    help="refuse a bake whose estimated memory is above MIB mebibytes, before it "
                         "allocates anything (default: the scene's setting; 0 = what the machine has)")
+    p.add_argument("--texel-density", type=float, default=None, metavar="T",
+                   help="lightmap texels per metre on every surface (default: the scene's setting; "
+                        "0 = one tile per triangle and chart per polygon)")
     p.add_argument("--progress-seconds", type=float, default=2.0, metavar="S",
                    help="seconds between progress lines (finite, > 0; default 2)")
     return p
@@ -84,6 +87,9 @@ def parse(argv):
                        f"not {args.time_limit}")
     if args.memory_limit is not None and args.memory_limit < 0:
         raise CliError(f"--memory-limit must be a number of MiB >= 0, not {args.memory_limit}")
+    if args.texel_density is not None and not (math.isfinite(args.texel_density)
+                                               and 0 <= args.texel_density <= 4096):
+        raise CliError(f"--texel-density must be texels per metre in [0, 4096], not {args.texel_density}")
     if not (math.isfinite(args.progress_seconds) and args.progress_seconds > 0):
         raise CliError(f"--progress-seconds must be a finite number of seconds > 0, "
                        f"not {args.progress_seconds}")

@@ -24,6 +24,12 @@ class RADBAKE_PT_object(bpy.types.Panel):
         row = col.row()
         row.active = props.light_transport and props.bake_target  # measured only when baked
         row.prop(props, "calculation_surface")
+        col = self.layout.column(align=True)
+        col.active = props.light_transport and props.bake_target
+        row = col.row()
+        row.active = context.scene.radbake.texel_density > 0.0 and props.texel_density_override <= 0.0
+        row.prop(props, "texel_density_scale")
+        col.prop(props, "texel_density_override")
 
 
 CLASSES = (RADBAKE_PT_object,)

@@ -20,6 +20,7 @@ class RADBAKE_PT_render(bpy.types.Panel):
             for chunk in _wrap(message, 60):
                 box.label(text=chunk)
         layout.prop(s, "preset")
+        layout.prop(s, "texel_density")
         col = layout.column(align=True)
         col.active = s.preset == "custom"
         col.prop(s, "tile_size")

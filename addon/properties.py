@@ -23,6 +23,13 @@ class RadBakeSettings(bpy.types.PropertyGroup):
         name="Tile Size", default="32",
         description="Radiosity texels per triangle side (2^n, paper section 3)",
         items=[(str(2 ** n), f"{2 ** n}", "") for n in range(2, 9)])
+    # Issue 13: the peers' primary control. 0 keeps the paper's one tile per triangle (and one
+    # Tile Size chart per polygon), whose texels vary with the polygon's size.
+    texel_density: FloatProperty(
+        name="Texel Density", default=0.0, min=0.0, max=4096.0, soft_max=256.0,
+        description="Lightmap texels per metre, the same on every surface: the solver's elements "
+                    "and each polygon's chart follow it (0 = one Tile Size tile per triangle and "
+                    "chart per polygon, whatever its size)")
     shoot_level: IntProperty(name="Shoot Level", default=3, min=0, max=8,
                              description="Mip level of the shooter's tile it shoots from")
     target_convergence: FloatProperty(name="Target Convergence", default=0.98, min=0.0,
@@ -93,6 +100,15 @@ class RadBakeObjectSettings(bpy.types.PropertyGroup):
         name="Casts Shadows and Bounces Light", default=True,
         description="Take part in the light transport of every bake (off: RadBake ignores "
                     "the object entirely)")
+    # Issue 13: the peers' per-object control of the scene's texel density.
+    texel_density_scale: FloatProperty(
+        name="Texel Density Scale", default=1.0, min=0.01, max=100.0,
+        description="Multiplies the scene's Texel Density on this object (more texels on a hero "
+                    "object, fewer on distant ones)")
+    texel_density_override: FloatProperty(
+        name="Texel Density Override", default=0.0, min=0.0, max=4096.0, soft_max=256.0,
+        description="This object's own texels per metre, in place of the scene's (0 = the "
+                    "scene's Texel Density times the scale)")
     # A lighting designer's third role (issue 15): a work plane where illuminance is read.
     calculation_surface: BoolProperty(
         name="Calculation Surface", default=False,

@@ -13,6 +13,7 @@ def export_scene(context, settings):
     Reads only: the Blender scene is never changed here (evaluated meshes are temporary).
     """
     desc = SceneDesc()
+    desc.texel_density = float(getattr(settings, "texel_density", 0.0) or 0.0)
     desc.temp_dir = lights.make_temp_dir()
     try:
         lamps = []
@@ -40,6 +41,9 @@ def export_scene(context, settings):
 
 def _median_texel(desc, settings):
     """The receivers' median texel edge (m), for deciding whether a lamp's radius shows."""
+    densities = sorted(r.texel_density for r in desc.receivers if r.texel_density > 0.0)
+    if densities:
+        return 1.0 / densities[len(densities) // 2]
     try:
         tile = presets.solver_settings(settings.preset, settings.tile_size, settings.shoot_level,
                                        settings.target_convergence)["tile_size"]

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import materials
 from .objects import flag
+from .. import texel_density
 from ..importer import names
 from .scene_desc import MeshDesc, ReceiverMap
 
@@ -105,6 +106,10 @@ def _export_one(item, me, desc):
     normals = _corner_normals(me) @ normal_mat.T
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-20)
 
+    props = getattr(ob, "radbake", None)
+    density = texel_density.object_density(desc.texel_density,
+                                           getattr(props, "texel_density_scale", 1.0),
+                                           getattr(props, "texel_density_override", 0.0))
     rmap = None
     if item.target and _receiver_topology_ok(ob, me, desc):
         rmap = ReceiverMap(object_name=ob.name, loop_count=len(me.loops),
@@ -112,13 +117,15 @@ def _export_one(item, me, desc):
                            tri_corners=_mesh_corners(ob.data, layout_verts),
                            tri_part=np.zeros(len(tri_loops), dtype=np.int64),
                            tri_local=np.zeros(len(tri_loops), dtype=np.int64),
-                           flipped=bool(flip))
+                           flipped=bool(flip), texel_density=density,
+                           world_scale=texel_density.axis_scale(mat3))
     if calc:
         if rmap is None:
             return False      # (the topology warning says why it is not baked)
         desc.meshes.append(MeshDesc(name=f"{item.name}/calculation surface", positions=world,
                                     triangles=tri_verts.astype(np.int32), reflectance=(0.0, 0.0, 0.0),
-                                    normals=normals[tri_loops], calculation_surface=True))
+                                    normals=normals[tri_loops], calculation_surface=True,
+                                    texels_per_metre=density))
         rmap.parts.append(len(desc.meshes) - 1)
         rmap.tri_local[:] = np.arange(len(tri_loops))
         desc.receivers.append(rmap)
@@ -130,6 +137,7 @@ def _export_one(item, me, desc):
         info = materials.read_material(mat, desc)
         md = _mesh_part(item.name, me, info, sel, tri_loops, tri_verts, world, normals,
                         mat3, flip)
+        md.texels_per_metre = density
         if rmap is not None:
             rmap.tri_part[sel] = part_no
             rmap.tri_local[sel] = np.arange(len(sel))

@@ -25,6 +25,7 @@ class MeshDesc:
     normal_map: Optional[np.ndarray] = None  # (H,W,3) in [0,1], OpenGL convention
     normal_map_strength: float = 1.0
     tile_size: int = 0                     # 0: the Settings' tile (see radbake_core add_mesh)
+    texels_per_metre: float = 0.0          # this object's texel density (0: the Settings')
     calculation_surface: bool = False      # receives light only (radbake_core add_mesh)
 
 
@@ -62,6 +63,10 @@ class ReceiverMap:
     # The exported triangles have corners 1 and 2 swapped (mirroring transform): a chart
     # barycentric (u, v) is (v, u) on the core's triangle.
     flipped: bool = False
+    # Texel density (issue 13): texels per metre on this object (0: fixed charts), and the
+    # object's largest axis scale (metres per unit of tri_corners).
+    texel_density: float = 0.0
+    world_scale: float = 1.0
 
 
 @dataclass
@@ -78,6 +83,7 @@ class SceneDesc:
     # particle), and the names of objects that are not bake targets.
     instance_count: int = 0
     transport_only: List[str] = field(default_factory=list)
+    texel_density: float = 0.0   # the scene's texels per metre (0: fixed tiles and charts)
 
     def triangle_count(self):
         return sum(len(m.triangles) for m in self.meshes)
@@ -119,6 +125,8 @@ def _add_mesh(scene, m):
             kwargs["normal_map_strength"] = float(m.normal_map_strength)
     if m.tile_size:
         kwargs["tile_size"] = int(m.tile_size)
+    elif m.texels_per_metre > 0.0:
+        kwargs["texels_per_metre"] = float(m.texels_per_metre)
     if m.calculation_surface:
         kwargs["calculation_surface"] = True
     return scene.add_mesh(m.positions, m.triangles, **kwargs)

@@ -9,23 +9,28 @@ import os
 import bpy
 import numpy as np
 
-from .. import core_loader
+from .. import core_loader, texel_density
 from . import charts, illuminance, images, lux_preview, names, output_paths, preview, uvs
 from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
 
 def import_results(desc, result, mids, chart_size, options):
     """Write the bake onto every receiver object; returns (objects written, warnings,
-    illuminance statistics per object, the CSV they were written to or None)."""
+    illuminance statistics per object, the CSV they were written to or None, every chart's
+    texel edge in metres)."""
     warnings = []
     targets = _targets(desc, warnings)
     staged = images.StagedFiles(core_loader.load(), bpy.data.filepath, options)
-    loop_uvs, stats, points, lux_maps = {}, [], {}, {}
+    loop_uvs, stats, points, lux_maps, texel_edges = {}, [], {}, {}, []
+    # Objects sharing a mesh share its UV layer, so its charts: the finest density asked.
+    shared = texel_density.shared_densities(
+        (ob.data.name, rmap.texel_density * rmap.world_scale) for ob, rmap in targets)
     try:
         metadata = _metadata(result)
         for ob, rmap in targets:
             lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
-                                rmap.loop_count, chart_size)
+                                rmap.loop_count, chart_size, density=shared[ob.data.name])
+            texel_edges.append(lay.texel_edge * rmap.world_scale)
             st, pts = _illuminance(result, desc, mids, rmap)
             stats.append(st)
             if pts is not None:
@@ -62,7 +67,8 @@ def import_results(desc, result, mids, chart_size, options):
         staged.cleanup()
     for path in orphans:              # files of an earlier bake that now packs
         os.remove(path)
-    return written, warnings, stats, csv_path
+    edges = np.concatenate(texel_edges) if texel_edges else np.zeros(0)
+    return written, warnings, stats, csv_path, edges
 
 
 def _illuminance(result, desc, mids, rmap):

@@ -3,7 +3,8 @@
 Why not the solver's atlas UVs directly: the core gives every *triangle* its own tile, but a
 Blender UV layer stores one UV per *loop*, and the loops of a quad or n-gon are shared by
 its triangles — two tiles cannot both own them.  So each polygon gets its own chart (its
-loops are used by no other polygon), laid out in a grid, and every texel is filled by
+loops are used by no other polygon), laid out in a grid (or, at a texel density, sized by
+the polygon and packed: pack_squares), and every texel is filled by
 sampling the solver's result at the surface point it shows (result.sample).  This works for
 any polygon, any number of atlas pages, and linked duplicates (the layout depends only on
 the polygon's shape, not its placement).
@@ -25,30 +26,90 @@ class ChartLayout:
     texel_tri: np.ndarray      # (N,) object-level triangle index per chart texel
     texel_bary: np.ndarray     # (N,2) (u,v): point = (1-u-v)·p0 + u·p1 + v·p2
     texel_index: np.ndarray    # (N,) flat index into the (height, width) image
+    texel_edge: np.ndarray = None  # (charts,) texel edge of each chart, units of the corners
 
 
-def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0):
+def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0, density=0.0,
+           max_chart=1024):
+    """density > 0 (texels per unit of tri_corners): each polygon's chart edge is the power of
+    two that gives its longer bounding-box side that many texels per unit (at least 4, at most
+    max_chart), and the charts are packed by size (pack_squares); 0: every chart is
+    chart_size, on a grid."""
     polys, chart_of_tri = np.unique(tri_polys, return_inverse=True)
     n_charts = len(polys)
-    cols = int(np.ceil(np.sqrt(n_charts)))
-    rows = int(np.ceil(n_charts / cols))
-    s = int(chart_size)
     xy = _project(chart_of_tri, n_charts, tri_corners)        # (T,3,2) in the chart plane
     lo = np.full((n_charts, 2), np.inf)
     hi = np.full((n_charts, 2), -np.inf)
     np.minimum.at(lo, chart_of_tri, xy.min(axis=1))
     np.maximum.at(hi, chart_of_tri, xy.max(axis=1))
     extent = np.maximum(hi - lo, 1e-12)
-    origin = np.stack([chart_of_tri % cols, chart_of_tri // cols], axis=1) * s   # (T,2) texels
+    if density > 0.0:
+        sizes = chart_sizes(extent.max(axis=1), density, margin, max_chart)
+        origins, width, height = pack_squares(sizes)
+    else:
+        cols = int(np.ceil(np.sqrt(n_charts)))
+        rows = int(np.ceil(n_charts / cols))
+        s = int(chart_size)
+        sizes = np.full(n_charts, s, dtype=np.int64)
+        origins = np.stack([np.arange(n_charts) % cols, np.arange(n_charts) // cols], axis=1) * s
+        width, height = cols * s, rows * s
     # Texel coordinates of each corner: bbox -> [margin, s - margin] inside the chart.
     local = (xy - lo[chart_of_tri][:, None, :]) / extent[chart_of_tri][:, None, :]
-    texel_xy = origin[:, None, :] + margin + local * (s - 2 * margin)
+    inner = (sizes[chart_of_tri] - 2 * margin)[:, None, None]
+    texel_xy = origins[chart_of_tri][:, None, :] + margin + local * inner
     loop_uv = np.zeros((loop_count, 2))
-    size = np.array([cols * s, rows * s], dtype=np.float64)
+    size = np.array([width, height], dtype=np.float64)
     loop_uv[tri_loops.reshape(-1)] = (texel_xy / size).reshape(-1, 2)
-    tri, bary, index = _fill(chart_of_tri, n_charts, cols, s, texel_xy, cols * s)
-    return ChartLayout(width=cols * s, height=rows * s, loop_uv=loop_uv,
-                       texel_tri=tri, texel_bary=bary, texel_index=index)
+    parts = [_fill(chart_of_tri, np.nonzero(sizes == s)[0], int(s), origins, texel_xy, width)
+             for s in np.unique(sizes)]
+    tri, bary, index = (np.concatenate(a) for a in zip(*parts))
+    return ChartLayout(width=width, height=height, loop_uv=loop_uv,
+                       texel_tri=tri, texel_bary=bary, texel_index=index,
+                       texel_edge=extent.max(axis=1) / (sizes - 2 * margin))
+
+
+def chart_sizes(side, density, margin=1.0, max_chart=1024):
+    """Power-of-two chart edges giving a bounding-box side `side` `density` texels per unit
+    inside the margin: rounded up, so a chart's texel is at most 1/density (and, by the
+    power of two, above half of it, unless the chart is at 4 or max_chart)."""
+    need = np.asarray(side, dtype=np.float64) * float(density) + 2.0 * margin
+    exp = np.ceil(np.log2(np.maximum(need, 4.0)))
+    return np.minimum(2 ** exp, max_chart).astype(np.int64)
+
+
+def pack_squares(sizes):
+    """Origins (N,2) of power-of-two squares packed without overlap, and the image's width
+    and height.  The squares, largest first, follow a Z-order (Morton) curve in units of the
+    smallest, so each starts where a square of its size is aligned (every earlier square is
+    a whole multiple of it) and there are no gaps; the curve runs through square blocks of
+    the image's width stacked downwards (width: the power of two whose block holds half the
+    charts' area, at least the largest chart), and the image ends at the last row used."""
+    sizes = np.asarray(sizes, dtype=np.int64)
+    unit = int(sizes.min())
+    order = np.argsort(-sizes, kind="stable")
+    cells = (sizes[order] // unit) ** 2
+    start = np.concatenate([[0], np.cumsum(cells)[:-1]])
+    side = int(sizes.max()) // unit
+    while 2 * side * side < int(cells.sum()):
+        side *= 2
+    x, y = _morton_decode(start % (side * side))
+    y = y + (start // (side * side)) * side
+    origins = np.zeros((len(sizes), 2), dtype=np.int64)
+    origins[order] = np.stack([x, y], axis=1) * unit
+    width = int((origins[:, 0] + sizes).max())
+    height = int((origins[:, 1] + sizes).max())
+    return origins, width, height
+
+
+def _morton_decode(code):
+    """(x, y) of Z-order indices: x from the even bits, y from the odd ones."""
+    code = np.asarray(code, dtype=np.int64)
+    x = np.zeros_like(code)
+    y = np.zeros_like(code)
+    for bit in range(31):
+        x |= ((code >> (2 * bit)) & 1) << bit
+        y |= ((code >> (2 * bit + 1)) & 1) << bit
+    return x, y
 
 
 def _project(chart_of_tri, n_charts, corners):
@@ -68,25 +129,28 @@ def _project(chart_of_tri, n_charts, corners):
                      np.einsum('tkc,tc->tk', rel, v[chart_of_tri])], axis=2)
 
 
-def _fill(chart_of_tri, n_charts, cols, s, texel_xy, width):
-    """For every texel of every chart: the polygon's triangle it lies in (or is nearest)."""
+def _fill(chart_of_tri, charts, s, origins, texel_xy, width):
+    """For every texel of the charts `charts` (all of edge s): the polygon's triangle it lies
+    in (or is nearest)."""
     j, i = np.mgrid[0:s, 0:s]
     centres = np.stack([i.ravel() + 0.5, j.ravel() + 0.5], axis=1)        # (s²,2)
-    best = np.full((n_charts, s * s), -np.inf)
-    best_tri = np.zeros((n_charts, s * s), dtype=np.int64)
-    best_bary = np.zeros((n_charts, s * s, 2))
+    slot = np.full(len(origins), -1, dtype=np.int64)
+    slot[charts] = np.arange(len(charts))
+    best = np.full((len(charts), s * s), -np.inf)
+    best_tri = np.zeros((len(charts), s * s), dtype=np.int64)
+    best_bary = np.zeros((len(charts), s * s, 2))
+    mine = np.nonzero(slot[chart_of_tri] >= 0)[0]
     # Triangles of one polygon share a chart: handle them rank by rank so that within a
     # pass every chart is written by at most one triangle (plain vectorised assignment).
-    order = np.argsort(chart_of_tri, kind='stable')
+    order = mine[np.argsort(chart_of_tri[mine], kind='stable')]
     sorted_charts = chart_of_tri[order]
     starts = np.searchsorted(sorted_charts, sorted_charts, side='left')
-    rank = np.empty(len(order), dtype=np.int64)
+    rank = np.empty(len(chart_of_tri), dtype=np.int64)
     rank[order] = np.arange(len(order)) - starts
-    for r in range(int(rank.max()) + 1):
-        tris = np.nonzero(rank == r)[0]
-        c = chart_of_tri[tris]
-        origin = np.stack([c % cols, c // cols], axis=1) * s
-        b = _barycentric(texel_xy[tris] - origin[:, None, :], centres)   # (t,s²,3)
+    for r in range(int(rank[mine].max()) + 1 if len(mine) else 0):
+        tris = mine[rank[mine] == r]
+        c = slot[chart_of_tri[tris]]
+        b = _barycentric(texel_xy[tris] - origins[chart_of_tri[tris]][:, None, :], centres)   # (t,s²,3)
         score = b.min(axis=2)
         better = score > best[c]
         b = np.clip(b, 0.0, None)
@@ -94,9 +158,8 @@ def _fill(chart_of_tri, n_charts, cols, s, texel_xy, width):
         best[c] = np.where(better, score, best[c])
         best_tri[c] = np.where(better, tris[:, None], best_tri[c])
         best_bary[c] = np.where(better[..., None], b[..., 1:], best_bary[c])
-    chart = np.repeat(np.arange(n_charts), s * s)
-    x = (chart % cols) * s + np.tile(i.ravel(), n_charts)
-    y = (chart // cols) * s + np.tile(j.ravel(), n_charts)
+    x = np.repeat(origins[charts, 0], s * s) + np.tile(i.ravel(), len(charts))
+    y = np.repeat(origins[charts, 1], s * s) + np.tile(j.ravel(), len(charts))
     return best_tri.ravel(), best_bary.reshape(-1, 2), y * width + x
 
 

@@ -100,7 +100,7 @@ std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Setti
     bool any_map = false, any_fixed = false;
     for (const Mesh& m : scene.meshes) {
         any_map = any_map || m.has_normal_map();
-        any_fixed = any_fixed || m.tile_size > 0;
+        any_fixed = any_fixed || m.tile_size > 0 || m.texels_per_metre > 0.0;
     }
     if (settings.texels_per_metre <= 0.0 && !(settings.match_normal_maps && any_map) && !any_fixed) return out;
     for (const Mesh& m : scene.meshes) {
@@ -109,8 +109,8 @@ std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Setti
             glm::vec3 p[3] = {m.positions[t.x], m.positions[t.y], m.positions[t.z]};
             double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
             int s = settings.tile_size;
-            if (settings.texels_per_metre > 0.0)
-                s = pow2_tile(std::isfinite(longest) ? longest * settings.texels_per_metre + 3.0 : 0.0, settings);
+            const double density = m.texels_per_metre > 0.0 ? m.texels_per_metre : settings.texels_per_metre;
+            if (density > 0.0) s = pow2_tile(std::isfinite(longest) ? longest * density + 3.0 : 0.0, settings);
             if (settings.match_normal_maps && m.has_normal_map())
                 s = normal_map_tile(m, sizes.size(), settings);
             if (m.tile_size > 0) s = std::max(m.tile_size, 1 << std::max(settings.shoot_level, 2));

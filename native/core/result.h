@@ -22,6 +22,9 @@ struct EffectDecision {
 struct Stats {
     int iterations = 0;            // shooters shot (triangles and lights)
     size_t triangles = 0, skipped_triangles = 0, elements = 0;
+    // The lightmap's texel edge over the scene, metres (atlas/texel_sizes.h), as laid out
+    // before any refinement at shadow boundaries.
+    double texel_min_m = 0.0, texel_median_m = 0.0, texel_max_m = 0.0;
     size_t shooter_elements = 0;   // element shots (visibility maps rendered)
     double element_updates = 0.0;  // receiver evaluations, for throughput
     double shot_fraction = 0.0;    // 1 - unshot / emitted (convergence)

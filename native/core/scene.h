@@ -26,6 +26,9 @@ struct Mesh {
     // For meshes whose lightmap nobody reads, e.g. the add-on's sphere lamps: a small tile
     // shoots from few blocks (the engine raises it to 2^shoot_level: at least one block).
     int tile_size = 0;
+    // This mesh's texel density, texels per metre (0 = Settings::texels_per_metre): the
+    // add-on's per-object multiplier and override (issue 13). tile_size, when set, wins.
+    double texels_per_metre = 0.0;
     std::vector<glm::vec3> reflectance;  // per triangle, each channel in [0,1)
     std::vector<glm::vec3> emission;     // per triangle, W/m² exitance, >= 0
     // Optional base-colour texture: per-corner texture coordinates (3 per triangle) and a

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "atlas/texel_sizes.h"
 #include "atlas/tile_polygon.h"
 #include "core/errors.h"
 #include "core/free_memory.h"
@@ -250,6 +251,10 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_elem_count;
+    const TexelSizes texels = texel_sizes(m_set, m_scene);
+    m_stats.texel_min_m = texels.min;
+    m_stats.texel_median_m = texels.median;
+    m_stats.texel_max_m = texels.max;
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
     m_stats.setup_s = seconds_since(t0);
 }
@@ -588,8 +593,9 @@ int Engine::usual_shoot_level(int tri) const {
     // so density refines receivers, not shots (at shoot level 3 a 128-texel tile shot 16x16
     // blocks: the demo room at 40 texels/m took 31 s, 2523 block shots, now 15 s, 1221 as at
     // uniform tile 32, RMS 2.65% -> 2.53%). Smaller tiles keep shoot_level's fewer blocks.
-    const bool density = m_settings.texels_per_metre > 0.0 || m_settings.match_normal_maps;
-    if (density && m_scene.meshes[size_t(r.mesh)].tile_size == 0) {
+    const Mesh& mesh = m_scene.meshes[size_t(r.mesh)];
+    const bool density = m_settings.texels_per_metre > 0.0 || mesh.texels_per_metre > 0.0 || m_settings.match_normal_maps;
+    if (density && mesh.tile_size == 0) {
         const int per_row = std::max(m_settings.tile_size >> m_settings.shoot_level, 1);
         while ((base >> (level + 1)) >= per_row) ++level;
     }

@@ -62,8 +62,13 @@ void read_corner_normals(Mesh& m, const py::handle& normals, size_t nv, size_t n
 int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles, const py::handle& reflectance,
              const py::handle& emission, const py::handle& normals, const std::string& name,
              const py::handle& texcoords, const py::handle& albedo_texture, const py::handle& tangents,
-             const py::handle& normal_map, float normal_map_strength, int tile_size, bool calculation_surface) {
+             const py::handle& normal_map, float normal_map_strength, int tile_size, bool calculation_surface,
+             double texels_per_metre) {
     Mesh m;
+    if (!(std::isfinite(texels_per_metre) && texels_per_metre >= 0.0 && texels_per_metre <= 1e6))
+        throw InputError("texels_per_metre must be 0 (the Settings') or a texel density in (0, 1e6] per metre, got " +
+                         std::to_string(texels_per_metre));
+    m.texels_per_metre = texels_per_metre;
     m.name = name;
     m.calculation_surface = calculation_surface;
     if (tile_size != 0 && (tile_size < 4 || tile_size > 4096 || (tile_size & (tile_size - 1))))
@@ -155,9 +160,10 @@ void bind_scene(py::module_& m) {
              py::arg("normals") = py::none(), py::arg("name") = "", py::arg("texcoords") = py::none(),
              py::arg("albedo_texture") = py::none(), py::arg("tangents") = py::none(),
              py::arg("normal_map") = py::none(), py::arg("normal_map_strength") = 1.0f,
-             py::arg("tile_size") = 0, py::arg("calculation_surface") = false,
+             py::arg("tile_size") = 0, py::arg("calculation_surface") = false, py::arg("texels_per_metre") = 0.0,
              "Adds a mesh; returns its id. Emission is Lambertian exitance (W/m²) from the front side. "
-             "tile_size: this mesh's tile edge (0 = the Settings'). calculation_surface: it receives "
+             "tile_size: this mesh's tile edge (0 = the Settings'). texels_per_metre: this mesh's texel "
+             "density (0 = the Settings'; tile_size wins when both are set). calculation_surface: it receives "
              "light (read its irradiance) but casts no shadow and does not bounce (reflectance "
              "ignored), e.g. a work plane; it cannot emit")
         .def("add_point_light", [](Scene& s, const py::handle& pos, const py::handle& intensity, const std::string& name) {

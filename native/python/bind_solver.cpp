@@ -32,6 +32,7 @@ py::dict stats_dict(const Stats& s) {
     d["warnings"] = s.warnings;
     d["capture"] = s.capture;
     d["elements"] = s.elements;
+    d["texel_size_m"] = py::make_tuple(s.texel_min_m, s.texel_median_m, s.texel_max_m);  // min, median, max
     d["shooter_elements"] = s.shooter_elements;
     d["element_updates"] = s.element_updates;
     d["shot_fraction"] = s.shot_fraction;

@@ -29,6 +29,25 @@ def test_tiles_follow_triangle_size_and_stay_accurate():
     assert err < 0.01  # the same 1% as the uniform-tile point-light test
 
 
+def test_a_mesh_density_overrides_the_settings_for_that_mesh_only():
+    """Issue 13: the add-on's per-object scale and override reach the core as a mesh's own
+    texels_per_metre; the other meshes keep the Settings' tiles, and stats say the range."""
+    scene = rb.Scene()
+    P, T = grid(2.0, 2)                      # 2 m quads: longest edge 2.83 m
+    fixed = scene.add_mesh(P, T, reflectance=0.5)
+    Pd, Td = grid(2.0, 2, center=(5.0, 0.0))
+    dense = scene.add_mesh(Pd, Td, reflectance=0.5, texels_per_metre=40.0)
+    scene.add_point_light((0, 0, 1.0), 10.0)
+    r = rb.bake(scene, rb.Settings(max_iterations=1, tile_size=16, max_tile_size=1024))
+    assert set(r.tile_sizes(fixed)) == {16}
+    assert set(r.tile_sizes(dense)) == {128}  # 2.83 m x 40 + 3 = 116 -> 128
+    lo, mid, hi = r.stats["texel_size_m"]
+    assert hi == pytest.approx(2.0 / 13.0, rel=1e-3)   # a 2 m leg over the 16-tile's 13 inner texels
+    assert lo == pytest.approx(2.0 / 125.0, rel=1e-3)  # and over the 128-tile's 125
+    with pytest.raises(ValueError, match="texels_per_metre"):
+        scene.add_mesh(P, T, texels_per_metre=-1.0)
+
+
 def test_uniform_tiles_by_default():
     scene = rb.Scene()
     P, T = grid(1.0, 2)
