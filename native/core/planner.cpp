@@ -35,7 +35,7 @@ std::string fixed(double v, int digits) {
 
 std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance,
                                          double sky_share) {
-    size_t emissive = 0, normal_mapped = 0, textured = 0, triangles = 0;
+    size_t emissive = 0, normal_mapped = 0, textured = 0, triangles = 0, own_density = 0;
     bool grey = true;
     auto is_grey = [](const glm::vec3& c) { return c.x == c.y && c.y == c.z; };
     for (const auto& l : scene.point_lights) grey = grey && is_grey(l.intensity);
@@ -51,6 +51,7 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         normal_mapped += m.has_normal_map();
         triangles += m.triangle_count();
         textured += m.has_albedo_texture();
+        own_density += m.tile_size == 0 && m.texels_per_metre > 0.0;
     }
     const size_t points = scene.point_lights.size() + scene.spot_lights.size();
     std::vector<EffectDecision> plan;
@@ -81,10 +82,13 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
     plan.push_back({"albedo_textures", textured > 0,
                     textured ? count(textured, "meshes take per-element reflectance from a texture")
                              : "reflectance per triangle"});
-    plan.push_back({"texel_density", settings.texels_per_metre > 0.0,
+    const std::string own = own_density ? count(own_density, "meshes at their own texels/m") : "";
+    plan.push_back({"texel_density", settings.texels_per_metre > 0.0 || own_density > 0,
                     settings.texels_per_metre > 0.0
-                        ? "tiles sized from each triangle's longest edge at " + std::to_string(int(settings.texels_per_metre)) + " texels/m"
-                        : "uniform " + std::to_string(settings.tile_size) + "-texel tiles (the paper's mode)"});
+                        ? "tiles sized from each triangle's longest edge at " + std::to_string(int(settings.texels_per_metre)) +
+                              " texels/m" + (own_density ? "; " + own : "")
+                    : own_density ? own + ", the others uniform " + std::to_string(settings.tile_size) + "-texel tiles"
+                                  : "uniform " + std::to_string(settings.tile_size) + "-texel tiles (the paper's mode)"});
     plan.push_back({"normal_map_resolution", settings.match_normal_maps && normal_mapped > 0,
                     !settings.match_normal_maps ? "off (match_normal_maps = False)"
                     : normal_mapped ? "tiles of normal-mapped meshes follow their map's resolution (paper 3.3)"

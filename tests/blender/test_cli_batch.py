@@ -151,6 +151,22 @@ def test_memory_limit_refuses_before_baking_and_saves_nothing():
     _baked_images(os.path.join(folder, "simple_box_baked.blend"))
 
 
+def test_texel_density_from_the_command_line():
+    # The option reaches the bake (its report line, the lightmap's size on disk) and a bad
+    # value is refused before anything is opened.
+    src = _sample("simple_box.blend", "density")
+    folder = os.path.dirname(src)
+    rc, lines, _ = _cli(src, "--preset", "fast", "--texel-density", "-3")
+    expect(rc != 0 and any("--texel-density" in l for l in lines), str(lines))
+    expect(not os.path.exists(os.path.join(folder, "simple_box_baked.blend")), "_baked written")
+    rc, lines, _ = _cli(src, "--preset", "fast", "--texel-density", "24")
+    expect(rc == 0, str(lines))
+    texels = [l for l in lines if "lightmap texels" in l and "at 24 texels/m" in l]
+    print(texels)
+    expect(texels, f"no texel line: {lines}")
+    _baked_images(os.path.join(folder, "simple_box_baked.blend"))
+
+
 def test_same_file_name_twice_into_output_is_refused():
     a = _sample("simple_box.blend", "dup_a", "x.blend")
     b = _sample("simple_box.blend", "dup_b", "x.blend")

@@ -44,6 +44,8 @@ def test_a_mesh_density_overrides_the_settings_for_that_mesh_only():
     lo, mid, hi = r.stats["texel_size_m"]
     assert hi == pytest.approx(2.0 / 13.0, rel=1e-3)   # a 2 m leg over the 16-tile's 13 inner texels
     assert lo == pytest.approx(2.0 / 125.0, rel=1e-3)  # and over the 128-tile's 125
+    td = r.stats["effects"]["texel_density"]
+    assert td["on"] and "1 meshes at their own texels/m" in td["reason"], td
     with pytest.raises(ValueError, match="texels_per_metre"):
         scene.add_mesh(P, T, texels_per_metre=-1.0)
 
