@@ -41,6 +41,12 @@ uniform vec3 u_shooter_normal;
 uniform float u_shooter_area;
 uniform vec3 u_shooter_radiosity;  // unshot radiosity of the shooter element, W/m²
 uniform float u_far_regulariser;   // 1: the paper's disc term (eq. 2); 0: point kernel
+// A spot lamp's sphere (Mesh::spot_masked): the shot's light toward a receiver times the
+// cone's mask of the direction from the shooter to it (Cycles masks a spot's sphere light
+// by the direction from the sampled light point).
+uniform bool u_mask;
+uniform vec3 u_mask_axis;
+uniform vec3 u_mask_shape;    // as u_spot
 // MODE_POINT: I(d) = u_intensity * distribution(d)  (W/sr)
 uniform vec3 u_intensity;
 uniform int u_distribution;   // 0 isotropic, 1 spot, 2 light distribution texture
@@ -67,16 +73,18 @@ float ldt_lookup(vec3 d) {
     return texture(u_ldt, uv).r;
 }
 
+// Blender's spot: zero outside the cone, smoothstep over the blend region; Cycles 3.x also
+// multiplies by the cosine to the axis (spot_attenuation), 4.x does not. shape as u_spot.
+float spot_mask(vec3 shape, vec3 axis, vec3 d) {
+    float t = dot(d, axis);
+    if (t <= shape.x) return 0.0;
+    float x = t - shape.x;
+    float mask = (shape.y > 0.0 && x < shape.y) ? smoothstep(0.0, shape.y, x) : 1.0;
+    return shape.z > 0.5 ? mask * t : mask;
+}
+
 float distribution(vec3 d) {
-    if (u_distribution == 1) {
-        // Blender's spot: zero outside the cone, smoothstep over the blend region; Cycles
-        // 3.x also multiplies by the cosine to the axis (spot_attenuation), 4.x does not.
-        float t = dot(d, u_axis);
-        if (t <= u_spot.x) return 0.0;
-        float x = t - u_spot.x;
-        float mask = (u_spot.y > 0.0 && x < u_spot.y) ? smoothstep(0.0, u_spot.y, x) : 1.0;
-        return u_spot.z > 0.5 ? mask * t : mask;
-    }
+    if (u_distribution == 1) return spot_mask(u_spot, u_axis, d);
     if (u_distribution == 2) return ldt_lookup(d);
     return 1.0;
 }
@@ -319,6 +327,7 @@ void main() {
         } else {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
         }
+        if (u_mask) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
         if (f <= 0.0) return;
         if (u_probe) {  // count only: does anything shadow this emitter's light?
             if (visible(el)) atomicAdd(probe_lit, 1u);

@@ -63,15 +63,30 @@ def _export_one(ob, m, desc, temp_dir, texel):
                                        f"texel ({texel:.3g} m), baked as a point (the "
                                        f"penumbra would not show)")
     elif lamp.type == 'SPOT':
+        intensity = units.point_intensity(power, colour)
+        cosine = units.spot_cosine_falloff(bpy.app.version)
         if sphere_lamps.visible(radius, texel):
-            desc.warnings.append(f"lamp {ob.name}: the spot's radius {radius:g} m is not "
-                                 f"baked (RadBake shines a spot from a point: hard shadows)")
+            # Cycles' spot with a radius: a sphere light masked by the cone, seen from the
+            # sampled light point; the sphere's emission is masked the same way.
+            p, tris, exitance = sphere_lamps.sphere_mesh(pos, radius, intensity)
+            desc.meshes.append(MeshDesc(name=f"{ob.name}/sphere lamp", positions=p,
+                                        triangles=tris, reflectance=(0.0, 0.0, 0.0),
+                                        emission=exitance, tile_size=sphere_lamps.TILE,
+                                        spot=(tuple(nadir), float(lamp.spot_size),
+                                              float(lamp.spot_blend), cosine)))
+            desc.lamp_notes.append(f"{ob.name}: spot radius {radius:g} m baked as a sphere in its "
+                                   f"cone (soft shadows; the lightmaps' median texel is {texel:.3g} m)")
+            return
+        if radius > 0.0:
+            desc.lamp_notes.append(f"{ob.name}: spot radius {radius:g} m below half the median "
+                                   f"texel ({texel:.3g} m), baked as a point (the penumbra "
+                                   f"would not show)")
         desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos,
                                      direction=tuple(nadir),
-                                     value=units.point_intensity(power, colour),
+                                     value=intensity,
                                      spot_size=float(lamp.spot_size),
                                      spot_blend=float(lamp.spot_blend),
-                                     spot_cosine=units.spot_cosine_falloff(bpy.app.version)))
+                                     spot_cosine=cosine))
     elif lamp.type == 'SUN':
         desc.lights.append(LightDesc(kind="sun", name=ob.name, direction=tuple(nadir),
                                      value=units.sun_irradiance(power, colour)))

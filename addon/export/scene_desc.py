@@ -26,6 +26,8 @@ class MeshDesc:
     normal_map_strength: float = 1.0
     tile_size: int = 0                     # 0: the Settings' tile (see radbake_core add_mesh)
     texels_per_metre: float = 0.0          # this object's texel density (0: the Settings')
+    # A spot's sphere lamp: (axis, spot_size, spot_blend, cosine falloff) masks its emission
+    spot: Optional[Tuple[Tuple[float, float, float], float, float, bool]] = None
     calculation_surface: bool = False      # receives light only (radbake_core add_mesh)
 
 
@@ -129,6 +131,10 @@ def _add_mesh(scene, m):
         kwargs["texels_per_metre"] = float(m.texels_per_metre)
     if m.calculation_surface:
         kwargs["calculation_surface"] = True
+    if m.spot is not None:
+        axis, size, blend, cosine = m.spot
+        kwargs.update(spot_axis=np.asarray(axis, dtype=np.float64), spot_size=float(size),
+                      spot_blend=float(blend), spot_cosine_falloff=bool(cosine))
     return scene.add_mesh(m.positions, m.triangles, **kwargs)
 
 

@@ -13,6 +13,16 @@ namespace rb {
 
 struct Photometry;  // native/photometry/photometry.h
 
+// Blender's spot cone: zero outside the cone of full angle spot_size about axis, smoothstep
+// over the outer spot_blend fraction of the cone's cosine range.
+struct SpotCone {
+    glm::vec3 axis{0.0f, 0.0f, -1.0f};
+    float spot_size = 0.785398f;  // full cone angle, radians
+    float spot_blend = 0.15f;     // [0, 1]
+    // Cycles up to 3.6 multiplies the spot mask by cos(angle to the axis); 4.x does not.
+    bool cosine_falloff = true;
+};
+
 // Whether a triangle's emission (W/m² per channel) makes it a light source.
 inline bool emits(const glm::vec3& e) { return e.x > 0.0f || e.y > 0.0f || e.z > 0.0f; }
 
@@ -29,6 +39,12 @@ struct Mesh {
     // This mesh's texel density, texels per metre (0 = Settings::texels_per_metre): the
     // add-on's per-object multiplier and override (issue 13). tile_size, when set, wins.
     double texels_per_metre = 0.0;
+    // A spot lamp with a radius (issue 12: the add-on's sphere lamp of a SPOT, soft shadows):
+    // the light leaving a point of the mesh toward x is its Lambertian emission times the
+    // cone's mask of the direction from that point to x, as Cycles masks a spot's sphere
+    // light by the direction from the sampled light point. Off: Lambertian.
+    bool spot_masked = false;
+    SpotCone spot_cone;
     std::vector<glm::vec3> reflectance;  // per triangle, each channel in [0,1)
     std::vector<glm::vec3> emission;     // per triangle, W/m² exitance, >= 0
     // Optional base-colour texture: per-corner texture coordinates (3 per triangle) and a

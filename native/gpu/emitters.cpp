@@ -38,6 +38,55 @@ glm::vec3 unit(glm::vec3 v, const std::string& what) {
 
 }  // namespace
 
+glm::vec3 spot_shape(float spot_size, float spot_blend, bool cosine_falloff) {
+    const float half = std::clamp(spot_size, 1e-4f, float(k_pi)) * 0.5f;
+    const float c = std::cos(half);
+    return {c, (1.0f - c) * std::clamp(spot_blend, 0.0f, 1.0f), cosine_falloff ? 1.0f : 0.0f};
+}
+
+float spot_mask(const glm::vec3& shape, float t) {
+    if (t <= shape.x) return 0.0f;
+    const float x = t - shape.x;
+    float mask = 1.0f;
+    if (shape.y > 0.0f && x < shape.y) {
+        const float s = x / shape.y;
+        mask = s * s * (3.0f - 2.0f * s);
+    }
+    return shape.z > 0.5f ? mask * t : mask;
+}
+
+double masked_mesh_power(const Mesh& m) {
+    const SpotCone& c = m.spot_cone;
+    const glm::vec3 shape = spot_shape(c.spot_size, c.spot_blend, c.cosine_falloff);
+    const glm::vec3 axis = glm::normalize(c.axis);
+    // Directions on a Fibonacci sphere: the cone's edge is smooth (smoothstep) or a step whose
+    // error at 16 k directions is ~1e-4 of a 30-degree cone's power.
+    const int n = 16384;
+    std::vector<glm::vec3> dirs(n);
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        const double phi = i * 2.399963229728653;  // golden angle
+        dirs[size_t(i)] = glm::vec3(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
+    }
+    double total = 0.0;
+    for (size_t t = 0; t < m.triangles.size(); ++t) {
+        const double e = luminance(m.emission[t]);
+        if (!(e > 0.0)) continue;
+        const glm::uvec3 tri = m.triangles[t];
+        const glm::vec3 cr = glm::cross(m.positions[tri.y] - m.positions[tri.x], m.positions[tri.z] - m.positions[tri.x]);
+        const double area = 0.5 * glm::length(cr);
+        if (!(area > 0.0)) continue;
+        const glm::vec3 nrm = cr / float(2.0 * area);
+        double lobe = 0.0;  // ∫ mask cos dω / π over the front hemisphere
+        for (const auto& d : dirs) {
+            const float cos_e = glm::dot(nrm, d);
+            if (cos_e > 0.0f) lobe += double(cos_e) * spot_mask(shape, glm::dot(axis, d));
+        }
+        total += e * area * lobe * (4.0 * k_pi / n) / k_pi;
+    }
+    return total;
+}
+
 std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings) {
     std::vector<Emitter> out;
     for (const auto& l : scene.point_lights) {
@@ -55,10 +104,7 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         e.intensity = l.intensity;
         e.distribution = 1;
         e.axis = unit(l.direction, "spot light direction");
-        float half = std::clamp(l.spot_size, 1e-4f, float(k_pi)) * 0.5f;
-        e.spot.x = std::cos(half);
-        e.spot.y = (1.0f - e.spot.x) * std::clamp(l.spot_blend, 0.0f, 1.0f);
-        e.spot.z = l.cosine_falloff ? 1.0f : 0.0f;
+        e.spot = spot_shape(l.spot_size, l.spot_blend, l.cosine_falloff);
         e.power = spot_solid_angle(e.spot.x, e.spot.y, l.cosine_falloff) * luminance(l.intensity);
         out.push_back(e);
     }

@@ -29,6 +29,16 @@ struct Emitter {
     bool sky = false;           // one of the uniform sky's directions (Scene::sky)
 };
 
+// Blender's spot as gather.comp evaluates it: (cos of the half angle, smoothstep width in
+// cosine, cosine falloff 0/1), and the mask at cos t to the axis.
+glm::vec3 spot_shape(float spot_size, float spot_blend, bool cosine_falloff);
+float spot_mask(const glm::vec3& shape, float t);
+
+// The power a mesh with a spot cone (Mesh::spot_masked) sends out, luminance-weighted, W:
+// Σ over its emitting triangles of exitance × area × the cone's share of that triangle's
+// Lambertian lobe (directions counted from the triangle, as the gather masks them).
+double masked_mesh_power(const Mesh& m);
+
 // Builds the emitter list (strongest first). cd -> W/sr by 1/683 (paper eq. 12) unless the
 // bake is photometric.
 std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings);

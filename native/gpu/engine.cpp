@@ -248,6 +248,18 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     select();
     check_finite("before the first shot");
     m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
+    // A spot's sphere sends only its cone's share of its Lambertian emission.
+    for (const Mesh& m : m_scene.meshes)
+        if (m.spot_masked) {
+            double lambertian = 0.0;
+            for (size_t t = 0; t < m.triangles.size(); ++t) {
+                const glm::uvec3 tri = m.triangles[t];
+                const float area = 0.5f * glm::length(glm::cross(m.positions[tri.y] - m.positions[tri.x],
+                                                                 m.positions[tri.z] - m.positions[tri.x]));
+                lambertian += double(luminance(m.emission[t])) * double(area);
+            }
+            m_emitted += masked_mesh_power(m) - lambertian;
+        }
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_elem_count;
@@ -492,6 +504,11 @@ void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
     set_uniform(p, "u_block_poly_scale", shot.poly_scale);
     set_uniform(p, "u_sub_discs", shot.sub_discs ? k_sub_bins * k_sub_bins : 0);
     set_uniform(p, "u_sub_norm", shot.sub_norm);
+    set_uniform(p, "u_mask", shot.masked ? 1 : 0);
+    if (shot.masked) {
+        set_uniform(p, "u_mask_axis", shot.mask_axis);
+        set_uniform(p, "u_mask_shape", shot.mask_shape);
+    }
 }
 
 // shot: an element shot (null: a lamp, whose uniforms shoot_emitter has set).
@@ -501,6 +518,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     } else {
         set_uniform(m_gather, "u_deferred", 0);
         set_uniform(m_gather, "u_skip_cluster", -1);
+        set_uniform(m_gather, "u_mask", 0);
     }
     m_timers.begin(Phase::Map);
     VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
@@ -722,8 +740,16 @@ void Engine::shoot_triangle(int tri, bool coarser) {
             poly_area += 0.5 * glm::length(glm::cross(glm::dvec3(o[i - 1] - o[0]), glm::dvec3(o[i] - o[0])));
         const double ratio = poly_area > 0.0 ? double(s.pos_area.w) / poly_area : 1.0;
         shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
+        const Mesh& mesh = m_scene.meshes[size_t(ref.mesh)];
+        if (mesh.spot_masked) {
+            shot.masked = true;
+            shot.mask_axis = glm::normalize(mesh.spot_cone.axis);
+            shot.mask_shape = spot_shape(mesh.spot_cone.spot_size, mesh.spot_cone.spot_blend, mesh.spot_cone.cosine_falloff);
+        }
         gather_common(view, tri, &shot);
-        if (shot.deferred) normalise_and_apply(s, m_normalise, row);
+        // A masked shot reaches only its cone: scaling it to its map's covered hemisphere
+        // would spread the cone's light over the whole of it.
+        if (shot.deferred) normalise_and_apply(s, m_normalise && !shot.masked, row);
         shot_done();
     }
     if (all_stored) m_tri_cached[size_t(tri)] = 1;

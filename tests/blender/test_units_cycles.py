@@ -198,14 +198,15 @@ def test_world_colour_lights_like_cycles_sky():
     expect(abs(r_shade - 1.0) < 0.03, f"under the box {r_shade:.4f}")
 
 
-def test_point_radius_casts_the_soft_shadow_cycles_casts():
-    # A sphere lamp of radius 0.3 m above a black box floating over the plane: Cycles casts a
-    # penumbra ~0.4 m wide.  RadBake bakes the sphere (the radius is 12 texels); its shadow
-    # (the share of the unshadowed irradiance a texel keeps) must match Cycles' texel by texel
-    # much better than a point lamp's does.
+def _radius_shadow(label, kind, location, **props):
+    """A lamp of radius 0.3 m above a black box floating over the plane: Cycles casts a
+    penumbra ~0.4 m wide.  RadBake bakes the lamp's sphere (the radius is 12 texels); its
+    shadow (the share of the unshadowed irradiance a texel keeps) must match Cycles' texel by
+    texel much better than a point lamp's does.  Returns the unshadowed radbake/cycles ratio
+    and whether Cycles' lamp is a true sphere (4.0+) rather than 3.x's facing disc."""
     plane = _plane_scene()
     box = _black_box((0.1, 0.0, 0.55))
-    lamp = _lamp('POINT', (0.3, -0.2, 1.6), energy=300.0, shadow_soft_size=0.3)
+    lamp = _lamp(kind, location, shadow_soft_size=0.3, **props)
     # Blender 4.0+: a true sphere.  Soft Falloff (its default, and 3.x's only model) dims the
     # lamp near surfaces like a disc facing the shading point: 2.3% here, not a shadow effect.
     sphere = hasattr(lamp.data, "use_soft_falloff")
@@ -238,15 +239,30 @@ def test_point_radius_casts_the_soft_shadow_cycles_casts():
     err_hard = np.abs(v_hard[band] - v_cy[band]).mean()
     mean_ratio = v_soft[band].mean() / v_cy[band].mean()
     free_ratio = free_rb[lit].mean() / free_cy[lit].mean()
-    print(f"UNITS sphere lamp shadow: {band.sum()} texels, kept share radbake "
+    print(f"UNITS {label} shadow: {band.sum()} texels, kept share radbake "
           f"{v_soft[band].mean():.4f} cycles {v_cy[band].mean():.4f} (ratio {mean_ratio:.4f}); "
           f"mean |diff| sphere {err_soft:.4f}, point {err_hard:.4f}; unshadowed "
           f"radbake/cycles {free_ratio:.4f} ({'sphere' if sphere else 'Cycles 3.x disc'})")
     expect(band.sum() > 500, f"shadow band of {band.sum()} texels")
     expect(abs(mean_ratio - 1.0) < 0.03, f"shadow share ratio {mean_ratio:.4f}")
     expect(err_soft < 0.5 * err_hard, f"sphere {err_soft:.4f} vs point {err_hard:.4f}")
+    return free_ratio, sphere
+
+
+def test_point_radius_casts_the_soft_shadow_cycles_casts():
+    free_ratio, sphere = _radius_shadow("sphere lamp", 'POINT', (0.3, -0.2, 1.6), energy=300.0)
     if sphere:
         expect(abs(free_ratio - 1.0) < 0.01, f"unshadowed sphere {free_ratio:.4f}")
+
+
+def test_spot_radius_casts_the_soft_shadow_cycles_casts():
+    # Issue 12: a spot's radius is its sphere too, its light masked by the cone as Cycles
+    # masks it (by the direction from the sampled light point).  The cone (100 degrees,
+    # blend 0.2) covers the box's shadow and its edge falls on the plane.
+    free_ratio, sphere = _radius_shadow("spot sphere", 'SPOT', (0.3, -0.2, 1.6), energy=600.0,
+                                        spot_size=math.radians(100.0), spot_blend=0.2)
+    # 3.x's facing disc reads (1 + r²/d²)⁻¹ of the sphere (2.3% here), as for point lamps.
+    expect(abs(free_ratio - 1.0) < (0.01 if sphere else 0.03), f"unshadowed spot sphere {free_ratio:.4f}")
 
 
 def _has_45_light_controls():

@@ -1,0 +1,83 @@
+"""A spot lamp with a radius (issue 12): the add-on bakes it as its sphere lamp (an emissive
+icosphere, addon/export/sphere_lamps.py) whose emission is masked by the spot's cone
+(add_mesh(spot_axis=...)). Far from it, it must light like the point spot of the same
+intensity; its power must count only the cone; and an occluder must cast a penumbra where
+the point spot casts a hard edge."""
+import importlib.util
+import math
+import os
+
+import numpy as np
+import pytest
+
+import radbake_core as rb
+from scenes import grid, locate
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+_spec = importlib.util.spec_from_file_location("sphere_lamps", os.path.join(REPO, "addon", "export", "sphere_lamps.py"))
+sl = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(sl)
+
+LAMP = (0.1, -0.2, 1.5)
+AXIS = (math.sin(math.radians(15.0)), 0.0, -math.cos(math.radians(15.0)))
+SIZE, BLEND, I = math.radians(70.0), 0.3, 10.0
+
+
+def _scene(radius, occluder=False):
+    scene = rb.Scene()
+    P, T = grid(2.0, 8)
+    plane = scene.add_mesh(P, T, reflectance=0.0)
+    if occluder:  # a black 0.4 m square 0.6 m above the floor
+        Q, U = grid(0.2, 1, center=(0.2, 0.0))
+        scene.add_mesh(Q + [0.0, 0.0, 0.6], U[:, ::-1], reflectance=0.0)
+        scene.add_mesh(Q + [0.0, 0.0, 0.6], U, reflectance=0.0)
+    if radius == 0.0:
+        scene.add_spot_light(LAMP, AXIS, I, SIZE, BLEND, cosine_falloff=False)
+    else:
+        p, t, exitance = sl.sphere_mesh(LAMP, radius, (I, I, I))
+        scene.add_mesh(p, t, reflectance=0.0, emission=exitance, tile_size=sl.TILE, spot_axis=AXIS,
+                       spot_size=SIZE, spot_blend=BLEND, spot_cosine_falloff=False)
+    return scene, plane, P, T
+
+
+def _irradiance(scene, plane, P, T, xy):
+    r = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=3, target_convergence=0.999))
+    tri, bary = locate(P, T, xy)
+    return r.sample_irradiance(plane, tri, bary)[:, 1], r.stats
+
+
+XY = np.random.default_rng(5).uniform(-1.9, 1.9, (2000, 2))
+
+
+def test_masked_sphere_lights_like_the_point_spot():
+    e_point, st_point = _irradiance(*_scene(0.0), XY)
+    e_sphere, st_sphere = _irradiance(*_scene(0.05), XY)
+    lit = e_point > 0.2 * e_point.max()
+    ratio = e_sphere[lit].mean() / e_point[lit].mean()
+    per_point = np.abs(e_sphere[lit] / e_point[lit] - 1.0)
+    outside = e_point <= 0.0
+    print(f"spot sphere r=5 cm vs point spot: mean ratio {ratio:.4f}, per point mean {per_point.mean():.4f} "
+          f"max {per_point.max():.4f}; outside the cone sphere max {e_sphere[outside].max():.4g} "
+          f"(point peak {e_point.max():.3f}); emitted {st_sphere['emitted_power']:.3f} vs {st_point['emitted_power']:.3f} W")
+    assert lit.sum() > 300 and outside.sum() > 100
+    assert abs(ratio - 1.0) < 0.01
+    assert per_point.mean() < 0.01
+    # The cone's edge moves by the sphere's radius at most: nothing well outside it.
+    assert e_sphere[outside].max() < 0.05 * e_point.max()
+    assert st_sphere["emitted_power"] == pytest.approx(st_point["emitted_power"], rel=0.01)
+
+
+def test_masked_sphere_casts_a_penumbra():
+    xy = np.stack([np.linspace(-0.6, 1.2, 400), np.zeros(400)], axis=1)
+    free, _ = _irradiance(*_scene(0.3), xy)
+    soft, _ = _irradiance(*_scene(0.3, occluder=True), xy)
+    hard_free, _ = _irradiance(*_scene(0.0), xy)
+    hard, _ = _irradiance(*_scene(0.0, occluder=True), xy)
+    lit = (free > 0.3 * free.max()) & (hard_free > 0.3 * hard_free.max())
+    share_soft, share_hard = soft[lit] / free[lit], hard[lit] / hard_free[lit]
+    partial_soft = ((share_soft > 0.05) & (share_soft < 0.95)).sum()
+    partial_hard = ((share_hard > 0.05) & (share_hard < 0.95)).sum()
+    print(f"points in the penumbra (5-95%): sphere r=0.3 m {partial_soft}, point {partial_hard}; "
+          f"darkest share sphere {share_soft.min():.3f}, point {share_hard.min():.3f}")
+    assert partial_soft > 5 * max(partial_hard, 1)
+    assert share_hard.min() < 0.01 and share_soft.min() < 0.5
