@@ -41,12 +41,14 @@ uniform vec3 u_shooter_normal;
 uniform float u_shooter_area;
 uniform vec3 u_shooter_radiosity;  // unshot radiosity of the shooter element, W/m²
 uniform float u_far_regulariser;   // 1: the paper's disc term (eq. 2); 0: point kernel
-// A spot lamp's sphere (Mesh::spot_masked): the shot's light toward a receiver times the
-// cone's mask of the direction from the shooter to it (Cycles masks a spot's sphere light
-// by the direction from the sampled light point).
-uniform bool u_mask;
+// Emission profiles (ElementShot::mask): the shot's light toward a receiver times a mask of
+// the direction from the shooter to it. 1: a spot lamp's sphere (Mesh::spot_masked), the
+// spot's cone about u_mask_axis (Cycles masks a spot's sphere light by the direction from the
+// sampled light point), u_mask_shape as u_spot; 2: an area lamp's Spread (Mesh::spread),
+// Cycles' soft-box grid about the shooter's normal, u_mask_shape = (tan a, 1 / (tan a - a)).
+uniform int u_mask;
 uniform vec3 u_mask_axis;
-uniform vec3 u_mask_shape;    // as u_spot
+uniform vec3 u_mask_shape;
 // MODE_POINT: I(d) = u_intensity * distribution(d)  (W/sr)
 uniform vec3 u_intensity;
 uniform int u_distribution;   // 0 isotropic, 1 spot, 2 light distribution texture
@@ -81,6 +83,14 @@ float spot_mask(vec3 shape, vec3 axis, vec3 d) {
     float x = t - shape.x;
     float mask = (shape.y > 0.0 && x < shape.y) ? smoothstep(0.0, shape.y, x) : 1.0;
     return shape.z > 0.5 ? mask * t : mask;
+}
+
+// Cycles' area light Spread (area_light_spread_attenuation) at cos t to the lamp's normal:
+// max(tan a - tan t, 0) / (tan a - a), which keeps the lamp's power.
+float spread_mask(float cos_t) {
+    if (cos_t <= 0.0) return 0.0;
+    float tan_t = sqrt(max(1.0 - cos_t * cos_t, 0.0)) / cos_t;
+    return max(u_mask_shape.x - tan_t, 0.0) * u_mask_shape.y;
 }
 
 float distribution(vec3 d) {
@@ -327,7 +337,8 @@ void main() {
         } else {
             f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
         }
-        if (u_mask) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
+        if (u_mask == 1) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
+        else if (u_mask == 2) f *= spread_mask(-dot(u_shooter_normal, v) * inversesqrt(d2));
         if (f <= 0.0) return;
         if (u_probe) {  // count only: does anything shadow this emitter's light?
             if (visible(el)) atomicAdd(probe_lit, 1u);

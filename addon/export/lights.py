@@ -1,4 +1,5 @@
 """Blender lamps -> LightDesc (point, spot, sun, luminaire) or emissive MeshDesc (area)."""
+import math
 import os
 import tempfile
 
@@ -113,9 +114,11 @@ def _area_mesh(ob, m, lamp, power, colour):
     area = area_shapes.world_area(world, tris)
     # Normalize off (Blender 4.5+): Cycles shines P as if the lamp were 1 m² whatever its size.
     area_for_power = area if getattr(lamp, "normalize", True) else 1.0
-    # One-sided emitter, reflectance 0: it shines like the lamp and reflects nothing back.
+    # One-sided emitter, reflectance 0: it shines like the lamp and reflects nothing back;
+    # Spread (3.0+) narrows its lobe as Cycles' soft-box profile does, power kept.
+    spread = float(getattr(lamp, "spread", math.pi))
     return MeshDesc(name=f"{ob.name}/area lamp", positions=world, triangles=tris,
-                    reflectance=(0.0, 0.0, 0.0),
+                    reflectance=(0.0, 0.0, 0.0), spread=min(max(spread, 1e-4), math.pi),
                     emission=units.area_exitance(power, area_for_power, colour,
                                                  bpy.app.version))
 

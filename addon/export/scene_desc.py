@@ -4,6 +4,7 @@ Keeping the Blender side (meshes.py, materials.py, lights.py) apart from the rad
 side (to_core) lets tests build a SceneDesc from plain Python and lets the Blender side be
 read without knowing the native API.
 """
+import math
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
@@ -28,6 +29,7 @@ class MeshDesc:
     texels_per_metre: float = 0.0          # this object's texel density (0: the Settings')
     # A spot's sphere lamp: (axis, spot_size, spot_blend, cosine falloff) masks its emission
     spot: Optional[Tuple[Tuple[float, float, float], float, float, bool]] = None
+    spread: float = math.pi                # an area lamp's Spread, radians (pi: Lambertian)
     calculation_surface: bool = False      # receives light only (radbake_core add_mesh)
 
 
@@ -131,6 +133,8 @@ def _add_mesh(scene, m):
         kwargs["texels_per_metre"] = float(m.texels_per_metre)
     if m.calculation_surface:
         kwargs["calculation_surface"] = True
+    if m.spread < math.pi:
+        kwargs["spread"] = float(m.spread)
     if m.spot is not None:
         axis, size, blend, cosine = m.spot
         kwargs.update(spot_axis=np.asarray(axis, dtype=np.float64), spot_size=float(size),

@@ -45,6 +45,11 @@ struct Mesh {
     // light by the direction from the sampled light point. Off: Lambertian.
     bool spot_masked = false;
     SpotCone spot_cone;
+    // An area lamp's Spread (issue 12), full angle in radians, pi = Lambertian: Cycles' soft-box
+    // grid, radiance times max(tan a - tan t, 0) / (tan a - a) at angle t to the normal
+    // (a = spread / 2), which keeps the emitted power.
+    float spread = 3.14159265f;
+    bool spread_masked() const { return spread < 3.1415926f; }
     std::vector<glm::vec3> reflectance;  // per triangle, each channel in [0,1)
     std::vector<glm::vec3> emission;     // per triangle, W/m² exitance, >= 0
     // Optional base-colour texture: per-corner texture coordinates (3 per triangle) and a

@@ -55,6 +55,13 @@ float spot_mask(const glm::vec3& shape, float t) {
     return shape.z > 0.5f ? mask * t : mask;
 }
 
+glm::vec3 spread_shape(float spread) {
+    // Below ~0.1 rad the difference tan a - a loses its digits: its Taylor term a³/3.
+    const double a = std::clamp(double(spread), 1e-4, k_pi) * 0.5;
+    const double t = std::tan(a);
+    return {float(t), float(a > 0.05 ? 1.0 / (t - a) : 3.0 / (a * a * a)), 0.0f};
+}
+
 double masked_mesh_power(const Mesh& m) {
     const SpotCone& c = m.spot_cone;
     const glm::vec3 shape = spot_shape(c.spot_size, c.spot_blend, c.cosine_falloff);

@@ -33,6 +33,9 @@ struct Emitter {
 // cosine, cosine falloff 0/1), and the mask at cos t to the axis.
 glm::vec3 spot_shape(float spot_size, float spot_blend, bool cosine_falloff);
 float spot_mask(const glm::vec3& shape, float t);
+// An area lamp's Spread (Mesh::spread) as gather.comp evaluates it: (tan a, the factor that
+// keeps the power, 0), a = spread / 2.
+glm::vec3 spread_shape(float spread);
 
 // The power a mesh with a spot cone (Mesh::spot_masked) sends out, luminance-weighted, W:
 // Σ over its emitting triangles of exitance × area × the cone's share of that triangle's

@@ -504,8 +504,8 @@ void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
     set_uniform(p, "u_block_poly_scale", shot.poly_scale);
     set_uniform(p, "u_sub_discs", shot.sub_discs ? k_sub_bins * k_sub_bins : 0);
     set_uniform(p, "u_sub_norm", shot.sub_norm);
-    set_uniform(p, "u_mask", shot.masked ? 1 : 0);
-    if (shot.masked) {
+    set_uniform(p, "u_mask", shot.mask);
+    if (shot.mask != 0) {
         set_uniform(p, "u_mask_axis", shot.mask_axis);
         set_uniform(p, "u_mask_shape", shot.mask_shape);
     }
@@ -634,6 +634,10 @@ int Engine::shoot_level_of(int tri) const {
         while (fine < level && (size >> (fine + 1)) >= per_row) ++fine;
         level = std::min(level, fine);
     }
+    // A Spread profile is read at each block's centre, and it changes fast across a block of
+    // a narrow lamp: one level finer (a 60-degree 0.5 m lamp 1 m above a floor: 2.3% -> 1.1%
+    // per-point RMS for 26 -> 80 block shots; the mean is right at either, 1.0007 / 1.0000).
+    if (m_scene.meshes[size_t(r.mesh)].spread_masked() && level > 0) --level;
     return level;
 }
 
@@ -742,14 +746,17 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
         const Mesh& mesh = m_scene.meshes[size_t(ref.mesh)];
         if (mesh.spot_masked) {
-            shot.masked = true;
+            shot.mask = 1;
             shot.mask_axis = glm::normalize(mesh.spot_cone.axis);
             shot.mask_shape = spot_shape(mesh.spot_cone.spot_size, mesh.spot_cone.spot_blend, mesh.spot_cone.cosine_falloff);
+        } else if (mesh.spread_masked()) {
+            shot.mask = 2;
+            shot.mask_shape = spread_shape(mesh.spread);
         }
         gather_common(view, tri, &shot);
         // A masked shot reaches only its cone: scaling it to its map's covered hemisphere
         // would spread the cone's light over the whole of it.
-        if (shot.deferred) normalise_and_apply(s, m_normalise && !shot.masked, row);
+        if (shot.deferred) normalise_and_apply(s, m_normalise && shot.mask == 0, row);
         shot_done();
     }
     if (all_stored) m_tri_cached[size_t(tri)] = 1;

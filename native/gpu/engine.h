@@ -50,9 +50,11 @@ struct ElementShot {           // what the gather of an element shot needs besid
     // the outline, with spread area / power to make their sum a form factor.
     bool sub_discs = false;
     float sub_norm = 0.0f;
-    // A spot lamp's sphere (Mesh::spot_masked): each receiver's share times the cone's mask
-    // of the direction from the shooter to it (spot_shape: cos half angle, width, cosine).
-    bool masked = false;
+    // An emission profile: each receiver's share times a mask of the direction from the
+    // shooter to it. 1: a spot lamp's sphere (Mesh::spot_masked), the cone about mask_axis
+    // (mask_shape as spot_shape: cos half angle, width, cosine); 2: an area lamp's Spread
+    // (Mesh::spread), mask_shape = (tan a, 1 / (tan a - a), 0) about the shooter's normal.
+    int mask = 0;
     glm::vec3 mask_axis{0.0f, 0.0f, -1.0f}, mask_shape{0.0f};
 };
 

@@ -64,8 +64,10 @@ int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles,
              const py::handle& texcoords, const py::handle& albedo_texture, const py::handle& tangents,
              const py::handle& normal_map, float normal_map_strength, int tile_size, bool calculation_surface,
              double texels_per_metre, const py::handle& spot_axis, float spot_size, float spot_blend,
-             bool spot_cosine_falloff) {
+             bool spot_cosine_falloff, float spread) {
     Mesh m;
+    if (!(spread > 0.0f && spread <= 3.14159266f)) throw InputError("spread must be in (0, pi], got " + std::to_string(spread));
+    m.spread = std::min(spread, 3.14159265f);
     if (!spot_axis.is_none()) {
         const glm::vec3 axis = as_vec3(spot_axis, "spot_axis");
         if (!(glm::length(axis) > 0.0f) || !std::isfinite(glm::length(axis)))
@@ -172,13 +174,14 @@ void bind_scene(py::module_& m) {
              py::arg("normal_map") = py::none(), py::arg("normal_map_strength") = 1.0f,
              py::arg("tile_size") = 0, py::arg("calculation_surface") = false, py::arg("texels_per_metre") = 0.0,
              py::arg("spot_axis") = py::none(), py::arg("spot_size") = 0.785398f, py::arg("spot_blend") = 0.15f,
-             py::arg("spot_cosine_falloff") = true,
+             py::arg("spot_cosine_falloff") = true, py::arg("spread") = 3.14159265f,
              "Adds a mesh; returns its id. Emission is Lambertian exitance (W/m²) from the front side. "
              "tile_size: this mesh's tile edge (0 = the Settings'). texels_per_metre: this mesh's texel "
              "density (0 = the Settings'; tile_size wins when both are set). spot_axis (with spot_size, "
              "spot_blend, spot_cosine_falloff as add_spot_light's): the emission toward each receiver is "
              "masked by Blender's spot cone of the direction from the emitting point, a spot lamp with a "
-             "radius (a sphere of this mesh). calculation_surface: it receives "
+             "radius (a sphere of this mesh). spread: an area lamp's Spread, full angle in radians (pi: "
+             "Lambertian), Cycles' soft-box profile keeping the power. calculation_surface: it receives "
              "light (read its irradiance) but casts no shadow and does not bounce (reflectance "
              "ignored), e.g. a work plane; it cannot emit")
         .def("add_point_light", [](Scene& s, const py::handle& pos, const py::handle& intensity, const std::string& name) {

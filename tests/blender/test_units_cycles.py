@@ -119,6 +119,16 @@ def test_area_lamp_over_plane():
     _compare("area lamp", plane)
 
 
+def test_area_lamp_spread_over_plane():
+    # Issue 12: Spread 60 degrees narrows the lobe (Cycles' soft-box profile, power kept): the
+    # lit area under it is far brighter than the Lambertian lamp's and ends at the cone.
+    plane = _plane_scene()
+    lamp = _lamp('AREA', (0.0, 0.0, 1.0), energy=100.0, shape='RECTANGLE', size=0.6,
+                 size_y=0.3, spread=math.radians(60.0))
+    lamp.rotation_euler = (0.0, 0.0, 0.5)
+    _compare("area lamp, spread 60", plane, tolerance=0.01)
+
+
 def test_spot_lamp_over_plane():
     plane = _plane_scene()
     spot = _lamp('SPOT', (-0.2, 0.1, 1.5), energy=200.0, shadow_soft_size=0.0,
