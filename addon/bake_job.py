@@ -6,7 +6,7 @@ nothing.
 """
 import time
 
-from . import core_loader, export, importer, presets, report, texel_density
+from . import core_loader, export, importer, lightmap_quantity, presets, report, texel_density
 
 
 class BakeError(Exception):
@@ -48,6 +48,7 @@ class BakeJob:
             lux=bool(getattr(settings, "lux_view", True)),
             lux_steps=str(getattr(settings, "lux_steps", importer.OutputOptions.lux_steps)),
             lux_scale=str(getattr(settings, "lux_scale", importer.OutputOptions.lux_scale)),
+            quantity=lightmap_quantity.check(str(getattr(settings, "lightmap_quantity", "RADIOSITY"))),
             preview_view=str(getattr(settings, "preview_view", importer.OutputOptions.preview_view)))
 
     def start(self):

@@ -100,6 +100,8 @@ def _bake_file(tag, path, target, args, many):
         settings.memory_limit_mb = args.memory_limit
     if args.texel_density is not None:
         settings.texel_density = args.texel_density
+    if args.lightmap is not None:
+        settings.lightmap_quantity = args.lightmap.upper()
     if args.no_preview:
         settings.preview = False
     if args.pack:

@@ -7,7 +7,7 @@ import tempfile
 
 from . import lux_view, presets
 
-_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] '
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--lightmap radiosity|radiance|light] '
             '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
             '[--lux-contours]] [--progress-seconds S]')
 USAGE = (f'blender -b -c radbake {_OPTIONS} scene.blend [more.blend ...]   (Blender 4.2+), or '
@@ -69,6 +69,10 @@ def parser():
     p.add_argument("--texel-density", type=float, default=None, metavar="T",
                    help="lightmap texels per metre on every surface (default: the scene's setting; "
                         "0 = one tile per triangle and chart per polygon)")
+    p.add_argument("--lightmap", choices=("radiosity", "radiance", "light"), default=None,
+                   help="what the lightmaps store: radiosity B (W/m²), radiance B/π (shown directly), "
+                        "or light E/π (times the base colour: engines' lightmap × albedo); default: the "
+                        "scene's setting")
     p.add_argument("--progress-seconds", type=float, default=2.0, metavar="S",
                    help="seconds between progress lines (finite, > 0; default 2)")
     return p

@@ -35,6 +35,7 @@ class RADBAKE_PT_render(bpy.types.Panel):
         layout.prop(s, "preview")
         _draw_lux(layout, s)
         col = layout.column(align=True)
+        col.prop(s, "lightmap_quantity")
         col.prop(s, "pack_lightmaps")
         row = col.row(align=True)
         row.prop(s, "exr_depth", text="")

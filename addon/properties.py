@@ -3,7 +3,7 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
-from . import lux_view, presets
+from . import lightmap_quantity, lux_view, presets
 
 
 def _recolour(settings, context):
@@ -67,6 +67,9 @@ class RadBakeSettings(bpy.types.PropertyGroup):
         name="Lux Scale", default='STEPPED', update=_recolour,
         items=[('STEPPED', "Stepped", "One colour per band, as lighting reports draw it"),
                ('LOG', "Logarithmic", "A continuous ramp over log lux")])
+    lightmap_quantity: EnumProperty(
+        name="Lightmap Holds", default='RADIOSITY', items=list(lightmap_quantity.ITEMS),
+        description="What the lightmap images store (the preview shows each right)")
     pack_lightmaps: BoolProperty(
         name="Pack Lightmaps", default=False,
         description="Store the lightmap EXRs inside the .blend (it can then be moved alone); "

@@ -10,6 +10,7 @@ import bpy
 import numpy as np
 
 from .. import core_loader, texel_density
+from .. import lightmap_quantity as quantity
 from . import charts, illuminance, images, lux_preview, names, output_paths, preview, uvs
 from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
@@ -26,7 +27,7 @@ def import_results(desc, result, mids, chart_size, options):
     shared = texel_density.shared_densities(
         (ob.data.name, rmap.texel_density * rmap.world_scale) for ob, rmap in targets)
     try:
-        metadata = _metadata(result)
+        metadata = _metadata(result, options.quantity)
         for ob, rmap in targets:
             lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
                                 rmap.loop_count, chart_size, density=shared[ob.data.name])
@@ -38,7 +39,8 @@ def import_results(desc, result, mids, chart_size, options):
             extra = {"radbake:object": ob.name, **_stats_metadata(st)}
             if st.calculation:
                 extra["radbake:quantity"] = "irradiance (calculation surface)"
-            rgba, lux = _sample(result, desc, mids, rmap, lay, options.lux and options.preview)
+            rgba, lux = _sample(result, desc, mids, rmap, lay, options.lux and options.preview,
+                                options.quantity)
             staged.write(ob.name, rgba, dict(metadata, **extra))
             del rgba
             if lux is not None:
@@ -126,7 +128,8 @@ def _apply(targets, loop_uvs, lux_maps, staged, options, warnings):
                     continue
                 users = owners.setdefault(slot.material.name, [])
                 users.append(ob.name)
-                if len(users) == 1 and preview.add_preview(slot.material, img) and lux_img is not None:
+                if len(users) == 1 and preview.add_preview(slot.material, img, options.quantity, warnings) \
+                        and lux_img is not None:
                     lux_preview.add_nodes(slot.material, lux_img, options)
         written.append(ob.name)
     if options.preview and options.lux:
@@ -138,11 +141,11 @@ def _apply(targets, loop_uvs, lux_maps, staged, options, warnings):
     return written, orphans
 
 
-def _metadata(result):
-    """Header attributes of every lightmap EXR: how it was made, in which units."""
+def _metadata(result, what=quantity.RADIOSITY):
+    """Header attributes of every lightmap EXR: how it was made, what it holds, in which units."""
     stats = dict(result.stats)
-    md = {"radbake:units": "lm/m2" if stats.get("units") == "photometric" else "W/m2",
-          "radbake:quantity": "radiosity (exitance)"}
+    name, units = quantity.metadata(what, stats.get("units") == "photometric")
+    md = {"radbake:units": units, "radbake:quantity": name}
     for key in ("iterations", "shot_fraction", "stop_reason", "elements"):
         if key in stats:
             md[f"radbake:{key}"] = str(stats[key])
@@ -151,10 +154,11 @@ def _metadata(result):
     return md
 
 
-def _sample(result, desc, mids, rmap, lay, with_lux=False):
-    """(H,W,4) image: radiosity W/m² at the surface point each chart texel shows; on a
-    calculation surface (which reflects nothing) the irradiance it receives. With with_lux
-    also ((H,W) lux, (H,W) coverage) at the same texels for the lux view, else None."""
+def _sample(result, desc, mids, rmap, lay, with_lux=False, what=quantity.RADIOSITY):
+    """(H,W,4) image: the chosen quantity (lightmap_quantity.py: radiosity W/m² by default)
+    at the surface point each chart texel shows; on a calculation surface (which reflects
+    nothing) the irradiance it receives. With with_lux also ((H,W) lux, (H,W) coverage) at
+    the same texels for the lux view, else None."""
     rgba = np.zeros((lay.height * lay.width, 4), dtype=np.float32)
     lux = np.zeros(lay.height * lay.width, dtype=np.float32) if with_lux else None
     part_of = rmap.tri_part[lay.texel_tri]
@@ -167,11 +171,12 @@ def _sample(result, desc, mids, rmap, lay, with_lux=False):
         if rmap.flipped:
             bary = np.ascontiguousarray(bary[:, ::-1])
         calc = desc.meshes[mesh_index].calculation_surface
-        value = np.asarray((result.sample_irradiance if calc else result.sample)(mids[mesh_index], tri, bary))
-        rgba[lay.texel_index[sel], :3] = value
+        irradiance = calc or quantity.uses_irradiance(what)
+        value = np.asarray((result.sample_irradiance if irradiance else result.sample)(mids[mesh_index], tri, bary))
+        rgba[lay.texel_index[sel], :3] = value if calc else value * quantity.scale(what)
         rgba[lay.texel_index[sel], 3] = 1.0
         if with_lux:
-            irr = value if calc else result.sample_irradiance(mids[mesh_index], tri, bary)
+            irr = value if irradiance else result.sample_irradiance(mids[mesh_index], tri, bary)
             lux[lay.texel_index[sel]] = illuminance.lux(irr)
     rgba = rgba.reshape(lay.height, lay.width, 4)
     if not with_lux:

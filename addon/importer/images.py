@@ -30,6 +30,7 @@ class OutputOptions:
     lux_steps: str = lux_view.DEFAULT_STEPS_TEXT            # its colours (lux_preview.py)
     lux_scale: str = "STEPPED"
     preview_view: str = "LIT"    # what the preview shows first: "LIT" or "LUX"
+    quantity: str = "RADIOSITY"  # what the image holds (lightmap_quantity.py)
 
 
 class StagedFiles:
@@ -108,6 +109,7 @@ def load_image(object_name, staged):
     img.filepath = stored
     img[names.IMAGE_MARKER] = object_name
     img[names.IMAGE_FILE_MARKER] = "" if staged.packing else stored
+    img[names.IMAGE_QUANTITY] = staged.options.quantity
     img.use_fake_user = True         # the lightmap outlives a save even without users
     old = find_image(object_name, exclude=img)
     orphan = None

@@ -115,9 +115,9 @@ def colour_material(mat, settings):
         el = cr.elements[0] if i == 0 else cr.elements.new(float(pos))
         el.color = (*srgb_to_linear(np.asarray(rgb) / 255.0).tolist(), 1.0)
     lux = settings.preview_view == 'LUX'
-    tree.links.new((ramp.outputs['Color'] if lux else lit.outputs['Color']), emit.inputs['Color'])
-    # Lit: the image holds radiosity B, radiance B / pi; Lux: the palette's colour itself.
-    emit.inputs['Strength'].default_value = 1.0 if lux else 1.0 / np.pi
+    tree.links.new((ramp.outputs['Color'] if lux else preview.lit_output(tree)), emit.inputs['Color'])
+    # Lit: as the image's quantity asks (preview.py); Lux: the palette's colour itself.
+    emit.inputs['Strength'].default_value = 1.0 if lux else preview.lit_strength(tree)
     return True
 
 

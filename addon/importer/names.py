@@ -3,6 +3,7 @@
 UV_LAYER = "RadBake"
 IMAGE_PREFIX = "RadBake_"
 IMAGE_MARKER = "radbake_object"       # custom property on our images: the baked object's name
+IMAGE_QUANTITY = "radbake_quantity"   # what the image holds (lightmap_quantity.py)
 IMAGE_FILE_MARKER = "radbake_file"    # '//radbake/<blend>/<file>' we wrote for it ('' packed)
 NODE_PREFIX = "RadBake "              # every node we add to a material is named so
 FRAME_LABEL = "RadBake preview (Clear Bake removes it)"
