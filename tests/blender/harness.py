@@ -112,6 +112,22 @@ def empty_dark_scene():
     return scene
 
 
+def hard_lamp_and_save(energy, location, blend_name):
+    """A point lamp of no radius at location, the fast preset, and the scene saved as
+    blend_name in the test's folder (bakes then write //radbake/); returns the settings."""
+    lamp = bpy.data.objects.new("lamp", bpy.data.lights.new("lamp", 'POINT'))
+    lamp.data.energy = energy
+    lamp.data.shadow_soft_size = 0.0
+    lamp.location = location
+    bpy.context.scene.collection.objects.link(lamp)
+    s = bpy.context.scene.radbake
+    s.preset = "fast"
+    tmp = os.environ.get("RADBAKE_TEST_TMP") or "/tmp/radbake_test"
+    os.makedirs(tmp, exist_ok=True)
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(tmp, blend_name))
+    return s
+
+
 def pixels(img):
     """(H, W, 4) float32 of a Blender image, row 0 = bottom."""
     import numpy as np

@@ -18,7 +18,6 @@ harness.addon()
 from radbake import core_loader  # noqa: E402
 
 rb = core_loader.load()
-TMP = os.environ.get("RADBAKE_TEST_TMP") or "/tmp/radbake_test"
 BASE = (0.6, 0.4, 0.2)
 
 
@@ -50,16 +49,7 @@ def _scene():
     img = bpy.data.images.new("checker", 8, 8)
     img.generated_type = 'COLOR_GRID'
     box.data.materials.append(_principled("box paint", texture=img))
-    lamp = bpy.data.objects.new("lamp", bpy.data.lights.new("lamp", 'POINT'))
-    lamp.data.energy = 500.0
-    lamp.data.shadow_soft_size = 0.0
-    lamp.location = (0.0, 0.0, 1.5)
-    bpy.context.scene.collection.objects.link(lamp)
-    s = bpy.context.scene.radbake
-    s.preset = "fast"
-    os.makedirs(TMP, exist_ok=True)
-    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(TMP, "quantity.blend"))
-    return s, floor, box
+    return harness.hard_lamp_and_save(500.0, (0.0, 0.0, 1.5), "quantity.blend"), floor, box
 
 
 def _exr(name):

@@ -18,7 +18,6 @@ from radbake import core_loader, importer  # noqa: E402
 from radbake.bake_job import BakeJob  # noqa: E402
 
 rb = core_loader.load()
-TMP = os.environ.get("RADBAKE_TEST_TMP") or "/tmp/radbake_test"
 
 
 def _scene():
@@ -32,16 +31,7 @@ def _scene():
     bpy.context.object.name = "box"
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.25, segments=24, ring_count=12, location=(-0.8, 0.3, 0.25))
     bpy.context.object.name = "ball"
-    lamp = bpy.data.objects.new("lamp", bpy.data.lights.new("lamp", 'POINT'))
-    lamp.data.energy = 300.0
-    lamp.data.shadow_soft_size = 0.0
-    lamp.location = (0.0, 0.0, 2.0)
-    bpy.context.scene.collection.objects.link(lamp)
-    s = bpy.context.scene.radbake
-    s.preset = "fast"
-    os.makedirs(TMP, exist_ok=True)
-    bpy.ops.wm.save_as_mainfile(filepath=os.path.join(TMP, "density.blend"))
-    return s
+    return harness.hard_lamp_and_save(300.0, (0.0, 0.0, 2.0), "density.blend")
 
 
 def _bake_job(s):
