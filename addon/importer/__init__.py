@@ -82,7 +82,7 @@ def _illuminance(result, desc, mids, rmap):
         m = desc.meshes[mesh_index]
         tri, bary, weight = illuminance.surface_points(m.positions, m.triangles)
         if len(tri):
-            e = illuminance.lux(result.sample_irradiance(mids[mesh_index], tri, bary))
+            e = illuminance.lux(result.sample_irradiance(mids[mesh_index], tri, bary, seamless=True))
             parts.append((e, weight))
             if calc:
                 xyz.append(illuminance.point_positions(m.positions, m.triangles, tri, bary))
@@ -172,11 +172,14 @@ def _sample(result, desc, mids, rmap, lay, with_lux=False, what=quantity.RADIOSI
             bary = np.ascontiguousarray(bary[:, ::-1])
         calc = desc.meshes[mesh_index].calculation_surface
         irradiance = calc or quantity.uses_irradiance(what)
-        value = np.asarray((result.sample_irradiance if irradiance else result.sample)(mids[mesh_index], tri, bary))
+        # Seamless: continuous across the smooth edges between triangles (and so between
+        # polygons' charts), as the one surface it is (core Result.sample).
+        value = np.asarray((result.sample_irradiance if irradiance else result.sample)(
+            mids[mesh_index], tri, bary, seamless=True))
         rgba[lay.texel_index[sel], :3] = value if calc else value * quantity.scale(what)
         rgba[lay.texel_index[sel], 3] = 1.0
         if with_lux:
-            irr = value if irradiance else result.sample_irradiance(mids[mesh_index], tri, bary)
+            irr = value if irradiance else result.sample_irradiance(mids[mesh_index], tri, bary, seamless=True)
             lux[lay.texel_index[sel]] = illuminance.lux(irr)
     rgba = rgba.reshape(lay.height, lay.width, 4)
     if not with_lux:

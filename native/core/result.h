@@ -86,6 +86,9 @@ struct Result {
     std::vector<uint32_t> texels;
     int dilation_passes = 2;
     Stats stats;
+    // core/result_edges.h: per mesh, per triangle, per edge, the triangle across it where
+    // the surface is smooth (3 * triangle + its edge), else -1.
+    std::vector<std::vector<glm::ivec3>> smooth_edges;
 
     // One page, size² RGBA (alpha 1 where a value is shown), row 0 = v 0: element values
     // scattered to their texels, then the display-only dilation (paper 3.1).
@@ -93,8 +96,12 @@ struct Result {
 
     // Bilinear sample of the display pages (dilated) at points on mesh triangles, as a
     // renderer with GL_LINEAR filtering would see them. Skipped triangles give zero.
+    // seamless: within one texel of a smooth edge (smooth_edges) the value is blended with the
+    // neighbour's at the nearest edge point, half and half on the edge, so that a lightmap
+    // made from these samples is continuous across triangle edges (issue 13).
     std::vector<glm::vec3> sample(int mesh, const std::vector<int>& triangles,
-                                  const std::vector<glm::vec2>& barycentrics, bool irradiance) const;
+                                  const std::vector<glm::vec2>& barycentrics, bool irradiance,
+                                  bool seamless = false) const;
 };
 
 }  // namespace rb

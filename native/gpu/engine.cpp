@@ -8,6 +8,7 @@
 #include "atlas/texel_sizes.h"
 #include "atlas/tile_polygon.h"
 #include "core/errors.h"
+#include "core/result_edges.h"
 #include "core/free_memory.h"
 #include "core/limits.h"
 #include "core/luminance.h"
@@ -1026,6 +1027,7 @@ Result Engine::finish() {
         result.pages.push_back(rp);
     }
     result.dilation_passes = m_settings.dilation_passes;
+    result.smooth_edges = smooth_edges(m_scene, m_layout);
     result.radiosity.resize(n);
     result.irradiance.resize(n);
     result.texels.resize(n);

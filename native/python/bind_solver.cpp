@@ -101,7 +101,8 @@ const std::vector<TriangleTile>& tiles_of(const Result& r, int mesh) {
     return r.layout.tiles[mesh];
 }
 
-py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, const py::handle& bary, bool irr) {
+py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, const py::handle& bary, bool irr,
+                          bool seamless) {
     auto t = as_index_array(tris, "triangle_ids", 0);
     auto b = as_float_array(bary, "barycentrics", {long(t.size()), 2});
     std::vector<int> ti(t.size());
@@ -115,7 +116,7 @@ py::array_t<float> sample(const Result& r, int mesh, const py::handle& tris, con
     std::vector<glm::vec3> out;
     {
         py::gil_scoped_release release;  // makes the page images it reads (CPU work)
-        out = r.sample(mesh, ti, bc, irr);
+        out = r.sample(mesh, ti, bc, irr, seamless);
     }
     py::array_t<float> a({py::ssize_t(out.size()), py::ssize_t(3)});
     std::memcpy(a.mutable_data(), out.data(), out.size() * sizeof(glm::vec3));
@@ -404,12 +405,14 @@ void bind_solver(py::module_& m) {
             }
             return a;
         }, py::arg("mesh_id"), "(T, 3, 2) atlas UVs in [0, 1], v up (Blender's convention)")
-        .def("sample", [](const Result& r, int mesh, const py::handle& t, const py::handle& b) {
-            return sample(r, mesh, t, b, false);
-        }, py::arg("mesh_id"), py::arg("triangle_ids"), py::arg("barycentrics"))
-        .def("sample_irradiance", [](const Result& r, int mesh, const py::handle& t, const py::handle& b) {
-            return sample(r, mesh, t, b, true);
-        }, py::arg("mesh_id"), py::arg("triangle_ids"), py::arg("barycentrics"))
+        .def("sample", [](const Result& r, int mesh, const py::handle& t, const py::handle& b, bool seamless) {
+            return sample(r, mesh, t, b, false, seamless);
+        }, py::arg("mesh_id"), py::arg("triangle_ids"), py::arg("barycentrics"), py::arg("seamless") = false,
+           "Radiosity at points (triangle, barycentrics) as GL_LINEAR filtering of the pages shows it; "
+           "seamless: blended across smooth triangle edges within a texel of them (continuous lightmaps)")
+        .def("sample_irradiance", [](const Result& r, int mesh, const py::handle& t, const py::handle& b, bool seamless) {
+            return sample(r, mesh, t, b, true, seamless);
+        }, py::arg("mesh_id"), py::arg("triangle_ids"), py::arg("barycentrics"), py::arg("seamless") = false)
         .def("save_exr", [](const Result& r, const std::string& prefix) {
             py::gil_scoped_release release;
             return write_result_exr(r, prefix);

@@ -75,9 +75,18 @@ def test_museum_luminaire():
 
 def test_street_lamps():
     desc = _export("street.blend")
-    spots = [l for l in desc.lights if l.kind == "spot"]
-    expect(len(spots) == 4, "four bus spots")
-    expect(all(abs(s.value[0] - 300.0 / (4 * math.pi)) < 1e-9 for s in spots), "W/sr")
+    # The bus's four spots have a 0.25 m radius, above half the median texel: each is its
+    # sphere lamp in its cone (soft shadows, as Cycles), not a point spot.
+    spheres = [m for m in desc.meshes if m.spot is not None]
+    expect(len(spheres) == 4 and not [l for l in desc.lights if l.kind == "spot"], "four bus spot spheres")
+    for m in spheres:
+        p = m.positions[m.triangles]
+        area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+        intensity = m.emission[0] * area / (4 * math.pi)
+        expect(abs(intensity - 300.0 / (4 * math.pi)) < 1e-6, f"{m.name}: {intensity} W/sr")
+        expect(abs(np.linalg.norm(m.positions - m.positions.mean(axis=0), axis=1).max() - 0.25) < 1e-6,
+               f"{m.name}: radius")
+    expect("spot radius 0.25 m baked as a sphere in its cone" in "; ".join(desc.lamp_notes), str(desc.lamp_notes))
     disk = next(m for m in desc.meshes if "street lamp" in m.name)
     p = disk.positions[disk.triangles]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
