@@ -94,6 +94,17 @@ double masked_mesh_power(const Mesh& m) {
     return total;
 }
 
+double cone_loss(const Mesh& m) {
+    double lambertian = 0.0;
+    for (size_t t = 0; t < m.triangles.size(); ++t) {
+        const glm::uvec3 tri = m.triangles[t];
+        const double area = 0.5 * glm::length(glm::cross(m.positions[tri.y] - m.positions[tri.x],
+                                                          m.positions[tri.z] - m.positions[tri.x]));
+        lambertian += double(luminance(m.emission[t])) * area;
+    }
+    return lambertian - masked_mesh_power(m);
+}
+
 std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings) {
     std::vector<Emitter> out;
     for (const auto& l : scene.point_lights) {

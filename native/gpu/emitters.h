@@ -41,6 +41,8 @@ glm::vec3 spread_shape(float spread);
 // Σ over its emitting triangles of exitance × area × the cone's share of that triangle's
 // Lambertian lobe (directions counted from the triangle, as the gather masks them).
 double masked_mesh_power(const Mesh& m);
+// What the cone leaves out of the mesh's Lambertian emission (Σ exitance × area), W.
+double cone_loss(const Mesh& m);
 
 // Builds the emitter list (strongest first). cd -> W/sr by 1/683 (paper eq. 12) unless the
 // bake is photometric.

@@ -251,16 +251,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     // A spot's sphere sends only its cone's share of its Lambertian emission.
     for (const Mesh& m : m_scene.meshes)
-        if (m.spot_masked) {
-            double lambertian = 0.0;
-            for (size_t t = 0; t < m.triangles.size(); ++t) {
-                const glm::uvec3 tri = m.triangles[t];
-                const float area = 0.5f * glm::length(glm::cross(m.positions[tri.y] - m.positions[tri.x],
-                                                                 m.positions[tri.z] - m.positions[tri.x]));
-                lambertian += double(luminance(m.emission[t])) * double(area);
-            }
-            m_emitted += masked_mesh_power(m) - lambertian;
-        }
+        if (m.spot_masked) m_emitted -= cone_loss(m);
     m_stats.triangles = m_set.tri_refs.size();
     m_stats.skipped_triangles = m_layout.skipped;
     m_stats.elements = m_elem_count;

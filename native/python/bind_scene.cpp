@@ -104,6 +104,13 @@ int add_mesh(Scene& s, const py::handle& positions, const py::handle& triangles,
             if (e != glm::vec3(0.0f)) throw InputError("a calculation surface cannot emit: pass emission=None");
         std::fill(m.reflectance.begin(), m.reflectance.end(), glm::vec3(0.0f));  // it does not bounce
     }
+    // The masks shape every shot of the mesh's triangles, its reflected light's too: they are
+    // for lamp meshes, which reflect nothing.
+    if (m.spot_masked || m.spread_masked())
+        for (const glm::vec3& r : m.reflectance)
+            if (r != glm::vec3(0.0f))
+                throw InputError("spot_axis and spread shape a lamp's emission: the mesh must reflect nothing "
+                                 "(reflectance=0)");
     if (!normals.is_none()) read_corner_normals(m, normals, nv, nt);
     if (!texcoords.is_none()) m.corner_texcoords = as_vecs<glm::vec2>(as_float_array(texcoords, "texcoords", {long(nt), 3, 2}));
     if (!albedo_texture.is_none()) {

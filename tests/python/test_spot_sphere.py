@@ -67,6 +67,13 @@ def test_masked_sphere_lights_like_the_point_spot():
     assert st_sphere["emitted_power"] == pytest.approx(st_point["emitted_power"], rel=0.01)
 
 
+def test_a_reflecting_mesh_takes_no_emission_profile():
+    p, t, exitance = sl.sphere_mesh(LAMP, 0.05, (I, I, I))
+    for kwargs in (dict(spot_axis=AXIS), dict(spread=1.0)):
+        with pytest.raises(ValueError, match="reflect nothing"):
+            rb.Scene().add_mesh(p, t, reflectance=0.5, emission=exitance, **kwargs)
+
+
 def test_masked_sphere_casts_a_penumbra():
     xy = np.stack([np.linspace(-0.6, 1.2, 400), np.zeros(400)], axis=1)
     free, _ = _irradiance(*_scene(0.3), xy)
