@@ -60,8 +60,8 @@ def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0
     loop_uv = np.zeros((loop_count, 2))
     size = np.array([width, height], dtype=np.float64)
     loop_uv[tri_loops.reshape(-1)] = (texel_xy / size).reshape(-1, 2)
-    parts = [_fill(chart_of_tri, np.nonzero(sizes == s)[0], int(s), origins, texel_xy, width)
-             for s in np.unique(sizes)]
+    parts = [_fill(chart_of_tri, chunk, int(s), origins, texel_xy, width)
+             for s in np.unique(sizes) for chunk in _chunks(np.nonzero(sizes == s)[0], int(s))]
     tri, bary, index = (np.concatenate(a) for a in zip(*parts))
     return ChartLayout(width=width, height=height, loop_uv=loop_uv,
                        texel_tri=tri, texel_bary=bary, texel_index=index,
@@ -127,6 +127,17 @@ def _project(chart_of_tri, n_charts, corners):
     rel = corners - corners[first, 0][chart_of_tri][:, None, :]
     return np.stack([np.einsum('tkc,tc->tk', rel, u[chart_of_tri]),
                      np.einsum('tkc,tc->tk', rel, v[chart_of_tri])], axis=2)
+
+
+# Texels filled per _fill call: its barycentric arrays are ~24 bytes per texel per triangle of
+# a pass, so a 10 000-polygon object at 64-texel charts would ask ~1 GB in one go.
+FILL_TEXELS = 1 << 20
+
+
+def _chunks(charts, s):
+    """The charts of edge s in runs of at most FILL_TEXELS texels (at least one chart)."""
+    n = max(1, FILL_TEXELS // (s * s))
+    return [charts[k:k + n] for k in range(0, len(charts), n)]
 
 
 def _fill(chart_of_tri, charts, s, origins, texel_xy, width):

@@ -82,3 +82,19 @@ def test_density_zero_keeps_the_fixed_grid():
     cols = int(np.ceil(np.sqrt(len(SIDES))))
     assert (lay.width, lay.height) == (cols * 16, int(np.ceil(len(SIDES) / cols)) * 16)
     assert len(lay.texel_index) == len(SIDES) * 16 * 16
+
+
+def test_filling_in_runs_gives_the_same_layout():
+    # FILL_TEXELS bounds the memory of one pass; runs of one chart must give the same texels.
+    polys, corners, loops, n = _quads(SIDES * 4)
+    whole = charts.layout(polys, corners, loops, n, 32, density=32.0)
+    saved = charts.FILL_TEXELS
+    try:
+        charts.FILL_TEXELS = 1
+        runs = charts.layout(polys, corners, loops, n, 32, density=32.0)
+    finally:
+        charts.FILL_TEXELS = saved
+    order_w, order_r = np.argsort(whole.texel_index), np.argsort(runs.texel_index)
+    assert np.array_equal(whole.texel_index[order_w], runs.texel_index[order_r])
+    assert np.array_equal(whole.texel_tri[order_w], runs.texel_tri[order_r])
+    assert np.allclose(whole.texel_bary[order_w], runs.texel_bary[order_r])
