@@ -70,6 +70,9 @@ def test_pack_squares_never_overlaps():
         block = owner[o[1]:o[1] + s, o[0]:o[0] + s]
         assert block.shape == (s, s) and np.all(block == -1), k
         block[:] = k
+    # Each chart starts at a multiple of its own edge: a 4x4 compression block or a mip level
+    # up to the smallest chart's edge never mixes two charts.
+    assert np.all(origins % sizes[:, None] == 0)
     used = (owner >= 0).sum()
     assert used == int((sizes ** 2).sum())
     print(f"300 charts: {used} texels in a {w} x {h} image ({used / (w * h):.0%} used)")
