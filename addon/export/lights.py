@@ -44,50 +44,8 @@ def _export_one(ob, m, desc, temp_dir, texel):
                                      orientation=np.stack([nadir, c0, c90], axis=1)))
         return
     power = lamp.energy * gain
-    radius = float(getattr(lamp, "shadow_soft_size", 0.0))
     if lamp.type in ('POINT', 'SPOT'):
-        power *= units.unnormalized_sphere_factor(getattr(lamp, "normalize", True), radius)
-    if lamp.type == 'POINT':
-        intensity = units.point_intensity(power, colour)
-        if sphere_lamps.visible(radius, texel):
-            p, tris, exitance = sphere_lamps.sphere_mesh(pos, radius, intensity)
-            desc.meshes.append(MeshDesc(name=f"{ob.name}/sphere lamp", positions=p,
-                                        triangles=tris, reflectance=(0.0, 0.0, 0.0),
-                                        emission=exitance, tile_size=sphere_lamps.TILE))
-            desc.lamp_notes.append(f"{ob.name}: radius {radius:g} m baked as a sphere (soft "
-                                   f"shadows; the lightmaps' median texel is {texel:.3g} m)")
-        else:
-            desc.lights.append(LightDesc(kind="point", name=ob.name, position=pos,
-                                         value=intensity))
-            if radius > 0.0:
-                desc.lamp_notes.append(f"{ob.name}: radius {radius:g} m below half the median "
-                                       f"texel ({texel:.3g} m), baked as a point (the "
-                                       f"penumbra would not show)")
-    elif lamp.type == 'SPOT':
-        intensity = units.point_intensity(power, colour)
-        cosine = units.spot_cosine_falloff(bpy.app.version)
-        if sphere_lamps.visible(radius, texel):
-            # Cycles' spot with a radius: a sphere light masked by the cone, seen from the
-            # sampled light point; the sphere's emission is masked the same way.
-            p, tris, exitance = sphere_lamps.sphere_mesh(pos, radius, intensity)
-            desc.meshes.append(MeshDesc(name=f"{ob.name}/sphere lamp", positions=p,
-                                        triangles=tris, reflectance=(0.0, 0.0, 0.0),
-                                        emission=exitance, tile_size=sphere_lamps.TILE,
-                                        spot=(tuple(nadir), float(lamp.spot_size),
-                                              float(lamp.spot_blend), cosine)))
-            desc.lamp_notes.append(f"{ob.name}: spot radius {radius:g} m baked as a sphere in its "
-                                   f"cone (soft shadows; the lightmaps' median texel is {texel:.3g} m)")
-            return
-        if radius > 0.0:
-            desc.lamp_notes.append(f"{ob.name}: spot radius {radius:g} m below half the median "
-                                   f"texel ({texel:.3g} m), baked as a point (the penumbra "
-                                   f"would not show)")
-        desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos,
-                                     direction=tuple(nadir),
-                                     value=intensity,
-                                     spot_size=float(lamp.spot_size),
-                                     spot_blend=float(lamp.spot_blend),
-                                     spot_cosine=cosine))
+        _point_or_spot(ob, lamp, pos, nadir, power, colour, desc, texel)
     elif lamp.type == 'SUN':
         desc.lights.append(LightDesc(kind="sun", name=ob.name, direction=tuple(nadir),
                                      value=units.sun_irradiance(power, colour)))
@@ -95,6 +53,37 @@ def _export_one(ob, m, desc, temp_dir, texel):
         desc.meshes.append(_area_mesh(ob, m, lamp, power, colour))
     else:
         desc.warnings.append(f"lamp {ob.name}: type {lamp.type} is not supported, skipped")
+
+
+def _point_or_spot(ob, lamp, pos, nadir, power, colour, desc, texel):
+    """A point or spot lamp: its sphere where its radius shows in the lightmaps, else a point.
+    A spot's sphere is masked by its cone, as Cycles masks a spot's sphere light (by the
+    direction from the sampled light point)."""
+    radius = float(getattr(lamp, "shadow_soft_size", 0.0))
+    power *= units.unnormalized_sphere_factor(getattr(lamp, "normalize", True), radius)
+    intensity = units.point_intensity(power, colour)
+    spot = lamp.type == 'SPOT'
+    cone = (tuple(nadir), float(lamp.spot_size), float(lamp.spot_blend),
+            units.spot_cosine_falloff(bpy.app.version)) if spot else None
+    what = "spot radius" if spot else "radius"
+    if sphere_lamps.visible(radius, texel):
+        p, tris, exitance = sphere_lamps.sphere_mesh(pos, radius, intensity)
+        desc.meshes.append(MeshDesc(name=f"{ob.name}/sphere lamp", positions=p,
+                                    triangles=tris, reflectance=(0.0, 0.0, 0.0),
+                                    emission=exitance, tile_size=sphere_lamps.TILE, spot=cone))
+        desc.lamp_notes.append(f"{ob.name}: {what} {radius:g} m baked as a sphere"
+                               f"{' in its cone' if spot else ''} (soft shadows; the lightmaps' "
+                               f"median texel is {texel:.3g} m)")
+        return
+    if radius > 0.0:
+        desc.lamp_notes.append(f"{ob.name}: {what} {radius:g} m below half the median texel "
+                               f"({texel:.3g} m), baked as a point (the penumbra would not show)")
+    if spot:
+        desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos, direction=cone[0],
+                                     value=intensity, spot_size=cone[1], spot_blend=cone[2],
+                                     spot_cosine=cone[3]))
+    else:
+        desc.lights.append(LightDesc(kind="point", name=ob.name, position=pos, value=intensity))
 
 
 def light_colour(lamp):

@@ -110,6 +110,9 @@ def _export_one(item, me, desc):
     density = texel_density.object_density(desc.texel_density,
                                            getattr(props, "texel_density_scale", 1.0),
                                            getattr(props, "texel_density_override", 0.0))
+    # The scene's own density reaches the core through its Settings; a mesh carries only an
+    # object's own (scale or override), which the planner then reports.
+    own_density = density if density != desc.texel_density else 0.0
     rmap = None
     if item.target and _receiver_topology_ok(ob, me, desc):
         rmap = ReceiverMap(object_name=ob.name, loop_count=len(me.loops),
@@ -125,7 +128,7 @@ def _export_one(item, me, desc):
         desc.meshes.append(MeshDesc(name=f"{item.name}/calculation surface", positions=world,
                                     triangles=tri_verts.astype(np.int32), reflectance=(0.0, 0.0, 0.0),
                                     normals=normals[tri_loops], calculation_surface=True,
-                                    texels_per_metre=density if density != desc.texel_density else 0.0))
+                                    texels_per_metre=own_density))
         rmap.parts.append(len(desc.meshes) - 1)
         rmap.tri_local[:] = np.arange(len(tri_loops))
         desc.receivers.append(rmap)
@@ -137,9 +140,7 @@ def _export_one(item, me, desc):
         info = materials.read_material(mat, desc)
         md = _mesh_part(item.name, me, info, sel, tri_loops, tri_verts, world, normals,
                         mat3, flip)
-        # The scene's own density reaches the core through its Settings; a mesh carries only
-        # an object's own (scale or override), which the planner then reports.
-        md.texels_per_metre = density if density != desc.texel_density else 0.0
+        md.texels_per_metre = own_density
         if rmap is not None:
             rmap.tri_part[sel] = part_no
             rmap.tri_local[sel] = np.arange(len(sel))

@@ -28,10 +28,6 @@ glm::vec2 clamp_to_triangle(glm::vec2 b) {
     return s > 1.0f ? b / s : b;
 }
 
-}  // namespace
-
-namespace {
-
 // Where a seamless sample also reads the triangle across its nearest smooth edge.
 struct EdgeRead {
     size_t point;   // index into the call's points

@@ -71,6 +71,11 @@ struct Mesh {
     bool calculation_surface = false;
 
     size_t triangle_count() const { return triangles.size(); }
+    double triangle_area(size_t t) const {
+        const glm::uvec3 v = triangles[t];
+        return 0.5 * glm::length(glm::cross(glm::dvec3(positions[v.y]) - glm::dvec3(positions[v.x]),
+                                            glm::dvec3(positions[v.z]) - glm::dvec3(positions[v.x])));
+    }
     bool has_albedo_texture() const { return !albedo.empty(); }
     bool has_normal_map() const { return !normal_map.empty(); }
 };

@@ -8,6 +8,18 @@
 #include "photometry/photometry.h"
 
 namespace rb::gpu {
+
+double spot_mask(const glm::vec3& shape, double t) {
+    if (t <= shape.x) return 0.0;
+    const double x = t - shape.x;
+    double mask = 1.0;
+    if (shape.y > 0.0f && x < shape.y) {
+        const double s = x / shape.y;
+        mask = s * s * (3.0 - 2.0 * s);
+    }
+    return shape.z > 0.5f ? mask * t : mask;
+}
+
 namespace {
 
 constexpr double k_pi = 3.14159265358979323846;
@@ -15,19 +27,23 @@ constexpr double k_lm_per_w = 683.0;  // paper eq. 12: Km at 555 nm
 
 // ∫ spot(γ) dΩ for Blender's smoothstep cone, by the midpoint rule in cos γ (exact enough:
 // the integrand is smooth in cos γ except at the cone edge, where it is continuous).
-double spot_solid_angle(float cos_half, float smooth, bool cosine) {
+double spot_solid_angle(const glm::vec3& shape) {
     const int n = 4096;
+    const double cos_half = shape.x;
     double sum = 0.0;
-    for (int i = 0; i < n; ++i) {
-        double t = cos_half + (1.0 - cos_half) * (i + 0.5) / n;
-        double x = t - cos_half, f = 1.0;
-        if (smooth > 0.0f && x < smooth) {
-            double s = x / smooth;
-            f = s * s * (3.0 - 2.0 * s);
-        }
-        sum += cosine ? f * t : f;
-    }
+    for (int i = 0; i < n; ++i) sum += spot_mask(shape, cos_half + (1.0 - cos_half) * (i + 0.5) / n);
     return 2.0 * k_pi * (1.0 - cos_half) * sum / n;
+}
+
+// n directions of equal solid angle on a Fibonacci sphere.
+std::vector<glm::vec3> fibonacci_directions(int n) {
+    const double golden = k_pi * (3.0 - std::sqrt(5.0));
+    std::vector<glm::vec3> out(size_t(std::max(n, 0)));
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        out[size_t(i)] = glm::vec3(float(r * std::cos(golden * i)), float(r * std::sin(golden * i)), float(z));
+    }
+    return out;
 }
 
 glm::vec3 unit(glm::vec3 v, const std::string& what) {
@@ -44,17 +60,6 @@ glm::vec3 spot_shape(float spot_size, float spot_blend, bool cosine_falloff) {
     return {c, (1.0f - c) * std::clamp(spot_blend, 0.0f, 1.0f), cosine_falloff ? 1.0f : 0.0f};
 }
 
-float spot_mask(const glm::vec3& shape, float t) {
-    if (t <= shape.x) return 0.0f;
-    const float x = t - shape.x;
-    float mask = 1.0f;
-    if (shape.y > 0.0f && x < shape.y) {
-        const float s = x / shape.y;
-        mask = s * s * (3.0f - 2.0f * s);
-    }
-    return shape.z > 0.5f ? mask * t : mask;
-}
-
 glm::vec3 spread_shape(float spread) {
     // Below ~0.1 rad the difference tan a - a loses its digits: its Taylor term a³/3.
     const double a = std::clamp(double(spread), 1e-4, k_pi) * 0.5;
@@ -62,47 +67,29 @@ glm::vec3 spread_shape(float spread) {
     return {float(t), float(a > 0.05 ? 1.0 / (t - a) : 3.0 / (a * a * a)), 0.0f};
 }
 
-double masked_mesh_power(const Mesh& m) {
+double cone_loss(const Mesh& m) {
     const SpotCone& c = m.spot_cone;
     const glm::vec3 shape = spot_shape(c.spot_size, c.spot_blend, c.cosine_falloff);
     const glm::vec3 axis = glm::normalize(c.axis);
-    // Directions on a Fibonacci sphere: the cone's edge is smooth (smoothstep) or a step whose
-    // error at 16 k directions is ~1e-4 of a 30-degree cone's power.
+    // The cone's edge is smooth (smoothstep) or a step whose error at 16 k directions is
+    // ~1e-4 of a 30-degree cone's power.
     const int n = 16384;
-    std::vector<glm::vec3> dirs(n);
-    for (int i = 0; i < n; ++i) {
-        const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(std::max(0.0, 1.0 - z * z));
-        const double phi = i * 2.399963229728653;  // golden angle
-        dirs[size_t(i)] = glm::vec3(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
-    }
-    double total = 0.0;
+    const std::vector<glm::vec3> dirs = fibonacci_directions(n);
+    double loss = 0.0;
     for (size_t t = 0; t < m.triangles.size(); ++t) {
-        const double e = luminance(m.emission[t]);
-        if (!(e > 0.0)) continue;
+        const double power = luminance(m.emission[t]) * m.triangle_area(t);
+        if (!(power > 0.0)) continue;
         const glm::uvec3 tri = m.triangles[t];
-        const glm::vec3 cr = glm::cross(m.positions[tri.y] - m.positions[tri.x], m.positions[tri.z] - m.positions[tri.x]);
-        const double area = 0.5 * glm::length(cr);
-        if (!(area > 0.0)) continue;
-        const glm::vec3 nrm = cr / float(2.0 * area);
-        double lobe = 0.0;  // ∫ mask cos dω / π over the front hemisphere
+        const glm::vec3 nrm = glm::normalize(
+            glm::cross(m.positions[tri.y] - m.positions[tri.x], m.positions[tri.z] - m.positions[tri.x]));
+        double lobe = 0.0;  // ∫ mask cos dω over the front hemisphere, over π
         for (const auto& d : dirs) {
             const float cos_e = glm::dot(nrm, d);
             if (cos_e > 0.0f) lobe += double(cos_e) * spot_mask(shape, glm::dot(axis, d));
         }
-        total += e * area * lobe * (4.0 * k_pi / n) / k_pi;
+        loss += power * (1.0 - lobe * (4.0 * k_pi / n) / k_pi);
     }
-    return total;
-}
-
-double cone_loss(const Mesh& m) {
-    double lambertian = 0.0;
-    for (size_t t = 0; t < m.triangles.size(); ++t) {
-        const glm::uvec3 tri = m.triangles[t];
-        const double area = 0.5 * glm::length(glm::cross(m.positions[tri.y] - m.positions[tri.x],
-                                                          m.positions[tri.z] - m.positions[tri.x]));
-        lambertian += double(luminance(m.emission[t])) * area;
-    }
-    return lambertian - masked_mesh_power(m);
+    return loss;
 }
 
 std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings) {
@@ -123,7 +110,7 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
         e.distribution = 1;
         e.axis = unit(l.direction, "spot light direction");
         e.spot = spot_shape(l.spot_size, l.spot_blend, l.cosine_falloff);
-        e.power = spot_solid_angle(e.spot.x, e.spot.y, l.cosine_falloff) * luminance(l.intensity);
+        e.power = spot_solid_angle(e.spot) * luminance(l.intensity);
         out.push_back(e);
     }
     const double cd_to_w = settings.units == Units::Photometric ? 1.0 : 1.0 / k_lm_per_w;
@@ -152,10 +139,9 @@ std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settin
     if (scene.has_sky()) {
         // Equal solid angles on a Fibonacci sphere; light from d travels along -d.
         const int n = scene.sky.directions;
-        const double golden = k_pi * (3.0 - std::sqrt(5.0));
+        const std::vector<glm::vec3> dirs = fibonacci_directions(n);
         for (int i = 0; i < n; ++i) {
-            const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1.0 - z * z));
-            const glm::vec3 d(float(r * std::cos(golden * i)), float(r * std::sin(golden * i)), float(z));
+            const glm::vec3 d = dirs[size_t(i)];
             Emitter e;
             e.kind = Emitter::Kind::Directional;
             e.name = "sky " + std::to_string(i);

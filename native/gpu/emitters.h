@@ -32,16 +32,15 @@ struct Emitter {
 // Blender's spot as gather.comp evaluates it: (cos of the half angle, smoothstep width in
 // cosine, cosine falloff 0/1), and the mask at cos t to the axis.
 glm::vec3 spot_shape(float spot_size, float spot_blend, bool cosine_falloff);
-float spot_mask(const glm::vec3& shape, float t);
+double spot_mask(const glm::vec3& shape, double t);
 // An area lamp's Spread (Mesh::spread) as gather.comp evaluates it: (tan a, the factor that
 // keeps the power, 0), a = spread / 2.
 glm::vec3 spread_shape(float spread);
 
-// The power a mesh with a spot cone (Mesh::spot_masked) sends out, luminance-weighted, W:
-// Σ over its emitting triangles of exitance × area × the cone's share of that triangle's
-// Lambertian lobe (directions counted from the triangle, as the gather masks them).
-double masked_mesh_power(const Mesh& m);
-// What the cone leaves out of the mesh's Lambertian emission (Σ exitance × area), W.
+// What a mesh's spot cone (Mesh::spot_masked) leaves out of its Lambertian emission,
+// luminance-weighted, W: Σ over its emitting triangles of exitance × area × the share of
+// that triangle's Lambertian lobe outside the cone (directions counted from the triangle,
+// as the gather masks them).
 double cone_loss(const Mesh& m);
 
 // Builds the emitter list (strongest first). cd -> W/sr by 1/683 (paper eq. 12) unless the

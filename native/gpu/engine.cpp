@@ -45,12 +45,6 @@ constexpr int k_thread_select_elements = 160;
 // every iteration.
 constexpr double k_area_light_share = 0.1;
 
-double triangle_area(const Mesh& m, size_t t) {
-    const auto& tri = m.triangles[t];
-    return 0.5 * glm::length(glm::cross(glm::dvec3(m.positions[tri.y]) - glm::dvec3(m.positions[tri.x]),
-                                        glm::dvec3(m.positions[tri.z]) - glm::dvec3(m.positions[tri.x])));
-}
-
 }  // namespace
 
 // The most the uniform sky can add, as a share of all light: π L over every surface (each
@@ -66,7 +60,7 @@ double Engine::sky_share(const Scene& scene, double total_area) const {
         if (!e.sky) other += e.power;
     for (const auto& m : scene.meshes)
         for (size_t t = 0; t < m.triangle_count() && t < m.emission.size(); ++t)
-            if (emits(m.emission[t])) other += luminance(m.emission[t]) * triangle_area(m, t);
+            if (emits(m.emission[t])) other += luminance(m.emission[t]) * m.triangle_area(t);
     return sky + other > 0.0 ? sky / (sky + other) : 1.0;
 }
 
@@ -77,7 +71,7 @@ std::vector<float> emitter_block_shares(const Mesh& m, int blocks, double scene_
     double total = 0.0;
     for (size_t t = 0; t < m.triangle_count() && t < m.emission.size() && blocks > 0; ++t) {
         if (!emits(m.emission[t])) continue;
-        area[t] = float(triangle_area(m, t));
+        area[t] = float(m.triangle_area(t));
         total += area[t];
     }
     const bool area_light = total > 0.0 && total <= k_area_light_share * scene_area;
@@ -134,7 +128,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     double scene_area = 0.0;
     for (const auto& m : scene.meshes)
         if (!m.calculation_surface)  // not part of the scene's physics (core/scene.h)
-            for (size_t t = 0; t < m.triangle_count(); ++t) scene_area += triangle_area(m, t);
+            for (size_t t = 0; t < m.triangle_count(); ++t) scene_area += m.triangle_area(t);
     for (const auto& m : scene.meshes) {
         m_levels.emplace_back(m.triangle_count(), 0);
         m_first_shot.emplace_back(m.triangle_count(), 0.0f);
