@@ -559,6 +559,9 @@ void Engine::shoot_emitter(const Emitter& e) {
     const std::vector<VisibilityView> views = emitter_views(e);
     if (e.kind == Emitter::Kind::Directional) {
         begin_shots(1);
+        // Hard shadows take each element's lit share over its footprint (gather.comp
+        // lit_share); the sky's directions are soft light together.
+        set_uniform(m_gather, "u_supersample", e.sky ? 0 : 1);
         set_uniform(m_gather, "u_sun_dir", e.sun_dir);
         set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
         gather_common(views[0], -1);
@@ -566,6 +569,7 @@ void Engine::shoot_emitter(const Emitter& e) {
         return;
     }
     begin_shots(int(views.size()));
+    set_uniform(m_gather, "u_supersample", 1);
     set_uniform(m_gather, "u_intensity", e.intensity);
     set_uniform(m_gather, "u_distribution", e.distribution);
     set_uniform(m_gather, "u_axis", e.axis);
