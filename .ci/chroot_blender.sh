@@ -45,7 +45,10 @@ cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3
   && cmake --build $B -j"$(nproc)" >> /tmp/build.log 2>&1 || { tail -n 40 /tmp/build.log; say "build failed"; exit 1; }
 (cd $B && ctest -j1 > /tmp/ctest.log 2>&1) || { status=1; tail -n 40 /tmp/ctest.log; }
 say "ctest: $(grep 'tests passed' /tmp/ctest.log)"
-PYTHONPATH=$B/python python3 -m pytest -q -p no:cacheprovider tests/python > /tmp/pytest.log 2>&1 || { status=1; tail -n 40 /tmp/pytest.log; }
+# Pillow (a third PNG implementation for the HDR PNG check) is not in the chroots' package
+# list, which keys their cache: that one test runs on the host, where install_deps.sh has it.
+PYTHONPATH=$B/python python3 -m pytest -q -p no:cacheprovider tests/python \
+    --deselect tests/python/test_hdr_png.py::test_pillow_agrees_with_the_writer_and_the_reader > /tmp/pytest.log 2>&1 || { status=1; tail -n 40 /tmp/pytest.log; }
 say "pytest: $(tail -n 1 /tmp/pytest.log)"
 if ! blender --command extension validate $B/radbake-addon.zip > /tmp/validate.log 2>&1; then
   status=1; cat /tmp/validate.log

@@ -49,7 +49,10 @@ class BakeJob:
             lux_steps=str(getattr(settings, "lux_steps", importer.OutputOptions.lux_steps)),
             lux_scale=str(getattr(settings, "lux_scale", importer.OutputOptions.lux_scale)),
             quantity=lightmap_quantity.check(str(getattr(settings, "lightmap_quantity", "RADIOSITY"))),
-            preview_view=str(getattr(settings, "preview_view", importer.OutputOptions.preview_view)))
+            preview_view=str(getattr(settings, "preview_view", importer.OutputOptions.preview_view)),
+            png_encoding=str(getattr(settings, "png_encoding", "NONE")),
+            uv_map=(str(getattr(settings, "lightmap_uv_map", "") or "")
+                    if getattr(settings, "lightmap_layout", 'CHARTS') == 'UV_MAP' else ""))
 
     def start(self):
         self.solver.start()
@@ -81,6 +84,7 @@ class BakeJob:
             lines.append(texels + (f" at {self.desc.texel_density:g} texels/m"
                                    if self.desc.texel_density > 0.0 else " (fixed charts: Texel Density 0)"))
         lines += importer.illuminance.report_lines(lux, csv_path)
+        lines += importer.images.png_lines(self.output)
         if self.desc.lamp_notes:
             lines.append("lights: " + "; ".join(self.desc.lamp_notes))
         lines += [f"warning: {w}" for w in self.desc.warnings + warnings + list(stats.get("warnings") or [])]

@@ -83,6 +83,7 @@ def _bake_file(tag, path, target, args, many):
     scene = bpy.context.scene
     settings = scene.radbake
     png = cli_args.render_path(args.render, path, many)
+    gltf = cli_args.render_path(args.gltf, path, many)
     lux_png = cli_args.render_path(args.lux_render, path, many)
     # Checks that need the open file, before the bake and before anything is saved.
     if png and scene.camera is None:
@@ -100,8 +101,13 @@ def _bake_file(tag, path, target, args, many):
         settings.memory_limit_mb = args.memory_limit
     if args.texel_density is not None:
         settings.texel_density = args.texel_density
+    if args.uv_map is not None:
+        settings.lightmap_layout = 'UV_MAP' if args.uv_map else 'CHARTS'
+        settings.lightmap_uv_map = args.uv_map
     if args.lightmap is not None:
         settings.lightmap_quantity = args.lightmap.upper()
+    if args.png_encoding is not None:
+        settings.png_encoding = args.png_encoding.upper()
     if args.no_preview:
         settings.preview = False
     if args.pack:
@@ -119,6 +125,19 @@ def _bake_file(tag, path, target, args, many):
         _render(tag, png)
     if lux_png:
         _render_lux(tag, job, lux_png, args)
+    if gltf:
+        _export_gltf(tag, gltf)
+
+
+def _export_gltf(tag, path):
+    """The saved, baked scene as glTF (gltf_export.py); the scene itself is left as saved."""
+    from . import gltf_export
+    try:
+        lines = gltf_export.export(bpy.context, os.path.abspath(path))
+    except gltf_export.GltfExportError as e:
+        raise BakeError(f"glTF export: {e}") from None
+    for line in lines:
+        log(f"{tag}: {line}")
 
 
 def _finish_and_save(tag, job, path, target):

@@ -7,7 +7,8 @@ import tempfile
 
 from . import lux_view, presets
 
-_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--lightmap radiosity|radiance|light] '
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--uv-map NAME] [--lightmap radiosity|radiance|light] '
+            '[--png-encoding none|rgbm|logluv|both] [--gltf GLB|GLTF] '
             '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
             '[--lux-contours]] [--progress-seconds S]')
 USAGE = (f'blender -b -c radbake {_OPTIONS} scene.blend [more.blend ...]   (Blender 4.2+), or '
@@ -69,10 +70,20 @@ def parser():
     p.add_argument("--texel-density", type=float, default=None, metavar="T",
                    help="lightmap texels per metre on every surface (default: the scene's setting; "
                         "0 = one tile per triangle and chart per polygon)")
+    p.add_argument("--uv-map", default=None, metavar="NAME",
+                   help="lay the lightmaps out on this UV map of each object (your lightmap UVs; "
+                        "objects without it get RadBake's charts); default: the scene's setting")
     p.add_argument("--lightmap", choices=("radiosity", "radiance", "light"), default=None,
                    help="what the lightmaps store: radiosity B (W/m²), radiance B/π (shown directly), "
                         "or light E/π (times the base colour: engines' lightmap × albedo); default: the "
                         "scene's setting")
+    p.add_argument("--png-encoding", choices=("none", "rgbm", "logluv", "both"), default=None,
+                   help="also write each lightmap as an 8-bit RGBM and/or LogLuv PNG beside its EXR "
+                        "(for engines without float textures; not with --pack); default: the scene's setting")
+    p.add_argument("--gltf", metavar="PATH",
+                   help="after the bake, export the scene to this .glb or .gltf with Blender's glTF exporter, "
+                        "each lightmap as its objects' emissive texture; with several files, the file's name "
+                        "is appended")
     p.add_argument("--progress-seconds", type=float, default=2.0, metavar="S",
                    help="seconds between progress lines (finite, > 0; default 2)")
     return p
@@ -103,6 +114,8 @@ def parse(argv):
         args.lux_steps = lux_view.parse_steps(args.lux_steps)
     except ValueError as e:
         raise CliError(f"--lux-steps: {e}") from None
+    if args.gltf and os.path.splitext(args.gltf)[1].lower() not in (".glb", ".gltf"):
+        raise CliError(f"--gltf must name a .glb or .gltf file, not {args.gltf}")
     if args.render and args.no_preview:
         raise CliError("--render shows the preview materials; do not combine it with "
                        "--no-preview")
@@ -130,7 +143,8 @@ def plan(files, args):
     targets = [target_path(p, args) for p in files]
     _check_unique(files, targets, "saved as")
     pngs = {}                            # option -> the PNGs it writes
-    for option, template in (("--render", args.render), ("--lux-render", args.lux_render)):
+    for option, template in (("--render", args.render), ("--lux-render", args.lux_render),
+                             ("--gltf", getattr(args, "gltf", None))):
         if template:
             paths = [os.path.abspath(render_path(template, p, len(files) > 1)) for p in files]
             _check_unique(files, paths, "rendered to")

@@ -47,6 +47,14 @@ def emission_strength(quantity):
     return 1.0 / math.pi if quantity == RADIOSITY else 1.0
 
 
+def radiance_factor(quantity):
+    """Factor from the stored image to the radiance B/π an emissive texture shows (the glTF
+    export, gltf_lightmap.py).  LIGHT (E/π) holds no base colour, and glTF cannot multiply an
+    emissive texture by the base colour texture: it is exported as is, the radiance a white
+    surface would have."""
+    return 1.0 / math.pi if quantity == RADIOSITY else 1.0
+
+
 def metadata(quantity, photometric):
     """(radbake:quantity, radbake:units) header attributes of the EXR."""
     flux = "lm" if photometric else "W"

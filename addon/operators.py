@@ -1,7 +1,10 @@
-"""radbake.bake (modal, Esc cancels) and radbake.clear."""
-import bpy
+"""radbake.bake (modal, Esc cancels), radbake.clear and radbake.export_gltf."""
+import os
 
-from . import importer, missing_lightmaps, report
+import bpy
+from bpy.props import StringProperty
+
+from . import gltf_export, importer, missing_lightmaps, report
 from .bake_job import BakeError, BakeJob
 
 POLL_SECONDS = 0.25
@@ -103,6 +106,38 @@ class RADBAKE_OT_clear(bpy.types.Operator):
         return {'FINISHED'}
 
 
-CLASSES = (RADBAKE_OT_bake, RADBAKE_OT_clear)
+class RADBAKE_OT_export_gltf(bpy.types.Operator):
+    """Export the baked scene as glTF 2.0 (Blender's exporter), each lightmap as its objects' emissive texture on the lightmap's UV map; the scene is left unchanged"""
+    bl_idname = "radbake.export_gltf"
+    bl_label = "Export glTF with Lightmaps"
+    bl_options = {'REGISTER'}
+
+    filepath: StringProperty(name="File", subtype='FILE_PATH', default="",
+                             description=".glb (one file) or .gltf (with its .bin and textures beside it)")
+    filter_glob: StringProperty(default="*.glb;*.gltf", options={'HIDDEN'})
+
+    def invoke(self, context, event):
+        if not self.filepath:
+            stem = os.path.splitext(bpy.path.basename(bpy.data.filepath))[0] or "untitled"
+            self.filepath = os.path.join(os.path.dirname(bpy.data.filepath), stem + ".glb") \
+                if bpy.data.filepath else stem + ".glb"
+        context.window_manager.fileselect_add(self)
+        return {'RUNNING_MODAL'}
+
+    def execute(self, context):
+        try:
+            lines = gltf_export.export(context, bpy.path.abspath(self.filepath))
+        except gltf_export.GltfExportError as e:
+            self.report({'ERROR'}, f"RadBake: {e}")
+            return {'CANCELLED'}
+        except Exception as e:       # the exporter's own failure; the scene was put back
+            self.report({'ERROR'}, f"RadBake: the glTF export failed: {e}")
+            return {'CANCELLED'}
+        for line in lines:
+            self.report({'WARNING'} if line.startswith("warning") else {'INFO'}, line)
+        return {'FINISHED'}
+
+
+CLASSES = (RADBAKE_OT_bake, RADBAKE_OT_clear, RADBAKE_OT_export_gltf)
 
 register, unregister = bpy.utils.register_classes_factory(CLASSES)

@@ -21,6 +21,9 @@ class RADBAKE_PT_render(bpy.types.Panel):
                 box.label(text=chunk)
         layout.prop(s, "preset")
         layout.prop(s, "texel_density")
+        layout.prop(s, "lightmap_layout")
+        if s.lightmap_layout == 'UV_MAP':
+            layout.prop(s, "lightmap_uv_map")
         col = layout.column(align=True)
         col.active = s.preset == "custom"
         col.prop(s, "tile_size")
@@ -40,6 +43,9 @@ class RADBAKE_PT_render(bpy.types.Panel):
         row = col.row(align=True)
         row.prop(s, "exr_depth", text="")
         row.prop(s, "exr_codec", text="")
+        col.prop(s, "png_encoding", text="")
+        if s.png_encoding != 'NONE' and (s.pack_lightmaps or not bpy.data.filepath):
+            col.label(text="HDR PNGs: not written while the lightmaps are packed")
         if not s.pack_lightmaps:
             col.label(text="Lightmaps: " + (_folder_text() if bpy.data.filepath
                                             else "packed (the .blend is not saved yet)"))
@@ -48,6 +54,7 @@ class RADBAKE_PT_render(bpy.types.Panel):
         row.enabled = ok
         row.operator("radbake.bake", icon='RENDER_STILL')
         row.operator("radbake.clear", icon='TRASH')
+        layout.operator("radbake.export_gltf", icon='EXPORT')
         for line in s.last_report.splitlines()[:6]:
             layout.label(text=line)
 

@@ -3,7 +3,7 @@ import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
-from . import lightmap_quantity, lux_view, presets
+from . import hdr_png, lightmap_quantity, lux_view, presets
 
 
 def _recolour(settings, context):
@@ -30,6 +30,17 @@ class RadBakeSettings(bpy.types.PropertyGroup):
         description="Lightmap texels per metre, the same on every surface: the solver's elements "
                     "and each polygon's chart follow it (0 = one Tile Size tile per triangle and "
                     "chart per polygon, whatever its size)")
+    # Issue 13: the layout the lightmap images use. The solve is the same either way (its own
+    # per-triangle tiles); only the resampling into images differs.
+    lightmap_layout: EnumProperty(
+        name="Lightmap UVs", default='CHARTS',
+        items=[('CHARTS', "RadBake Charts", "A chart per polygon on the \"RadBake\" UV map, packed "
+                "without overlap; objects sharing a material share one image"),
+               ('UV_MAP', "Own UV Map", "Your lightmap UV map, named below (one image per object; "
+                "objects without it get RadBake charts)")])
+    lightmap_uv_map: StringProperty(
+        name="UV Map", default="",
+        description="Name of your lightmap UV map (non-overlapping, inside 0-1)")
     shoot_level: IntProperty(name="Shoot Level", default=3, min=0, max=8,
                              description="Mip level of the shooter's tile it shoots from")
     target_convergence: FloatProperty(name="Target Convergence", default=0.98, min=0.0,
@@ -82,6 +93,11 @@ class RadBakeSettings(bpy.types.PropertyGroup):
         name="EXR Codec", default='ZIP',
         items=[('ZIP', "ZIP", "Lossless, good on smooth lightmaps"),
                ('PIZ', "PIZ", "Lossless wavelet, often smaller on noisy images")])
+    # Issue 13: 8-bit copies for engines without float textures (hdr_png.py).
+    png_encoding: EnumProperty(
+        name="HDR PNG", default='NONE', items=list(hdr_png.ITEMS),
+        description="Also write each lightmap as an 8-bit HDR PNG beside its EXR (not while packed); "
+                    "each PNG states its encoding and decode formula in its text chunks")
     last_report: StringProperty(name="Last Bake", default="")
 
 

@@ -1,8 +1,10 @@
 """Blender scene -> SceneDesc.  The only module the operators call for export."""
+import bpy
 import shutil
 
 from . import lights, meshes, objects, sphere_lamps, world
 from .. import presets
+from ..importer import names
 from .scene_desc import ExportError, SceneDesc, to_core  # noqa: F401  (re-exported)
 
 
@@ -24,6 +26,7 @@ def export_scene(context, settings):
                 meshes.export_surface(item, desc)
         if not desc.receivers:
             raise ExportError("nothing to bake: no visible mesh objects were chosen")
+        _check_uv_map(settings, desc)
         lights.export_lights(lamps, desc, desc.temp_dir, _median_texel(desc, settings))
         desc.sky = world.sky_radiance(context.scene.world, desc)
         if desc.sky is not None:
@@ -37,6 +40,22 @@ def export_scene(context, settings):
         cleanup(desc)
         raise
     return desc
+
+
+def _check_uv_map(settings, desc):
+    """Own UV Map asks for a map by name: refused before the solve when none is named or no
+    object to bake has it (the objects lacking it get RadBake's charts, with a warning)."""
+    if getattr(settings, "lightmap_layout", 'CHARTS') != 'UV_MAP':
+        return
+    name = str(getattr(settings, "lightmap_uv_map", "") or "")
+    if not name:
+        raise ExportError("Lightmap UVs is set to Own UV Map, but no UV map is named")
+    if name == names.UV_LAYER:
+        raise ExportError(f"the UV map {name!r} is the one RadBake's charts write: name your own "
+                          f"lightmap UV map")
+    obs = [bpy.data.objects.get(r.object_name) for r in desc.receivers]
+    if not any(ob is not None and name in ob.data.uv_layers for ob in obs):
+        raise ExportError(f"no object to bake has a UV map named {name!r} (Lightmap UVs: Own UV Map)")
 
 
 def _median_texel(desc, settings):

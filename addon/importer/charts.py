@@ -34,16 +34,22 @@ def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0
     """density > 0 (texels per unit of tri_corners): each polygon's chart edge is the power of
     two that gives its longer bounding-box side that many texels per unit (at least 4, at most
     max_chart), and the charts are packed by size (pack_squares); 0: every chart is
-    chart_size, on a grid."""
+    chart_size, on a grid.  density may also be one value per triangle (layout_page: the
+    objects of a page each at their own density; all > 0)."""
     polys, chart_of_tri = np.unique(tri_polys, return_inverse=True)
     n_charts = len(polys)
+    density = np.asarray(density, dtype=np.float64)
+    if density.ndim:                                          # per triangle -> per chart
+        per_chart = np.zeros(n_charts)
+        per_chart[chart_of_tri] = density
+        density = per_chart
     xy = _project(chart_of_tri, n_charts, tri_corners)        # (T,3,2) in the chart plane
     lo = np.full((n_charts, 2), np.inf)
     hi = np.full((n_charts, 2), -np.inf)
     np.minimum.at(lo, chart_of_tri, xy.min(axis=1))
     np.maximum.at(hi, chart_of_tri, xy.max(axis=1))
     extent = np.maximum(hi - lo, 1e-12)
-    if density > 0.0:
+    if np.all(density > 0.0):
         sizes = chart_sizes(extent.max(axis=1), density, margin, max_chart)
         origins, width, height = pack_squares(sizes)
     else:
@@ -68,11 +74,44 @@ def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0
                        texel_edge=extent.max(axis=1) / (sizes - 2 * margin))
 
 
+@dataclass
+class PageLayout:
+    """One image holding the charts of several objects (importer/pages.py)."""
+    layout: ChartLayout        # texel_tri indexes the objects' triangles concatenated
+    tri_start: np.ndarray      # (objects+1,) first triangle of each object in that order
+    loop_uvs: list             # per object: (L,2) UV of its loops on the page
+    chart_object: np.ndarray   # (charts,) which object each chart (texel_edge) belongs to
+
+    def object_of(self, tri):
+        return np.searchsorted(self.tri_start, tri, side='right') - 1
+
+
+def layout_page(objects, chart_size, margin=1.0, max_chart=1024):
+    """objects: [(tri_polys, tri_corners, tri_loops, loop_count, density)] as layout() takes
+    them, packed into one page: either all at their density (> 0) or all at chart_size."""
+    counts = [len(o[0]) for o in objects]
+    tri_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    loop_start = np.concatenate([[0], np.cumsum([o[3] for o in objects])]).astype(np.int64)
+    poly_start = np.concatenate([[0], np.cumsum([int(o[0].max()) + 1 if len(o[0]) else 0
+                                                  for o in objects])]).astype(np.int64)
+    polys = np.concatenate([o[0] + poly_start[k] for k, o in enumerate(objects)])
+    corners = np.concatenate([o[1] for o in objects])
+    loops = np.concatenate([o[2] + loop_start[k] for k, o in enumerate(objects)])
+    densities = [float(o[4]) for o in objects]
+    density = (np.repeat(densities, counts) if all(d > 0.0 for d in densities) else 0.0)
+    lay = layout(polys, corners, loops, int(loop_start[-1]), chart_size, margin=margin,
+                 density=density, max_chart=max_chart)
+    used = np.unique(polys)                      # chart k is the k-th polygon id in use
+    chart_object = np.searchsorted(poly_start, used, side='right') - 1
+    loop_uvs = [lay.loop_uv[loop_start[k]:loop_start[k + 1]] for k in range(len(objects))]
+    return PageLayout(layout=lay, tri_start=tri_start, loop_uvs=loop_uvs, chart_object=chart_object)
+
+
 def chart_sizes(side, density, margin=1.0, max_chart=1024):
     """Power-of-two chart edges giving a bounding-box side `side` `density` texels per unit
     inside the margin: rounded up, so a chart's texel is at most 1/density (and, by the
     power of two, above half of it, unless the chart is at 4 or max_chart)."""
-    need = np.asarray(side, dtype=np.float64) * float(density) + 2.0 * margin
+    need = np.asarray(side, dtype=np.float64) * np.asarray(density, dtype=np.float64) + 2.0 * margin
     exp = np.ceil(np.log2(np.maximum(need, 4.0)))
     return np.minimum(2 ** exp, max_chart).astype(np.int64)
 

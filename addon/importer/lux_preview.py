@@ -22,9 +22,11 @@ LEGEND = "RadBake lux legend"
 LEGEND_MARKER = "radbake_lux_legend"
 
 
-def store_image(object_name, lux, covered):
-    """Create or replace the object's lux image from (H, W) lux and coverage (row 0 = bottom,
-    as the lightmap); a re-bake remaps the old image's users to the new one."""
+def store_image(object_name, lux, covered, members=None):
+    """Create or replace the lux image of the page owned by object_name (holding `members`,
+    by default that object alone) from (H, W) lux and coverage (row 0 = bottom, as the
+    lightmap); a re-bake remaps every old lux image of a member to the new one."""
+    members = list(members or [object_name])
     h, w = lux.shape
     img = bpy.data.images.new(LUX_PREFIX + object_name, w, h, alpha=True, float_buffer=True)
     img.colorspace_settings.name = "Non-Color"
@@ -34,9 +36,10 @@ def store_image(object_name, lux, covered):
     img.pixels.foreach_set(px.ravel())
     img.pack()
     img[LUX_MARKER] = object_name
+    if len(members) > 1:
+        img[names.PAGE_MARKER] = "\n".join(members)
     img.use_fake_user = True
-    old = find_image(object_name, exclude=img)
-    if old is not None:
+    for old in images.images_of(members, exclude=img, marker=LUX_MARKER):
         old.user_remap(img)
         bpy.data.images.remove(old)
     img.name = LUX_PREFIX + object_name
@@ -51,7 +54,7 @@ def remove_images(object_names=None):
     """Clear Bake: the lux images (all, or the named objects'), and the legend with the last."""
     n = 0
     for img in [i for i in bpy.data.images if i.get(LUX_MARKER) is not None]:
-        if object_names is None or img[LUX_MARKER] in object_names:
+        if object_names is None or set(object_names).intersection(images.page_members(img, LUX_MARKER)):
             bpy.data.images.remove(img)
             n += 1
     if not any(i.get(LUX_MARKER) is not None for i in bpy.data.images):

@@ -1,6 +1,7 @@
 """The one owner of where lightmap files go and which files a bake may delete.  bpy-free.
 
-Layout: `<blend folder>/radbake/<blend name>/RadBake_<object>_<hash>.exr`.
+Layout: `<blend folder>/radbake/<blend name>/RadBake_<object>_<hash>.exr`, and beside it
+the optional HDR PNGs `RadBake_<object>_<hash>.rgbm.png` / `.logluv.png` (hdr_png.py).
 - One folder per .blend: two .blend files in one folder never overwrite each other's files.
 - The hash is of the object's exact name, so names that differ only in characters a file
   name cannot hold (`a/b`, `a?b`, `a_b`) never share a file.
@@ -19,6 +20,7 @@ import re
 ROOT = "radbake"                       # //radbake/ next to the .blend
 UNSAVED_STEM = "untitled"              # never used on disk: unsaved bakes are packed
 _FILE_RE = re.compile(r"^RadBake_[A-Za-z0-9._-]*_[0-9a-f]{8}\.exr$")
+_PNG_RE = re.compile(r"^RadBake_[A-Za-z0-9._-]*_[0-9a-f]{8}\.(rgbm|logluv)\.png$")
 _LEGACY_RE = re.compile(r"^RadBake_[A-Za-z0-9._-]*\.exr$")   # 0.1.0: //radbake/RadBake_<x>.exr
 
 
@@ -43,6 +45,11 @@ def file_name(object_name):
     return _owned_name("RadBake_", object_name, ".exr")
 
 
+def png_file_name(object_name, encoding):
+    """The object's HDR PNG of one encoding ("RGBM" or "LOGLUV")."""
+    return _owned_name("RadBake_", object_name, f".{encoding.lower()}.png")
+
+
 def points_file_name(object_name):
     """A calculation surface's point readout (importer/illuminance.py write_points)."""
     return _owned_name("RadBake_points_", object_name, ".csv")
@@ -58,6 +65,10 @@ def relative_folder(blend_path):
 
 def relative_file(blend_path, object_name):
     return f"{relative_folder(blend_path)}/{file_name(object_name)}"
+
+
+def relative_png(blend_path, object_name, encoding):
+    return f"{relative_folder(blend_path)}/{png_file_name(object_name, encoding)}"
 
 
 def folder(blend_path):
@@ -92,7 +103,7 @@ def owned_file(blend_path, stored):
     base = os.path.dirname(os.path.abspath(blend_path))
     if not real_parent.startswith(os.path.join(os.path.realpath(base), "")):
         return None                    # the output folder is a symlink out of the project
-    if real_parent == os.path.realpath(folder(blend_path)) and _FILE_RE.match(name):
+    if real_parent == os.path.realpath(folder(blend_path)) and (_FILE_RE.match(name) or _PNG_RE.match(name)):
         return path
     if real_parent == os.path.realpath(os.path.join(base, ROOT)) and _LEGACY_RE.match(name):
         return path

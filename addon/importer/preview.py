@@ -25,15 +25,16 @@ def node(tree, key, bl_idname):
     return found
 
 
-def add_preview(mat, image, what=quantity.RADIOSITY, warnings=None):
-    """Add or refresh the preview nodes; returns False for materials without a node tree."""
+def add_preview(mat, image, what=quantity.RADIOSITY, warnings=None, uv_map=names.UV_LAYER):
+    """Add or refresh the preview nodes (reading the image through uv_map: RadBake's, or the
+    user's own lightmap UVs); returns False for materials without a node tree."""
     if mat is None or not mat.use_nodes or mat.node_tree is None:
         return False
     tree = mat.node_tree
     frame = node(tree, "Frame", "NodeFrame")
     frame.label = names.FRAME_LABEL
     uv = node(tree, "UV", "ShaderNodeUVMap")
-    uv.uv_map = names.UV_LAYER
+    uv.uv_map = uv_map
     tex = node(tree, "Image", "ShaderNodeTexImage")
     tex.image = image
     tex.interpolation = 'Linear'

@@ -3,8 +3,15 @@ import bpy
 import numpy as np
 
 
+def lightmap_image(ob):
+    """The image holding ob's lightmap: its own, or the page it shares (importer/pages.py)."""
+    def members(i):
+        return [n for n in (i.get("radbake_page_objects") or "").split("\n") if n] or [i["radbake_object"]]
+    return next(i for i in bpy.data.images if i.get("radbake_object") is not None and ob.name in members(i))
+
+
 def image_array(ob):
-    img = next(i for i in bpy.data.images if i.get("radbake_object") == ob.name)
+    img = lightmap_image(ob)
     w, h = img.size
     px = np.empty(w * h * 4, dtype=np.float32)
     img.pixels.foreach_get(px)

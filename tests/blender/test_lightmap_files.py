@@ -17,7 +17,7 @@ from harness import expect  # noqa: E402
 harness.addon()
 from radbake import core_loader, importer, missing_lightmaps  # noqa: E402
 from radbake.bake_job import BakeJob  # noqa: E402
-from radbake.importer import charts  # noqa: E402
+from radbake.importer import charts, sampling  # noqa: E402
 
 TMP = os.environ.get("RADBAKE_TEST_TMP") or "/tmp/radbake_test"
 rb = core_loader.load()
@@ -79,7 +79,7 @@ def test_exr_holds_the_solvers_linear_values():
     rmap = job.desc.receivers[0]
     lay = charts.layout(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops, rmap.loop_count,
                         job.chart_size)
-    want, _ = importer._sample(result, job.desc, job.mids, rmap, lay)
+    want, _ = sampling.sample(result, job.desc, job.mids, rmap, lay)
     img = _image("floor")
     path = bpy.path.abspath(img.filepath)
     expect(img.filepath.startswith("//radbake/scene/RadBake_floor_"), img.filepath)
