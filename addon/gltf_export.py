@@ -52,7 +52,8 @@ def export(context, path):
     undo, notes = [], []
     try:
         wired = _wire_scene(context.scene, textures, undo, notes)
-        run_exporter(os.path.join(work, os.path.basename(path)), fmt)
+        only_selected = _leave_out_calculation_surfaces(context, undo, notes)
+        run_exporter(os.path.join(work, os.path.basename(path)), fmt, only_selected)
         written = sorted(os.listdir(work))
         for name in written:
             os.replace(os.path.join(work, name), os.path.join(folder, name))
@@ -68,12 +69,32 @@ def export(context, path):
     return lines + [f"warning: {n}" for n in notes]
 
 
-def run_exporter(filepath, fmt):
+def _leave_out_calculation_surfaces(context, undo, notes):
+    """A calculation surface is a measuring plane (camera-invisible in renders), not part of
+    what a viewer should show: where there are any, every other object is selected for the
+    export (the selection is put back afterwards). Returns whether to export the selection."""
+    layer = context.view_layer
+    calc = [ob for ob in layer.objects if ob.type == 'MESH' and ob.radbake.calculation_surface]
+    if not calc:
+        return False
+    before = {ob.name: ob.select_get() for ob in layer.objects}
+
+    def restore():
+        for ob in layer.objects:
+            ob.select_set(before.get(ob.name, False))
+    undo.append(restore)
+    for ob in layer.objects:
+        ob.select_set(ob not in calc)
+    notes.append(f"calculation surfaces not exported: {', '.join(ob.name for ob in calc)}")
+    return True
+
+
+def run_exporter(filepath, fmt, only_selected=False):
     """Blender's glTF exporter with the options this export relies on (those this Blender
     has: the exporter's options differ between 3.4 and 5.x)."""
     wanted = {"filepath": filepath, "export_format": fmt, "use_active_scene": True,
               "export_texcoords": True, "export_materials": 'EXPORT', "export_image_format": 'AUTO',
-              "use_selection": False}
+              "use_selection": bool(only_selected)}
     known = bpy.ops.export_scene.gltf.get_rna_type().properties.keys()
     result = bpy.ops.export_scene.gltf(**{k: v for k, v in wanted.items() if k in known})
     if 'FINISHED' not in result:

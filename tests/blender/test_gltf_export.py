@@ -189,6 +189,26 @@ def test_glb_carries_each_lightmap_on_its_uv_map_and_leaves_the_scene_as_it_was(
     expect("KHR_materials_emissive_strength" in doc.get("extensionsUsed", []), str(doc.get("extensionsUsed")))
 
 
+def test_a_calculation_surface_stays_out_and_the_selection_is_kept():
+    folder = _scene(bake=False)
+    bpy.ops.mesh.primitive_plane_add(size=1.0, location=(-0.6, 0.0, 0.8))
+    plane = bpy.context.object
+    plane.name = "work plane"
+    plane.radbake.calculation_surface = True
+    for ob in bpy.data.objects:
+        ob.select_set(ob.name == "box")
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake")
+    selected = sorted(ob.name for ob in bpy.data.objects if ob.select_get())
+    path = os.path.join(folder, "calc.glb")
+    expect(bpy.ops.radbake.export_gltf(filepath=path) == {'FINISHED'}, "export")
+    doc, binary = _glb(path)
+    nodes = sorted(n.get("name", "") for n in doc.get("nodes", []))
+    expect("work plane" not in nodes and {"floor", "box"} <= set(nodes), f"nodes: {nodes}")
+    _check_object(doc, binary, bpy.data.objects["floor"], ORANGE)
+    after = sorted(ob.name for ob in bpy.data.objects if ob.select_get())
+    expect(after == selected, f"selection {selected} -> {after}")
+
+
 def test_gltf_with_bin_beside_it_and_a_failed_export_changes_nothing():
     folder = _scene()
     before = _state()
@@ -205,7 +225,7 @@ def test_gltf_with_bin_beside_it_and_a_failed_export_changes_nothing():
     seen = {}
     real = gltf_export.run_exporter
 
-    def failing(filepath, fmt):
+    def failing(filepath, fmt, only_selected=False):
         seen["floor mesh"] = bpy.data.objects["floor"].data.name
         seen["wired"] = any(n.type == 'TEX_IMAGE' and n.image and n.image.name.endswith("emissive")
                             for m in bpy.data.materials if m.node_tree for n in m.node_tree.nodes)
