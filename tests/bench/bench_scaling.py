@@ -88,7 +88,7 @@ def main():
     if a.replot:
         with open(os.path.join(RESULTS, "scaling.json")) as f:
             z = json.load(f)
-        write_outputs(z["runs"], z["device"], z["load"])
+        write_outputs(z["runs"], z["device"], z["load"], z.get("date"))   # the runs' own date
         return
     if a.one:
         split, clusters = a.one.split(":")
@@ -120,15 +120,15 @@ def slope(runs, thr):
     return float(np.polyfit(x, y, 1)[0])
 
 
-def save_json(runs, device, load):
+def save_json(runs, device, load, stamp=None):
     with open(os.path.join(RESULTS, "scaling.json"), "w") as f:
-        json.dump(dict(date=datetime.date.today().isoformat(), device=device, load=load, host=platform.node(),
-                       runs=runs), f, indent=1)
+        json.dump(dict(date=stamp or datetime.date.today().isoformat(), device=device, load=load,
+                       host=platform.node(), runs=runs), f, indent=1)
 
 
-def write_outputs(runs, device, load):
-    stamp = datetime.date.today().isoformat()
-    save_json(runs, device, load)
+def write_outputs(runs, device, load, stamp=None):
+    stamp = stamp or datetime.date.today().isoformat()
+    save_json(runs, device, load, stamp)
     with open(os.path.join(RESULTS, "scaling.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["triangles", "elements", "clusters"] + [f"t_{t * 100:.0f}pct" for t in THRESHOLDS] + ["final_rms", "final_s",
@@ -171,6 +171,24 @@ def _decorate(ax, xlabel, ylabel, title, legend_size):
     ax.grid(True, which="both", alpha=0.3)
 
 
+def _plot_cycles(ax):
+    """Cycles on the same family (bench_scaling_cycles.py, its own run): time to 5% RMS,
+    with RadBake's from that run, where its results are there."""
+    path = os.path.join(RESULTS, "scaling_cycles.json")
+    if not os.path.exists(path):
+        return
+    import bench_scaling_cycles as bsc
+    with open(path) as f:
+        rows = sorted(json.load(f)["rows"], key=lambda r: r["triangles"])
+    cyc = [(r["triangles"], bsc.cycles_time_to(r["cycles"]["curve"], 0.05)[0]) for r in rows]
+    rad = [(r["triangles"], time_to(r["radbake"]["curve"], 0.05)) for r in rows]
+    cyc, rad = [p for p in cyc if p[1]], [p for p in rad if p[1]]
+    if cyc:
+        ax.loglog(*zip(*cyc), ":^", color="tab:red", label="Cycles to 5% RMS (same-run pairs)")
+    if rad:
+        ax.loglog(*zip(*rad), ":v", color="tab:purple", label="RadBake to 5% RMS (same-run pairs)")
+
+
 def plot(runs, device):
     import matplotlib
     matplotlib.use("Agg")
@@ -184,6 +202,7 @@ def plot(runs, device):
             if pts:
                 ax[0].loglog(*zip(*pts), style, color=colour,
                              label=f"to {thr * 100:.0f}% RMS, clusters {'on' if mode else 'off'}")
+    _plot_cycles(ax[0])
     _decorate(ax[0], "triangles", "seconds (setup + solve)", "Time to error against scene size", 8)
     for r in sorted(runs, key=lambda r: (not r["clusters"], r["triangles"])):
         ts = [c["t"] for c in r["curve"]]
