@@ -45,9 +45,18 @@ cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3
   && cmake --build $B -j"$(nproc)" >> /tmp/build.log 2>&1 || { tail -n 40 /tmp/build.log; say "build failed"; exit 1; }
 (cd $B && ctest -j1 > /tmp/ctest.log 2>&1) || { status=1; tail -n 40 /tmp/ctest.log; }
 say "ctest: $(grep 'tests passed' /tmp/ctest.log)"
+# The module built by this distribution's compiler, Python and libraries: the analytic physics,
+# the hard cases, I/O, photometry and the bindings run here; the solver-strategy suites
+# (clusters, receiver hierarchy, shot cache, density, memory estimates: ~2/3 of pytest's time,
+# the same C++ as the host's build) run on the host only, to keep CI inside 20 minutes.
 # Pillow (a third PNG implementation for the HDR PNG check) is not in the chroots' package
 # list, which keys their cache: that one test runs on the host, where install_deps.sh has it.
-PYTHONPATH=$B/python python3 -m pytest -q -p no:cacheprovider tests/python \
+HOST_ONLY=""
+for f in receiver_hierarchy texel_density shot_cache calculation_surface area_spread clusters \
+         memory_estimate coarse_reshots cluster_refinement sky; do
+  HOST_ONLY="$HOST_ONLY --ignore=tests/python/test_$f.py"
+done
+PYTHONPATH=$B/python python3 -m pytest -q -p no:cacheprovider tests/python $HOST_ONLY \
     --deselect tests/python/test_hdr_png.py::test_pillow_agrees_with_the_writer_and_the_reader > /tmp/pytest.log 2>&1 || { status=1; tail -n 40 /tmp/pytest.log; }
 say "pytest: $(tail -n 1 /tmp/pytest.log)"
 if ! blender --command extension validate $B/radbake-addon.zip > /tmp/validate.log 2>&1; then
