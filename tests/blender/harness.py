@@ -137,6 +137,30 @@ def pixels(img):
     return px.reshape(h, w, 4)
 
 
+def floor_box_ball(ball_segments=24):
+    """Factory settings, the add-on, a black world and a scene of mixed sizes: a 4 m floor
+    "floor", a 0.6 m box "box" on it and a 0.5 m sphere "ball" (many small faces)."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    addon()
+    bpy.context.scene.world = black_world()
+    bpy.ops.mesh.primitive_plane_add(size=4.0)
+    bpy.context.object.name = "floor"
+    bpy.ops.mesh.primitive_cube_add(size=0.6, location=(0.8, 0.0, 0.3))
+    bpy.context.object.name = "box"
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.25, segments=ball_segments, ring_count=ball_segments // 2,
+                                         location=(-0.8, 0.3, 0.25))
+    bpy.context.object.name = "ball"
+
+
+def operator_error(op):
+    """The message of an operator that reports an error (bpy.ops raises it as RuntimeError)."""
+    try:
+        op()
+    except RuntimeError as e:
+        return str(e)
+    raise AssertionError("the operator reported no error")
+
+
 def expect(cond, message):
     if not cond:
         raise AssertionError(message)

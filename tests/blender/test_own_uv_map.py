@@ -188,14 +188,6 @@ def test_own_uv_map_is_read_not_written_and_has_no_seams():
         expect(empty == 0, f"{ob.name}: 2-texel gutters filled ({empty} empty)")
 
 
-def _refused():
-    try:
-        bpy.ops.radbake.bake()
-    except RuntimeError as e:          # bpy.ops raises on report({'ERROR'})
-        return str(e)
-    raise AssertionError("the bake was not refused")
-
-
 def test_own_uv_map_without_a_name_is_refused_before_the_bake():
     s = _scene()
     s.lightmap_layout = 'UV_MAP'
@@ -203,7 +195,7 @@ def test_own_uv_map_without_a_name_is_refused_before_the_bake():
     for name, words in (("", "no UV map is named"), ("RadBake", "name your own"),
                         ("Nope", "no object to bake has a UV map named 'Nope'")):
         s.lightmap_uv_map = name
-        msg = _refused()
+        msg = harness.operator_error(bpy.ops.radbake.bake)
         expect(words in msg, f"{name!r}: {msg}")
     s.lightmap_uv_map = ""
     expect(harness.snapshot() == before, "the scene is as it was")

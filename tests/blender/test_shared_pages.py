@@ -23,15 +23,7 @@ SHARED = ("floor", "box", "ball")
 def _scene(shared=True, density=0.0):
     """A 4 m floor, a box and a ball, all of one material when `shared` (else each its own),
     and a wall of its own material; a lamp above."""
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    bpy.context.scene.world = harness.black_world()
-    bpy.ops.mesh.primitive_plane_add(size=4.0)
-    bpy.context.object.name = "floor"
-    bpy.ops.mesh.primitive_cube_add(size=0.6, location=(0.8, 0.0, 0.3))
-    bpy.context.object.name = "box"
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.25, segments=12, ring_count=6, location=(-0.8, 0.3, 0.25))
-    bpy.context.object.name = "ball"
+    harness.floor_box_ball(ball_segments=12)
     bpy.ops.mesh.primitive_plane_add(size=2.0, location=(0.0, 2.0, 1.0), rotation=(1.5708, 0.0, 0.0))
     bpy.context.object.name = "wall"
     one = bpy.data.materials.new("Shared")

@@ -22,15 +22,7 @@ rb = core_loader.load()
 
 def _scene():
     """A 4 m floor, a 0.6 m box on it and a 0.5 m sphere (many small faces), a lamp above."""
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    bpy.context.scene.world = harness.black_world()
-    bpy.ops.mesh.primitive_plane_add(size=4.0)
-    bpy.context.object.name = "floor"
-    bpy.ops.mesh.primitive_cube_add(size=0.6, location=(0.8, 0.0, 0.3))
-    bpy.context.object.name = "box"
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.25, segments=24, ring_count=12, location=(-0.8, 0.3, 0.25))
-    bpy.context.object.name = "ball"
+    harness.floor_box_ball()
     return harness.hard_lamp_and_save(300.0, (0.0, 0.0, 2.0), "density.blend")
 
 
