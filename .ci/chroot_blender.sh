@@ -63,8 +63,11 @@ if ! blender --command extension validate $B/radbake-addon.zip > /tmp/validate.l
   status=1; cat /tmp/validate.log
 fi
 say "extension validate: $(grep -c 'Success' /tmp/validate.log) success line(s)"
-sh tests/blender/run_all.sh $B/radbake-addon.zip > /tmp/blender.log 2>&1 || { status=1; grep -E "^FAIL|Error" /tmp/blender.log | tail -n 40; }
-say "blender tests: $(tail -n 1 /tmp/blender.log)"
+# The two longest bakes (72 s of the host's 295) test the solver's answer through the add-on;
+# the export, file and preview code they use is also in faster tests here.
+RADBAKE_HOST_ONLY_TESTS="test_calculation_surface_measures_without_shading test_every_sample_rebakes_the_same" \
+  sh tests/blender/run_all.sh $B/radbake-addon.zip > /tmp/blender.log 2>&1 || { status=1; grep -E "^FAIL|Error" /tmp/blender.log | tail -n 40; }
+say "blender tests ($(grep -c '^HOSTONLY' /tmp/blender.log) on the host only): $(tail -n 1 /tmp/blender.log)"
 # Installed as an extension, exactly as a user would: both batch paths bake the sample.
 T=$(mktemp -d /tmp/radbake-ext.XXXXXX)
 export BLENDER_USER_CONFIG=$T/config BLENDER_USER_SCRIPTS=$T/scripts BLENDER_USER_EXTENSIONS=$T/ext

@@ -19,8 +19,14 @@ SAMPLES = os.path.join(REPO, "blend_samples")
 def run(namespace):
     tests = [(k, v) for k, v in namespace.items() if k.startswith("test_") and callable(v)]
     script = os.path.basename(namespace.get("__file__", "?"))
+    # The longest bakes, whose Blender side faster tests cover too, run on the host's
+    # Blender only (.ci/chroot_blender.sh names them): CI inside 20 minutes.
+    host_only = set(os.environ.get("RADBAKE_HOST_ONLY_TESTS", "").split())
     failed = 0
     for name, fn in tests:
+        if name in host_only:
+            print(f"HOSTONLY {script}::{name} (runs on the host's Blender)", flush=True)
+            continue
         t0 = time.monotonic()
         try:
             fn()

@@ -19,16 +19,20 @@ def _profile(cos_t, spread):
     return np.where(cos_t > 0.0, np.maximum(math.tan(a) - tan_t, 0.0) / (math.tan(a) - a), 0.0)
 
 
-def _exact(xy, spread, n=200):
-    """E at floor points xy: ∫ (M/π) f(t) cos t cos r / d² dA over the lamp (midpoint rule)."""
+def _exact(xy, spread, n=80):
+    """E at floor points xy: ∫ (M/π) f(t) cos t cos r / d² dA over the lamp (midpoint rule;
+    80² points are within 8e-5 of 200², 200 points of the floor at a time)."""
     s = (np.arange(n) + 0.5) / n * 2 * HALF - HALF
     lx, ly = np.meshgrid(s, s)
     lp = np.stack([lx.ravel(), ly.ravel()], axis=1)
-    d = np.concatenate([xy[:, None, :] - lp[None, :, :], np.full((len(xy), len(lp), 1), -H)], axis=2)
-    d2 = (d ** 2).sum(axis=2)
-    cos = H / np.sqrt(d2)              # the same angle at lamp and floor (parallel planes)
     da = (2 * HALF / n) ** 2
-    return (M / math.pi * _profile(cos, spread) * cos * cos / d2).sum(axis=1) * da
+    out = []
+    for k in range(0, len(xy), 200):
+        d = xy[k:k + 200, None, :] - lp[None, :, :]
+        d2 = (d ** 2).sum(axis=2) + H * H
+        cos = H / np.sqrt(d2)          # the same angle at lamp and floor (parallel planes)
+        out.append((M / math.pi * _profile(cos, spread) * cos * cos / d2).sum(axis=1) * da)
+    return np.concatenate(out)
 
 
 def _bake(spread, xy):
