@@ -176,22 +176,25 @@ bool visible(Elem el) { return visible_at(el, el.pos_area.xyz); }
 // A lamp's or the sun's hard shadow: visibility tested once at the texel centre is a
 // per-texel step, whose 50% contour after bilinear interpolation is a staircase wandering by
 // up to half a texel along every edge not aligned with the texel grid (issue 13: RMS 0.42
-// texel, worst 0.89 on a square's shadow turned 20°). The element takes its lit share over
-// its footprint instead (the tile map's texel steps): four points of a rotated grid, and
-// where they disagree (an edge crosses the texel) the other twelve of the 4x4 grid they
-// belong to, so the contour of the box-filtered edge is straight. A point off the triangle
-// (outline texels) is tested at the element's own position, which is inside: beyond the
-// edge it could stand under a wall in contact. Soft light (sky directions, surfaces) keeps
-// one test: its visibility changes little across a texel.
+// texel, worst 0.89 on a square's shadow turned 20°). The element takes its lit share at
+// four points of its footprint instead (a rotated grid a quarter texel apart, the tile map's
+// texel steps): 0.12 / 0.24, what is left being the bilinear filter over box-filtered texels
+// (the full 4x4 grid where the four disagree was no straighter). A point less than a quarter
+// texel inside its triangle is tested at the element's own position (outline elements sit a
+// quarter texel inside): nearer the edge it could stand under a wall in contact. Soft light
+// (sky directions, surfaces) keeps one test: its visibility changes little across a texel.
 uniform bool u_supersample;
-const float K_SCALE = 1.0;
-float footprint_test(Elem el, int ti, ivec2 k, vec3 p0, vec3 e1, vec3 e2, vec3 dots, float det) {
-    vec2 o = ((vec2(k) + 0.5) * 0.25 - 0.5) * K_SCALE;
+// margin: per barycentric coordinate, a quarter texel over the triangle's height there: a
+// point closer to an edge than the outline elements' own positions (a quarter texel inside)
+// would stand nearer a wall in contact than they do (tests/bench/leak_probe.py: a sun leak
+// 15% wider with points up to an eighth of a texel from the edge).
+float footprint_test(Elem el, int ti, ivec2 k, vec3 p0, vec3 e1, vec3 e2, vec3 dots, float det, vec3 margin) {
+    vec2 o = (vec2(k) + 0.5) * 0.25 - 0.5;
     vec3 p = el.pos_area.xyz + tris[ti].texel_x.xyz * o.x + tris[ti].texel_y.xyz * o.y;
     vec3 q = p - p0;
     float b1 = (dots.z * dot(q, e1) - dots.y * dot(q, e2)) / det;
     float b2 = (dots.x * dot(q, e2) - dots.y * dot(q, e1)) / det;
-    if (!(b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0)) p = el.pos_area.xyz;
+    if (!(b1 >= margin.y && b2 >= margin.z && 1.0 - b1 - b2 >= margin.x)) p = el.pos_area.xyz;
     return visible_at(el, p) ? 1.0 : 0.0;
 }
 const ivec2 k_rotated[4] = ivec2[4](ivec2(0, 1), ivec2(2, 0), ivec2(3, 2), ivec2(1, 3));
@@ -201,8 +204,10 @@ float lit_share(Elem el) {
     vec3 p0 = tris[ti].p[0].xyz, e1 = tris[ti].p[1].xyz - p0, e2 = tris[ti].p[2].xyz - p0;
     vec3 dots = vec3(dot(e1, e1), dot(e1, e2), dot(e2, e2));
     float det = dots.x * dots.z - dots.y * dots.y;
+    float quarter = 0.25 * length(tris[ti].texel_x.xyz) / sqrt(det);  // sqrt(det) = twice the area
+    vec3 margin = quarter * vec3(length(e2 - e1), sqrt(dots.z), sqrt(dots.x));
     float lit = 0.0;
-    for (int k = 0; k < 4; ++k) lit += footprint_test(el, ti, k_rotated[k], p0, e1, e2, dots, det);
+    for (int k = 0; k < 4; ++k) lit += footprint_test(el, ti, k_rotated[k], p0, e1, e2, dots, det, margin);
     return lit * 0.25;
 }
 

@@ -7,14 +7,14 @@ A closed room of zero-thickness walls (one inward-facing box, 4 x 4 x 3 m) under
 nothing can reach its inside. Two small boxes 30 m away only make the scene (and so the
 sun map's depth range) large, as an open scene's ground does. Printed: the share of interior
 floor points lit above 0.1 W/m² (of 74 W/m² in the open) and a map of them: the leak is a
-~10 cm band of floor along the wall the sun strikes. Measured 2026-12-21 (llvmpipe): 7.1% of
-the floor points lit, up to 67 W/m²; 6.1% without the four-point hard-shadow test; with
-Settings(depth_tolerance=1e-5) 3.4% (1.8% without it); without the far boxes (a 5 m scene)
-0.5%, up to 13 W/m². So the depth tolerance, a fraction of the map's depth range, lets an occluder within
-~1e-3 of the range in front of a receiver pass (10 cm in a 100 m scene); what is left at 1e-5
-comes from comparing the receiver's plane at its map texel's centre, which lies up to half a
-texel beyond the wall's foot. The four-point test adds points closer to the wall than the
-element's own (moved a quarter texel inside its triangle).
+~10 cm band of floor along the wall the sun strikes. Measured 2026-12-21 (llvmpipe): 6.9% of
+the floor points lit, up to 68 W/m² (6.1% before the four-point hard-shadow test, 7.1% while
+its points could come within an eighth of a texel of the triangle's edge); with
+Settings(depth_tolerance=1e-5) 1.8%; without the far boxes (a 5 m scene) 0.0%. So the depth
+tolerance, a fraction of the map's depth range, lets an occluder within ~1e-3 of the range
+in front of a receiver pass (10 cm in a 100 m scene); what is left at 1e-5 comes from
+comparing the receiver's plane at its map texel's centre, which can lie beyond the wall's
+foot, where the same plane (the floor extended outside) is in the open.
 """
 import sys
 

@@ -74,8 +74,8 @@ def test_hard_shadow_edge_is_straight_and_in_place(levels):
           f"texel, {ragged} rows crossing 50% more than once; lit {lit:.4f} dark {dark:.4f}")
     assert lit > 0.99 and dark < 0.01          # full light and umbra on either side
     assert ragged == 0
-    # Measured (llvmpipe, map 512): levels 0 RMS 0.116, worst 0.273, offset +0.007 texel;
-    # levels 1 0.099 / 0.227 / -0.032. With one visibility test per texel: 0.419 / 0.887 and
+    # Measured (llvmpipe, map 512): levels 0 RMS 0.121, worst 0.244, offset -0.014 texel;
+    # levels 1 0.102 / 0.222 / -0.036. With one visibility test per texel: 0.419 / 0.887 and
     # 0.244 / 0.338. What is left is the bilinear reconstruction of box-filtered texels (up to
     # ~1/4 texel where the edge crosses a texel off centre); a 4x finer map changes it by 0.02.
     assert rough < 0.15 and worst < 0.35
