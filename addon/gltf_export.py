@@ -140,10 +140,9 @@ def lightmaps(scene):
 
 
 def _uv_map_of(ob, img):
-    """The UV map the object's lightmap was laid out on: the image's record of it where there
-    is one, else RadBake's own map, else the scene's "own UV map" setting."""
-    for uv in (img.get(names.UV_MAP_MARKER), names.UV_LAYER, bpy.context.scene.radbake.lightmap_uv_map
-               if hasattr(bpy.context.scene.radbake, "lightmap_uv_map") else None):
+    """The UV map the object's lightmap was laid out on: the image's record of it, or (images
+    baked before it was recorded, all on RadBake's charts) RadBake's own map."""
+    for uv in (img.get(names.UV_MAP_MARKER), names.UV_LAYER):
         if uv and uv in ob.data.uv_layers:
             return uv
     return None
@@ -166,7 +165,7 @@ def _wire_scene(scene, textures, undo, notes):
             continue
         img, uv = maps.get(ob, (None, None))
         tex = emissive.get(img)
-        if tex is None and not any(_has_preview(s.material) for s in ob.material_slots):
+        if tex is None and not any(preview.preview_nodes(s.material) for s in ob.material_slots):
             continue                   # neither baked nor showing a preview: exported as it is
         _swap_mesh(ob, tex, uv, state, undo, notes)
     return wired
@@ -186,7 +185,7 @@ def _emissive_image(img, textures, undo, notes):
     if what == lightmap_quantity.LIGHT:
         notes.append(f"{img.name} holds the light E/π (Lightmap Holds: Light): its emissive "
                      f"texture is the light a white surface would show, not times the base colour")
-    rgb, scale = gltf_lightmap.emissive_texture(px.reshape(h, w, 4), lightmap_quantity.radiance_factor(what))
+    rgb, scale = gltf_lightmap.emissive_texture(px.reshape(h, w, 4), lightmap_quantity.emission_strength(what))
     stem = re.sub(r"[^A-Za-z0-9._-]", "_", img.name) + "_emissive"
     path, n = os.path.join(textures, stem + ".png"), 1
     while os.path.exists(path):        # "a/b" and "a?b" make one stem; the exporter reads the file late
@@ -197,11 +196,6 @@ def _emissive_image(img, textures, undo, notes):
     undo.append(lambda: bpy.data.images.remove(tex))
     tex.name = f"{img.name} emissive"
     return tex, scale
-
-
-def _has_preview(mat):
-    return mat is not None and mat.node_tree is not None and any(
-        n.name.startswith(names.NODE_PREFIX) for n in mat.node_tree.nodes)
 
 
 def _swap_mesh(ob, tex, uv, state, undo, notes):

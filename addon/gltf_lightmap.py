@@ -24,7 +24,7 @@ def srgb_decode(s):
 
 def emissive_texture(rgb, factor):
     """((H, W, 3) uint8 sRGB, S): the radiance (lightmap (H, W, 3+) × `factor`, i.e.
-    lightmap_quantity.radiance_factor) scaled by 1/S, with S its peak channel (1 for a black
+    lightmap_quantity.emission_strength) scaled by 1/S, with S its peak channel (1 for a black
     map), so that radiance = S · sRGB⁻¹(byte / 255)."""
     radiance = np.maximum(np.nan_to_num(np.asarray(rgb, dtype=np.float64)[..., :3]), 0.0) * factor
     peak = float(radiance.max(initial=0.0))

@@ -43,15 +43,10 @@ def scale(quantity):
 
 
 def emission_strength(quantity):
-    """The preview's Emission strength for a texel of this quantity: radiance B/π of B."""
-    return 1.0 / math.pi if quantity == RADIOSITY else 1.0
-
-
-def radiance_factor(quantity):
-    """Factor from the stored image to the radiance B/π an emissive texture shows (the glTF
-    export, gltf_lightmap.py).  LIGHT (E/π) holds no base colour, and glTF cannot multiply an
-    emissive texture by the base colour texture: it is exported as is, the radiance a white
-    surface would have."""
+    """The factor from a texel of this quantity to the radiance it shows (radiance B/π of B):
+    the preview's Emission strength and the glTF emissive texture's scale (gltf_lightmap.py).
+    LIGHT (E/π) holds no base colour, and glTF cannot multiply an emissive texture by the base
+    colour texture: it is exported as is, the radiance a white surface would have."""
     return 1.0 / math.pi if quantity == RADIOSITY else 1.0
 
 

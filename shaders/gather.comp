@@ -184,31 +184,29 @@ bool visible(Elem el) { return visible_at(el, el.pos_area.xyz); }
 // quarter texel inside): nearer the edge it could stand under a wall in contact. Soft light
 // (sky directions, surfaces) keeps one test: its visibility changes little across a texel.
 uniform bool u_supersample;
-// margin: per barycentric coordinate, a quarter texel over the triangle's height there: a
-// point closer to an edge than the outline elements' own positions (a quarter texel inside)
-// would stand nearer a wall in contact than they do (tests/bench/leak_probe.py: a sun leak
-// 15% wider with points up to an eighth of a texel from the edge).
-float footprint_test(Elem el, int ti, ivec2 k, vec3 p0, vec3 e1, vec3 e2, vec3 dots, float det, vec3 margin) {
-    vec2 o = (vec2(k) + 0.5) * 0.25 - 0.5;
-    vec3 p = el.pos_area.xyz + tris[ti].texel_x.xyz * o.x + tris[ti].texel_y.xyz * o.y;
-    vec3 q = p - p0;
-    float b1 = (dots.z * dot(q, e1) - dots.y * dot(q, e2)) / det;
-    float b2 = (dots.x * dot(q, e2) - dots.y * dot(q, e1)) / det;
-    if (!(b1 >= margin.y && b2 >= margin.z && 1.0 - b1 - b2 >= margin.x)) p = el.pos_area.xyz;
-    return visible_at(el, p) ? 1.0 : 0.0;
-}
-const ivec2 k_rotated[4] = ivec2[4](ivec2(0, 1), ivec2(2, 0), ivec2(3, 2), ivec2(1, 3));
+const vec2 k_footprint[4] = vec2[4](vec2(-0.375, -0.125), vec2(0.125, -0.375), vec2(0.375, 0.125), vec2(-0.125, 0.375));
 float lit_share(Elem el) {
     if (!u_supersample) return visible(el) ? 1.0 : 0.0;
     int ti = int(el.normal.w);
     vec3 p0 = tris[ti].p[0].xyz, e1 = tris[ti].p[1].xyz - p0, e2 = tris[ti].p[2].xyz - p0;
     vec3 dots = vec3(dot(e1, e1), dot(e1, e2), dot(e2, e2));
     float det = dots.x * dots.z - dots.y * dots.y;
-    float quarter = 0.25 * length(tris[ti].texel_x.xyz) / sqrt(det);  // sqrt(det) = twice the area
+    // Per barycentric coordinate (b0, b1, b2), a quarter texel over the triangle's height
+    // there (sqrt(det) is twice the area): closer to an edge than the outline elements' own
+    // positions, a point would stand nearer a wall in contact than they do
+    // (tests/bench/leak_probe.py: a sun leak 15% wider with points an eighth of a texel in).
+    float quarter = 0.25 * length(tris[ti].texel_x.xyz) / sqrt(det);
     vec3 margin = quarter * vec3(length(e2 - e1), sqrt(dots.z), sqrt(dots.x));
     float lit = 0.0;
-    for (int k = 0; k < 4; ++k) lit += footprint_test(el, ti, k_rotated[k], p0, e1, e2, dots, det, margin);
-    return lit * 0.25;
+    for (int k = 0; k < 4; ++k) {
+        vec3 p = el.pos_area.xyz + tris[ti].texel_x.xyz * k_footprint[k].x + tris[ti].texel_y.xyz * k_footprint[k].y;
+        vec3 q = p - p0;
+        float b1 = (dots.z * dot(q, e1) - dots.y * dot(q, e2)) / det;
+        float b2 = (dots.x * dot(q, e2) - dots.y * dot(q, e1)) / det;
+        if (!(b1 >= margin.y && b2 >= margin.z && 1.0 - b1 - b2 >= margin.x)) p = el.pos_area.xyz;
+        if (visible_at(el, p)) lit += 0.25;
+    }
+    return lit;
 }
 
 bool visible_at(Elem el, vec3 at) {

@@ -31,54 +31,33 @@ def import_results(desc, result, mids, chart_size, options):
         (ob.data.name, rmap.texel_density * rmap.world_scale) for ob, rmap in targets)
     try:
         metadata = _metadata(result, options.quantity)
+        with_lux = options.lux and options.preview
+
+        def stage(members, rgba, lux, loop_uvs, extra=None):
+            """A page's EXR under its temporary name, its header stating each object's lux."""
+            page_stats = [_object_stats(result, desc, mids, rmap, points) for _, rmap in members]
+            stats.extend(page_stats)
+            owner = members[0][0].name
+            staged.write(owner, rgba, dict(metadata, **_page_header(members, page_stats), **(extra or {})))
+            if lux is not None:
+                lux_maps[owner] = lux
+            page_uvs.append((members, loop_uvs))
+
         on_own_uv, targets_charts = own_uv.split_targets(targets, options.uv_map, warnings)
         for ob, rmap in on_own_uv:
-            st, pts = _illuminance(result, desc, mids, rmap)
-            stats.append(st)
-            if pts is not None:
-                points[ob.name] = pts
             raster, edge = own_uv.raster(ob, rmap, options.uv_map, shared[ob.data.name], chart_size, warnings)
             texel_edges.append(np.array([edge * rmap.world_scale]))
-            extra = {"radbake:object": ob.name, "radbake:uv_map": options.uv_map, **_stats_metadata(st)}
-            if st.calculation:
-                extra["radbake:quantity"] = "irradiance (calculation surface)"
-            rgba, lux = sampling.sample(result, desc, mids, rmap, raster,
-                                       options.lux and options.preview, options.quantity)
-            staged.write(ob.name, rgba, dict(metadata, **extra))
-            del rgba, raster
-            if lux is not None:
-                lux_maps[ob.name] = lux
-            page_uvs.append(([(ob, rmap)], None))
+            stage([(ob, rmap)], *sampling.sample(result, desc, mids, rmap, raster, with_lux, options.quantity),
+                  None, {"radbake:uv_map": options.uv_map})
+            del raster
         for members in _pages(desc, targets_charts):
-            page_stats = []
-            for ob, rmap in members:
-                st, pts = _illuminance(result, desc, mids, rmap)
-                page_stats.append(st)
-                if pts is not None:
-                    points[ob.name] = pts
-            stats.extend(page_stats)
             page = charts.layout_page([(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
                                         rmap.loop_count, shared[ob.data.name])
                                        for ob, rmap in members], chart_size)
             scale = np.array([rmap.world_scale for _, rmap in members])
             texel_edges.append(page.layout.texel_edge * scale[page.chart_object])
-            owner = members[0][0].name
-            extra = {"radbake:object": owner}
-            if len(members) == 1:
-                extra.update(_stats_metadata(page_stats[0]))
-                if page_stats[0].calculation:
-                    extra["radbake:quantity"] = "irradiance (calculation surface)"
-            else:
-                extra["radbake:objects"] = ", ".join(ob.name for ob, _ in members)
-                for st in page_stats:
-                    extra.update(_stats_metadata(st, st.object))
-            rgba, lux = sampling.sample_page(result, desc, mids, members, page,
-                                     options.lux and options.preview, options.quantity)
-            staged.write(owner, rgba, dict(metadata, **extra))
-            del rgba
-            if lux is not None:
-                lux_maps[owner] = lux
-            page_uvs.append((members, page.loop_uvs))
+            stage(members, *sampling.sample_page(result, desc, mids, members, page, with_lux, options.quantity),
+                  page.loop_uvs)
             del page                  # one page's texel lists at a time
         staged.commit()
     except BaseException:
@@ -117,6 +96,29 @@ def _pages(desc, targets):
         return [s.material.name for s in ob.material_slots if s.material is not None]
     groups = pages.group([(ob.name, ob.data.name, materials(ob, rmap)) for ob, rmap in targets])
     return [[targets[i] for i in g] for g in groups]
+
+
+def _object_stats(result, desc, mids, rmap, points):
+    """The object's illuminance statistics; a calculation surface's points go into points."""
+    st, pts = _illuminance(result, desc, mids, rmap)
+    if pts is not None:
+        points[rmap.object_name] = pts
+    return st
+
+
+def _page_header(members, page_stats):
+    """EXR header attributes of a page: one object's name and lux (and, on a calculation
+    surface, that it holds irradiance), or several objects' names and each one's lux."""
+    header = {"radbake:object": members[0][0].name}
+    if len(members) == 1:
+        header.update(_stats_metadata(page_stats[0]))
+        if page_stats[0].calculation:
+            header["radbake:quantity"] = "irradiance (calculation surface)"
+        return header
+    header["radbake:objects"] = ", ".join(ob.name for ob, _ in members)
+    for st in page_stats:
+        header.update(_stats_metadata(st, st.object))
+    return header
 
 
 def _illuminance(result, desc, mids, rmap):
@@ -176,18 +178,16 @@ def _apply(page_uvs, lux_maps, staged, options, warnings):
         orphans.extend(old_files)
         lux = lux_maps.pop(owner, None)
         lux_img = lux_preview.store_image(owner, *lux, names_on_page) if lux is not None else None
-        for ob, _ in members:
-            if not options.preview:
-                break
-            for slot in ob.material_slots:
-                if slot.material is None:
-                    continue
-                users = owners.setdefault(slot.material.name, [])
-                users.append((ob.name, owner))
-                if len(users) == 1 and preview.add_preview(slot.material, img, options.quantity, warnings,
-                                                           uv_map) \
-                        and lux_img is not None:
-                    lux_preview.add_nodes(slot.material, lux_img, options)
+        slots = [(ob, s) for ob, _ in members for s in ob.material_slots] if options.preview else []
+        for ob, slot in slots:
+            if slot.material is None:
+                continue
+            users = owners.setdefault(slot.material.name, [])
+            users.append((ob.name, owner))
+            if len(users) == 1 and preview.add_preview(slot.material, img, options.quantity, warnings,
+                                                       uv_map) \
+                    and lux_img is not None:
+                lux_preview.add_nodes(slot.material, lux_img, options)
         written.extend(names_on_page)
     if options.preview and options.lux:
         lux_preview.legend_image(options)

@@ -16,9 +16,9 @@ def clear_results(object_names=None):
     counts = {"uv_layers": 0, "images": 0, "materials": 0, "files": 0}
     wanted = None if object_names is None else set(object_names)
     if wanted is not None:   # a shared page goes as a whole: its objects share materials
-        for img in images.images_of(wanted) + images.images_of(wanted, marker=lux_preview.LUX_MARKER):
-            wanted.update(images.page_members(img, lux_preview.LUX_MARKER if img.get(
-                lux_preview.LUX_MARKER) is not None else names.IMAGE_MARKER))
+        for marker in (names.IMAGE_MARKER, lux_preview.LUX_MARKER):
+            for img in images.images_of(wanted, marker=marker):
+                wanted.update(images.page_members(img, marker))
     meshes = {ob.data for ob in bpy.data.objects if ob.type == 'MESH'
               and (wanted is None or ob.name in wanted)}
     materials = set()

@@ -107,13 +107,20 @@ def _link_base_colour(mat, tree, ours, socket):
     return True
 
 
+def preview_nodes(mat):
+    """The preview's nodes in mat (ours by name), [] for none or no node tree."""
+    if mat is None or mat.node_tree is None:
+        return []
+    return [n for n in mat.node_tree.nodes if n.name.startswith(names.NODE_PREFIX)
+            and n.name[len(names.NODE_PREFIX):].split(".")[0] in _NODES]
+
+
 def remove_preview(mat):
     """Remove our nodes and re-activate the user's output; True if anything was removed."""
     if mat is None or mat.node_tree is None:
         return False
     tree = mat.node_tree
-    ours = [n for n in tree.nodes if n.name.startswith(names.NODE_PREFIX)
-            and n.name[len(names.NODE_PREFIX):].split(".")[0] in _NODES]
+    ours = preview_nodes(mat)
     for n in ours:
         tree.nodes.remove(n)
     prev = mat.get(names.PREV_OUTPUT_KEY)

@@ -10,14 +10,8 @@ from . import illuminance
 def sample(result, desc, mids, rmap, lay, with_lux=False, what=quantity.RADIOSITY):
     """One object's image on its own: lay (a ChartLayout or a UvRaster) gives each texel's
     triangle, barycentrics and index; returns as sample_page."""
-    rgba = np.zeros((lay.height * lay.width, 4), dtype=np.float32)
-    lux = np.zeros(lay.height * lay.width, dtype=np.float32) if with_lux else None
-    sample_object(result, desc, mids, rmap, lay.texel_tri, lay.texel_bary, lay.texel_index,
-                   rgba, lux, what)
-    rgba = rgba.reshape(lay.height, lay.width, 4)
-    if not with_lux:
-        return rgba, None
-    return rgba, (lux.reshape(lay.height, lay.width), rgba[..., 3].copy())
+    return _image(result, desc, mids, lay, [(rmap, lay.texel_tri, lay.texel_bary, lay.texel_index)],
+                  with_lux, what)
 
 
 def sample_page(result, desc, mids, members, page, with_lux=False, what=quantity.RADIOSITY):
@@ -27,13 +21,22 @@ def sample_page(result, desc, mids, members, page, with_lux=False, what=quantity
     receives. With with_lux also ((H,W) lux, (H,W) coverage) at the same texels for the lux
     view, else None."""
     lay = page.layout
-    rgba = np.zeros((lay.height * lay.width, 4), dtype=np.float32)
-    lux = np.zeros(lay.height * lay.width, dtype=np.float32) if with_lux else None
     member_of = page.object_of(lay.texel_tri)
+    parts = []
     for k, (_, rmap) in enumerate(members):
         mine = np.nonzero(member_of == k)[0]
-        sample_object(result, desc, mids, rmap, lay.texel_tri[mine] - page.tri_start[k],
-                       lay.texel_bary[mine], lay.texel_index[mine], rgba, lux, what)
+        parts.append((rmap, lay.texel_tri[mine] - page.tri_start[k], lay.texel_bary[mine],
+                      lay.texel_index[mine]))
+    return _image(result, desc, mids, lay, parts, with_lux, what)
+
+
+def _image(result, desc, mids, lay, parts, with_lux, what):
+    """The (lay.height, lay.width) image of parts [(rmap, its triangles, barycentrics, texel
+    indices)]: (rgba, (lux, coverage) or None)."""
+    rgba = np.zeros((lay.height * lay.width, 4), dtype=np.float32)
+    lux = np.zeros(lay.height * lay.width, dtype=np.float32) if with_lux else None
+    for rmap, tri, bary, index in parts:
+        sample_object(result, desc, mids, rmap, tri, bary, index, rgba, lux, what)
     rgba = rgba.reshape(lay.height, lay.width, 4)
     if not with_lux:
         return rgba, None

@@ -146,9 +146,7 @@ def pixels(img):
 def floor_box_ball(ball_segments=24):
     """Factory settings, the add-on, a black world and a scene of mixed sizes: a 4 m floor
     "floor", a 0.6 m box "box" on it and a 0.5 m sphere "ball" (many small faces)."""
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    addon()
-    bpy.context.scene.world = black_world()
+    empty_dark_scene()
     bpy.ops.mesh.primitive_plane_add(size=4.0)
     bpy.context.object.name = "floor"
     bpy.ops.mesh.primitive_cube_add(size=0.6, location=(0.8, 0.0, 0.3))

@@ -33,9 +33,7 @@ BLUE = (0.1, 0.2, 0.7)
 def _scene(bake=True):
     """An orange Principled floor and a box with a blue Diffuse BSDF linked to the object (not
     the mesh), under a point lamp; saved; baked with the preview on."""
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    bpy.context.scene.world = harness.black_world()
+    harness.empty_dark_scene()
     bpy.ops.mesh.primitive_plane_add(size=3.0)
     floor = bpy.context.object
     floor.name = "floor"

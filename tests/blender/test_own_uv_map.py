@@ -36,9 +36,7 @@ def _smart_uv(ob):
 
 
 def _scene(density=32.0):
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    harness.addon()
-    bpy.context.scene.world = harness.black_world()
+    harness.empty_dark_scene()
     bpy.ops.mesh.primitive_plane_add(size=4.0)
     floor = bpy.context.object
     floor.name = "floor"
