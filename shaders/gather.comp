@@ -32,6 +32,10 @@ uniform mat3 u_frame_t;       // visibility frame (rows t, b, n)
 uniform vec2 u_near_far;
 uniform vec3 u_ortho_scale;
 uniform sampler2D u_depth;
+// LIGHT_SHOTS (Engine::m_gather_lights, lamp and sun shots): ray_blocked before the depth
+// tests. A program of its own: the code alone, never run, made element shots' gathers ~19%
+// slower on llvmpipe.
+uniform isampler2D u_tri_ids;  // nearest triangle per texel (-1: none), lamp and sun maps
 uniform int u_vis_res;
 uniform float u_depth_tol;
 uniform int u_neighbours;
@@ -170,6 +174,80 @@ bool occluder_is_near(vec2 own, vec3 p) {
     return gap <= k_near_occluder * footprint;
 }
 
+#ifdef LIGHT_SHOTS
+// Whether the receiver point p's ray to the light (the lamp's position, or toward the sun)
+// crosses a triangle its map texel or the 8 around it show, or one that continues such a
+// triangle's surface (occluder_edges). The map's depth cannot tell a wall in contact from
+// the receiver's own surroundings within a texel (a closed room of zero-thickness walls
+// under a sun lit a band of its floor along the wall: the depth tolerance is a fraction of
+// the whole map's depth range, and the receiver's plane at the texel centre can lie outside
+// the wall where that plane is in the open), and it steps per texel along every shadow
+// edge; the triangle drawn there can tell exactly. Only real crossings count, beyond 1% of a
+// map texel (a receiver on the triangle, or coplanar with it, is not behind it), so a shadow
+// falls only where geometry casts it; a convex mesh never meets its own faces.
+layout(std430, binding = 30) readonly buffer TriEdges { ivec4 tri_edges[]; };
+const int k_walk_steps = 4;
+// From triangle j, whose plane the ray crosses in front of p, across the edge the crossing
+// lies beyond, while the crossing stays outside: a texel shows one triangle, but the ray may
+// cross the one next to it, which no texel centre nearby shows (a thin wedge at a vertex of a
+// wall seen at a grazing angle: 1% of the closed room's floor lit with the shown ones alone).
+bool walk_crosses(int j, int ti, vec3 p, vec3 dir, float t_min, float t_max) {
+    for (int step = 0; step < k_walk_steps; ++step) {
+        vec3 a = tris[j].p[0].xyz, e1 = tris[j].p[1].xyz - a, e2 = tris[j].p[2].xyz - a;
+        vec3 h = cross(dir, e2);
+        float det = dot(e1, h);
+        if (abs(det) <= 1e-6 * length(e1) * length(h)) return false;  // ray along the plane
+        float f = 1.0 / det;
+        vec3 s = p - a, q = cross(s, e1);
+        float t = f * dot(e2, q);
+        if (!(t > t_min && t < t_max)) return false;  // the plane is not between p and the light
+        float u = f * dot(s, h), v = f * dot(dir, q), w = 1.0 - u - v;  // corners 1, 2, 0
+        if (min(min(u, v), w) >= -1e-5) return true;
+        // Edge k joins corners k and k + 1: beyond w (corner 0) lies edge 1, u edge 2, v edge 0.
+        int k = (w <= u && w <= v) ? 1 : (u <= v ? 2 : 0);
+        j = tri_edges[j][k];
+        if (j < 0 || j == ti) return false;
+    }
+    return false;
+}
+
+bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
+    vec3 dir;
+    float footprint, t_max;
+    if (u_mode == MODE_DIRECTIONAL) {
+        dir = vec3(0.0, 0.0, -sign(u_ortho_scale.z)) * u_frame_t;  // toward the light, unit
+        footprint = 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res));
+        t_max = 1e30;
+    } else {
+        dir = u_origin - p;  // t in (0, 1) along the segment to the lamp
+        footprint = length(dir) * 4.0 / float(u_vis_res);
+        t_max = 1.0 - 1e-4;
+    }
+    float t_min = 0.01 * footprint / length(dir);
+    // Near field only where the receiver's texel shows a surface: an occluder farther in
+    // front than the depth tolerance and a few map texels is told by the depth test as well,
+    // and there the map's texel steps are what the four footprint points smooth into a
+    // straight edge (tested against the ray instead, the shadow edge of test_shadow_edge.py
+    // was rougher: 0.16 / 0.44 texel against 0.12 / 0.24). An empty texel tells nothing:
+    // near a hemisphere map's horizon the clipped triangles' chords leave gaps (a lamp 0.3 m
+    // outside a wall lit the room's walls at its height, 2% of its light on the wall).
+    if (near_only) {
+        float tolerance = u_mode == MODE_DIRECTIONAL ? u_depth_tol * 2.0 / abs(u_ortho_scale.z)
+                                                     : u_depth_tol * (u_near_far.y - u_near_far.x);
+        t_max = min(t_max, 2.0 * (tolerance + k_near_occluder * footprint) / length(dir));
+    }
+    int last = -1;
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            int j = texelFetch(u_tri_ids, clamp(texel + ivec2(dx, dy), ivec2(0), ivec2(u_vis_res - 1)), 0).r;
+            if (j < 0 || j == ti || j == last) continue;
+            last = j;
+            if (walk_crosses(j, ti, p, dir, t_min, t_max)) return true;
+        }
+    return false;
+}
+#endif
+
 bool visible_at(Elem el, vec3 at);
 bool visible(Elem el) { return visible_at(el, el.pos_area.xyz); }
 
@@ -194,7 +272,8 @@ float lit_share(Elem el) {
     // Per barycentric coordinate (b0, b1, b2), a quarter texel over the triangle's height
     // there (sqrt(det) is twice the area): closer to an edge than the outline elements' own
     // positions, a point would stand nearer a wall in contact than they do
-    // (tests/bench/leak_probe.py: a sun leak 15% wider with points an eighth of a texel in).
+    // (a sun leak at a zero-thickness wall was 15% wider with points an eighth of a texel in,
+    // before the ray test closed it).
     float quarter = 0.25 * length(tris[ti].texel_x.xyz) / sqrt(det);
     vec3 margin = quarter * vec3(length(e2 - e1), sqrt(dots.z), sqrt(dots.x));
     float lit = 0.0;
@@ -204,6 +283,11 @@ float lit_share(Elem el) {
         float b1 = (dots.z * dot(q, e1) - dots.y * dot(q, e2)) / det;
         float b2 = (dots.x * dot(q, e2) - dots.y * dot(q, e1)) / det;
         if (!(b1 >= margin.y && b2 >= margin.z && 1.0 - b1 - b2 >= margin.x)) p = el.pos_area.xyz;
+        // A point beyond a point light's hemisphere plane projects outside this map's disc,
+        // onto texels nothing is drawn on, and read as lit: an element at the lamp's height
+        // took light through a wall 0.3 m from the lamp (its four points straddle the plane).
+        // The element's own position, on this side (the gather's side test), stands in.
+        if (u_mode == MODE_POINT && (u_frame_t * (p - u_origin)).z <= 0.0) p = el.pos_area.xyz;
         if (visible_at(el, p)) lit += 0.25;
     }
     return lit;
@@ -219,6 +303,17 @@ bool visible_at(Elem el, vec3 at) {
     vec3 p0 = tris[ti].p[0].xyz;
     vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
     vec4 plane = vec4(u_frame_t * pn, dot(pn, at - u_origin));  // as visibility.tese
+#ifdef LIGHT_SHOTS
+    {
+        // The whole ray where the map tells nothing (an empty texel) or too little: within
+        // 4 texels of a hemisphere map's horizon circle, where the clip plane cuts every
+        // triangle crossing it along chords inside the circle (a wall 0.3 m from a lamp let
+        // it light the room behind within ~1 degree of its height).
+        bool empty = texelFetch(u_depth, clamp(texel, ivec2(0), ivec2(u_vis_res - 1)), 0).r >= 1.0;
+        bool horizon = u_mode == MODE_POINT && length(ndc.xy) > 1.0 - 8.0 / float(u_vis_res);
+        if (ray_blocked(at, ti, texel, !(empty || horizon))) return false;
+    }
+#endif
     vec2 own = depths_at(texel, plane, z, true);
     if (u_mode == MODE_DIRECTIONAL && u_neighbours != 0 && own.y >= 1.0) {
         // Nothing was drawn on the receiver's own texel, though the receiver is drawn too:

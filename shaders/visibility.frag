@@ -9,12 +9,17 @@
 in vec3 t_world;
 flat in vec3 t_normal;
 flat in vec4 t_plane;
+flat in int t_tri;
 uniform vec3 u_origin;
 uniform vec2 u_near_far;
 uniform int u_mode;
 uniform int u_vis_res;
 layout(location = 0) out float o_front;
+// Which triangle is nearest (lamp and sun maps only: VisibilityPass::render with ids): the
+// receivers' test of the one they may stand behind (gather.comp ray_blocked).
+layout(location = 1) out int o_tri;
 void main() {
+    o_tri = t_tri;
     o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.4;
     // Orthographic depth is linear: already exact.
     gl_FragDepth = u_mode == MODE_DIRECTIONAL

@@ -8,6 +8,8 @@
 layout(vertices = 3) out;
 in vec3 v_world[];
 out vec3 c_world[];
+in int v_tri[];
+out int c_tri[];
 uniform vec3 u_origin;
 uniform mat3 u_frame_t;
 uniform int u_mode;
@@ -24,6 +26,7 @@ float edge_level(vec3 a, vec3 b) {
 
 void main() {
     c_world[gl_InvocationID] = v_world[gl_InvocationID];
+    c_tri[gl_InvocationID] = v_tri[gl_InvocationID];
     if (gl_InvocationID != 0) return;
     if (u_mode == MODE_DIRECTIONAL) {  // orthographic: linear, nothing to split
         gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 1.0;
@@ -36,11 +39,12 @@ void main() {
         return;
     }
     vec3 w[3];
-    float top = -1.0;
+    float top = -1.0, bottom = 1.0;
     for (int k = 0; k < 3; ++k) {
         vec3 v = u_frame_t * (v_world[k] - u_origin);
         w[k] = v / max(length(v), 1e-30);
         top = max(top, w[k].z);
+        bottom = min(bottom, w[k].z);
     }
     if (top < HORIZON_SINE) {
         gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 0.0;  // discard
@@ -56,5 +60,9 @@ void main() {
     // to one centre vertex) fans the split edges to the centre, 3L sub-triangles for edges
     // of L segments instead of ~L^2. Same maps (Cornell room 1.87% RMS either way), and the
     // vertex stages, which llvmpipe runs on one thread, were 80% of a 128-texel map.
-    gl_TessLevelInner[0] = 1.0;
+    // Except where the triangle crosses the shooter's plane: its points behind move to the
+    // horizon (visibility.tese), and the fan's centre with them, whose spokes, as long as
+    // the triangle and straight in the map, then miss much of it. A grid keeps every
+    // sub-triangle within about one step of its true projection.
+    gl_TessLevelInner[0] = bottom < 0.0 ? max(max(gl_TessLevelOuter[0], gl_TessLevelOuter[1]), gl_TessLevelOuter[2]) : 1.0;
 }

@@ -3,4 +3,8 @@
 // tessellation stages project them (visibility.tesc / visibility.tese).
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 out vec3 v_world;
-void main() { v_world = tris[gl_VertexID / 3].p[gl_VertexID % 3].xyz; }
+flat out int v_tri;  // the triangle's index, written beside the depth (visibility.frag)
+void main() {
+    v_world = tris[gl_VertexID / 3].p[gl_VertexID % 3].xyz;
+    v_tri = gl_VertexID / 3;
+}

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "atlas/occluder_edges.h"
 #include "atlas/texel_sizes.h"
 #include "atlas/tile_polygon.h"
 #include "core/errors.h"
@@ -207,6 +208,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
     m_gather = make_program({"gather.comp"});
+    m_gather_lights = make_program({"gather.comp"}, "#define LIGHT_SHOTS 1\n");
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
@@ -225,6 +227,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
+    set_uniform(m_gather_lights, "u_far_regulariser", float(m_settings.disc_weight));
 
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
@@ -268,6 +271,7 @@ void Engine::upload(const std::vector<glm::vec4>& residual, const std::vector<gl
 void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     const size_t t = m_set.tris.size();
     m_tris = upload_vector(m_set.tris, 0);
+    m_tri_edges = upload_vector(occluder_edges(m_set.tris), 0);
     m_occluders = occluder_runs(occluding_triangles());
     if (irradiance.empty()) {
         m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
@@ -499,34 +503,37 @@ void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
 
 // shot: an element shot (null: a lamp, whose uniforms shoot_emitter has set).
 void Engine::gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
+    const Program& gather = gather_program(shot);
     if (shot) {
-        set_shot_uniforms(m_gather, *shot);
+        set_shot_uniforms(gather, *shot);
     } else {
-        set_uniform(m_gather, "u_deferred", 0);
-        set_uniform(m_gather, "u_skip_cluster", -1);
-        set_uniform(m_gather, "u_mask", 0);
+        set_uniform(gather, "u_deferred", 0);
+        set_uniform(gather, "u_skip_cluster", -1);
+        set_uniform(gather, "u_mask", 0);
     }
     m_timers.begin(Phase::Map);
     VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
                            : (shot && shot->coarse && !shot->full_map && m_reflected_visibility) ? *m_reflected_visibility
                                                                                : *m_visibility;
     m_last_pass = &pass;
-    pass.render(view, m_tris.id(), m_occluders);
+    pass.render(view, m_tris.id(), m_occluders, !shot);
     m_timers.begin(Phase::Gather);
-    glUseProgram(m_gather.id());
-    set_uniform(m_gather, "u_elem_count", int(m_elem_count));
-    set_uniform(m_gather, "u_mode", view.mode);
-    set_uniform(m_gather, "u_skip_tri", skip_tri);
-    set_uniform(m_gather, "u_origin", view.origin);
-    set_uniform(m_gather, "u_frame_t", view.frame_t);
-    set_uniform(m_gather, "u_near_far", view.near_far);
-    set_uniform(m_gather, "u_ortho_scale", view.ortho_scale);
-    set_uniform(m_gather, "u_vis_res", pass.resolution());
-    set_uniform(m_gather, "u_depth_tol", float(m_settings.depth_tolerance));
-    set_uniform(m_gather, "u_neighbours", m_settings.neighbour_check ? 1 : 0);
-    set_uniform(m_gather, "u_depth", 0);
-    set_uniform(m_gather, "u_ldt", 1);
+    glUseProgram(gather.id());
+    set_uniform(gather, "u_elem_count", int(m_elem_count));
+    set_uniform(gather, "u_mode", view.mode);
+    set_uniform(gather, "u_skip_tri", skip_tri);
+    set_uniform(gather, "u_origin", view.origin);
+    set_uniform(gather, "u_frame_t", view.frame_t);
+    set_uniform(gather, "u_near_far", view.near_far);
+    set_uniform(gather, "u_ortho_scale", view.ortho_scale);
+    set_uniform(gather, "u_vis_res", pass.resolution());
+    set_uniform(gather, "u_depth_tol", float(m_settings.depth_tolerance));
+    set_uniform(gather, "u_neighbours", m_settings.neighbour_check ? 1 : 0);
+    set_uniform(gather, "u_depth", 0);
+    set_uniform(gather, "u_ldt", 1);
+    set_uniform(gather, "u_tri_ids", 2);
     glBindTextureUnit(0, pass.depth_texture());
+    glBindTextureUnit(2, pass.tri_texture());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
@@ -538,6 +545,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 30, m_tri_edges.id());
     gather_receivers(view, skip_tri, shot);
     m_timers.end();
     m_stats.element_updates += double(m_elem_count);
@@ -561,29 +569,29 @@ void Engine::shoot_emitter(const Emitter& e) {
         begin_shots(1);
         // Hard shadows take each element's lit share over its footprint (gather.comp
         // lit_share); the sky's directions are soft light together.
-        set_uniform(m_gather, "u_supersample", e.sky ? 0 : 1);
-        set_uniform(m_gather, "u_sun_dir", e.sun_dir);
-        set_uniform(m_gather, "u_sun_irradiance", e.sun_irradiance);
+        set_uniform(m_gather_lights, "u_supersample", e.sky ? 0 : 1);
+        set_uniform(m_gather_lights, "u_sun_dir", e.sun_dir);
+        set_uniform(m_gather_lights, "u_sun_irradiance", e.sun_irradiance);
         gather_common(views[0], -1);
         shot_done();
         return;
     }
     begin_shots(int(views.size()));
-    set_uniform(m_gather, "u_supersample", 1);
-    set_uniform(m_gather, "u_intensity", e.intensity);
-    set_uniform(m_gather, "u_distribution", e.distribution);
-    set_uniform(m_gather, "u_axis", e.axis);
-    set_uniform(m_gather, "u_r0", e.r0);
-    set_uniform(m_gather, "u_u0", e.u0);
-    set_uniform(m_gather, "u_spot", e.spot);
+    set_uniform(m_gather_lights, "u_supersample", 1);
+    set_uniform(m_gather_lights, "u_intensity", e.intensity);
+    set_uniform(m_gather_lights, "u_distribution", e.distribution);
+    set_uniform(m_gather_lights, "u_axis", e.axis);
+    set_uniform(m_gather_lights, "u_r0", e.r0);
+    set_uniform(m_gather_lights, "u_u0", e.u0);
+    set_uniform(m_gather_lights, "u_spot", e.spot);
     glBindTextureUnit(1, m_dummy_ldt.id());
     if (e.distribution == 2) {
         const auto& ldt = e.photometry->ldt;
         glBindTextureUnit(1, m_ldts.texture_for(e.photometry));
-        set_uniform(m_gather, "u_ldt_shape", glm::vec3(float(ldt.gamma_max), float(ldt.width), float(ldt.height)));
+        set_uniform(m_gather_lights, "u_ldt_shape", glm::vec3(float(ldt.gamma_max), float(ldt.width), float(ldt.height)));
     }
     for (size_t i = 0; i < views.size(); ++i) {
-        set_uniform(m_gather, "u_strict_side", i > 0 ? 1 : 0);  // the plane belongs to the first
+        set_uniform(m_gather_lights, "u_strict_side", i > 0 ? 1 : 0);  // the plane belongs to the first
         gather_common(views[i], -1);
         shot_done();
     }

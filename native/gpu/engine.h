@@ -172,6 +172,10 @@ private:
     Buffer m_tris, m_elems, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
     Buffer m_shot_ff, m_partials;
     Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
+    // gather.comp for lamp and sun shots (LIGHT_SHOTS: the ray test of thin walls); element
+    // shots (null: a lamp's or the sun's) use m_gather.
+    Program m_gather_lights;
+    const Program& gather_program(const ElementShot* shot) const { return shot ? m_gather : m_gather_lights; }
     bool m_use_cache = false;  // the planner's shot_cache decision
     ShotCache m_cache;
     std::vector<char> m_tri_cached;  // per triangle: every block of its last full-level shot is stored
@@ -195,6 +199,7 @@ private:
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
     Buffer m_shot_scale_buf, m_probe;
+    Buffer m_tri_edges;  // ivec4 per triangle: occluder_edges, for the lamp and sun ray test
     Buffer m_capture;  // float per triangle: share of its reflected light that lands (1 until shot)
     PhaseTimers m_timers;
     LdtTextures m_ldts;

@@ -76,7 +76,7 @@ void Engine::clear_list() {
 void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
     m_last_shot_coarse = false;
     if (!shot || !shot->coarse || m_coarse_count == 0) {
-        set_uniform(m_gather, "u_coarse_pass", 0);
+        set_uniform(gather_program(shot), "u_coarse_pass", 0);
         dispatch_1d(m_elem_count, 64);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         return;

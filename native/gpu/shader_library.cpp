@@ -37,14 +37,14 @@ GLenum stage_of(const std::string& f) {
 }
 
 // Inserts common.glsl right after the first line (#version) so line numbers stay readable.
-std::string with_common(const std::string& src) {
+std::string with_common(const std::string& src, const std::string& defines) {
     auto nl = src.find('\n');
-    return src.substr(0, nl + 1) + shader_source("common.glsl") + "\n#line 2\n" + src.substr(nl + 1);
+    return src.substr(0, nl + 1) + defines + shader_source("common.glsl") + "\n#line 2\n" + src.substr(nl + 1);
 }
 
-GLuint compile(const std::string& file) {
+GLuint compile(const std::string& file, const std::string& defines) {
     GLuint sh = glCreateShader(stage_of(file));
-    std::string src = with_common(shader_source(file));
+    std::string src = with_common(shader_source(file), defines);
     const char* p = src.c_str();
     glShaderSource(sh, 1, &p, nullptr);
     glCompileShader(sh);
@@ -67,11 +67,11 @@ const std::string& shader_source(const std::string& file_name) {
     return it->second;
 }
 
-Program make_program(const std::vector<std::string>& stage_files) {
+Program make_program(const std::vector<std::string>& stage_files, const std::string& defines) {
     Program prog(glCreateProgram());
     std::vector<GLuint> shaders;
     try {
-        for (const auto& f : stage_files) shaders.push_back(compile(f));
+        for (const auto& f : stage_files) shaders.push_back(compile(f, defines));
     } catch (...) {
         for (GLuint s : shaders) glDeleteShader(s);
         throw;

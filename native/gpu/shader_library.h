@@ -13,7 +13,8 @@
 namespace rb::gpu {
 
 const std::string& shader_source(const std::string& file_name);  // throws GpuError if unknown
-Program make_program(const std::vector<std::string>& stage_files);  // throws with the info log
+// defines: lines inserted before common.glsl in every stage ("#define LIGHT_SHOTS 1\n").
+Program make_program(const std::vector<std::string>& stage_files, const std::string& defines = "");  // throws with the info log
 
 // glProgramUniform* by name; a name the linker optimised away is silently ignored (-1).
 void set_uniform(const Program& p, const char* name, int v);

@@ -51,17 +51,22 @@ VisibilityPass::VisibilityPass(int resolution)
       m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
       m_front(make_texture_2d(GL_R8, resolution, resolution)),
+      m_tri_ids(make_texture_2d(GL_R32I, resolution, resolution)),
       m_fbo(make_framebuffer()),
       m_vao(make_vertex_array()) {
     glNamedFramebufferTexture(m_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
     glNamedFramebufferTexture(m_fbo.id(), GL_COLOR_ATTACHMENT0, m_front.id(), 0);
-    glNamedFramebufferDrawBuffer(m_fbo.id(), GL_COLOR_ATTACHMENT0);
+    glNamedFramebufferTexture(m_fbo.id(), GL_COLOR_ATTACHMENT1, m_tri_ids.id(), 0);
+    const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glNamedFramebufferDrawBuffers(m_fbo.id(), 2, both);
     if (glCheckNamedFramebufferStatus(m_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
         throw GpuError("glCheckNamedFramebufferStatus(visibility map)", "incomplete framebuffer");
     check_gl("create visibility map");
 }
 
-void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders) {
+void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders, bool with_ids) {
+    const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, with_ids ? GLenum(GL_COLOR_ATTACHMENT1) : GLenum(GL_NONE)};
+    glNamedFramebufferDrawBuffers(m_fbo.id(), 2, buffers);
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
     glViewport(0, 0, m_resolution, m_resolution);
     glEnable(GL_DEPTH_TEST);
@@ -74,6 +79,10 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const
     glClearBufferfv(GL_DEPTH, 0, &one);
     const float zero[4] = {0, 0, 0, 0};
     glClearBufferfv(GL_COLOR, 0, zero);
+    if (with_ids) {
+        const GLint none[4] = {-1, -1, -1, -1};
+        glClearBufferiv(GL_COLOR, 1, none);
+    }
     bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
     occluders.draw();
     glDisable(GL_CLIP_DISTANCE0);

@@ -40,10 +40,14 @@ void bind_visibility_program(const Program& program, const VertexArray& vao, con
 class VisibilityPass {
 public:
     explicit VisibilityPass(int resolution);
-    // Renders the occluding triangles of the Tri buffer (binding 0 layout of common.glsl).
-    void render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders);
+    // Renders the occluding triangles of the Tri buffer (binding 0 layout of common.glsl);
+    // with_ids also writes which triangle is nearest per texel (-1: none), which lamp and
+    // sun shots test their receivers' rays against (gather.comp ray_blocked). Element
+    // shots leave it out: the extra 4 bytes per fragment of every map they render.
+    void render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders, bool with_ids = false);
     GLuint depth_texture() const { return m_depth.id(); }
     GLuint front_texture() const { return m_front.id(); }  // R8: 1 where a front face is nearest
+    GLuint tri_texture() const { return m_tri_ids.id(); }   // R32I, valid after render(with_ids)
     int resolution() const { return m_resolution; }
 
 private:
@@ -51,6 +55,7 @@ private:
     Program m_program;
     Texture m_depth;
     Texture m_front;
+    Texture m_tri_ids;
     Framebuffer m_fbo;
     VertexArray m_vao;
 };

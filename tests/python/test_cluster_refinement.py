@@ -48,10 +48,15 @@ def test_split_clusters_match_the_reference_near_a_wall():
     print("wall RMS against the CPU reference (cells, splits): error, (clusters, splits)",
           {k: (round(v, 3), stats[k]) for k, v in err.items()})
     assert stats[2, 0][1] == 0 and stats[2, 3][1] > 0 and stats[2, 3][0] > stats[2, 0][0]
-    # Measured: 2 cells unsplit 4.1%, split 2.3%; 8 cells 1.7%, split 1.8% (per-triangle
-    # shots 4.7%). Sub-discs as wide as their cells (before they took the area their power
-    # is spread over): 6.0%, 2.2%, 2.1%, 1.8%; one disc per cluster shot also near it
-    # (before the sub-discs, atlas/cluster_frame.h): 31%, 4.0%, 3.5%, 2.4%.
-    assert err[2, 0] < 0.06
+    # Measured: 2 cells unsplit 6.4%, split 2.3%; 8 cells 1.9%, split 1.9%. Before the lamp
+    # shot's ray test (gather.comp ray_blocked) 4.9%, 1.6%, 1.7%, 1.6%: the floor's last
+    # centimetre at the wall's foot, in the wall's shadow, took 7.7 of the open floor's
+    # 10.7 W/m² through it (the reference and the analytic shadow: none), and that leak
+    # offset part of what the shots give the wall's foot too little (its lowest row, 0.2 m
+    # up: -9.5% before, -13% now, unsplit). Sub-discs as wide as their cells (before they
+    # took the area their power is spread over): 6.0%, 2.2%, 2.1%, 1.8% (leak included); one
+    # disc per cluster shot also near it (before the sub-discs, atlas/cluster_frame.h): 31%,
+    # 4.0%, 3.5%, 2.4%.
+    assert err[2, 0] < 0.07
     assert err[2, 3] < 0.7 * err[2, 0] and err[2, 3] < 0.03
     assert err[8, 0] < 0.025 and err[8, 3] < 0.025
