@@ -181,8 +181,8 @@ bool occluder_is_near(vec2 own, vec3 p) {
 // the receiver's own surroundings within a texel (a closed room of zero-thickness walls
 // under a sun lit a band of its floor along the wall: the depth tolerance is a fraction of
 // the whole map's depth range, and the receiver's plane at the texel centre can lie outside
-// the wall where that plane is in the open), and it steps per texel along every shadow
-// edge; the triangle drawn there can tell exactly. Only real crossings count, beyond 1% of a
+// the wall where that plane is in the open); the triangle drawn there can tell exactly.
+// Only real crossings count, beyond 1% of a
 // map texel (a receiver on the triangle, or coplanar with it, is not behind it), so a shadow
 // falls only where geometry casts it; a convex mesh never meets its own faces.
 layout(std430, binding = 30) readonly buffer TriEdges { ivec4 tri_edges[]; };
@@ -228,9 +228,8 @@ bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
     // front than the depth tolerance and a few map texels is told by the depth test as well,
     // and there the map's texel steps are what the four footprint points smooth into a
     // straight edge (tested against the ray instead, the shadow edge of test_shadow_edge.py
-    // was rougher: 0.16 / 0.44 texel against 0.12 / 0.24). An empty texel tells nothing:
-    // near a hemisphere map's horizon the clipped triangles' chords leave gaps (a lamp 0.3 m
-    // outside a wall lit the room's walls at its height, 2% of its light on the wall).
+    // was rougher: 0.16 / 0.44 texel against 0.12 / 0.24). An empty texel tells nothing,
+    // nor a hemisphere map's horizon band (visible_at): there the whole ray is tested.
     if (near_only) {
         float tolerance = u_mode == MODE_DIRECTIONAL ? u_depth_tol * 2.0 / abs(u_ortho_scale.z)
                                                      : u_depth_tol * (u_near_far.y - u_near_far.x);
@@ -306,9 +305,9 @@ bool visible_at(Elem el, vec3 at) {
 #ifdef LIGHT_SHOTS
     {
         // The whole ray where the map tells nothing (an empty texel) or too little: within
-        // 4 texels of a hemisphere map's horizon circle, where the clip plane cuts every
-        // triangle crossing it along chords inside the circle (a wall 0.3 m from a lamp let
-        // it light the room behind within ~1 degree of its height).
+        // 4 texels of a hemisphere map's horizon circle, where triangles crossing the
+        // shooter's plane are drawn from chords (visibility.tese): a wall 0.3 m from a lamp
+        // let it light 17 of the room's 23 040 test points at its height without this.
         bool empty = texelFetch(u_depth, clamp(texel, ivec2(0), ivec2(u_vis_res - 1)), 0).r >= 1.0;
         bool horizon = u_mode == MODE_POINT && length(ndc.xy) > 1.0 - 8.0 / float(u_vis_res);
         if (ray_blocked(at, ti, texel, !(empty || horizon))) return false;

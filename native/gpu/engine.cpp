@@ -208,7 +208,6 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
     m_gather = make_program({"gather.comp"});
-    m_gather_lights = make_program({"gather.comp"}, "#define LIGHT_SHOTS 1\n");
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
@@ -227,7 +226,6 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
     set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
-    set_uniform(m_gather_lights, "u_far_regulariser", float(m_settings.disc_weight));
 
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
@@ -564,6 +562,11 @@ void Engine::shot_done() {
 }
 
 void Engine::shoot_emitter(const Emitter& e) {
+    if (!m_gather_lights) {
+        // Compiled for the first lamp or sun: llvmpipe keeps every program's machine code.
+        m_gather_lights = make_program({"gather.comp"}, "#define LIGHT_SHOTS 1\n");
+        set_uniform(m_gather_lights, "u_far_regulariser", float(m_settings.disc_weight));
+    }
     const std::vector<VisibilityView> views = emitter_views(e);
     if (e.kind == Emitter::Kind::Directional) {
         begin_shots(1);

@@ -51,20 +51,24 @@ VisibilityPass::VisibilityPass(int resolution)
       m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
       m_front(make_texture_2d(GL_R8, resolution, resolution)),
-      m_tri_ids(make_texture_2d(GL_R32I, resolution, resolution)),
       m_fbo(make_framebuffer()),
       m_vao(make_vertex_array()) {
     glNamedFramebufferTexture(m_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
     glNamedFramebufferTexture(m_fbo.id(), GL_COLOR_ATTACHMENT0, m_front.id(), 0);
-    glNamedFramebufferTexture(m_fbo.id(), GL_COLOR_ATTACHMENT1, m_tri_ids.id(), 0);
-    const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glNamedFramebufferDrawBuffers(m_fbo.id(), 2, both);
+    glNamedFramebufferDrawBuffer(m_fbo.id(), GL_COLOR_ATTACHMENT0);
     if (glCheckNamedFramebufferStatus(m_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
         throw GpuError("glCheckNamedFramebufferStatus(visibility map)", "incomplete framebuffer");
     check_gl("create visibility map");
 }
 
 void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders, bool with_ids) {
+    if (with_ids && !m_tri_ids) {
+        // Made on the first lamp or sun shot: element shots never read it (4 bytes a texel,
+        // 64 MB for the largest sun map).
+        m_tri_ids = make_texture_2d(GL_R32I, m_resolution, m_resolution);
+        glNamedFramebufferTexture(m_fbo.id(), GL_COLOR_ATTACHMENT1, m_tri_ids.id(), 0);
+        check_gl("create visibility map triangle ids");
+    }
     const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, with_ids ? GLenum(GL_COLOR_ATTACHMENT1) : GLenum(GL_NONE)};
     glNamedFramebufferDrawBuffers(m_fbo.id(), 2, buffers);
     glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());

@@ -47,7 +47,7 @@ public:
     void render(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders, bool with_ids = false);
     GLuint depth_texture() const { return m_depth.id(); }
     GLuint front_texture() const { return m_front.id(); }  // R8: 1 where a front face is nearest
-    GLuint tri_texture() const { return m_tri_ids.id(); }   // R32I, valid after render(with_ids)
+    GLuint tri_texture() const { return m_tri_ids.id(); }   // R32I, after a render with ids (else 0)
     int resolution() const { return m_resolution; }
 
 private:
