@@ -13,6 +13,7 @@ out int c_tri[];
 uniform vec3 u_origin;
 uniform mat3 u_frame_t;
 uniform int u_mode;
+uniform bool u_light_shot;  // VisibilityPass::render with ids: lamps (visibility.tese)
 
 const float MAX_EDGE_ANGLE = 0.12;  // radians (7 degrees): 1.4x the untessellated cost on llvmpipe (2 degrees: 9x)
 // A triangle lying in the shooter's plane projects onto the horizon circle and receives
@@ -60,9 +61,9 @@ void main() {
     // to one centre vertex) fans the split edges to the centre, 3L sub-triangles for edges
     // of L segments instead of ~L^2. Same maps (Cornell room 1.87% RMS either way), and the
     // vertex stages, which llvmpipe runs on one thread, were 80% of a 128-texel map.
-    // Except where the triangle crosses the shooter's plane: its points behind move to the
-    // horizon (visibility.tese), and the fan's centre with them, whose spokes, as long as
+    // Except, for a lamp, where the triangle crosses the shooter's plane: its points behind
+    // move to the horizon (visibility.tese), and the fan's centre with them, whose spokes, as long as
     // the triangle and straight in the map, then miss much of it. A grid keeps every
     // sub-triangle within about one step of its true projection.
-    gl_TessLevelInner[0] = bottom < 0.0 ? max(max(gl_TessLevelOuter[0], gl_TessLevelOuter[1]), gl_TessLevelOuter[2]) : 1.0;
+    gl_TessLevelInner[0] = u_light_shot && bottom < 0.0 ? max(max(gl_TessLevelOuter[0], gl_TessLevelOuter[1]), gl_TessLevelOuter[2]) : 1.0;
 }

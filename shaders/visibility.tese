@@ -9,6 +9,7 @@ uniform mat3 u_frame_t;
 uniform vec2 u_near_far;
 uniform int u_mode;
 uniform vec3 u_ortho_scale;
+uniform bool u_light_shot;  // lamps: see below; element shots keep the clip (10% of their map time)
 out float gl_ClipDistance[1];
 out vec3 t_world;
 flat out vec3 t_normal;  // geometric normal of the patch (right-hand winding)
@@ -17,7 +18,7 @@ flat out int t_tri;
 void main() {
     vec3 p = gl_TessCoord.x * c_world[0] + gl_TessCoord.y * c_world[1] + gl_TessCoord.z * c_world[2];
     t_normal = cross(c_world[1] - c_world[0], c_world[2] - c_world[0]);
-    if (u_mode != MODE_DIRECTIONAL) {
+    if (u_light_shot && u_mode != MODE_DIRECTIONAL) {
         // A point behind the shooter's plane moves within its triangle's plane, straight
         // across to the line where that plane meets the shooter's (the horizon circle). The
         // clip plane would cut each sub-triangle crossing it along a line interpolated in

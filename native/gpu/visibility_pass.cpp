@@ -88,6 +88,7 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const
         glClearBufferiv(GL_COLOR, 1, none);
     }
     bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
+    set_uniform(m_program, "u_light_shot", with_ids ? 1 : 0);
     occluders.draw();
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);
