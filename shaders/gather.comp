@@ -162,17 +162,16 @@ bool neighbour_passes(vec2 d) { return d.y < 1.0 && passes(d); }
 // lamp over a box on a floor: the penumbra 2-3x too bright with or without finer receivers,
 // the room of the scaling bench +10% on its floor.
 const float k_near_occluder = 4.0;
-bool occluder_is_near(vec2 own, vec3 p) {
-    float gap, footprint;
-    if (u_mode == MODE_DIRECTIONAL) {
-        gap = (own.x - own.y) * 2.0 / abs(u_ortho_scale.z);  // depth [0, 1] over 2 / scale
-        footprint = 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res));
-    } else {
-        gap = (own.x - own.y) * (u_near_far.y - u_near_far.x);  // linear depth
-        footprint = length(p - u_origin) * 4.0 / float(u_vis_res);  // stereographic: <= 4 / res rad
-    }
-    return gap <= k_near_occluder * footprint;
+// World length of a map depth difference d, and a map texel's world width at p.
+float depth_span(float d) {
+    return u_mode == MODE_DIRECTIONAL ? d * 2.0 / abs(u_ortho_scale.z)  // depth [0, 1] over 2 / scale
+                                      : d * (u_near_far.y - u_near_far.x);  // linear depth
 }
+float map_footprint(vec3 p) {
+    return u_mode == MODE_DIRECTIONAL ? 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res))
+                                      : length(p - u_origin) * 4.0 / float(u_vis_res);  // stereographic: <= 4 / res rad
+}
+bool occluder_is_near(vec2 own, vec3 p) { return depth_span(own.x - own.y) <= k_near_occluder * map_footprint(p); }
 
 #ifdef LIGHT_SHOTS
 // Whether the receiver point p's ray to the light (the lamp's position, or toward the sun)
@@ -212,17 +211,11 @@ bool walk_crosses(int j, int ti, vec3 p, vec3 dir, float t_min, float t_max) {
 }
 
 bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
-    vec3 dir;
-    float footprint, t_max;
-    if (u_mode == MODE_DIRECTIONAL) {
-        dir = vec3(0.0, 0.0, -sign(u_ortho_scale.z)) * u_frame_t;  // toward the light, unit
-        footprint = 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res));
-        t_max = 1e30;
-    } else {
-        dir = u_origin - p;  // t in (0, 1) along the segment to the lamp
-        footprint = length(dir) * 4.0 / float(u_vis_res);
-        t_max = 1.0 - 1e-4;
-    }
+    // Toward the light: unit toward the sun, or t in (0, 1) along the segment to the lamp.
+    bool parallel = u_mode == MODE_DIRECTIONAL;
+    vec3 dir = parallel ? vec3(0.0, 0.0, -sign(u_ortho_scale.z)) * u_frame_t : u_origin - p;
+    float t_max = parallel ? 1e30 : 1.0 - 1e-4;
+    float footprint = map_footprint(p);
     float t_min = 0.01 * footprint / length(dir);
     // Near field only where the receiver's texel shows a surface: an occluder farther in
     // front than the depth tolerance and a few map texels is told by the depth test as well,
@@ -230,11 +223,7 @@ bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
     // straight edge (tested against the ray instead, the shadow edge of test_shadow_edge.py
     // was rougher: 0.16 / 0.44 texel against 0.12 / 0.24). An empty texel tells nothing,
     // nor a hemisphere map's horizon band (visible_at): there the whole ray is tested.
-    if (near_only) {
-        float tolerance = u_mode == MODE_DIRECTIONAL ? u_depth_tol * 2.0 / abs(u_ortho_scale.z)
-                                                     : u_depth_tol * (u_near_far.y - u_near_far.x);
-        t_max = min(t_max, 2.0 * (tolerance + k_near_occluder * footprint) / length(dir));
-    }
+    if (near_only) t_max = min(t_max, 2.0 * (depth_span(u_depth_tol) + k_near_occluder * footprint) / length(dir));
     int last = -1;
     for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
