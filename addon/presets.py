@@ -6,11 +6,14 @@ triangle too, for previews and tests on software OpenGL.
 """
 
 PRESETS = {
-    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=400),
+    # "fast" is for previews: no refinement at shadow boundaries. "balanced" and "high" refine
+    # one level where direct light casts a shadow edge across a triangle (paper 4; the core's
+    # default, Settings.subdivision_levels).
+    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=400,
+                     subdivision_levels=0),
     "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=5000),
-    # "high" also refines tiles at shadow boundaries (paper 4), one level, and splits shooter
-    # clusters near what they light (Settings.cluster_splits: ~10x the shots on large scenes,
-    # light near big clusters right instead of up to ~10% off).
+    # "high" also splits shooter clusters near what they light (Settings.cluster_splits: ~10x
+    # the shots on large scenes, light near big clusters right instead of up to ~10% off).
     "high":     dict(tile_size=64, shoot_level=4, target_convergence=0.995,
                      max_iterations=50000, subdivision_levels=1, cluster_splits=3),
 }

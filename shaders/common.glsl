@@ -69,6 +69,13 @@ float exact_depth(ivec2 q, int res, vec4 plane, vec2 near_far, float interpolate
     return (e >= 0.0 && abs(e - interpolated) < 0.01) ? e : interpolated;
 }
 
+// The depth a visibility map stores for a fragment (visibility.frag; orthographic depth is
+// linear, already exact), in one place so that a pass comparing against a map computes the
+// very value the map holds (boundary_count.frag).
+float map_fragment_depth(int mode, ivec2 q, int res, vec4 plane, vec2 near_far, float frag_z) {
+    return mode == MODE_DIRECTIONAL ? frag_z : exact_depth(q, res, plane, near_far, frag_z);
+}
+
 // Stereographic hemisphere projection in homogeneous form: x/w = v.x/(|v| + v.z) is the
 // stereographic map of direction v/|v|; w >= 0 for every direction, so points behind the
 // shooter's plane stay finite until the clip plane removes them. Depth is the paper's

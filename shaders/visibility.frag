@@ -21,8 +21,5 @@ layout(location = 1) out int o_tri;
 void main() {
     o_tri = t_tri;
     o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.4;
-    // Orthographic depth is linear: already exact.
-    gl_FragDepth = u_mode == MODE_DIRECTIONAL
-                       ? gl_FragCoord.z
-                       : exact_depth(ivec2(gl_FragCoord.xy), u_vis_res, t_plane, u_near_far, gl_FragCoord.z);
+    gl_FragDepth = map_fragment_depth(u_mode, ivec2(gl_FragCoord.xy), u_vis_res, t_plane, u_near_far, gl_FragCoord.z);
 }

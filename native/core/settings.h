@@ -33,9 +33,19 @@ struct Settings {
     bool match_normal_maps = false;
     // Adaptive subdivision at shadow boundaries (paper 4): up to this many refinement levels
     // (0 = off); a triangle is refined when b_l <= n_v/n_r <= b_u from a shooter's view.
-    int subdivision_levels = 0;
+    // On by default: found only where direct light casts a shadow edge across a triangle,
+    // it costs 1.03-1.2x the solve (demo room, box-grid room at 10 k and 50 k triangles)
+    // and takes the box-grid room from 2.6% to 1.6% RMS (README, Accuracy).
+    int subdivision_levels = 1;
     double subdivision_lower = 0.05;  // b_l: below, the triangle is (nearly) all in shadow
     double subdivision_upper = 0.95;  // b_u: above, the shadow boundary on it is short
+    // Which shooters look for shadow boundaries before their first shot: those of direct
+    // light (lamps, the sun, emissive triangles), or also every reflecting triangle, as in
+    // the paper. Reflected light casts soft shadows the element grid already resolves, yet
+    // from a reflector's view most triangles near any object are partly hidden: in the demo
+    // room 199 of 242 triangles were refined that way (20 from the direct light alone) and
+    // the solve took 3.6x as long (gpu/subdivision.h).
+    bool subdivision_reflected = false;
     int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
     // Element-to-receiver form factors. Polygon (default): the exact point-to-polygon form
     // factor (Lambert's contour integral) from each receiver to the shooter block's own

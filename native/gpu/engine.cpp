@@ -46,6 +46,10 @@ constexpr int k_thread_select_elements = 160;
 // every iteration.
 constexpr double k_area_light_share = 0.1;
 
+// The least share of all emitted light a shooter must hold for its shadow edges to be
+// refined (Engine::refines_for).
+constexpr double k_refine_share = 1e-4;
+
 }  // namespace
 
 // The most the uniform sky can add, as a share of all light: π L over every surface (each
@@ -67,16 +71,24 @@ double Engine::sky_share(const Scene& scene, double total_area) const {
 
 namespace {
 
+double emitting_area(const Mesh& m) {
+    double total = 0.0;
+    for (size_t t = 0; t < m.triangle_count() && t < m.emission.size(); ++t)
+        if (emits(m.emission[t])) total += m.triangle_area(t);
+    return total;
+}
+
+bool is_area_light(const Mesh& m, double scene_area) {
+    const double total = emitting_area(m);
+    return total > 0.0 && total <= k_area_light_share * scene_area;
+}
+
 std::vector<float> emitter_block_shares(const Mesh& m, int blocks, double scene_area) {
     std::vector<float> area(m.triangle_count(), 0.0f);
-    double total = 0.0;
-    for (size_t t = 0; t < m.triangle_count() && t < m.emission.size() && blocks > 0; ++t) {
-        if (!emits(m.emission[t])) continue;
-        area[t] = float(m.triangle_area(t));
-        total += area[t];
-    }
-    const bool area_light = total > 0.0 && total <= k_area_light_share * scene_area;
-    for (auto& a : area) a = area_light ? float(blocks * (a / total)) : 0.0f;
+    if (blocks <= 0 || !is_area_light(m, scene_area)) return area;
+    const double total = emitting_area(m);
+    for (size_t t = 0; t < m.triangle_count() && t < m.emission.size(); ++t)
+        if (emits(m.emission[t])) area[t] = float(blocks * (m.triangle_area(t) / total));
     return area;
 }
 
@@ -134,6 +146,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_levels.emplace_back(m.triangle_count(), 0);
         m_first_shot.emplace_back(m.triangle_count(), 0.0f);
         m_emitter_blocks.push_back(emitter_block_shares(m, m_settings.emitter_blocks, scene_area));
+        m_area_light.push_back(is_area_light(m, scene_area));
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
     {
@@ -247,13 +260,8 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     // A spot's sphere sends only its cone's share of its Lambertian emission.
     for (const Mesh& m : m_scene.meshes)
         if (m.spot_masked) m_emitted -= cone_loss(m);
-    m_stats.triangles = m_set.tri_refs.size();
-    m_stats.skipped_triangles = m_layout.skipped;
-    m_stats.elements = m_elem_count;
-    const TexelSizes texels = texel_sizes(m_set, m_scene);
-    m_stats.texel_min_m = texels.min;
-    m_stats.texel_median_m = texels.median;
-    m_stats.texel_max_m = texels.max;
+    record_atlas_stats();
+    m_unrefined_elements = m_elem_count;
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
     m_stats.setup_s = seconds_since(t0);
 }
@@ -299,6 +307,18 @@ std::vector<bool> Engine::occluding_triangles() const {
     for (size_t g = 0; g < occludes.size(); ++g)
         occludes[g] = !m_set.passive[g];
     return occludes;
+}
+
+// Triangles, elements and texel sizes of the atlas in use: again after every refinement
+// (the report's element count and texel range are the refined atlas's).
+void Engine::record_atlas_stats() {
+    m_stats.triangles = m_set.tri_refs.size();
+    m_stats.skipped_triangles = m_layout.skipped;
+    m_stats.elements = m_elem_count;
+    const TexelSizes texels = texel_sizes(m_set, m_scene);
+    m_stats.texel_min_m = texels.min;
+    m_stats.texel_median_m = texels.median;
+    m_stats.texel_max_m = texels.max;
 }
 
 void Engine::upload_elements() {
@@ -384,11 +404,20 @@ double Engine::convergence() const {
     return std::clamp(1.0 - unshot / m_emitted, 0.0, 1.0);
 }
 
+// Shadow edges of a shooter with less than k_refine_share of all the light cannot show
+// beside the rest: its detection would refine, for nothing, receivers that brighter light
+// may never shadow (three emitter pairs 1e6 : 1 : 1e-6 apart: the dimmest one's view saw
+// the others' receivers half hidden and refined them).
+bool Engine::refines_for(double shooter_power) const {
+    return shooter_power >= k_refine_share * m_emitted;
+}
+
 void Engine::iterate() {
     if (m_next_emitter < m_emitters.size()) {
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
-        if (m_detector) maybe_subdivide(emitter_views(e));
+        // The sky's directions together cast soft light: no one direction's edge is refined.
+        if (m_detector && !e.sky && refines_for(e.power)) maybe_subdivide(emitter_views(e), true);
         m_last_shooter = {-1, int(m_next_emitter) - 1};
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
@@ -410,16 +439,22 @@ void Engine::iterate() {
         float& first_power = m_first_shot[ref.mesh][ref.triangle];  // 0 until the triangle first shoots
         const bool first_time = first_power <= 0.0f;
         const float now = m_selection.best_power.w;  // read before a subdivision selects again
-        if (m_detector && first_time) {
+        const auto& em = m_scene.meshes[ref.mesh].emission;
+        const bool lamp = m_area_light[size_t(ref.mesh)] && size_t(ref.triangle) < em.size() &&
+                          emits(em[size_t(ref.triangle)]);
+        if (m_detector && first_time && (lamp || m_settings.subdivision_reflected) &&
+            refines_for(luminance(glm::vec3(m_selection.best_power)))) {
             // Paper 4: subdivision is decided before a triangle shoots for the first time,
-            // from its centre (the shooter is small against the scene).
+            // from its centre (the shooter is small against the scene); by default only where
+            // it is part of an area light (Settings::subdivision_reflected): a scene that
+            // mostly glows, as a furnace, casts no penumbra worth refining.
             const GpuTri& t = m_set.tris[m_selection.best];
             glm::vec3 a(t.p[0]), b(t.p[1]), c(t.p[2]);
             VisibilityView view;
             view.origin = (a + b + c) / 3.0f;
             view.frame_t = frame_from_normal(glm::normalize(glm::cross(b - a, c - a)));
             view.near_far = {0.0f, far_distance()};
-            maybe_subdivide({view});
+            maybe_subdivide({view}, false);
         }
         float& blocks = m_emitter_blocks[ref.mesh][ref.triangle];
         if (blocks > 0.0f && first_time && !emitter_casts_shadows(m_selection.best))
@@ -916,13 +951,13 @@ std::vector<VisibilityView> Engine::emitter_views(const Emitter& e) const {
     return {v, back};
 }
 
-void Engine::maybe_subdivide(const std::vector<VisibilityView>& views) {
+void Engine::maybe_subdivide(const std::vector<VisibilityView>& views, bool light_shot) {
     auto t0 = std::chrono::steady_clock::now();
     for (int pass = 0; pass < m_settings.subdivision_levels; ++pass) {
         const int t = int(m_set.tris.size());
         std::vector<char> flag(t, 0);
         for (const auto& view : views) {
-            auto ratio = m_detector->visible_ratio(view, m_tris.id(), t, m_occluders);
+            auto ratio = m_detector->visible_ratio(view, m_tris.id(), t, m_occluders, float(m_settings.depth_tolerance), light_shot);
             for (int i = 0; i < t; ++i)
                 if (ratio[i] >= float(m_settings.subdivision_lower) && ratio[i] <= float(m_settings.subdivision_upper))
                     flag[i] = 1;
@@ -978,6 +1013,7 @@ bool Engine::rebuild_atlas() {
     reset_shot_cache();  // element indices changed: every stored row is stale
     seed_capture();  // new triangles: their shares are not measured yet
     select();
+    record_atlas_stats();
     return true;
 }
 
@@ -1073,9 +1109,15 @@ Result Engine::finish() {
     for (auto& e : m_stats.effects)
         if (e.name == "adaptive_subdivision" && m_settings.subdivision_levels > 0) {
             e.on = m_stats.refined_triangles > 0;
+            // The cost: every later shot gathers the added elements too.
+            const double grown = m_unrefined_elements > 0 ? double(m_elem_count) / double(m_unrefined_elements) - 1.0 : 0.0;
+            char cost[160];
+            std::snprintf(cost, sizeof cost, ": %zu -> %zu elements (+%.0f%%), %.2f s to detect and refine",
+                          m_unrefined_elements, m_elem_count, 100.0 * grown, m_stats.subdivision_s);
+            const std::string looked = m_settings.subdivision_reflected ? "no shooter" : "no lamp, sun or emissive triangle";
             e.reason = e.on ? std::to_string(m_stats.refined_triangles) + " triangles refined at shadow boundaries (up to level " +
-                                  std::to_string(m_stats.max_level) + ")"
-                            : "no shooter saw a shadow boundary: nothing subdivided";
+                                  std::to_string(m_stats.max_level) + ")" + cost
+                            : looked + " saw a shadow boundary: nothing subdivided";
             if (!m_stats.refinement_stopped.empty())
                 e.reason = e.on ? e.reason + "; stopped there: " + m_stats.refinement_stopped
                                 : "shadow boundaries found but not refined: " + m_stats.refinement_stopped;

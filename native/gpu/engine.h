@@ -93,6 +93,7 @@ private:
     // After a rebuild: the elements go to the GPU and their CPU copy is freed (the solve
     // reads the GPU's), before the clusters and coarse receivers are built. What reads
     // elements after this reads them back (buffer_io.h).
+    void record_atlas_stats();
     void upload_elements();
     std::vector<std::vector<int>> tile_sizes() const;
     void check_extent() const;                 // core/limits.h: throws InputError
@@ -100,7 +101,9 @@ private:
     float far_distance() const;  // beyond any two points of the scene: the depth range
     double sky_share(const Scene& scene, double total_area) const;  // the sky's share of the light
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
-    void maybe_subdivide(const std::vector<VisibilityView>& views);
+    // light_shot: the views are a lamp's or the sun's (their maps are drawn so).
+    void maybe_subdivide(const std::vector<VisibilityView>& views, bool light_shot);
+    bool refines_for(double shooter_power) const;
     // False (nothing changed) when the refined atlas would not fit the memory limits.
     bool rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
@@ -152,6 +155,7 @@ private:
     AtlasLayout m_layout;
     ElementSet m_set;
     size_t m_elem_count = 0;  // m_set.elems is emptied once uploaded
+    size_t m_unrefined_elements = 0;  // before any shadow-boundary refinement (the planner reports the growth)
     std::vector<Emitter> m_emitters;
     size_t m_next_emitter = 0;
     double m_emitter_unshot = 0.0;
@@ -208,6 +212,7 @@ private:
     // probe happen before the first shot, re-shots may go coarser (Settings::coarse_reshots).
     std::vector<std::vector<float>> m_first_shot;
     std::vector<std::vector<float>> m_emitter_blocks;      // blocks an emissive triangle wants (0: none)
+    std::vector<bool> m_area_light;  // per mesh: it emits from at most k_area_light_share of the scene
     std::unique_ptr<ShadowBoundaryDetector> m_detector;
     Texture m_dummy_ldt;
 };

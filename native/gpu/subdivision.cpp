@@ -6,66 +6,85 @@
 #include <queue>
 
 #include "core/errors.h"
+#include "gpu/buffer_io.h"
 #include "gpu/shader_library.h"
 
 namespace rb::gpu {
 
 ShadowBoundaryDetector::ShadowBoundaryDetector(int resolution)
     : m_resolution(resolution),
-      m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
+      m_depth_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
+      m_count_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "boundary_count.frag"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
-      m_fbo(make_framebuffer()),
+      m_nearest(make_texture_2d(GL_R32I, resolution, resolution)),
+      m_depth_fbo(make_framebuffer()),
+      m_count_fbo(make_framebuffer()),
       m_vao(make_vertex_array()) {
-    glNamedFramebufferTexture(m_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
-    glNamedFramebufferDrawBuffer(m_fbo.id(), GL_NONE);
-    if (glCheckNamedFramebufferStatus(m_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    glNamedFramebufferTexture(m_depth_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
+    glNamedFramebufferTexture(m_depth_fbo.id(), GL_COLOR_ATTACHMENT1, m_nearest.id(), 0);
+    const GLenum ids_only[2] = {GL_NONE, GL_COLOR_ATTACHMENT1};  // visibility.frag's o_tri
+    glNamedFramebufferDrawBuffers(m_depth_fbo.id(), 2, ids_only);
+    if (glCheckNamedFramebufferStatus(m_depth_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
         throw GpuError("glCheckNamedFramebufferStatus(shadow boundary map)", "incomplete framebuffer");
+    // Without attachments a framebuffer rasterises at its default size (GL 4.3).
+    glNamedFramebufferParameteri(m_count_fbo.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, resolution);
+    glNamedFramebufferParameteri(m_count_fbo.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, resolution);
+    glNamedFramebufferDrawBuffer(m_count_fbo.id(), GL_NONE);
+    if (glCheckNamedFramebufferStatus(m_count_fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw GpuError("glCheckNamedFramebufferStatus(shadow boundary counts)", "incomplete framebuffer");
+    check_gl("create shadow boundary detector");
 }
 
 std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& view, GLuint tri_buffer,
                                                          int tri_count, const OccluderRuns& occluders,
+                                                         float depth_tolerance, bool light_shot,
                                                          int min_fragments) {
-    while (int(m_queries.size()) < 2 * tri_count) m_queries.push_back(make_query());
-    glBindFramebuffer(GL_FRAMEBUFFER, m_fbo.id());
+    std::vector<float> ratio(size_t(std::max(tri_count, 0)), -1.0f);
+    if (tri_count <= 0) return ratio;
+    if (tri_count > m_count_capacity) {
+        m_counts = make_buffer(GLsizeiptr(2 * size_t(tri_count) * sizeof(GLuint)), nullptr);
+        m_count_capacity = tri_count;
+    }
+    const GLuint zero = 0;
+    glClearNamedBufferSubData(m_counts.id(), GL_R32UI, 0, GLsizeiptr(2 * size_t(tri_count) * sizeof(GLuint)),
+                              GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     glViewport(0, 0, m_resolution, m_resolution);
-    bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
     glEnable(GL_DEPTH_CLAMP);
     glEnable(GL_CLIP_DISTANCE0);
     glDisable(GL_CULL_FACE);
+    // The occluders' depth, as the visibility map would hold it.
+    glBindFramebuffer(GL_FRAMEBUFFER, m_depth_fbo.id());
     const float one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
-    // Step 1: no depth test, every fragment of every triangle (independent of order).
-    glDisable(GL_DEPTH_TEST);
-    for (int t = 0; t < tri_count; ++t) {
-        glBeginQuery(GL_SAMPLES_PASSED, m_queries[2 * t].id());
-        glDrawArrays(GL_PATCHES, 3 * t, 3);
-        glEndQuery(GL_SAMPLES_PASSED);
-    }
-    // Step 2: depth pre-pass.
+    const GLint none[4] = {-1, -1, -1, -1};
+    glClearBufferiv(GL_COLOR, 1, none);
     glEnable(GL_DEPTH_TEST);
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
+    bind_visibility_program(m_depth_program, m_vao, view, m_resolution, tri_buffer);
+    set_uniform(m_depth_program, "u_light_shot", light_shot ? 1 : 0);
     occluders.draw();
-    // Step 3: LEQUAL, the visible fragments.
-    glDepthFunc(GL_LEQUAL);
-    glDepthMask(GL_FALSE);
-    for (int t = 0; t < tri_count; ++t) {
-        glBeginQuery(GL_SAMPLES_PASSED, m_queries[2 * t + 1].id());
-        glDrawArrays(GL_PATCHES, 3 * t, 3);
-        glEndQuery(GL_SAMPLES_PASSED);
-    }
-    glDepthMask(GL_TRUE);
-    glDepthFunc(GL_LESS);
     glDisable(GL_DEPTH_TEST);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+    // Every triangle, counted against it (order-independent: no depth is written).
+    glBindFramebuffer(GL_FRAMEBUFFER, m_count_fbo.id());
+    bind_visibility_program(m_count_program, m_vao, view, m_resolution, tri_buffer);
+    set_uniform(m_count_program, "u_depth_tol", depth_tolerance);
+    set_uniform(m_count_program, "u_light_shot", light_shot ? 1 : 0);
+    glBindTextureUnit(0, m_depth.id());
+    glBindTextureUnit(1, m_nearest.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 31, m_counts.id());
+    glDrawArrays(GL_PATCHES, 0, 3 * tri_count);
+    glBindTextureUnit(0, 0);
+    glBindTextureUnit(1, 0);
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    std::vector<float> ratio(tri_count, -1.0f);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    const auto counts = read_buffer<GLuint>(m_counts.id(), 2 * size_t(tri_count));
     for (int t = 0; t < tri_count; ++t) {
-        GLuint nr = 0, nv = 0;
-        glGetQueryObjectuiv(m_queries[2 * t].id(), GL_QUERY_RESULT, &nr);
-        glGetQueryObjectuiv(m_queries[2 * t + 1].id(), GL_QUERY_RESULT, &nv);
-        if (int(nr) >= min_fragments) ratio[t] = float(nv) / float(nr);
+        const GLuint nr = counts[2 * size_t(t)], nv = counts[2 * size_t(t) + 1];
+        if (int(nr) >= min_fragments) ratio[size_t(t)] = float(nv) / float(nr);
     }
     check_gl("shadow boundary detection");
     return ratio;

@@ -1,10 +1,14 @@
 // Adaptive subdivision at shadow boundaries (paper 4). Detection: from the shooter's view,
-// every triangle is counted twice with occlusion queries, all its rasterised fragments
-// (no depth test) and the visible ones (after a depth pre-pass, LEQUAL); b_l <= n_v/n_r <=
-// b_u marks a shadow boundary. Refinement is internal and never touches the user's mesh:
-// regular 1 -> 4 refinement of a triangle is carried by its tile, whose edge doubles per
-// level (the result for each original triangle lives in one tile at the resolution its
-// children reached), with Baum's balance criterion (neighbours differ by at most one level).
+// every triangle's rasterised fragments are counted (n_r, no depth test) and the visible
+// ones (n_v: at or in front of a depth pre-pass of the occluders); b_l <= n_v/n_r <= b_u
+// marks a shadow boundary. The paper counts with two occlusion queries per triangle; here
+// one draw counts every triangle at once (boundary_count.frag). Which shooters look: those
+// of direct light only (lamps, the sun, emissive triangles) unless
+// Settings::subdivide_for_reflected_light, as the paper does for every first shot.
+// Refinement is internal and never touches the user's mesh: regular 1 -> 4 refinement of a
+// triangle is carried by its tile, whose edge doubles per level (the result for each
+// original triangle lives in one tile at the resolution its children reached), with Baum's
+// balance criterion (neighbours differ by at most one level).
 #pragma once
 
 #include <vector>
@@ -22,16 +26,24 @@ public:
     // n_v / n_r per global triangle, -1 where the triangle covers fewer than `min_fragments`.
     // Every triangle is measured; only `occluders` fill the depth (calculation surfaces
     // receive shadows and cast none).
+    // depth_tolerance: the gather's (Settings::depth_tolerance), so that n_v counts the
+    // fragments a shot would light; light_shot: the view is a lamp's, whose map is drawn so
+    // (VisibilityPass::render with ids: the horizon's grid), else an element's.
     std::vector<float> visible_ratio(const VisibilityView& view, GLuint tri_buffer, int tri_count,
-                                     const OccluderRuns& occluders, int min_fragments = 4);
+                                     const OccluderRuns& occluders, float depth_tolerance, bool light_shot,
+                                     int min_fragments = 4);
 
 private:
     int m_resolution;
-    Program m_program;
+    Program m_depth_program;  // the visibility map's own (its depth, for the pre-pass)
+    Program m_count_program;  // its stages with boundary_count.frag
     Texture m_depth;
-    Framebuffer m_fbo;
+    Texture m_nearest;  // R32I: the occluder nearest per texel
+    Framebuffer m_depth_fbo;
+    Framebuffer m_count_fbo;  // no attachment: the counts go to a buffer
     VertexArray m_vao;
-    std::vector<Query> m_queries;
+    Buffer m_counts;
+    int m_count_capacity = 0;  // triangles m_counts holds
 };
 
 // Raises levels[mesh][tri] of the flagged triangles by one (up to max_level) and then the

@@ -278,6 +278,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("subdivision_levels", s.subdivision_levels);
     set_float("subdivision_lower", s.subdivision_lower);
     set_float("subdivision_upper", s.subdivision_upper);
+    set_bool("subdivision_reflected", s.subdivision_reflected);
     set_switch("normalize_shots", s.normalize_shots);
     set_switch("shooter_clusters", s.shooter_clusters);
     set_int("cluster_cells", s.cluster_cells);
@@ -337,6 +338,8 @@ void bind_solver(py::module_& m) {
         .def_readonly("neighbour_check", &Settings::neighbour_check)
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("match_normal_maps", &Settings::match_normal_maps)
+        .def_readonly("subdivision_levels", &Settings::subdivision_levels)
+        .def_readonly("subdivision_reflected", &Settings::subdivision_reflected)
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)
         .def_readonly("cluster_cells", &Settings::cluster_cells)

@@ -30,7 +30,9 @@ def _rss():
 @pytest.mark.parametrize("tile,level", [(8, 1), (16, 1), (16, 2), (32, 3)])
 def test_counts_follow_the_solver(tile, level):
     s = room()
-    st = rb.Settings(tile_size=tile, shoot_level=3, receiver_level=level, max_iterations=1)
+    # The estimate is of the atlas before any refinement at shadow boundaries (each
+    # refinement checks the memory again: Engine::rebuild_atlas), so none here.
+    st = rb.Settings(tile_size=tile, shoot_level=3, receiver_level=level, max_iterations=1, subdivision_levels=0)
     est = rb.estimate_memory(s, st)
     got = rb.bake(s, st).stats
     print(f"tile {tile}, level {level}: elements {est['elements']} est / {got['elements']}, coarse "
@@ -51,8 +53,8 @@ sys.path.insert(0, {HERE!r})
 import radbake_core as rb
 from scenes import add_meshes, box_grid_room
 s = add_meshes(rb, box_grid_room(10, 7))
-st = rb.Settings(tile_size=8, shoot_level=3, ambient=True, max_iterations=10)
-est = rb.estimate_memory(s, st)
+st = rb.Settings(tile_size=8, shoot_level=3, ambient=True, max_iterations=10, subdivision_levels=0)
+est = rb.estimate_memory(s, st)  # of the atlas before refinement (which checks again)
 base = next(int(l.split()[1]) * 1024 for l in open("/proc/self/status") if l.startswith("VmRSS"))
 open("/proc/self/clear_refs", "w").write("5")
 r = rb.bake(s, st)
@@ -154,7 +156,7 @@ def test_refinement_stops_short_of_the_limit():
     assert st["refined_triangles"] == 0 and "memory_limit_mb" in st["refinement_stopped"]
     assert "not refined" in st["effects"]["adaptive_subdivision"]["reason"]
     # The solve went on as if subdivision were off: the same floor, not a failure.
-    plain = rb.bake(s, rb.Settings(max_iterations=3, tile_size=16))
+    plain = rb.bake(s, rb.Settings(max_iterations=3, tile_size=16, subdivision_levels=0))
     assert len(stopped.pages) == len(plain.pages)
     for k in range(len(plain.pages)):
         a, b = stopped.pages[k], plain.pages[k]

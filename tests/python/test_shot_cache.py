@@ -15,9 +15,10 @@ import radbake_core as rb
 import scenes
 from stability_helpers import all_pages, demo_room_error, energy_balance
 
-# Re-shots at the usual level and no merging: the cache is then the only difference.
+# Re-shots at the usual level and no merging: the cache is then the only difference. No
+# refinement at shadow boundaries: it renumbers the elements, so it drops every stored row.
 EXACT = dict(tile_size=16, visibility_resolution=128, target_convergence=0.99, coarse_reshots=False,
-             merge_tolerance=0.0)
+             merge_tolerance=0.0, subdivision_levels=0)
 
 
 def _bake(scene, **kw):

@@ -41,7 +41,7 @@ def crossing(xs, values, level):
 
 def test_subdivision_sharpens_the_shadow_edge():
     s, floor, P, T = scene()
-    base = rb.Settings(max_iterations=3, tile_size=16)
+    base = rb.Settings(max_iterations=3, tile_size=16, subdivision_levels=0)
     coarse = rb.bake(s, base)
     fine = rb.bake(s, rb.Settings(max_iterations=3, tile_size=16, subdivision_levels=2))
     st = fine.stats

@@ -1,0 +1,81 @@
+"""Which shooters refine at shadow boundaries (paper 4; on by default, Settings.subdivision_levels
+1): lamps, the sun and area lights, not reflecting surfaces (their shadows are soft, and
+from a reflector's view most triangles near any object are partly hidden), not a shooter
+with a negligible share of the light, and never for an edge no shot would cast."""
+import numpy as np
+
+import radbake_core as rb
+import scenes
+from scenes import box, grid
+
+
+def _refined(scene, **kw):
+    st = rb.bake(scene, rb.Settings(tile_size=16, max_iterations=60, **kw)).stats
+    return st["refined_triangles"], st
+
+
+def test_on_by_default_and_reported_with_its_cost():
+    assert rb.Settings().subdivision_levels == 1 and not rb.Settings().subdivision_reflected
+    n, st = _refined(scenes.demo_room(rb, 2)[0])
+    eff = st["effects"]["adaptive_subdivision"]
+    print(eff["reason"])
+    assert n > 0 and eff["on"]
+    # The reason states the growth it caused and the time it took.
+    assert "elements (+" in eff["reason"] and "s to detect and refine" in eff["reason"]
+    plain = rb.bake(scenes.demo_room(rb, 2)[0], rb.Settings(tile_size=16, max_iterations=60, subdivision_levels=0))
+    assert st["elements"] > plain.stats["elements"]  # the refined atlas's count
+
+
+def test_reflected_light_alone_refines_nothing_unless_asked():
+    """A spot at mid-height aims at the ceiling: its hemisphere holds only the ceiling and the
+    walls' upper halves, all in full view. The box on the floor is shadowed only from the
+    ceiling's reflected light."""
+    s = rb.Scene()
+    P, T = box((-1, -1, 0), (1, 1, 2), 2)
+    s.add_mesh(P, T, reflectance=0.7)
+    Pb, Tb = box((-0.3, -0.3, 0.0), (0.3, 0.3, 0.5), 1, inward=False)
+    s.add_mesh(Pb, Tb, reflectance=0.7)
+    s.add_spot_light((0.0, 0.0, 1.2), (0.0, 0.0, 1.0), 20.0, 1.2, 0.2)
+    n, st = _refined(s)
+    assert n == 0, st["effects"]["adaptive_subdivision"]["reason"]
+    assert "no lamp, sun or emissive triangle saw a shadow boundary" in st["effects"]["adaptive_subdivision"]["reason"]
+    n_all, _ = _refined(s, subdivision_reflected=True)  # the paper's: every first shot looks
+    print(f"refined: direct light only {n}, every shooter {n_all}")
+    assert n_all > 0
+
+
+def test_direct_light_refines_fewer_than_every_shooter():
+    scene = scenes.demo_room(rb, 2)[0]
+    n, _ = _refined(scene)
+    n_all, _ = _refined(scene, subdivision_reflected=True)
+    print(f"demo room: area light {n}, every shooter {n_all} triangles refined")
+    assert 0 < n < n_all
+
+
+def test_no_refinement_where_no_shot_casts_a_shadow():
+    """A plane 4-6 m beside a point lamp, 0.5 m below it, near the lamp map's horizon: with
+    an exact depth test its far triangle read 7% hidden behind its coplanar neighbour."""
+    s = rb.Scene()
+    P, T = grid(1.0, 1, z=0.5, center=(5.0, 0.0))
+    s.add_mesh(P, T, reflectance=0.5)
+    s.add_point_light((0.0, 0.0, 1.0), 1.0)
+    n, st = _refined(s)
+    assert n == 0, st["effects"]["adaptive_subdivision"]["reason"]
+
+
+def test_a_negligible_shooter_refines_nothing():
+    """The same occluder over a floor twice, far apart, under lamps 1e6 apart in power: only
+    the bright lamp's scene refines (the dim lamp holds 1e-6 of the light)."""
+    s = rb.Scene()
+    ids = []
+    for x0 in (0.0, 50.0):
+        P, T = grid(2.0, 2, center=(x0, 0.0))
+        ids.append(s.add_mesh(P, T, reflectance=0.5))
+        Po, To = grid(0.3, 1, z=1.0, down=True, center=(x0, 0.0))
+        s.add_mesh(Po, To, reflectance=0.0)
+    s.add_point_light((0.0, 0.0, 2.0), 1e3)
+    s.add_point_light((50.0, 0.0, 2.0), 1e-3)
+    r = rb.bake(s, rb.Settings(tile_size=16, max_iterations=4))
+    sizes = [set(np.asarray(r.tile_sizes(m)).tolist()) for m in ids]
+    print("tile sizes under the bright and the dim lamp:", sizes)
+    assert max(sizes[0]) > 16 and sizes[1] == {16}
