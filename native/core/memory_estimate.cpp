@@ -74,14 +74,17 @@ MemoryEstimate estimate_memory(const Scene& scene, const Settings& settings, con
     double maps = sq(settings.visibility_resolution) * 5.0;  // depth + coverage
     if (settings.reflected_map_resolution() != settings.visibility_resolution)
         maps += sq(settings.reflected_map_resolution()) * 5.0;
-    if (settings.subdivision_levels > 0) maps += sq(settings.visibility_resolution) * 4.0;
+    // The shadow-boundary detector: its depth and nearest-triangle maps, n_r and n_v per
+    // triangle (gpu/subdivision.h).
+    if (settings.subdivision_levels > 0) maps += sq(settings.visibility_resolution) * 8.0;
     // Lamp and sun maps also hold the nearest triangle per texel (4 bytes: the thin-wall ray
     // test, gather.comp ray_blocked).
     if (!scene.point_lights.empty() || !scene.spot_lights.empty() || !scene.luminaires.empty()) maps += sq(settings.visibility_resolution) * 4.0;
     if (!scene.directional_lights.empty() || scene.has_sky()) maps += sq(4096) * 9.0;  // the sun's map at most
 
     const double fine = n * (k_elem_device + (hierarchy ? k_hier_fine_device : 0.0));
-    est.device_bytes = fine + c * k_coarse_device + t * k_tri_device + maps + cache;
+    const double counts = settings.subdivision_levels > 0 ? t * 8.0 : 0.0;
+    est.device_bytes = fine + c * k_coarse_device + t * k_tri_device + counts + maps + cache;
     est.largest_buffer_bytes = n * sizeof(GpuElem);
     // The CPU side at each step of the bake: the atlas raster (every page's texel owners)
     // while the elements stream out; the coarse receivers' arrays until uploaded; the result

@@ -46,10 +46,6 @@ constexpr int k_thread_select_elements = 160;
 // every iteration.
 constexpr double k_area_light_share = 0.1;
 
-// The least share of all emitted light a shooter must hold for its shadow edges to be
-// refined (Engine::refines_for).
-constexpr double k_refine_share = 1e-4;
-
 }  // namespace
 
 // The most the uniform sky can add, as a share of all light: π L over every surface (each
@@ -149,9 +145,33 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_area_light.push_back(is_area_light(m, scene_area));
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
+    if (m_settings.subdivision_levels > 0) {
+        m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
+        refine_for_direct_light(m_layout);
+        if (!m_settings.subdivision_reflected) m_detector.reset();  // no later shot looks
+    }
     {
-        // Before the first large allocation: refuse what would not fit (issue 14).
-        const MemoryEstimate est = estimate_memory(scene, m_settings, m_layout);
+        // Before the first large allocation: refuse what would not fit (issue 14); refinement
+        // at shadow boundaries gives way first.
+        MemoryEstimate est = estimate_memory(scene, m_settings, m_layout);
+        const bool refined = std::any_of(m_levels.begin(), m_levels.end(), [](const std::vector<int>& lv) {
+            return std::any_of(lv.begin(), lv.end(), [](int l) { return l > 0; });
+        });
+        if (refined) {
+            const size_t unrefined = est.elements;
+            AtlasLayout fine = layout_atlas(scene, m_settings, tile_sizes());
+            const MemoryEstimate est_fine = estimate_memory(scene, m_settings, fine);
+            try {
+                check_memory(est_fine, m_limits, m_settings, "refining at shadow boundaries");
+                m_layout = std::move(fine);
+                est = est_fine;
+                m_refined_growth = unrefined > 0 ? double(est.elements) / double(unrefined) - 1.0 : 0.0;
+            } catch (const MemoryLimitError& e) {
+                m_stats.refinement_stopped = e.what();
+                for (auto& lv : m_levels) std::fill(lv.begin(), lv.end(), 0);
+                m_detector.reset();
+            }
+        }
         check_memory(est, m_limits, m_settings, "this bake");
         m_stats.memory_estimate_bytes = est.peak_bytes(m_limits.software);
         m_stats.memory_estimate_device_bytes = est.device_bytes;
@@ -214,8 +234,6 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_emitted = m_emitter_unshot;
     if (m_emitters.empty()) m_lamp_arrived = 0.0;  // only emissive surfaces: all arrival is theirs
 
-    if (m_settings.subdivision_levels > 0)
-        m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
     m_select_tris = make_program({"select_triangles.comp"});
     m_select_tris_thread = make_program({"select_triangles_thread.comp"});
     m_select_max = make_program({"select_max.comp"});
@@ -261,7 +279,6 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     for (const Mesh& m : m_scene.meshes)
         if (m.spot_masked) m_emitted -= cone_loss(m);
     record_atlas_stats();
-    m_unrefined_elements = m_elem_count;
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
     m_stats.setup_s = seconds_since(t0);
 }
@@ -404,10 +421,6 @@ double Engine::convergence() const {
     return std::clamp(1.0 - unshot / m_emitted, 0.0, 1.0);
 }
 
-// Shadow edges of a shooter with less than k_refine_share of all the light cannot show
-// beside the rest: its detection would refine, for nothing, receivers that brighter light
-// may never shadow (three emitter pairs 1e6 : 1 : 1e-6 apart: the dimmest one's view saw
-// the others' receivers half hidden and refined them).
 bool Engine::refines_for(double shooter_power) const {
     return shooter_power >= k_refine_share * m_emitted;
 }
@@ -416,8 +429,6 @@ void Engine::iterate() {
     if (m_next_emitter < m_emitters.size()) {
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
-        // The sky's directions together cast soft light: no one direction's edge is refined.
-        if (m_detector && !e.sky && refines_for(e.power)) maybe_subdivide(emitter_views(e), true);
         m_last_shooter = {-1, int(m_next_emitter) - 1};
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
@@ -442,12 +453,12 @@ void Engine::iterate() {
         const auto& em = m_scene.meshes[ref.mesh].emission;
         const bool lamp = m_area_light[size_t(ref.mesh)] && size_t(ref.triangle) < em.size() &&
                           emits(em[size_t(ref.triangle)]);
-        if (m_detector && first_time && (lamp || m_settings.subdivision_reflected) &&
+        if (m_detector && first_time && !lamp && m_settings.subdivision_reflected &&
             refines_for(luminance(glm::vec3(m_selection.best_power)))) {
             // Paper 4: subdivision is decided before a triangle shoots for the first time,
-            // from its centre (the shooter is small against the scene); by default only where
-            // it is part of an area light (Settings::subdivision_reflected): a scene that
-            // mostly glows, as a furnace, casts no penumbra worth refining.
+            // from its centre (the shooter is small against the scene). Lamps, suns and area
+            // lights decided before the atlas was made (refine_for_direct_light); reflecting
+            // triangles only when asked (Settings::subdivision_reflected).
             const GpuTri& t = m_set.tris[m_selection.best];
             glm::vec3 a(t.p[0]), b(t.p[1]), c(t.p[2]);
             VisibilityView view;
@@ -1013,6 +1024,7 @@ bool Engine::rebuild_atlas() {
     reset_shot_cache();  // element indices changed: every stored row is stale
     seed_capture();  // new triangles: their shares are not measured yet
     select();
+    m_refined_growth = (1.0 + m_refined_growth) * double(m_elem_count) / double(std::max<size_t>(n, 1)) - 1.0;
     record_atlas_stats();
     return true;
 }
@@ -1109,11 +1121,10 @@ Result Engine::finish() {
     for (auto& e : m_stats.effects)
         if (e.name == "adaptive_subdivision" && m_settings.subdivision_levels > 0) {
             e.on = m_stats.refined_triangles > 0;
-            // The cost: every later shot gathers the added elements too.
-            const double grown = m_unrefined_elements > 0 ? double(m_elem_count) / double(m_unrefined_elements) - 1.0 : 0.0;
+            // The cost: every shot gathers the added elements too.
             char cost[160];
-            std::snprintf(cost, sizeof cost, ": %zu -> %zu elements (+%.0f%%), %.2f s to detect and refine",
-                          m_unrefined_elements, m_elem_count, 100.0 * grown, m_stats.subdivision_s);
+            std::snprintf(cost, sizeof cost, ": %zu elements, +%.0f%% for the refined tiles; %.2f s to detect and refine",
+                          m_elem_count, 100.0 * m_refined_growth, m_stats.subdivision_s);
             const std::string looked = m_settings.subdivision_reflected ? "no shooter" : "no lamp, sun or emissive triangle";
             e.reason = e.on ? std::to_string(m_stats.refined_triangles) + " triangles refined at shadow boundaries (up to level " +
                                   std::to_string(m_stats.max_level) + ")" + cost

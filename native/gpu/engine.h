@@ -103,7 +103,15 @@ private:
     std::vector<VisibilityView> emitter_views(const Emitter& e) const;
     // light_shot: the views are a lamp's or the sun's (their maps are drawn so).
     void maybe_subdivide(const std::vector<VisibilityView>& views, bool light_shot);
+    // Shadow edges of a shooter with less than k_refine_share of all the light cannot show
+    // beside the rest: its detection would refine, for nothing, receivers that brighter light
+    // may never shadow (three emitter pairs 1e6 : 1 : 1e-6 apart: the dimmest one's view saw
+    // the others' receivers half hidden and refined them).
+    static constexpr double k_refine_share = 1e-4;
     bool refines_for(double shooter_power) const;
+    // Lamps', suns' and area lights' shadow boundaries, before the atlas is made
+    // (engine_direct_refinement.cpp): raises m_levels.
+    void refine_for_direct_light(const AtlasLayout& base_layout);
     // False (nothing changed) when the refined atlas would not fit the memory limits.
     bool rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
@@ -155,7 +163,7 @@ private:
     AtlasLayout m_layout;
     ElementSet m_set;
     size_t m_elem_count = 0;  // m_set.elems is emptied once uploaded
-    size_t m_unrefined_elements = 0;  // before any shadow-boundary refinement (the planner reports the growth)
+    double m_refined_growth = 0.0;  // elements added by refinement at shadow boundaries, a share (the report's cost)
     std::vector<Emitter> m_emitters;
     size_t m_next_emitter = 0;
     double m_emitter_unshot = 0.0;

@@ -15,10 +15,9 @@ import radbake_core as rb
 import scenes
 from stability_helpers import all_pages, demo_room_error, energy_balance
 
-# Re-shots at the usual level and no merging: the cache is then the only difference. No
-# refinement at shadow boundaries: it renumbers the elements, so it drops every stored row.
+# Re-shots at the usual level and no merging: the cache is then the only difference.
 EXACT = dict(tile_size=16, visibility_resolution=128, target_convergence=0.99, coarse_reshots=False,
-             merge_tolerance=0.0, subdivision_levels=0)
+             merge_tolerance=0.0)
 
 
 def _bake(scene, **kw):
@@ -56,13 +55,15 @@ def test_a_budget_too_small_turns_the_cache_off_and_says_why():
     assert r.stats["replayed_shots"] == 0
     on = _bake(scene, **EXACT).stats["effects"]["shot_cache"]
     assert on["on"] and "B of form-factor rows" in on["reason"], on
-    tiny = rb.bake(scenes.demo_room(rb, 1)[0], rb.Settings(tile_size=8, max_iterations=3)).stats
+    tiny = rb.bake(scenes.demo_room(rb, 1)[0], rb.Settings(tile_size=8, max_iterations=3, subdivision_levels=0)).stats
     assert " kB of form-factor rows" in tiny["effects"]["shot_cache"]["reason"], tiny["effects"]["shot_cache"]
 
 
 def test_subdivision_drops_the_rows_of_the_old_elements():
+    # Refinement during the solve (reflecting triangles' first shots look too) renumbers the
+    # elements; direct light's refinement comes before the first row is stored.
     scene, _ = scenes.demo_room(rb, 2)
-    kw = dict(EXACT, subdivision_levels=1)
+    kw = dict(EXACT, subdivision_levels=1, subdivision_reflected=True)
     cached, fresh = _bake(scene, **kw), _bake(scene, shot_cache_mb=0, **kw)
     assert cached.stats["refined_triangles"] > 0
     assert cached.stats["replayed_shots"] > 0

@@ -2,7 +2,10 @@
 1): lamps, the sun and area lights, not reflecting surfaces (their shadows are soft, and
 from a reflector's view most triangles near any object are partly hidden), not a shooter
 with a negligible share of the light, and never for an edge no shot would cast."""
+import re
+
 import numpy as np
+import pytest
 
 import radbake_core as rb
 import scenes
@@ -20,10 +23,13 @@ def test_on_by_default_and_reported_with_its_cost():
     eff = st["effects"]["adaptive_subdivision"]
     print(eff["reason"])
     assert n > 0 and eff["on"]
-    # The reason states the growth it caused and the time it took.
-    assert "elements (+" in eff["reason"] and "s to detect and refine" in eff["reason"]
+    # The reason states the growth it caused (from the tile sizes) and the time it took.
+    m = re.search(r"(\d+) elements, \+(\d+)% for the refined tiles; ([\d.]+) s to detect and refine", eff["reason"])
+    assert m, eff["reason"]
     plain = rb.bake(scenes.demo_room(rb, 2)[0], rb.Settings(tile_size=16, max_iterations=60, subdivision_levels=0))
-    assert st["elements"] > plain.stats["elements"]  # the refined atlas's count
+    assert int(m.group(1)) == st["elements"] > plain.stats["elements"]  # the refined atlas's count
+    assert abs(int(m.group(2)) / 100 - (st["elements"] / plain.stats["elements"] - 1)) < 0.03
+    assert float(m.group(3)) == pytest.approx(st["seconds"]["subdivision"], abs=0.01)
 
 
 def test_reflected_light_alone_refines_nothing_unless_asked():
