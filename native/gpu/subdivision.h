@@ -1,10 +1,11 @@
 // Adaptive subdivision at shadow boundaries (paper 4). Detection: from the shooter's view,
 // every triangle's rasterised fragments are counted (n_r, no depth test) and the visible
-// ones (n_v: at or in front of a depth pre-pass of the occluders); b_l <= n_v/n_r <= b_u
-// marks a shadow boundary. The paper counts with two occlusion queries per triangle; here
-// one draw counts every triangle at once (boundary_count.frag). Which shooters look: those
-// of direct light only (lamps, the sun, emissive triangles) unless
-// Settings::subdivide_for_reflected_light, as the paper does for every first shot.
+// ones (n_v: lit as a shot would find them, against a depth pre-pass of the occluders);
+// b_l <= n_v/n_r <= b_u marks a shadow boundary. The paper counts with two occlusion
+// queries per triangle; here one draw counts every triangle at once (boundary_count.frag).
+// Which shooters look: those of direct light only (lamps, the sun, area lights), before the
+// atlas is made (Engine::refine_for_direct_light), unless Settings::subdivision_reflected,
+// which also looks before every reflecting triangle's first shot, as the paper does.
 // Refinement is internal and never touches the user's mesh: regular 1 -> 4 refinement of a
 // triangle is carried by its tile, whose edge doubles per level (the result for each
 // original triangle lives in one tile at the resolution its children reached), with Baum's

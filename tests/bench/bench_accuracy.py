@@ -153,7 +153,9 @@ SCENES = {
     "cornell": (cornell, dict(tile_size=16, target_convergence=0.99),
                 [dict(tile_size=8), dict(shoot_level=2), dict(visibility_resolution=128),
                  dict(visibility_resolution=1024), dict(target_convergence=0.9),
-                 dict(target_convergence=0.999), dict(subdivision_levels=1),
+                 # Refinement at shadow boundaries is on by default (one level): what it costs
+                 # and buys here, and a second level.
+                 dict(target_convergence=0.999), dict(subdivision_levels=0),
                  dict(subdivision_levels=2), dict(form_factor="disc"),
                  # The ambient term (eqs. 4-6) stands in for the unshot light of a closed
                  # room, so an early stop keeps its mean: the cheap end of the curve.
@@ -168,6 +170,9 @@ SCENES = {
                       merge_tolerance=0.0, reflected_resolution=256),
                  dict(ambient=True, visibility_resolution=256, target_convergence=0.98),
                  dict(ambient=True, visibility_resolution=256, target_convergence=0.98, merge_tolerance=0.2),
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.98, merge_tolerance=0.2,
+                      subdivision_levels=0),
+                 dict(ambient=True, visibility_resolution=256, target_convergence=0.97, subdivision_levels=0),
                  dict(ambient=True, visibility_resolution=256, target_convergence=0.99),
                  dict(ambient=True, visibility_resolution=64, tile_size=8, target_convergence=0.8),
                  # Tile 8 converges to ~4.5% (its discretisation): the 5% end of the curve.
@@ -179,7 +184,7 @@ SCENES = {
                [dict(tile_size=8), dict(tile_size=32), dict(shoot_level=2),
                 dict(target_convergence=0.9), dict(target_convergence=0.999),
                 dict(normalize_shots=False), dict(form_factor="disc"),
-                dict(subdivision_levels=1), dict(ambient=True, target_convergence=0.9),
+                dict(subdivision_levels=0), dict(ambient=True, target_convergence=0.9),
                 dict(ambient=True, tile_size=8), dict(ambient=True, tile_size=8, target_convergence=0.9),
                 dict(visibility_resolution=128), dict(ambient=True, visibility_resolution=128, target_convergence=0.97),
                 dict(ambient=True, visibility_resolution=128, target_convergence=0.97, shot_cache_mb=0,
