@@ -967,12 +967,8 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views, bool ligh
     for (int pass = 0; pass < m_settings.subdivision_levels; ++pass) {
         const int t = int(m_set.tris.size());
         std::vector<char> flag(t, 0);
-        for (const auto& view : views) {
-            auto ratio = m_detector->visible_ratio(view, m_tris.id(), t, m_occluders, float(m_settings.depth_tolerance), light_shot);
-            for (int i = 0; i < t; ++i)
-                if (ratio[i] >= float(m_settings.subdivision_lower) && ratio[i] <= float(m_settings.subdivision_upper))
-                    flag[i] = 1;
-        }
+        for (const auto& view : views)
+            m_detector->mark_boundaries(view, m_tris.id(), m_occluders, m_settings, light_shot, flag);
         std::vector<TriangleRef> flagged;
         for (int i = 0; i < t; ++i)
             if (flag[i]) flagged.push_back(m_set.tri_refs[i]);

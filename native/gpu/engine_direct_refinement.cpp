@@ -95,13 +95,8 @@ void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
     const Buffer tri_buffer = upload_vector(tris, 0);
     const OccluderRuns occluders = occluder_runs(occludes);
     std::vector<char> flag(n, 0);
-    for (const auto& look : looks) {
-        const auto ratio = m_detector->visible_ratio(look.view, tri_buffer.id(), int(n), occluders,
-                                                     float(m_settings.depth_tolerance), look.light_shot);
-        for (size_t g = 0; g < n; ++g)
-            if (ratio[g] >= float(m_settings.subdivision_lower) && ratio[g] <= float(m_settings.subdivision_upper))
-                flag[g] = 1;
-    }
+    for (const auto& look : looks)
+        m_detector->mark_boundaries(look.view, tri_buffer.id(), occluders, m_settings, look.light_shot, flag);
     std::vector<TriangleRef> flagged;
     for (size_t g = 0; g < n; ++g)
         if (flag[g]) flagged.push_back(order.tri_refs[g]);

@@ -90,6 +90,15 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     return ratio;
 }
 
+void ShadowBoundaryDetector::mark_boundaries(const VisibilityView& view, GLuint tri_buffer,
+                                             const OccluderRuns& occluders, const Settings& settings,
+                                             bool light_shot, std::vector<char>& flag) {
+    const auto ratio = visible_ratio(view, tri_buffer, int(flag.size()), occluders,
+                                     float(settings.depth_tolerance), light_shot);
+    for (size_t t = 0; t < flag.size(); ++t)
+        if (ratio[t] >= float(settings.subdivision_lower) && ratio[t] <= float(settings.subdivision_upper)) flag[t] = 1;
+}
+
 int refine_levels(const Scene& scene, const std::vector<TriangleRef>& flagged, int max_level,
                   std::vector<std::vector<int>>& levels) {
     int changed = 0;

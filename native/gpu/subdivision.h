@@ -16,6 +16,7 @@
 
 #include "atlas/elements.h"
 #include "core/scene.h"
+#include "core/settings.h"
 #include "gpu/gl_handles.h"
 #include "gpu/visibility_pass.h"
 
@@ -33,6 +34,10 @@ public:
     std::vector<float> visible_ratio(const VisibilityView& view, GLuint tri_buffer, int tri_count,
                                      const OccluderRuns& occluders, float depth_tolerance, bool light_shot,
                                      int min_fragments = 4);
+    // Sets flag[t] for every triangle whose visible_ratio lies in [b_l, b_u] (Settings'
+    // subdivision_lower / upper): a shadow boundary seen from this view.
+    void mark_boundaries(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders,
+                         const Settings& settings, bool light_shot, std::vector<char>& flag);
 
 private:
     int m_resolution;
