@@ -39,9 +39,9 @@ struct Settings {
     int subdivision_levels = 1;
     double subdivision_lower = 0.05;  // b_l: below, the triangle is (nearly) all in shadow
     double subdivision_upper = 0.95;  // b_u: above, the shadow boundary on it is short
-    // Which shooters look for shadow boundaries before their first shot: those of direct
-    // light (lamps, the sun, emissive triangles), or also every reflecting triangle, as in
-    // the paper. Reflected light casts soft shadows the element grid already resolves, yet
+    // Which shooters look for shadow boundaries: those of direct light (lamps, the sun, area
+    // lights: before the atlas is made), or also every reflecting triangle before its first
+    // shot, as in the paper. Reflected light casts soft shadows the element grid already resolves, yet
     // from a reflector's view most triangles near any object are partly hidden: in the demo
     // room 199 of 242 triangles were refined that way (20 from the direct light alone) and
     // the solve took 3.6x as long (gpu/subdivision.h).

@@ -92,6 +92,10 @@ double cone_loss(const Mesh& m) {
     return loss;
 }
 
+double directional_power_bound(const Emitter& e, double scene_radius) {
+    return 3.14159265358979 * scene_radius * scene_radius * luminance(e.sun_irradiance);
+}
+
 std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings) {
     std::vector<Emitter> out;
     for (const auto& l : scene.point_lights) {

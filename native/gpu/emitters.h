@@ -43,6 +43,10 @@ glm::vec3 spread_shape(float spread);
 // as the gather masks them).
 double cone_loss(const Mesh& m);
 
+// A parallel light's power until it is shot: the most it can deliver to a scene of this
+// bounding radius (irradiance over the bounding sphere's cross-section), luminance-weighted.
+double directional_power_bound(const Emitter& e, double scene_radius);
+
 // Builds the emitter list (strongest first). cd -> W/sr by 1/683 (paper eq. 12) unless the
 // bake is photometric.
 std::vector<Emitter> collect_emitters(const Scene& scene, const Settings& settings);

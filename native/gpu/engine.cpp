@@ -145,18 +145,16 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_area_light.push_back(is_area_light(m, scene_area));
     }
     m_layout = layout_atlas(scene, m_settings, m_base_sizes);
+    bool refined = false;
     if (m_settings.subdivision_levels > 0) {
         m_detector = std::make_unique<ShadowBoundaryDetector>(m_settings.visibility_resolution);
-        refine_for_direct_light(m_layout);
+        refined = refine_for_direct_light(m_layout);
         if (!m_settings.subdivision_reflected) m_detector.reset();  // no later shot looks
     }
     {
         // Before the first large allocation: refuse what would not fit (issue 14); refinement
         // at shadow boundaries gives way first.
         MemoryEstimate est = estimate_memory(scene, m_settings, m_layout);
-        const bool refined = std::any_of(m_levels.begin(), m_levels.end(), [](const std::vector<int>& lv) {
-            return std::any_of(lv.begin(), lv.end(), [](int l) { return l > 0; });
-        });
         if (refined) {
             const size_t unrefined = est.elements;
             AtlasLayout fine = layout_atlas(scene, m_settings, tile_sizes());
@@ -220,9 +218,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     // starts below 1 and the light is shot.
     const double radius = 0.5 * glm::length(m_bounds_max - m_bounds_min);
     for (auto& e : m_emitters)
-        if (e.kind == Emitter::Kind::Directional)
-            e.power = 3.14159265358979 * radius * radius *
-                      luminance(e.sun_irradiance);
+        if (e.kind == Emitter::Kind::Directional) e.power = directional_power_bound(e, radius);
     // The planner decides what is simulated (the sky among it) before the power is counted.
     m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg),
                                    sky_share(scene, m_set.total_area));
@@ -421,8 +417,9 @@ double Engine::convergence() const {
     return std::clamp(1.0 - unshot / m_emitted, 0.0, 1.0);
 }
 
-bool Engine::refines_for(double shooter_power) const {
-    return shooter_power >= k_refine_share * m_emitted;
+bool Engine::area_light_triangle(TriangleRef r) const {
+    const auto& em = m_scene.meshes[size_t(r.mesh)].emission;
+    return m_area_light[size_t(r.mesh)] && size_t(r.triangle) < em.size() && emits(em[size_t(r.triangle)]);
 }
 
 void Engine::iterate() {
@@ -450,11 +447,8 @@ void Engine::iterate() {
         float& first_power = m_first_shot[ref.mesh][ref.triangle];  // 0 until the triangle first shoots
         const bool first_time = first_power <= 0.0f;
         const float now = m_selection.best_power.w;  // read before a subdivision selects again
-        const auto& em = m_scene.meshes[ref.mesh].emission;
-        const bool lamp = m_area_light[size_t(ref.mesh)] && size_t(ref.triangle) < em.size() &&
-                          emits(em[size_t(ref.triangle)]);
-        if (m_detector && first_time && !lamp && m_settings.subdivision_reflected &&
-            refines_for(luminance(glm::vec3(m_selection.best_power)))) {
+        if (m_detector && first_time && m_settings.subdivision_reflected && !area_light_triangle(ref) &&
+            refines_for(luminance(glm::vec3(m_selection.best_power)), m_emitted)) {
             // Paper 4: subdivision is decided before a triangle shoots for the first time,
             // from its centre (the shooter is small against the scene). Lamps, suns and area
             // lights decided before the atlas was made (refine_for_direct_light); reflecting

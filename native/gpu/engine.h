@@ -108,10 +108,13 @@ private:
     // may never shadow (three emitter pairs 1e6 : 1 : 1e-6 apart: the dimmest one's view saw
     // the others' receivers half hidden and refined them).
     static constexpr double k_refine_share = 1e-4;
-    bool refines_for(double shooter_power) const;
+    static bool refines_for(double shooter_power, double all_light) {
+        return shooter_power >= k_refine_share * all_light;
+    }
+    bool area_light_triangle(TriangleRef r) const;  // emits, in an area light (m_area_light)
     // Lamps', suns' and area lights' shadow boundaries, before the atlas is made
-    // (engine_direct_refinement.cpp): raises m_levels.
-    void refine_for_direct_light(const AtlasLayout& base_layout);
+    // (engine_direct_refinement.cpp): raises m_levels; true if any level rose.
+    bool refine_for_direct_light(const AtlasLayout& base_layout);
     // False (nothing changed) when the refined atlas would not fit the memory limits.
     bool rebuild_atlas();
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers

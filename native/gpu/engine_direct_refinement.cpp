@@ -23,13 +23,14 @@ constexpr size_t k_area_light_views = 64;
 
 }  // namespace
 
-void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
+bool Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
     const auto t0 = std::chrono::steady_clock::now();
     AtlasLayout layout = base_layout;  // order_triangles notes each page's triangle range in it
     const ElementSet order = order_triangles(m_scene, layout);
     const size_t n = order.tri_refs.size();
-    if (n == 0) return;
+    if (n == 0) return false;
     std::vector<GpuTri> tris(n);
+    std::vector<double> power(n, 0.0);  // each triangle's emitted power, luminance-weighted
     glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
     std::vector<bool> occludes(n);
     double total = 0.0;  // all direct light: the share a shooter needs is of it (refines_for)
@@ -44,7 +45,8 @@ void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
         }
         occludes[g] = !order.passive[g];
         if (!order.passive[g] && size_t(t) < mesh.emission.size())
-            total += luminance(mesh.emission[size_t(t)]) * mesh.triangle_area(size_t(t));
+            power[g] = luminance(mesh.emission[size_t(t)]) * mesh.triangle_area(size_t(t));
+        total += power[g];
     }
     std::vector<Emitter> emitters = collect_emitters(m_scene, m_settings);
     for (const auto& e : emitters)
@@ -58,7 +60,7 @@ void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
     m_bounds_max = hi;
     const double radius = 0.5 * glm::length(hi - lo);
     for (auto& e : emitters) {
-        if (e.kind == Emitter::Kind::Directional) e.power = 3.14159265358979 * radius * radius * luminance(e.sun_irradiance);
+        if (e.kind == Emitter::Kind::Directional) e.power = directional_power_bound(e, radius);
         if (!e.sky) total += e.power;
     }
     struct Look {
@@ -68,16 +70,12 @@ void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
     std::vector<Look> looks;
     // The sky's directions together cast soft light: no one direction's edge is refined.
     for (const auto& e : emitters)
-        if (!e.sky && e.power >= k_refine_share * total)
+        if (!e.sky && refines_for(e.power, total))
             for (const auto& v : emitter_views(e)) looks.push_back({v, true});
     std::vector<std::vector<size_t>> lamp_tris(m_scene.meshes.size());
-    for (size_t g = 0; g < n; ++g) {
-        const auto [m, t] = order.tri_refs[g];
-        const Mesh& mesh = m_scene.meshes[size_t(m)];
-        if (!m_area_light[size_t(m)] || order.passive[g] || size_t(t) >= mesh.emission.size()) continue;
-        const double power = luminance(mesh.emission[size_t(t)]) * mesh.triangle_area(size_t(t));
-        if (emits(mesh.emission[size_t(t)]) && power >= k_refine_share * total) lamp_tris[size_t(m)].push_back(g);
-    }
+    for (size_t g = 0; g < n; ++g)
+        if (!order.passive[g] && area_light_triangle(order.tri_refs[g]) && refines_for(power[g], total))
+            lamp_tris[size_t(order.tri_refs[g].mesh)].push_back(g);
     for (const auto& list : lamp_tris) {
         const size_t step = (list.size() + k_area_light_views - 1) / k_area_light_views;
         for (size_t i = 0; i < list.size(); i += std::max<size_t>(step, 1)) {
@@ -91,7 +89,7 @@ void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
             looks.push_back({v, false});
         }
     }
-    if (looks.empty()) return;
+    if (looks.empty()) return false;
     const Buffer tri_buffer = upload_vector(tris, 0);
     const OccluderRuns occluders = occluder_runs(occludes);
     std::vector<char> flag(n, 0);
@@ -102,10 +100,14 @@ void Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
         if (flag[g]) flagged.push_back(order.tri_refs[g]);
     // The triangle itself is not split (its tile is), so each level's test would flag the same
     // triangles again: every level at once.
-    for (int level = 0; level < m_settings.subdivision_levels && !flagged.empty(); ++level)
+    bool raised = false;
+    for (int level = 0; level < m_settings.subdivision_levels && !flagged.empty(); ++level) {
         if (refine_levels(m_scene, flagged, m_settings.subdivision_levels, m_levels) == 0) break;
+        raised = true;
+    }
     check_gl("shadow boundaries of direct light");
     m_stats.subdivision_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return raised;
 }
 
 }  // namespace rb::gpu

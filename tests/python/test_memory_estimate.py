@@ -30,8 +30,8 @@ def _rss():
 @pytest.mark.parametrize("tile,level", [(8, 1), (16, 1), (16, 2), (32, 3)])
 def test_counts_follow_the_solver(tile, level):
     s = room()
-    # The estimate is of the atlas before any refinement at shadow boundaries (each
-    # refinement checks the memory again: Engine::rebuild_atlas), so none here.
+    # The estimate is of the atlas before any refinement at shadow boundaries (the engine
+    # checks the refined atlas itself before it allocates), so none here.
     st = rb.Settings(tile_size=tile, shoot_level=3, receiver_level=level, max_iterations=1, subdivision_levels=0)
     est = rb.estimate_memory(s, st)
     got = rb.bake(s, st).stats
