@@ -52,7 +52,8 @@ class BakeJob:
             preview_view=str(getattr(settings, "preview_view", importer.OutputOptions.preview_view)),
             png_encoding=str(getattr(settings, "png_encoding", "NONE")),
             uv_map=(str(getattr(settings, "lightmap_uv_map", "") or "")
-                    if getattr(settings, "lightmap_layout", 'CHARTS') == 'UV_MAP' else ""))
+                    if getattr(settings, "lightmap_layout", 'CHARTS') == 'UV_MAP' else ""),
+            layout=str(getattr(settings, "lightmap_layout", 'CHARTS')))
 
     def start(self):
         self.solver.start()
@@ -79,7 +80,7 @@ class BakeJob:
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
-        texels = texel_density.describe(texel_edges)
+        texels = texel_density.describe(texel_edges, "charts" if self.output.layout == 'CHARTS' else "objects")
         if texels:
             lines.append(texels + (f" at {self.desc.texel_density:g} texels/m"
                                    if self.desc.texel_density > 0.0 else " (fixed charts: Texel Density 0)"))

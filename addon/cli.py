@@ -101,8 +101,11 @@ def _bake_file(tag, path, target, args, many):
         settings.memory_limit_mb = args.memory_limit
     if args.texel_density is not None:
         settings.texel_density = args.texel_density
+    if args.lightmap_uvs is not None:
+        settings.lightmap_layout = 'SMART_UV' if args.lightmap_uvs == "smart" else 'CHARTS'
     if args.uv_map is not None:
-        settings.lightmap_layout = 'UV_MAP' if args.uv_map else 'CHARTS'
+        if args.uv_map or args.lightmap_uvs is None:
+            settings.lightmap_layout = 'UV_MAP' if args.uv_map else 'CHARTS'
         settings.lightmap_uv_map = args.uv_map
     if args.lightmap is not None:
         settings.lightmap_quantity = args.lightmap.upper()

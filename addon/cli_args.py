@@ -7,7 +7,7 @@ import tempfile
 
 from . import lux_view, presets
 
-_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--uv-map NAME] [--lightmap radiosity|radiance|light] '
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--lightmap-uvs charts|smart] [--uv-map NAME] [--lightmap radiosity|radiance|light] '
             '[--png-encoding none|rgbm|logluv|both] [--gltf GLB|GLTF] '
             '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
             '[--lux-contours]] [--progress-seconds S]')
@@ -70,6 +70,9 @@ def parser():
     p.add_argument("--texel-density", type=float, default=None, metavar="T",
                    help="lightmap texels per metre on every surface (default: the scene's setting; "
                         "0 = one tile per triangle and chart per polygon)")
+    p.add_argument("--lightmap-uvs", choices=("charts", "smart"), default=None,
+                   help="who lays out the \"RadBake\" UV map: RadBake's charts (one per polygon) or "
+                        "Blender's Smart UV Project and Pack Islands; default: the scene's setting")
     p.add_argument("--uv-map", default=None, metavar="NAME",
                    help="lay the lightmaps out on this UV map of each object (your lightmap UVs; "
                         "objects without it get RadBake's charts); default: the scene's setting")
@@ -116,6 +119,9 @@ def parse(argv):
         raise CliError(f"--lux-steps: {e}") from None
     if args.gltf and os.path.splitext(args.gltf)[1].lower() not in (".glb", ".gltf"):
         raise CliError(f"--gltf must name a .glb or .gltf file, not {args.gltf}")
+    if args.lightmap_uvs is not None and args.uv_map:
+        raise CliError("--lightmap-uvs chooses who makes the \"RadBake\" UV map and --uv-map names "
+                       "your own instead: give one of them")
     if args.render and args.no_preview:
         raise CliError("--render shows the preview materials; do not combine it with "
                        "--no-preview")

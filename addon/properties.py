@@ -36,6 +36,9 @@ class RadBakeSettings(bpy.types.PropertyGroup):
         name="Lightmap UVs", default='CHARTS',
         items=[('CHARTS', "RadBake Charts", "A chart per polygon on the \"RadBake\" UV map, packed "
                 "without overlap; objects sharing a material share one image"),
+               ('SMART_UV', "Smart UV Project", "Blender's Smart UV Project, Average Islands Scale "
+                "and Pack Islands make the \"RadBake\" UV map at the texel density (islands of many "
+                "polygons, 2-texel gutters); objects sharing a material share one image"),
                ('UV_MAP', "Own UV Map", "Your lightmap UV map, named below (one image per object; "
                 "objects without it get RadBake charts)")])
     lightmap_uv_map: StringProperty(

@@ -29,8 +29,9 @@ def shared_densities(users):
     return out
 
 
-def describe(edges):
-    """The report's line for the lightmaps' texel edges (metres), '' without any."""
+def describe(edges, what="charts"):
+    """The report's line for the lightmaps' texel edges (metres, one per chart, or per object
+    where Smart UV Project or the user's UV map lays them out), '' without any."""
     e = np.asarray(edges, dtype=np.float64)
     e = e[np.isfinite(e) & (e > 0.0)]
     if e.size == 0:
@@ -39,4 +40,4 @@ def describe(edges):
         return f"{x * 100:.2g} cm" if x < 1.0 else f"{x:.3g} m"
     lo, mid, hi = np.min(e), np.median(e), np.max(e)
     return (f"lightmap texels {cm(lo)} – {cm(hi)} (median {cm(mid)}, {hi / lo:.1f}x) over "
-            f"{e.size} charts")
+            f"{e.size} {what}")

@@ -12,8 +12,8 @@ import numpy as np
 
 from .. import core_loader, texel_density
 from .. import lightmap_quantity as quantity
-from . import (charts, illuminance, images, lux_preview, names, output_paths, own_uv, pages,
-               preview, sampling, uvs)
+from . import (illuminance, images, lux_preview, names, output_paths, own_uv, page_layout,
+               pages, preview, sampling, uvs)
 from .clear import clear_results  # noqa: F401  (the operators' Clear Bake)
 from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
@@ -50,15 +50,19 @@ def import_results(desc, result, mids, chart_size, options):
             stage([(ob, rmap)], *sampling.sample(result, desc, mids, rmap, raster, with_lux, options.quantity),
                   None, {"radbake:uv_map": options.uv_map})
             del raster
+        linked = page_layout.LinkedMeshes(targets_charts)
+        header = {"radbake:uv_layout": "Smart UV Project + Pack Islands"} if options.layout == page_layout.SMART_UV else {}
         for members in _pages(desc, targets_charts):
-            page = charts.layout_page([(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
-                                        rmap.loop_count, shared[ob.data.name])
-                                       for ob, rmap in members], chart_size)
-            scale = np.array([rmap.world_scale for _, rmap in members])
-            texel_edges.append(page.layout.texel_edge * scale[page.chart_object])
+            made = linked.page_for(members)
+            if made is None:
+                made = (page_layout.smart_page(members, chart_size, warnings) if header else
+                        page_layout.chart_page(members, chart_size, shared))
+                linked.remember(members, made[0])
+            page, edges = made
+            texel_edges.append(edges)
             stage(members, *sampling.sample_page(result, desc, mids, members, page, with_lux, options.quantity),
-                  page.loop_uvs)
-            del page                  # one page's texel lists at a time
+                  page.loop_uvs, header)
+            del page, made            # one page's texel lists at a time
         staged.commit()
     except BaseException:
         staged.discard()

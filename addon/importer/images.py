@@ -34,6 +34,7 @@ class OutputOptions:
     quantity: str = "RADIOSITY"  # what the image holds (lightmap_quantity.py)
     png_encoding: str = "NONE"   # also RGBM / LogLuv PNGs beside the EXR (hdr_png.py)
     uv_map: str = ""             # the user's lightmap UV map to lay images out on ('': RadBake charts)
+    layout: str = "CHARTS"       # the "RadBake" UV map's maker: "CHARTS" or "SMART_UV" (smart_uv.py)
 
 
 class StagedFiles:

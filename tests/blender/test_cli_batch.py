@@ -167,6 +167,24 @@ def test_texel_density_from_the_command_line():
     _baked_images(os.path.join(folder, "simple_box_baked.blend"))
 
 
+def test_smart_uv_from_the_command_line():
+    # --lightmap-uvs smart reaches the bake (the EXR header says the layout, the report
+    # counts objects); with --uv-map as well it is refused before anything is opened.
+    src = _sample("simple_box.blend", "smart_uv")
+    folder = os.path.dirname(src)
+    rc, lines, _ = _cli(src, "--preset", "fast", "--lightmap-uvs", "smart", "--uv-map", "UVMap")
+    expect(rc != 0 and any("--lightmap-uvs" in l for l in lines), str(lines))
+    expect(not os.path.exists(os.path.join(folder, "simple_box_baked.blend")), "_baked written")
+    rc, lines, _ = _cli(src, "--preset", "fast", "--lightmap-uvs", "smart", "--texel-density", "24")
+    expect(rc == 0, str(lines))
+    expect(any("lightmap texels" in l and "objects at 24 texels/m" in l for l in lines), f"no texel line: {lines}")
+    from radbake import core_loader
+    headers = [core_loader.load().read_exr(f)[1] for f in _exrs(folder)]
+    expect(headers and all(h.get("radbake:uv_layout", "").startswith("Smart UV Project") for h in headers),
+           f"the EXRs say their layout: {[h.get('radbake:uv_layout') for h in headers]}")
+    _baked_images(os.path.join(folder, "simple_box_baked.blend"))
+
+
 def test_same_file_name_twice_into_output_is_refused():
     a = _sample("simple_box.blend", "dup_a", "x.blend")
     b = _sample("simple_box.blend", "dup_b", "x.blend")

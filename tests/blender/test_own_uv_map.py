@@ -12,6 +12,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
 import lightmap_probe as probe  # noqa: E402
+import uv_checks  # noqa: E402
 from harness import expect  # noqa: E402
 
 harness.addon()
@@ -56,96 +57,19 @@ def _scene(density=32.0):
     return s
 
 
-def _uvs(ob, name):
-    uv = np.empty(len(ob.data.loops) * 2, dtype=np.float32)
-    ob.data.uv_layers[name].data.foreach_get("uv", uv)
-    return uv.reshape(-1, 2).astype(np.float64)
-
-
 def _exr(ob):
     px, header = rb.read_exr(bpy.path.abspath(probe.lightmap_image(ob).filepath))
     return px, header
 
 
-def _bilinear(px, uv):
-    """(N,3) bilinear reads at UVs, as a renderer's linear filter does (texel centres at +0.5)."""
-    h, w = px.shape[:2]
-    x = uv[:, 0] * w - 0.5
-    y = uv[:, 1] * h - 0.5
-    x0 = np.clip(np.floor(x).astype(int), 0, w - 2)
-    y0 = np.clip(np.floor(y).astype(int), 0, h - 2)
-    fx = np.clip(x - x0, 0.0, 1.0)[:, None]
-    fy = np.clip(y - y0, 0.0, 1.0)[:, None]
-    c = px[..., :3]
-    return ((c[y0, x0] * (1 - fx) + c[y0, x0 + 1] * fx) * (1 - fy)
-            + (c[y0 + 1, x0] * (1 - fx) + c[y0 + 1, x0 + 1] * fx) * fy)
-
-
-def _seam_steps(ob, px):
-    """Step across every UV seam edge, relative to the object's brightest texel: a point of
-    the edge read through the UVs of the polygon on each side (the same surface point), and
-    the same across non-seam edges."""
-    scale = float(px[..., :3].max())
-    uv = _uvs(ob, UV)
-    me = ob.data
-    sides = {}
-    for p in me.polygons:
-        loops = list(p.loop_indices)
-        for k, li in enumerate(loops):
-            lj = loops[(k + 1) % len(loops)]
-            a, b = me.loops[li].vertex_index, me.loops[lj].vertex_index
-            key = (min(a, b), max(a, b))
-            ua, ub = (uv[li], uv[lj]) if a < b else (uv[lj], uv[li])
-            sides.setdefault(key, []).append((ua, ub))
-    seam, inner = [], []
-    for pair in sides.values():
-        if len(pair) != 2:
-            continue
-        (a0, b0), (a1, b1) = pair
-        # A quarter of the way along the edge (not at its middle, where a triangle corner may sit).
-        m0, m1 = 0.75 * a0 + 0.25 * b0, 0.75 * a1 + 0.25 * b1
-        v = _bilinear(px, np.stack([m0, m1]))[:, 0]
-        step = abs(v[0] - v[1]) / scale
-        is_seam = np.abs(a0 - a1).max() > 1e-5 or np.abs(b0 - b1).max() > 1e-5
-        (seam if is_seam else inner).append(step)
-    return np.array(seam), np.array(inner)
-
-
-def _island_gutter_filled(ob, px, gutter=2):
-    """Texels within `gutter` texels of the UV triangles that the EXR leaves empty, found from
-    points scattered in every UV triangle (independent of the add-on's rasteriser)."""
-    h, w = px.shape[:2]
-    uv = _uvs(ob, UV)
-    tris = np.array([tuple(t.loops) for t in ob.data.loop_triangles])
-    rng = np.random.default_rng(3)
-    r = rng.random((400, 2))
-    r = np.where(r.sum(axis=1, keepdims=True) > 1.0, 1.0 - r, r)
-    pts = (uv[tris[:, 0]][:, None] * (1 - r.sum(axis=1))[None, :, None]
-           + uv[tris[:, 1]][:, None] * r[None, :, 0:1] + uv[tris[:, 2]][:, None] * r[None, :, 1:2])
-    pts = pts.reshape(-1, 2)
-    inside = np.zeros((h, w), dtype=bool)
-    inside[np.clip((pts[:, 1] * h).astype(int), 0, h - 1), np.clip((pts[:, 0] * w).astype(int), 0, w - 1)] = True
-    need = inside.copy()
-    for dy in range(-gutter, gutter + 1):
-        for dx in range(-gutter, gutter + 1):
-            need |= np.roll(np.roll(inside, dy, axis=0), dx, axis=1)
-    need[:gutter] = need[-gutter:] = False
-    need[:, :gutter] = need[:, -gutter:] = False
-    # The light's own change over one texel inside the islands: what a seam is measured by.
-    both = inside[:, 1:] & inside[:, :-1]
-    texel_step = np.abs(px[:, 1:, 0] - px[:, :-1, 0])[both] / float(px[..., :3].max())
-    return (int(np.count_nonzero(need & (px[..., 3] < 1.0))), int(np.count_nonzero(need)),
-            float(np.percentile(texel_step, 95)))
-
-
 def test_own_uv_map_is_read_not_written_and_has_no_seams():
     s = _scene()
     floor, ball, box = (bpy.data.objects[n] for n in ("floor", "ball", "box"))
-    before = {ob.name: (list(ob.data.uv_layers.keys()), _uvs(ob, UV), _uvs(ob, "UVMap"))
+    before = {ob.name: (list(ob.data.uv_layers.keys()), uv_checks.uvs(ob, UV), uv_checks.uvs(ob, "UVMap"))
               for ob in (floor, ball)}
     expect(bpy.ops.radbake.bake() == {'FINISHED'}, "charts bake")
     charts = {ob.name: _exr(ob)[0] for ob in (floor, ball)}
-    chart_uv = {ob.name: _uvs(ob, "RadBake") for ob in (floor, ball)}
+    chart_uv = {ob.name: uv_checks.uvs(ob, "RadBake") for ob in (floor, ball)}
 
     s.lightmap_layout = 'UV_MAP'
     s.lightmap_uv_map = UV
@@ -156,7 +80,7 @@ def test_own_uv_map_is_read_not_written_and_has_no_seams():
     for ob in (floor, ball):
         names, lm, base = before[ob.name]
         expect(list(ob.data.uv_layers.keys()) == [n for n in names], f"{ob.name}: UV maps {list(ob.data.uv_layers.keys())}")
-        expect(np.array_equal(_uvs(ob, UV), lm) and np.array_equal(_uvs(ob, "UVMap"), base),
+        expect(np.array_equal(uv_checks.uvs(ob, UV), lm) and np.array_equal(uv_checks.uvs(ob, "UVMap"), base),
                f"{ob.name}: the user's UV maps untouched")
         mat_uv = [n.uv_map for m in ob.data.materials if m and m.node_tree for n in m.node_tree.nodes
                   if n.name == "RadBake UV"]
@@ -165,14 +89,14 @@ def test_own_uv_map_is_read_not_written_and_has_no_seams():
         px, header = _exr(ob)
         expect(header.get("radbake:uv_map") == UV, f"{ob.name}: the header names the UV map")
         # The same surface points (each polygon's vertex mean) through both layouts.
-        poly_uv = np.array([_uvs(ob, UV)[list(p.loop_indices)].mean(axis=0) for p in ob.data.polygons])
+        poly_uv = np.array([uv_checks.uvs(ob, UV)[list(p.loop_indices)].mean(axis=0) for p in ob.data.polygons])
         poly_chart = np.array([chart_uv[ob.name][list(p.loop_indices)].mean(axis=0) for p in ob.data.polygons])
-        own = _bilinear(px, poly_uv)[:, 0]
-        ref = _bilinear(charts[ob.name], poly_chart)[:, 0]
+        own = uv_checks.bilinear(px, poly_uv)[:, 0]
+        ref = uv_checks.bilinear(charts[ob.name], poly_chart)[:, 0]
         lit = ref > 0.05 * ref.max()
         diff = np.abs(own[lit] - ref[lit]) / ref[lit]
-        seam, inner = _seam_steps(ob, px)
-        empty, needed, texel_step = _island_gutter_filled(ob, px)
+        seam, inner = uv_checks.seam_steps(ob, px, UV)
+        empty, needed, texel_step = uv_checks.gutter_filled(ob, px, UV)
         seam_p95 = np.percentile(seam, 95) if len(seam) else 0.0
         print(f"OWNUV {ob.name}: image {px.shape[1]}x{px.shape[0]}, against charts median "
               f"{np.median(diff):.2%} max {diff.max():.2%} over {lit.sum()} polygons; seam steps "

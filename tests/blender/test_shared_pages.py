@@ -26,6 +26,12 @@ def _scene(shared=True, density=0.0):
     harness.floor_box_ball(ball_segments=12)
     bpy.ops.mesh.primitive_plane_add(size=2.0, location=(0.0, 2.0, 1.0), rotation=(1.5708, 0.0, 0.0))
     bpy.context.object.name = "wall"
+    # A linked duplicate of the box (Alt+D): the same mesh, so the same UVs and material; it
+    # gets its own image, which must follow the box's place on its page.
+    twin = bpy.data.objects["box"].copy()
+    twin.name = "twin"
+    twin.location = (1.2, -1.2, 0.3)
+    bpy.context.scene.collection.objects.link(twin)
     one = bpy.data.materials.new("Shared")
     one.use_nodes = True
     for name in SHARED + ("wall",):
@@ -96,7 +102,10 @@ def _check_page(density):
     page = probe.lightmap_image(obs[0])
     expect(all(probe.lightmap_image(ob) == page for ob in obs), "the three share one page")
     expect(probe.lightmap_image(bpy.data.objects["wall"]) != page, "the wall keeps its own image")
-    expect("shared by" not in report, f"no shared-material warning: {report}")
+    # Only the twin (whose mesh, hence material, is the box's) is warned of: its own image
+    # cannot be the one the material shows.
+    shared_lines = [l for l in report.splitlines() if "shared by" in l]
+    expect(all("twin" in l for l in shared_lines), f"a shared-material warning only for the twin: {report}")
     tree = bpy.data.materials["Shared"].node_tree
     expect(tree.nodes["RadBake Image"].image == page, "the shared material shows the page")
     boxes = np.concatenate([_chart_boxes(ob, page.size) for ob in obs])
@@ -111,6 +120,15 @@ def _check_page(density):
             k = int(np.argmax(rel))
             print(f"PAGES {n}: triangle {k} of {len(rel)}: {value[k]} on the page, {ref[k]} alone")
         worst = max(worst, float(rel.max()))
+    # The twin: an image of the page's layout (the UVs it shares with the box), its own light.
+    twin = bpy.data.objects["twin"]
+    twin_img = probe.lightmap_image(twin)
+    expect(twin_img != page and tuple(twin_img.size) == tuple(page.size),
+           f"the twin's own image has the page's size ({tuple(twin_img.size)} vs {tuple(page.size)})")
+    value, covered = _texel_values(twin)
+    expect(np.all(covered == 1.0), "the twin: every triangle's texel covered on its image")
+    box_value = _texel_values(obs[SHARED.index("box")])[0]
+    expect(not np.allclose(value, box_value, rtol=0.02), "the twin reads its own light, not the box's")
     print(f"PAGES density {density}: page {page.size[0]}x{page.size[1]}, {len(boxes)} charts, "
           f"min gutter {gap:.2f} texels, worst per-triangle difference from own images {worst:.2e}")
     expect(gap >= 2.0 - 1e-3, f"gutters of at least 2 texels between charts ({gap:.3f})")
@@ -134,7 +152,8 @@ def test_rebake_replaces_the_own_images_and_clear_takes_the_page():
     _bake()
     page = probe.lightmap_image(bpy.data.objects["box"])
     ours = [i.name for i in bpy.data.images if i.get("radbake_object") is not None]
-    expect(sorted(ours) == sorted([page.name, probe.lightmap_image(bpy.data.objects["wall"]).name]),
+    expect(sorted(ours) == sorted([page.name, probe.lightmap_image(bpy.data.objects["wall"]).name,
+                                   probe.lightmap_image(bpy.data.objects["twin"]).name]),
            f"the three own images replaced by the page: {ours}")
     page_file = bpy.path.abspath(page.filepath)
     gone = [n for n in SHARED if not os.path.exists(files[n]) or files[n] == page_file]
