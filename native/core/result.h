@@ -32,6 +32,8 @@ struct Stats {
     double setup_s = 0.0, solve_s = 0.0, post_s = 0.0;
     double subdivision_s = 0.0;    // part of solve_s spent detecting and refining (paper Table 1)
     size_t refined_triangles = 0;  // triangles whose tile was refined at shadow boundaries
+    size_t penumbra_resolved = 0;  // at an area light's shadow boundary, but its penumbra already
+                                   // spans texels (ShadowBoundaryDetector::k_resolved_penumbra): not refined
     int max_level = 0;
     size_t clusters = 0;           // shooter clusters (0: off)
     size_t cluster_shots = 0;      // iterations that shot a whole cluster

@@ -1119,6 +1119,11 @@ Result Engine::finish() {
             e.reason = e.on ? std::to_string(m_stats.refined_triangles) + " triangles refined at shadow boundaries (up to level " +
                                   std::to_string(m_stats.max_level) + ")" + cost
                             : looked + " saw a shadow boundary: nothing subdivided";
+            if (m_stats.penumbra_resolved > 0) {
+                const std::string wide = std::to_string(m_stats.penumbra_resolved) +
+                                         " at an area light's shadow edge left as they are (penumbra over 2 texels wide)";
+                e.reason = e.on ? e.reason + "; " + wide : wide + ": nothing subdivided";
+            }
             if (!m_stats.refinement_stopped.empty())
                 e.reason = e.on ? e.reason + "; stopped there: " + m_stats.refinement_stopped
                                 : "shadow boundaries found but not refined: " + m_stats.refinement_stopped;

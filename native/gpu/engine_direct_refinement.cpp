@@ -66,6 +66,7 @@ bool Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
     struct Look {
         VisibilityView view;
         bool light_shot;
+        float extent = 0.0f;  // an area light's size across (m): its penumbrae are measured
     };
     std::vector<Look> looks;
     // The sky's directions together cast soft light: no one direction's edge is refined.
@@ -77,7 +78,21 @@ bool Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
         if (!order.passive[g] && area_light_triangle(order.tri_refs[g]) && refines_for(power[g], total))
             lamp_tris[size_t(order.tri_refs[g].mesh)].push_back(g);
     for (const auto& list : lamp_tris) {
+        if (list.empty()) continue;
         const size_t step = (list.size() + k_area_light_views - 1) / k_area_light_views;
+        // Its size across: area over its bounding box's diagonal (a w x h panel, w >= h: about
+        // h, the narrower side, whose penumbrae are the sharpest).
+        double area = 0.0;
+        glm::dvec3 a_lo(std::numeric_limits<double>::max()), a_hi(-std::numeric_limits<double>::max());
+        for (size_t g : list) {
+            const auto [m, t] = order.tri_refs[g];
+            area += m_scene.meshes[size_t(m)].triangle_area(size_t(t));
+            for (int c = 0; c < 3; ++c) {
+                a_lo = glm::min(a_lo, glm::dvec3(tris[g].p[c]));
+                a_hi = glm::max(a_hi, glm::dvec3(tris[g].p[c]));
+            }
+        }
+        const float extent = float(area / std::max(glm::length(a_hi - a_lo), 1e-12));
         for (size_t i = 0; i < list.size(); i += std::max<size_t>(step, 1)) {
             // From the triangle's centre along its normal (the shooter is small against the scene).
             const GpuTri& tri = tris[list[i]];
@@ -86,18 +101,36 @@ bool Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
             v.origin = (a + b + c) / 3.0f;
             v.frame_t = frame_from_normal(glm::normalize(glm::cross(b - a, c - a)));
             v.near_far = {0.0f, far_distance()};
-            looks.push_back({v, false});
+            looks.push_back({v, false, extent});
         }
     }
     if (looks.empty()) return false;
     const Buffer tri_buffer = upload_vector(tris, 0);
     const OccluderRuns occluders = occluder_runs(occludes);
-    std::vector<char> flag(n, 0);
+    // Each triangle's texel edge (m): its longest edge over that edge's length in its tile.
+    std::vector<float> texel(n, 0.0f);
+    for (size_t g = 0; g < n; ++g) {
+        const auto [m, t] = order.tri_refs[g];
+        const TriangleTile& tile = base_layout.tiles[size_t(m)][size_t(t)];
+        float longest = 0.0f;
+        for (int c = 0; c < 3; ++c) {
+            const float world = glm::length(glm::vec3(tris[g].p[(c + 1) % 3] - tris[g].p[c]));
+            if (world > longest) {
+                longest = world;
+                texel[g] = world / std::max(glm::length(tile.q[(c + 1) % 3] - tile.q[c]), 1e-6f);
+            }
+        }
+    }
+    std::vector<char> flag(n, 0), wide(n, 0);
     for (const auto& look : looks)
-        m_detector->mark_boundaries(look.view, tri_buffer.id(), occluders, m_settings, look.light_shot, flag);
+        m_detector->mark_boundaries(look.view, tri_buffer.id(), occluders, m_settings, look.light_shot, flag,
+                                    look.extent, &texel, &wide);
     std::vector<TriangleRef> flagged;
-    for (size_t g = 0; g < n; ++g)
+    m_stats.penumbra_resolved = 0;
+    for (size_t g = 0; g < n; ++g) {
         if (flag[g]) flagged.push_back(order.tri_refs[g]);
+        m_stats.penumbra_resolved += !flag[g] && wide[g];
+    }
     // The triangle itself is not split (its tile is), so each level's test would flag the same
     // triangles again: every level at once.
     bool raised = false;

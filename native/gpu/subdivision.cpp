@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <map>
 #include <queue>
 
@@ -38,16 +40,17 @@ ShadowBoundaryDetector::ShadowBoundaryDetector(int resolution)
 std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& view, GLuint tri_buffer,
                                                          int tri_count, const OccluderRuns& occluders,
                                                          float depth_tolerance, bool light_shot,
-                                                         int min_fragments) {
+                                                         int min_fragments, float light_extent,
+                                                         std::vector<float>* penumbra) {
     std::vector<float> ratio(size_t(std::max(tri_count, 0)), -1.0f);
     if (tri_count <= 0) return ratio;
     if (tri_count > m_count_capacity) {
-        m_counts = make_buffer(GLsizeiptr(2 * size_t(tri_count) * sizeof(GLuint)), nullptr);
+        m_counts = make_buffer(GLsizeiptr(3 * size_t(tri_count) * sizeof(GLuint)), nullptr);
         m_count_capacity = tri_count;
     }
-    const GLuint zero = 0;
-    glClearNamedBufferSubData(m_counts.id(), GL_R32UI, 0, GLsizeiptr(2 * size_t(tri_count) * sizeof(GLuint)),
-                              GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    const GLuint start[3] = {0u, 0u, 0xffffffffu};  // n_r, n_v, narrowest penumbra (atomicMin)
+    glClearNamedBufferSubData(m_counts.id(), GL_RGB32UI, 0, GLsizeiptr(3 * size_t(tri_count) * sizeof(GLuint)),
+                              GL_RGB_INTEGER, GL_UNSIGNED_INT, start);
     glViewport(0, 0, m_resolution, m_resolution);
     glEnable(GL_DEPTH_CLAMP);
     glEnable(GL_CLIP_DISTANCE0);
@@ -71,6 +74,8 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     bind_visibility_program(m_count_program, m_vao, view, m_resolution, tri_buffer);
     set_uniform(m_count_program, "u_depth_tol", depth_tolerance);
     set_uniform(m_count_program, "u_light_shot", light_shot ? 1 : 0);
+    set_uniform(m_count_program, "u_light_extent", penumbra ? light_extent : 0.0f);
+    set_uniform(m_count_program, "u_view_origin", view.origin);
     glBindTextureUnit(0, m_depth.id());
     glBindTextureUnit(1, m_nearest.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 31, m_counts.id());
@@ -81,10 +86,16 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     glDisable(GL_DEPTH_CLAMP);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-    const auto counts = read_buffer<GLuint>(m_counts.id(), 2 * size_t(tri_count));
+    const auto counts = read_buffer<GLuint>(m_counts.id(), 3 * size_t(tri_count));
+    if (penumbra) penumbra->assign(size_t(tri_count), std::numeric_limits<float>::infinity());
     for (int t = 0; t < tri_count; ++t) {
-        const GLuint nr = counts[2 * size_t(t)], nv = counts[2 * size_t(t) + 1];
+        const GLuint nr = counts[3 * size_t(t)], nv = counts[3 * size_t(t) + 1], w = counts[3 * size_t(t) + 2];
         if (int(nr) >= min_fragments) ratio[size_t(t)] = float(nv) / float(nr);
+        if (penumbra && w != 0xffffffffu) {
+            float width;
+            std::memcpy(&width, &w, sizeof(width));
+            (*penumbra)[size_t(t)] = width;
+        }
     }
     check_gl("shadow boundary detection");
     return ratio;
@@ -92,11 +103,19 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
 
 void ShadowBoundaryDetector::mark_boundaries(const VisibilityView& view, GLuint tri_buffer,
                                              const OccluderRuns& occluders, const Settings& settings,
-                                             bool light_shot, std::vector<char>& flag) {
-    const auto ratio = visible_ratio(view, tri_buffer, int(flag.size()), occluders,
-                                     float(settings.depth_tolerance), light_shot);
-    for (size_t t = 0; t < flag.size(); ++t)
-        if (ratio[t] >= float(settings.subdivision_lower) && ratio[t] <= float(settings.subdivision_upper)) flag[t] = 1;
+                                             bool light_shot, std::vector<char>& flag, float light_extent,
+                                             const std::vector<float>* texel, std::vector<char>* wide) {
+    const bool widths = light_extent > 0.0f && texel != nullptr;
+    std::vector<float> penumbra;
+    const auto ratio = visible_ratio(view, tri_buffer, int(flag.size()), occluders, float(settings.depth_tolerance),
+                                     light_shot, 4, light_extent, widths ? &penumbra : nullptr);
+    for (size_t t = 0; t < flag.size(); ++t) {
+        if (ratio[t] < float(settings.subdivision_lower) || ratio[t] > float(settings.subdivision_upper)) continue;
+        if (!widths || penumbra[t] <= k_resolved_penumbra * (*texel)[t])
+            flag[t] = 1;
+        else if (wide)
+            (*wide)[t] = 1;
+    }
 }
 
 int refine_levels(const Scene& scene, const std::vector<TriangleRef>& flagged, int max_level,

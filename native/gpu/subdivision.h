@@ -31,13 +31,23 @@ public:
     // depth_tolerance: the gather's (Settings::depth_tolerance), so that n_v counts the
     // fragments a shot would light; light_shot: the view is a lamp's, whose map is drawn so
     // (VisibilityPass::render with ids: the horizon's grid), else an element's.
+    // penumbra (optional): per triangle the narrowest penumbra width (m) of its hidden
+    // fragments seen from an area light `light_extent` across (+inf where none).
     std::vector<float> visible_ratio(const VisibilityView& view, GLuint tri_buffer, int tri_count,
                                      const OccluderRuns& occluders, float depth_tolerance, bool light_shot,
-                                     int min_fragments = 4);
+                                     int min_fragments = 4, float light_extent = 0.0f,
+                                     std::vector<float>* penumbra = nullptr);
     // Sets flag[t] for every triangle whose visible_ratio lies in [b_l, b_u] (Settings'
-    // subdivision_lower / upper): a shadow boundary seen from this view.
+    // subdivision_lower / upper): a shadow boundary seen from this view. From an area light
+    // (light_extent > 0, with texel[t] the triangle's texel edge, m) only where its narrowest
+    // penumbra is at most k_resolved_penumbra texels wide: a wider one is already resolved by
+    // the tile's texels (the Cornell room's ceiling panel: every box edge), and refining it
+    // costs elements in every later shot for nothing; such triangles are set in *wide.
     void mark_boundaries(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders,
-                         const Settings& settings, bool light_shot, std::vector<char>& flag);
+                         const Settings& settings, bool light_shot, std::vector<char>& flag,
+                         float light_extent = 0.0f, const std::vector<float>* texel = nullptr,
+                         std::vector<char>* wide = nullptr);
+    static constexpr float k_resolved_penumbra = 2.0f;
 
 private:
     int m_resolution;

@@ -53,6 +53,7 @@ py::dict stats_dict(const Stats& s) {
     sec["post"] = s.post_s;
     sec["subdivision"] = s.subdivision_s;
     d["refined_triangles"] = s.refined_triangles;
+    d["penumbra_resolved"] = s.penumbra_resolved;
     d["max_level"] = s.max_level;
     d["clusters"] = s.clusters;
     d["cluster_shots"] = s.cluster_shots;

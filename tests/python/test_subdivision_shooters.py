@@ -85,3 +85,30 @@ def test_a_negligible_shooter_refines_nothing():
     sizes = [set(np.asarray(r.tile_sizes(m)).tolist()) for m in ids]
     print("tile sizes under the bright and the dim lamp:", sizes)
     assert max(sizes[0]) > 16 and sizes[1] == {16}
+
+
+def _panel_over_occluder(half):
+    """A 4 m floor (1 m quads, 16-texel tiles: ~6 cm texels), a 0.6 m square occluder 1 m up
+    and a downward panel of half-size `half` 2 m up, 20 W in all whatever its size. Its
+    shadow's penumbra on the floor is about the panel's size across: 2·half·(1 m / 1 m)."""
+    s = rb.Scene()
+    P, T = grid(2.0, 4)
+    s.add_mesh(P, T, reflectance=0.5)
+    Po, To = grid(0.3, 1, z=1.0, down=True)
+    s.add_mesh(Po, To, reflectance=0.5)
+    Pe, Te = grid(half, 1, z=2.0, down=True)
+    s.add_mesh(Pe, Te, reflectance=0.0, emission=np.full((len(Te), 3), 20.0 / (2 * half) ** 2))
+    return s
+
+
+def test_a_penumbra_wider_than_two_texels_is_not_refined():
+    """A 1 m panel's shadow edge is a ~0.7 m penumbra, a dozen texels: already resolved, so
+    not refined (and said); a 4 cm panel's is ~3 cm, under a texel: refined."""
+    n_wide, st_wide = _refined(_panel_over_occluder(0.5))
+    n_sharp, st_sharp = _refined(_panel_over_occluder(0.02))
+    reason = st_wide["effects"]["adaptive_subdivision"]["reason"]
+    print(f"1 m panel: {n_wide} refined, {st_wide['penumbra_resolved']} left ({reason}); "
+          f"4 cm panel: {n_sharp} refined, {st_sharp['penumbra_resolved']} left")
+    assert n_sharp > 0 and st_sharp["penumbra_resolved"] == 0
+    assert n_wide == 0 and st_wide["penumbra_resolved"] > 0
+    assert "left as they are (penumbra over 2 texels wide)" in reason
