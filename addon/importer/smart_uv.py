@@ -9,8 +9,9 @@ objects and the scene are removed afterwards, also on an error; the user's meshe
 scene, modes and selection are never touched (the UVs read back are written into the "RadBake"
 UV layer later, with the rest of the bake).
 
-Gutters: Pack Islands' margin, as a fraction of the image (margin_method FRACTION), is set to
-MARGIN texels at the image's edge, so islands lie at least 2·MARGIN texels apart: every texel
+Gutters: Pack Islands' margin is MARGIN texels at the density, in the islands' own units
+(margin_method ADD: added before the packing is scaled into the square, so it scales with the
+islands), so islands lie at least 2·MARGIN texels apart: every texel
 within GUTTER 8-neighbour steps of an island (its centre within (GUTTER + 1/2)·√2 texels, the
 ring uv_raster.py dilates) is nearer to it than to any other island, so each island owns its
 ring and bilinear filtering or a mip level at its border reads its own light.
@@ -24,6 +25,7 @@ import numpy as np
 
 GUTTER = 2                  # texels of dilation around every island (uv_raster's gutter)
 MARGIN = GUTTER + 1         # texels Pack Islands keeps around every island
+ROTATE = False              # Pack Islands' rotation: 5x its time (31 s for 6 000 islands, 3.4)
 ANGLE_LIMIT = math.radians(66.0)   # Smart UV Project's default
 
 
@@ -32,7 +34,7 @@ class SmartPage:
     edge: int               # the square image's edge, texels
     loop_uvs: list          # per member object: (L,2) UV of its mesh's loops, [0,1]²
     texel: np.ndarray       # per member object: its mean texel edge, metres
-    repacks: int = 0        # Pack Islands runs after the first (the margin follows the edge)
+    covered: float = 0.0    # share of the square the islands cover
 
 
 def layout(members, densities, chart_size):
@@ -46,9 +48,13 @@ def layout(members, densities, chart_size):
         world_area = np.zeros(len(members))
         for k, (ob, _) in enumerate(members):
             me = ob.data.copy()
-            me.transform(ob.matrix_world)
+            t = bpy.data.objects.new(me.name, me)
+            tmp.collection.objects.link(t)
+            copies.append(t)
+            # Shape keys move too: edit mode may read the basis key's positions.
+            me.transform(ob.matrix_world, shape_keys=True)
             world_area[k] = _area(me)
-            me.transform(np.diag([scale[k]] * 3 + [1.0]).tolist())
+            me.transform(np.diag([scale[k]] * 3 + [1.0]).tolist(), shape_keys=True)
             while len(me.uv_layers):
                 me.uv_layers.remove(me.uv_layers[0])
             # Smart UV Project and Pack Islands stretch UVs by the aspect of the material's
@@ -58,19 +64,16 @@ def layout(members, densities, chart_size):
             for items in (me.vertices, me.edges, me.polygons):   # all in, whatever the user's
                 items.foreach_set("select", [True] * len(items))
                 items.foreach_set("hide", [False] * len(items))
-            t = bpy.data.objects.new(me.name, me)
-            tmp.collection.objects.link(t)
-            copies.append(t)
         if np.all(d > 0.0):
             target = math.sqrt(float(np.sum(world_area * scale ** 2))) * float(d.max())
         else:
             polys = sum(len(ob.data.polygons) for ob, _ in members)
             target = math.sqrt(polys) * chart_size
-        edge, repacks = _unwrap_and_pack(tmp, copies, target)
+        edge, covered = _unwrap_and_pack(tmp, copies, target)
         uvs = [_uvs(t.data) for t in copies]
         uv_area = np.array([_uv_area(t.data, uv) for t, uv in zip(copies, uvs)])
         texel = np.sqrt(world_area / np.maximum(uv_area * edge * edge, 1e-30))
-        return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, repacks=repacks)
+        return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, covered=covered)
     finally:
         for t in copies:
             me = t.data
@@ -80,10 +83,12 @@ def layout(members, densities, chart_size):
 
 
 def _unwrap_and_pack(scene, copies, target):
-    """Smart UV Project + Average Islands Scale once, then Pack Islands with its margin set
-    for an image edge E, until E is the smallest tried whose packing needs no more than E at
-    the density.  target: the edge (texels) the page's area would take if it filled the
-    square.  Returns (edge, repacks)."""
+    """Smart UV Project + Average Islands Scale, then one Pack Islands whose margin is added
+    to every island before the packing is scaled into the square (margin_method ADD), set in
+    the islands' own units to MARGIN texels at the density: the packing's scale shrinks
+    islands and margins alike, so at the edge that gives the density (a multiple of 16,
+    rounded up) the gutters are at least MARGIN texels. target: the edge (texels) the page's
+    area would take if it filled the square. Returns (edge, packing coverage)."""
     layer = scene.view_layers[0]
     # Pack Islands moves only islands whose UVs are selected; a copied mesh keeps the user's
     # UV selection flags (often none). With UV sync selection the face selection (all) counts.
@@ -99,26 +104,14 @@ def _unwrap_and_pack(scene, copies, target):
             bpy.ops.uv.smart_project(angle_limit=ANGLE_LIMIT, island_margin=0.0, area_weight=0.0,
                                      correct_aspect=False, scale_to_bounds=False)
             bpy.ops.uv.average_islands_scale()
-
-            def pack(edge):
-                bpy.ops.uv.pack_islands(rotate=True, margin_method='FRACTION', margin=MARGIN / edge)
-                bpy.ops.object.mode_set(mode='OBJECT')    # edit-mode UVs written to the meshes
-                covered = sum(_uv_area(t.data, _uvs(t.data)) for t in copies)
-                bpy.ops.object.mode_set(mode='EDIT')
-                return image_edge(target, covered)
-
-            need, last = {}, None
-            edge = image_edge(target, 0.75)        # a first guess of Pack Islands' coverage
-            while edge not in need and len(need) < 6:
-                need[edge] = pack(edge)
-                last, edge = edge, need[edge]
-            fits = [e for e, n in need.items() if n <= e]
-            # None fits (the walk was cut short): the largest margin tried, on the larger
-            # image its packing needs, keeps islands more than 2·MARGIN texels apart.
-            packed_at = min(fits) if fits else max(need)
-            if packed_at != last:
-                pack(packed_at)
-            return (packed_at if fits else need[packed_at]), len(need) - 1 + (packed_at != last)
+            bpy.ops.object.mode_set(mode='OBJECT')    # edit-mode UVs written to the meshes
+            # The islands' units per texel: target texels span the page's area if it were full.
+            unit = math.sqrt(sum(_uv_area(t.data, _uvs(t.data)) for t in copies)) / target
+            bpy.ops.object.mode_set(mode='EDIT')
+            bpy.ops.uv.pack_islands(rotate=ROTATE, margin_method='ADD', margin=MARGIN * unit)
+            bpy.ops.object.mode_set(mode='OBJECT')
+            covered = sum(_uv_area(t.data, _uvs(t.data)) for t in copies)
+            return image_edge(target, covered), covered
         finally:
             bpy.ops.object.mode_set(mode='OBJECT')
 

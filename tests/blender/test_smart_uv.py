@@ -27,7 +27,8 @@ DENSITY = 32.0
 def _scene():
     """A subdivided 4 m floor, a smooth ball and a beam (a cube scaled 3 x 0.5 x 0.5 by its
     object: Blender's own island scale reads mesh units) of one material; a wall of its own;
-    a second beam sharing the first one's mesh (its UVs) at another place."""
+    a second beam sharing the first one's mesh (its UVs) at another place. The beam's mesh has
+    shape keys."""
     harness.empty_dark_scene()
     bpy.ops.mesh.primitive_plane_add(size=4.0)
     floor = bpy.context.object
@@ -42,6 +43,8 @@ def _scene():
     beam = bpy.context.object
     beam.name = "beam"
     beam.scale = (3.0, 0.5, 0.5)
+    beam.shape_key_add(name="Basis")    # with shape keys, edit mode reads the key's positions
+    beam.shape_key_add(name="Bend")
     twin = beam.copy()                  # a linked duplicate: the same mesh
     twin.name = "twin"
     twin.location = (-0.8, -1.2, 0.1)
@@ -81,6 +84,7 @@ def _state():
     the user's UV maps and their data."""
     v = bpy.context.view_layer
     return {"scenes": sorted(bpy.data.scenes.keys()), "objects": sorted(bpy.data.objects.keys()),
+            "shape_keys": sorted(bpy.data.shape_keys.keys()),
             "meshes": sorted(bpy.data.meshes.keys()), "active": v.objects.active.name if v.objects.active else None,
             "selected": sorted(o.name for o in v.objects if o.select_get()),
             "modes": sorted((o.name, o.mode) for o in bpy.data.objects),
