@@ -156,6 +156,17 @@ def floor_box_ball(ball_segments=24):
     bpy.context.object.name = "ball"
 
 
+def subdivided_floor(size=4.0, cuts=7, name="floor"):
+    """A plane `size` across at the origin split into (cuts + 1)² quads; returns it."""
+    bpy.ops.mesh.primitive_plane_add(size=size)
+    floor = bpy.context.object
+    floor.name = name
+    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.mesh.subdivide(number_cuts=cuts)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    return floor
+
+
 def operator_error(op):
     """The message of an operator that reports an error (bpy.ops raises it as RuntimeError)."""
     try:

@@ -38,12 +38,7 @@ def _smart_uv(ob):
 
 def _scene(density=32.0):
     harness.empty_dark_scene()
-    bpy.ops.mesh.primitive_plane_add(size=4.0)
-    floor = bpy.context.object
-    floor.name = "floor"
-    bpy.ops.object.mode_set(mode='EDIT')
-    bpy.ops.mesh.subdivide(number_cuts=7)
-    bpy.ops.object.mode_set(mode='OBJECT')
+    floor = harness.subdivided_floor()
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.4, segments=24, ring_count=12, location=(0.6, 0.0, 0.6))
     ball = bpy.context.object
     ball.name = "ball"

@@ -30,12 +30,7 @@ def _scene():
     a second beam sharing the first one's mesh (its UVs) at another place. The beam's mesh has
     shape keys."""
     harness.empty_dark_scene()
-    bpy.ops.mesh.primitive_plane_add(size=4.0)
-    floor = bpy.context.object
-    floor.name = "floor"
-    bpy.ops.object.mode_set(mode='EDIT')
-    bpy.ops.mesh.subdivide(number_cuts=7)
-    bpy.ops.object.mode_set(mode='OBJECT')
+    harness.subdivided_floor()
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.4, segments=24, ring_count=12, location=(0.6, -0.6, 0.6))
     bpy.context.object.name = "ball"
     bpy.ops.object.shade_smooth()
