@@ -29,6 +29,9 @@ def smart_page(members, chart_size, warnings):
     made = smart_uv.layout(members, [rmap.texel_density for _, rmap in members], chart_size)
     tri_uv = np.concatenate([uv[rmap.tri_loops] for uv, (_, rmap) in zip(made.loop_uvs, members)])
     raster = uv_raster.rasterize(tri_uv, made.edge, made.edge, gutter=smart_uv.GUTTER)
+    if made.needed > made.edge:
+        warnings.append(f"{members[0][0].name}: its lightmap page would take {made.needed} texels across at "
+                        f"the texel density; made {made.edge} (texels {made.needed / made.edge:.1f}x coarser)")
     if raster.overlapping:      # Pack Islands does not overlap islands: say so if it did
         warnings.append(f"{members[0][0].name}: Smart UV Project's layout overlaps itself on "
                         f"{raster.overlapping} texels")

@@ -35,6 +35,7 @@ class SmartPage:
     loop_uvs: list          # per member object: (L,2) UV of its mesh's loops, [0,1]²
     texel: np.ndarray       # per member object: its mean texel edge, metres
     covered: float = 0.0    # share of the square the islands cover
+    needed: int = 0         # the edge the density asked for (above edge: capped at MAX_EDGE)
 
 
 def layout(members, densities, chart_size):
@@ -73,7 +74,8 @@ def layout(members, densities, chart_size):
         uvs = [_uvs(t.data) for t in copies]
         uv_area = np.array([_uv_area(t.data, uv) for t, uv in zip(copies, uvs)])
         texel = np.sqrt(world_area / np.maximum(uv_area * edge * edge, 1e-30))
-        return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, covered=covered)
+        return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, covered=covered,
+                         needed=image_edge(target, covered, maximum=1 << 30))
     finally:
         for t in copies:
             me = t.data
@@ -116,11 +118,15 @@ def _unwrap_and_pack(scene, copies, target):
             bpy.ops.object.mode_set(mode='OBJECT')
 
 
-def image_edge(target, covered, step=16, maximum=8192):
+MAX_EDGE = 8192
+
+
+def image_edge(target, covered, step=16, maximum=None):
     """The image edge, a multiple of `step` (4x4 compression blocks, a few mip levels),
-    that holds a layout covering `covered` of the square at `target` texels across."""
+    that holds a layout covering `covered` of the square at `target` texels across, at most
+    `maximum` (MAX_EDGE)."""
     need = target / math.sqrt(max(covered, 1e-12))
-    return int(min(max(step * math.ceil(need / step), step), maximum))
+    return int(min(max(step * math.ceil(need / step), step), MAX_EDGE if maximum is None else maximum))
 
 
 def _uvs(me):

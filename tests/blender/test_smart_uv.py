@@ -5,6 +5,7 @@ their object scale, islands at least 6 texels apart with their 2-texel gutters f
 seam where an island ends, the light of the charts bake, and nothing of the user's changed
 or left behind.  Every check reads the EXRs and UV layers back."""
 import os
+import re
 import sys
 
 import bpy
@@ -157,6 +158,25 @@ def test_smart_uv_pages_one_density_no_seams_filled_gutters():
     moved = max(float(np.abs(first[ob.name] - uv_checks.uvs(ob, "RadBake")).max()) for ob in obs)
     expect(moved == 0.0, f"a rebake lays out the same UVs (moved by up to {moved:.3g})")
     del beam
+
+
+def test_a_page_above_the_largest_image_is_capped_and_said():
+    from radbake.importer import smart_uv
+    s = _scene()
+    s.lightmap_layout = 'SMART_UV'
+    cap, smart_uv.MAX_EDGE = smart_uv.MAX_EDGE, 64     # stands in for 8192 at a huge density
+    try:
+        expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake")
+    finally:
+        smart_uv.MAX_EDGE = cap
+    page = probe.lightmap_image(bpy.data.objects["floor"])
+    report = s.last_report
+    print(f"SMARTUV capped: {tuple(page.size)}; " + next((l for l in report.splitlines() if "would take" in l), ""))
+    expect(tuple(page.size) == (64, 64), f"the page is made at the cap: {tuple(page.size)}")
+    m = re.search(r"floor: its lightmap page would take (\d+) texels across at the texel density; "
+                  r"made 64 \(texels ([\d.]+)x coarser\)", report)
+    expect(m is not None and int(m.group(1)) > 64 and abs(float(m.group(2)) - int(m.group(1)) / 64) < 0.06,
+           f"said, with what it costs: {report}")
 
 
 if __name__ == "__main__":
