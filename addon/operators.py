@@ -4,7 +4,7 @@ import os
 import bpy
 from bpy.props import StringProperty
 
-from . import gltf_export, importer, missing_lightmaps, report
+from . import edit_mode, gltf_export, importer, missing_lightmaps, report
 from .bake_job import BakeError, BakeJob
 
 POLL_SECONDS = 0.25
@@ -73,14 +73,16 @@ class RADBAKE_OT_bake(bpy.types.Operator):
 
     def _make_job(self, context):
         try:
-            return BakeJob(context, context.scene.radbake)
+            with edit_mode.object_mode(context):     # the export reads the edits
+                return BakeJob(context, context.scene.radbake)
         except BakeError as e:
             self.report({'ERROR'}, f"RadBake: {e}")
             return None
 
     def _finish(self, context, job):
         try:
-            lines = job.finish()
+            with edit_mode.object_mode(context):     # UV layers written into the meshes
+                lines = job.finish()
         except Exception as e:       # the result could not be written: say so, in words
             self.report({'ERROR'}, f"RadBake: writing the result failed: {e}")
             return {'CANCELLED'}
