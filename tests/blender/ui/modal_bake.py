@@ -1,0 +1,91 @@
+"""The Bake operator as a user starts it: Blender's window (under Xvfb), the modal operator
+(invoke, its timer, its progress) rather than the blocking execute() the `blender -b` tests
+reach. With `-- make FILE`: builds the scene (background) and saves it as FILE. In the window:
+one object in Edit Mode, Lightmap UVs = Smart UV Project; the bake runs while the event loop
+goes on (the timer below keeps firing), and finishes with every object written, the object
+back in Edit Mode and no temporary scene left. Prints PASS/FAIL and quits with 0/1.
+"""
+import os
+import sys
+
+import bpy
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+import harness  # noqa: E402
+import lightmap_probe as probe  # noqa: E402
+
+OBJECTS = ("floor", "box", "ball")
+
+
+def make(path):
+    harness.floor_box_ball(ball_segments=12)
+    s = harness.hard_lamp_and_save(300.0, (0.0, 0.0, 2.0), os.path.basename(path))
+    s.lightmap_layout = 'SMART_UV'
+    # Long enough (seconds) for the event loop's ticks to show it is not blocked.
+    s.preset, s.tile_size, s.target_convergence = "custom", "64", 0.99
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+
+
+state = {"ticks": 0, "ticks_at_start": None, "failures": []}
+
+
+def check(cond, message):
+    if not cond:
+        state["failures"].append(message)
+
+
+def finish():
+    ok = not state["failures"]
+    line = ("PASS" if ok else "FAIL") + " ui/modal_bake.py::test_modal_bake_in_the_window"
+    print(line + ("" if ok else ": " + "; ".join(state["failures"])), flush=True)
+    results = os.environ.get("RADBAKE_TEST_RESULTS")
+    if results:
+        with open(results, "a") as f:
+            f.write(line + "\n")
+    os._exit(0 if ok else 1)
+
+
+def step():
+    state["ticks"] += 1
+    win = bpy.context.window_manager.windows[0]
+    s = win.scene.radbake
+    if state["ticks_at_start"] is None:
+        area = next(a for a in win.screen.areas if a.type == 'VIEW_3D')
+        region = next(r for r in area.regions if r.type == 'WINDOW')
+        with bpy.context.temp_override(window=win, area=area, region=region):
+            ball = bpy.data.objects["ball"]
+            bpy.context.view_layer.objects.active = ball
+            ball.select_set(True)
+            bpy.ops.object.mode_set(mode='EDIT')
+            started = bpy.ops.radbake.bake('INVOKE_DEFAULT')
+        check(started == {'RUNNING_MODAL'}, f"the bake runs modal: {started}")
+        state["ticks_at_start"] = state["ticks"]
+        return 0.05
+    if not s.last_report and state["ticks"] < 2400:
+        return 0.05
+    during = state["ticks"] - state["ticks_at_start"]
+    print(f"UI modal bake: {during} timer ticks while it ran; {s.last_report.splitlines()[0] if s.last_report else 'no report'}")
+    check(bool(s.last_report), "the bake finished with a report")
+    check(during >= 10, f"the event loop went on during the bake ({during} ticks)")
+    check(bpy.data.objects["ball"].mode == 'EDIT', "the ball is back in Edit Mode")
+    check(list(bpy.data.scenes.keys()) == [win.scene.name], f"no temporary scene left: {list(bpy.data.scenes.keys())}")
+    for name in OBJECTS:
+        ob = bpy.data.objects[name]
+        check("RadBake" in ob.data.uv_layers, f"{name} has its lightmap UV layer")
+        try:
+            img = probe.lightmap_image(ob)
+            check(img.size[0] > 0 and img.get("radbake_object") is not None, f"{name}: its lightmap image")
+        except StopIteration:
+            check(False, f"{name}: no lightmap image")
+    finish()
+    return None
+
+
+if __name__ == "__main__":
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    if argv[:1] == ["make"]:
+        make(argv[1])
+    else:
+        harness.addon()
+        bpy.app.timers.register(step, first_interval=1.0)
