@@ -51,11 +51,12 @@ def import_results(desc, result, mids, chart_size, options):
                   None, {"radbake:uv_map": options.uv_map})
             del raster
         linked = page_layout.LinkedMeshes(targets_charts)
-        header = {"radbake:uv_layout": "Smart UV Project + Pack Islands"} if options.layout == page_layout.SMART_UV else {}
+        smart = options.layout == page_layout.SMART_UV
+        header = {"radbake:uv_layout": "Smart UV Project + Pack Islands"} if smart else {}
         for members in _pages(desc, targets_charts):
             made = linked.page_for(members)
             if made is None:
-                made = (page_layout.smart_page(members, chart_size, warnings) if header else
+                made = (page_layout.smart_page(members, chart_size, warnings) if smart else
                         page_layout.chart_page(members, chart_size, shared))
                 linked.remember(members, made[0])
             page, edges = made
