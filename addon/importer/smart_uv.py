@@ -70,9 +70,11 @@ def layout(members, densities, chart_size):
         else:
             polys = sum(len(ob.data.polygons) for ob, _ in members)
             target = math.sqrt(polys) * chart_size
-        edge, covered = _unwrap_and_pack(tmp, copies, target)
+        _unwrap_and_pack(tmp, copies, target)
         uvs = [_uvs(t.data) for t in copies]
         uv_area = np.array([_uv_area(t.data, uv) for t, uv in zip(copies, uvs)])
+        covered = float(uv_area.sum())
+        edge = image_edge(target, covered)
         texel = np.sqrt(world_area / np.maximum(uv_area * edge * edge, 1e-30))
         return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, covered=covered,
                          needed=image_edge(target, covered, maximum=1 << 30))
@@ -89,8 +91,9 @@ def _unwrap_and_pack(scene, copies, target):
     to every island before the packing is scaled into the square (margin_method ADD), set in
     the islands' own units to MARGIN texels at the density: the packing's scale shrinks
     islands and margins alike, so at the edge that gives the density (a multiple of 16,
-    rounded up) the gutters are at least MARGIN texels. target: the edge (texels) the page's
-    area would take if it filled the square. Returns (edge, packing coverage)."""
+    rounded up: image_edge) the gutters are at least MARGIN texels. target: the edge (texels)
+    the page's area would take if it filled the square. Leaves the meshes in Object Mode,
+    their UVs written."""
     layer = scene.view_layers[0]
     # Pack Islands moves only islands whose UVs are selected; a copied mesh keeps the user's
     # UV selection flags (often none). With UV sync selection the face selection (all) counts.
@@ -111,9 +114,6 @@ def _unwrap_and_pack(scene, copies, target):
             unit = math.sqrt(sum(_uv_area(t.data, _uvs(t.data)) for t in copies)) / target
             bpy.ops.object.mode_set(mode='EDIT')
             bpy.ops.uv.pack_islands(rotate=ROTATE, margin_method='ADD', margin=MARGIN * unit)
-            bpy.ops.object.mode_set(mode='OBJECT')
-            covered = sum(_uv_area(t.data, _uvs(t.data)) for t in copies)
-            return image_edge(target, covered), covered
         finally:
             bpy.ops.object.mode_set(mode='OBJECT')
 

@@ -107,24 +107,28 @@ bool Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
     if (looks.empty()) return false;
     const Buffer tri_buffer = upload_vector(tris, 0);
     const OccluderRuns occluders = occluder_runs(occludes);
-    // Each triangle's texel edge (m): its longest edge over that edge's length in its tile.
-    std::vector<float> texel(n, 0.0f);
-    for (size_t g = 0; g < n; ++g) {
-        const auto [m, t] = order.tri_refs[g];
-        const TriangleTile& tile = base_layout.tiles[size_t(m)][size_t(t)];
-        float longest = 0.0f;
-        for (int c = 0; c < 3; ++c) {
-            const float world = glm::length(glm::vec3(tris[g].p[(c + 1) % 3] - tris[g].p[c]));
-            if (world > longest) {
-                longest = world;
-                texel[g] = world / std::max(glm::length(tile.q[(c + 1) % 3] - tile.q[c]), 1e-6f);
+    // Each triangle's texel edge (m): its longest edge over that edge's length in its tile;
+    // needed only where an area light's penumbrae are measured against it.
+    std::vector<float> texel;
+    if (std::any_of(looks.begin(), looks.end(), [](const Look& l) { return l.extent > 0.0f; })) {
+        texel.assign(n, 0.0f);
+        for (size_t g = 0; g < n; ++g) {
+            const auto [m, t] = order.tri_refs[g];
+            const TriangleTile& tile = base_layout.tiles[size_t(m)][size_t(t)];
+            float longest = 0.0f;
+            for (int c = 0; c < 3; ++c) {
+                const float world = glm::length(glm::vec3(tris[g].p[(c + 1) % 3] - tris[g].p[c]));
+                if (world > longest) {
+                    longest = world;
+                    texel[g] = world / std::max(glm::length(tile.q[(c + 1) % 3] - tile.q[c]), 1e-6f);
+                }
             }
         }
     }
     std::vector<char> flag(n, 0), wide(n, 0);
     for (const auto& look : looks)
         m_detector->mark_boundaries(look.view, tri_buffer.id(), occluders, m_settings, look.light_shot, flag,
-                                    look.extent, &texel, &wide);
+                                    look.extent, texel.empty() ? nullptr : &texel, &wide);
     std::vector<TriangleRef> flagged;
     m_stats.penumbra_resolved = 0;
     for (size_t g = 0; g < n; ++g) {
