@@ -6,7 +6,8 @@ nothing.
 """
 import time
 
-from . import core_loader, export, importer, lightmap_quantity, presets, report, texel_density
+from . import (auto_density, core_loader, export, importer, lightmap_quantity, presets, report,
+               texel_density)
 
 
 class BakeError(Exception):
@@ -14,30 +15,48 @@ class BakeError(Exception):
 
 
 def core_settings(rb, settings, desc=None):
+    kwargs = core_kwargs(settings, desc)
+    return rb.Settings(**kwargs), kwargs["tile_size"]
+
+
+def core_kwargs(settings, desc=None):
+    """radbake_core.Settings' keyword arguments; the density is the export's (desc) where
+    given: the automatic one (auto_density.py) is not the panel's."""
     kwargs = presets.solver_settings(settings.preset, settings.tile_size, settings.shoot_level,
                                      settings.target_convergence, settings.time_limit_s,
                                      settings.max_iterations)
     memory = int(getattr(settings, "memory_limit_mb", 0) or 0)
     if memory > 0:
         kwargs["memory_limit_mb"] = memory
-    density = float(getattr(settings, "texel_density", 0.0) or 0.0)
+    density = (desc.texel_density if desc is not None
+               else float(getattr(settings, "texel_density", 0.0) or 0.0))
     if density > 0.0:
         kwargs["texels_per_metre"] = density
     # A large polygon at a density (also an object's override) needs a large tile; what that
     # costs is the memory estimate's to refuse, not a silent coarser texel.
     if density > 0.0 or (desc is not None and any(m.texels_per_metre > 0.0 for m in desc.meshes)):
         kwargs["max_tile_size"] = 1024
-    return rb.Settings(**kwargs), kwargs["tile_size"]
+    return kwargs
 
 
 class BakeJob:
     def __init__(self, context, settings):
         self.started = time.monotonic()
+        self.preset = settings.preset
         # Export first: "nothing to bake" and missing files are reported even without a GPU.
         self.desc = _export(context, settings)
         try:
-            self.scene, self.mids, self.solver, self.chart_size = _make_solver(self.desc,
-                                                                               settings)
+            rb = _load_core()
+            self.scene, self.mids = _to_core(rb, self.desc)
+            self.auto_density = _fit_density(rb, self.scene, self.desc, settings)
+            if self.auto_density is not None:
+                # Exported again at that density: the bake is the one Texel Density = d gives
+                # (objects' multipliers, their charts and the lamps' texel test follow it).
+                export.cleanup(self.desc)
+                self.desc = _export(context, settings, self.auto_density.density)
+                self.scene, self.mids = _to_core(rb, self.desc)
+            self.solver, self.chart_size = _make_solver(rb, self.scene, self.desc, settings,
+                                                        self.auto_density)
         finally:
             export.cleanup(self.desc)
         self.output = importer.OutputOptions(
@@ -80,6 +99,8 @@ class BakeJob:
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
         lines = [report.summary(stats, seconds, written), report.effects(stats)]
+        if self.auto_density is not None:
+            lines.append(self.auto_density.report_line(self.preset, self.chart_size))
         texels = texel_density.describe(texel_edges, "charts" if self.output.layout == 'CHARTS' else "objects")
         if texels:
             lines.append(texels + (f" at {self.desc.texel_density:g} texels/m"
@@ -98,26 +119,39 @@ class BakeJob:
         return lines
 
 
-def _make_solver(desc, settings):
+def _load_core():
     try:
-        rb = core_loader.load()
+        return core_loader.load()
     except core_loader.CoreUnavailable as e:
         raise BakeError(str(e)) from None
-    scene, mids = _to_core(rb, desc)
+
+
+def _fit_density(rb, scene, desc, settings):
+    """The automatic texel density where the preset's tiles exceed its element budget."""
     try:
-        core_set, chart_size = core_settings(rb, settings, desc)
-        return scene, mids, rb.Solver(scene, core_set), chart_size
-    except rb.GpuError as e:
-        raise BakeError(f"no usable GPU device: {e}") from None
-    except MemoryError as e:  # rb.MemoryLimitError: refused before anything was allocated
-        raise BakeError(f"not enough memory: {e}") from None
+        return auto_density.fit(rb, scene, core_kwargs(settings, desc), settings.preset,
+                                getattr(settings, "max_elements", 0), desc.texel_density)
     except ValueError as e:
         raise BakeError(f"invalid settings or scene data: {e}") from None
 
 
-def _export(context, settings):
+def _make_solver(rb, scene, desc, settings, auto=None):
+    chart_size = 0
     try:
-        return export.export_scene(context, settings)
+        core_set, chart_size = core_settings(rb, settings, desc)
+        return rb.Solver(scene, core_set), chart_size
+    except rb.GpuError as e:
+        raise BakeError(f"no usable GPU device: {e}") from None
+    except MemoryError as e:  # rb.MemoryLimitError: refused before anything was allocated
+        chosen = f" ({auto.report_line(settings.preset, chart_size)})" if auto is not None else ""
+        raise BakeError(f"not enough memory: {e}{chosen}") from None
+    except ValueError as e:
+        raise BakeError(f"invalid settings or scene data: {e}") from None
+
+
+def _export(context, settings, texel_density=None):
+    try:
+        return export.export_scene(context, settings, texel_density)
     except export.ExportError as e:
         raise BakeError(str(e)) from None
 

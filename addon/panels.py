@@ -27,6 +27,7 @@ class RADBAKE_PT_render(bpy.types.Panel):
         col = layout.column(align=True)
         col.active = s.preset == "custom"
         col.prop(s, "tile_size")
+        col.prop(s, "max_elements")
         col.prop(s, "shoot_level")
         col.prop(s, "target_convergence")
         col.prop(s, "max_iterations")

@@ -19,6 +19,19 @@ PRESETS = {
 }
 DEFAULT = "balanced"
 
+# Elements a preset's bake may have (issue 10). The paper's one tile per triangle gives a
+# 50 k-triangle scene 24 M elements at Balanced's 32-texel tiles (3.7 GB, hours on llvmpipe);
+# above the budget the bake takes the highest uniform texel density that fits it instead
+# (auto_density.py). Scenes within it keep the paper's tiles. Custom: the panel's value.
+MAX_ELEMENTS = {"fast": 250_000, "balanced": 1_000_000, "high": 4_000_000}
+
+
+def max_elements(preset, custom=0):
+    """The preset's element budget; custom's own (0 = none)."""
+    if preset == "custom":
+        return max(int(custom or 0), 0)
+    return MAX_ELEMENTS.get(preset, 0)
+
 
 def solver_settings(preset, tile_size=32, shoot_level=3, target_convergence=0.98,
                     time_limit_s=0.0, max_iterations=0):

@@ -44,6 +44,11 @@ class RadBakeSettings(bpy.types.PropertyGroup):
     lightmap_uv_map: StringProperty(
         name="UV Map", default="",
         description="Name of your lightmap UV map (non-overlapping, inside 0-1)")
+    max_elements: IntProperty(
+        name="Element Budget", default=presets.MAX_ELEMENTS[presets.DEFAULT], min=0,
+        description="Most solver elements a bake at Texel Density 0 may have: a scene whose tiles "
+                    "would make more is baked at the highest uniform texel density that fits (the "
+                    "report says which); 0 = no budget, Tile Size on every triangle")
     shoot_level: IntProperty(name="Shoot Level", default=3, min=0, max=8,
                              description="Mip level of the shooter's tile it shoots from")
     target_convergence: FloatProperty(name="Target Convergence", default=0.98, min=0.0,

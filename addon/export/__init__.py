@@ -8,14 +8,16 @@ from ..importer import names
 from .scene_desc import ExportError, SceneDesc, to_core  # noqa: F401  (re-exported)
 
 
-def export_scene(context, settings):
+def export_scene(context, settings, texel_density=None):
     """Everything a render includes lights and shadows the bake; the chosen objects receive
-    it (objects.py decides both).  Raises ExportError if nothing to bake.
+    it (objects.py decides both).  Raises ExportError if nothing to bake.  texel_density:
+    the scene's texels per metre if not the settings' (the automatic density, bake_job.py).
 
     Reads only: the Blender scene is never changed here (evaluated meshes are temporary).
     """
     desc = SceneDesc()
-    desc.texel_density = float(getattr(settings, "texel_density", 0.0) or 0.0)
+    desc.texel_density = float(texel_density if texel_density is not None
+                               else getattr(settings, "texel_density", 0.0) or 0.0)
     desc.temp_dir = lights.make_temp_dir()
     try:
         lamps = []

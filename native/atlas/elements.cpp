@@ -51,7 +51,7 @@ glm::vec3 mapped_normal(const Mesh& m, size_t t, float u, float v, glm::vec3 n) 
 
 // Area (texels²) of the texel square ∩ the triangle in tile space.
 double texel_coverage(const TriangleTile& tile, glm::ivec2 texel) {
-    return polygon_area(square_in_triangle(tile, glm::dvec2(texel), 1.0));
+    return square_coverage(tile, glm::dvec2(texel), 1.0);
 }
 
 // Element areas (paper 3: triangle area / occupied texels, refined): each element gets the

@@ -26,6 +26,41 @@ std::vector<glm::dvec2> square_in_triangle(const TriangleTile& tile, glm::dvec2 
     return poly;
 }
 
+double square_coverage(const TriangleTile& tile, glm::dvec2 origin, double size) {
+    // square_in_triangle's clipping on the stack (a square cut by three edges keeps at most
+    // 7 vertices), with its arithmetic unchanged: the same areas, bit for bit. Most texels
+    // of a tile lie wholly inside or outside one edge; they skip the clipping.
+    glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
+    const double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
+    glm::dvec2 a[8] = {origin, origin + glm::dvec2(size, 0), origin + glm::dvec2(size, size), origin + glm::dvec2(0, size)};
+    glm::dvec2 b[8];
+    int n = 4;
+    for (int k = 0; k < 3 && n > 0; ++k) {
+        const glm::dvec2 e0 = q[k], e1 = q[(k + 1) % 3];
+        double side[8];
+        int inside = 0;
+        for (int i = 0; i < n; ++i) {
+            side[i] = ((e1.x - e0.x) * (a[i].y - e0.y) - (e1.y - e0.y) * (a[i].x - e0.x)) * orient;
+            inside += side[i] >= 0;
+        }
+        if (inside == n) continue;  // wholly on the triangle's side of this edge
+        int m = 0;
+        for (int i = 0; i < n; ++i) {
+            const int j = (i + 1) % n;
+            if (side[i] >= 0) b[m++] = a[i];
+            if ((side[i] >= 0) != (side[j] >= 0)) b[m++] = a[i] + (a[j] - a[i]) * (side[i] / (side[i] - side[j]));
+        }
+        n = m;
+        std::copy(b, b + n, a);
+    }
+    double a2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const auto &p = a[i], &r = a[(i + 1) % n];
+        a2 += p.x * r.y - p.y * r.x;
+    }
+    return 0.5 * std::fabs(a2);
+}
+
 double polygon_area(const std::vector<glm::dvec2>& poly) {
     double a2 = 0.0;
     for (size_t i = 0; i < poly.size(); ++i) {

@@ -16,6 +16,9 @@ namespace rb {
 // (convex, counter-clockwise as the triangle is, empty when they do not overlap).
 std::vector<glm::dvec2> square_in_triangle(const TriangleTile& tile, glm::dvec2 origin, double size);
 
+// polygon_area(square_in_triangle(...)) without allocating (element areas of every texel).
+double square_coverage(const TriangleTile& tile, glm::dvec2 origin, double size);
+
 // Area (texels^2) of the polygon.
 double polygon_area(const std::vector<glm::dvec2>& poly);
 

@@ -439,28 +439,6 @@ void bind_solver(py::module_& m) {
         .def("snapshot", &gpu::Solver::snapshot, py::call_guard<py::gil_scoped_release>(),
              "The current state as a Result without ending the solve (between step() calls).");
 
-    m.def("estimate_memory", [](const Scene& scene, const Settings& settings) {
-        settings.validate();
-        auto sizes = density_tile_sizes(scene, settings);
-        const AtlasLayout layout = layout_atlas(scene, settings, sizes);
-        const MemoryEstimate e = estimate_memory(scene, settings, layout);
-        py::dict d;
-        d["triangles"] = e.triangles;
-        d["elements"] = e.elements;
-        d["coarse_receivers"] = e.coarse_receivers;
-        d["device_bytes"] = e.device_bytes;
-        d["host_bytes"] = e.host_bytes;
-        d["fixed_bytes"] = e.fixed_bytes;
-        d["largest_buffer_bytes"] = e.largest_buffer_bytes;
-        d["peak_bytes_software"] = e.peak_bytes(true);
-        d["peak_bytes_host_of_gpu"] = e.peak_bytes(false);
-        d["available_host_bytes"] = available_host_bytes();
-        return d;
-    }, py::arg("scene"), py::arg("settings"),
-       "What a bake of this scene would need, estimated from its atlas before anything is allocated "
-       "(no GPU used). peak_bytes_software: the process's growth on llvmpipe, whose GPU buffers are host "
-       "memory; peak_bytes_host_of_gpu: the host's share on a hardware GPU, device_bytes on the GPU.");
-
     m.def("bake", [](const Scene& scene, const Settings& settings) {
         std::unique_ptr<gpu::Solver> s;
         {

@@ -9,6 +9,7 @@ PYBIND11_MODULE(radbake_core, m) {
     rb::py_bind::bind_photometry(m);
     rb::py_bind::bind_scene(m);
     rb::py_bind::bind_solver(m);
+    rb::py_bind::bind_memory(m);
     rb::py_bind::bind_reference(m);
     rb::py_bind::bind_exr(m);
 }

@@ -49,16 +49,25 @@ def test_malformed_photometric_file():
 
 
 def test_scene_too_large_for_memory():
-    # 1 M triangles at the "high" preset's 64-texel tiles: ~2e9 elements, hundreds of GB.
-    # The solver refuses it from its estimate before allocating, and the scene is as it was.
+    # 1 M triangles at 64-texel tiles with no element budget (Custom, budget 0): ~2e9
+    # elements, hundreds of GB. The solver refuses it from its estimate before allocating,
+    # and the scene is as it was.
     harness.open_sample("simple_box.blend")
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=708, y_subdivisions=708, size=4.0, location=(0, 0, 0.5))
-    bpy.context.scene.radbake.preset = "high"
+    s = bpy.context.scene.radbake
+    s.preset, s.tile_size, s.shoot_level, s.max_elements = "custom", "64", 4, 0
     before = harness.snapshot()
     t0 = time.monotonic()
     msg = _operator_error()
     print(f"radbake: refused in {time.monotonic() - t0:.1f} s: {msg[:200]}")
     expect("not enough memory" in msg and "GB" in msg and "tile_size" in msg, msg)
+    expect(harness.snapshot() == before, "scene changed")
+    # The High preset's budget takes the same scene to its smallest tiles (~21 M elements,
+    # ~3 GB): refused under a 1 GiB memory limit, the message naming the automatic density.
+    s.preset, s.memory_limit_mb = "high", 1024
+    msg = _operator_error()
+    print(f"radbake: at the High preset's budget: {msg[:300]}")
+    expect("not enough memory" in msg and "chosen automatically" in msg and "smallest tile" in msg, msg)
     expect(harness.snapshot() == before, "scene changed")
 
 

@@ -78,4 +78,26 @@ TEST(TilePolygon, TexelCoverageOfAFullAndAnEmptySquare) {
     EXPECT_NEAR(rb::polygon_area(rb::square_in_triangle(tile, {3, 4}, 1.0)), 0.5, 1e-12);   // cut by the hypotenuse
 }
 
+// The allocation-free coverage (element areas) is the clipped polygon's area, bit for bit,
+// on every texel of random tiles of both windings, corners on and off texel lines.
+TEST(TilePolygon, SquareCoverageIsTheClippedPolygonsAreaExactly) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 16.0f);
+    int partial = 0;
+    for (int t = 0; t < 200; ++t) {
+        rb::TriangleTile tile;
+        tile.size = 16;
+        for (auto& q : tile.q) q = t % 4 == 0 ? glm::vec2(std::floor(u(rng)), std::floor(u(rng))) : glm::vec2(u(rng), u(rng));
+        for (int y = -1; y <= 16; ++y)
+            for (int x = -1; x <= 16; ++x) {
+                const double fast = rb::square_coverage(tile, {x, y}, 1.0);
+                const double slow = rb::polygon_area(rb::square_in_triangle(tile, {x, y}, 1.0));
+                ASSERT_EQ(fast, slow) << "tile " << t << " texel " << x << "," << y;
+                partial += fast > 0.0 && fast < 1.0;
+            }
+        EXPECT_EQ(rb::square_coverage(tile, {0, 0}, 16.0), rb::polygon_area(rb::square_in_triangle(tile, {0, 0}, 16.0)));
+    }
+    EXPECT_GT(partial, 1000);  // the clipping path was exercised, not only the whole texels
+}
+
 }  // namespace
