@@ -40,7 +40,12 @@ def core_kwargs(settings, desc=None):
 
 
 class BakeJob:
-    def __init__(self, context, settings):
+    """Export, solver setup, solve, finish. With prepare_solver=False the solver's setup
+    (its atlas, elements and GPU buffers: seconds on a large scene) waits for prepare(),
+    which the modal operator asks to run on the solver's own thread while Blender's window
+    goes on."""
+
+    def __init__(self, context, settings, prepare_solver=True):
         self.started = time.monotonic()
         self.preset = settings.preset
         # Export first: "nothing to bake" and missing files are reported even without a GPU.
@@ -55,10 +60,13 @@ class BakeJob:
                 export.cleanup(self.desc)
                 self.desc = _export(context, settings, self.auto_density.density)
                 self.scene, self.mids = _to_core(rb, self.desc)
-            self.solver, self.chart_size = _make_solver(rb, self.scene, self.desc, settings,
-                                                        self.auto_density)
+            self._rb = rb
+            self.core_settings, self.chart_size = _checked(lambda: core_settings(rb, settings, self.desc))
         finally:
             export.cleanup(self.desc)
+        self.solver = None
+        if prepare_solver:
+            self.prepare()
         self.output = importer.OutputOptions(
             preview=bool(getattr(settings, "preview", True)),
             pack=bool(getattr(settings, "pack_lightmaps", False)),
@@ -73,6 +81,29 @@ class BakeJob:
             uv_map=(str(getattr(settings, "lightmap_uv_map", "") or "")
                     if getattr(settings, "lightmap_layout", 'CHARTS') == 'UV_MAP' else ""),
             layout=str(getattr(settings, "lightmap_layout", 'CHARTS')))
+
+    def prepare(self, background=False):
+        """The solver's setup; raises BakeError. background: it runs on the solver's own
+        thread (ready() says when it is done) while Blender's window goes on."""
+        self.solver = self._translated(lambda: self._rb.Solver(self.scene, self.core_settings,
+                                                               background_setup=background))
+
+    def ready(self):
+        """True once the solver is set up; raises BakeError if its setup failed."""
+        return self._translated(lambda: self.solver.wait_setup(0.0))
+
+    def _translated(self, call):
+        rb = self._rb
+        try:
+            return call()
+        except rb.GpuError as e:
+            raise BakeError(f"no usable GPU device: {e}") from None
+        except MemoryError as e:  # rb.MemoryLimitError: refused before anything was allocated
+            auto = self.auto_density
+            chosen = f" ({auto.report_line(self.preset, self.chart_size)})" if auto is not None else ""
+            raise BakeError(f"not enough memory: {e}{chosen}") from None
+        except ValueError as e:
+            raise BakeError(f"invalid settings or scene data: {e}") from None
 
     def start(self):
         self.solver.start()
@@ -135,16 +166,9 @@ def _fit_density(rb, scene, desc, settings):
         raise BakeError(f"invalid settings or scene data: {e}") from None
 
 
-def _make_solver(rb, scene, desc, settings, auto=None):
-    chart_size = 0
+def _checked(make):
     try:
-        core_set, chart_size = core_settings(rb, settings, desc)
-        return rb.Solver(scene, core_set), chart_size
-    except rb.GpuError as e:
-        raise BakeError(f"no usable GPU device: {e}") from None
-    except MemoryError as e:  # rb.MemoryLimitError: refused before anything was allocated
-        chosen = f" ({auto.report_line(settings.preset, chart_size)})" if auto is not None else ""
-        raise BakeError(f"not enough memory: {e}{chosen}") from None
+        return make()
     except ValueError as e:
         raise BakeError(f"invalid settings or scene data: {e}") from None
 

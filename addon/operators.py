@@ -1,10 +1,11 @@
 """radbake.bake (modal, Esc cancels), radbake.clear and radbake.export_gltf."""
 import os
+import time
 
 import bpy
 from bpy.props import StringProperty
 
-from . import edit_mode, gltf_export, importer, missing_lightmaps, report
+from . import edit_mode, gltf_export, importer, missing_lightmaps, report, retired_solvers
 from .bake_job import BakeError, BakeJob
 
 POLL_SECONDS = 0.25
@@ -17,10 +18,12 @@ class RADBAKE_OT_bake(bpy.types.Operator):
     bl_options = {'REGISTER'}
 
     _running = False     # one bake at a time per Blender session
+    _current = None      # the modal bake's BakeJob while it runs (the window test reads it)
 
     @classmethod
     def poll(cls, context):
-        return not RADBAKE_OT_bake._running and context.scene is not None
+        return (not RADBAKE_OT_bake._running and not retired_solvers.busy()
+                and context.scene is not None)
 
     def execute(self, context):
         """Blocking bake (scripts, background mode)."""
@@ -35,11 +38,11 @@ class RADBAKE_OT_bake(bpy.types.Operator):
     def invoke(self, context, event):
         if context.window is None:          # no event loop (background): bake blocking
             return self.execute(context)
-        job = self._make_job(context)
+        job = self._make_job(context, background=True)
         if job is None:
             return {'CANCELLED'}
-        self._job = job
-        job.start()
+        self._job, self._solving, self._invoked = job, False, time.monotonic()
+        RADBAKE_OT_bake._current = job
         wm = context.window_manager
         self._timer = wm.event_timer_add(POLL_SECONDS, window=context.window)
         wm.progress_begin(0, 1000)
@@ -49,12 +52,18 @@ class RADBAKE_OT_bake(bpy.types.Operator):
 
     def modal(self, context, event):
         if event.type == 'ESC':
-            self._job.cancel()
+            if self._solving:
+                self._job.cancel()
+            else:
+                solver, self._job.solver = self._job.solver, None
+                retired_solvers.retire(solver)   # freed once its setup ends, not here
             self._end_modal(context)
             self.report({'WARNING'}, "RadBake: bake cancelled, the scene is unchanged")
             return {'CANCELLED'}
         if event.type != 'TIMER':
             return {'PASS_THROUGH'}
+        if not self._solving:
+            return self._wait_for_setup(context)
         p = self._job.progress()
         context.window_manager.progress_update(int(1000 * min(p.get("convergence", 0.0), 1.0)))
         context.workspace.status_text_set("RadBake: " + report.progress_line(p)
@@ -64,17 +73,37 @@ class RADBAKE_OT_bake(bpy.types.Operator):
         self._end_modal(context)
         return self._finish(context, self._job)
 
+    def _wait_for_setup(self, context):
+        """The solver sets up on its own thread (seconds on a large scene); then it starts."""
+        try:
+            ready = self._job.ready()
+        except BakeError as e:
+            self._end_modal(context)
+            self.report({'ERROR'}, f"RadBake: {e}")
+            return {'CANCELLED'}
+        if ready:
+            self._job.start()
+            self._solving = True
+        else:
+            context.workspace.status_text_set(
+                f"RadBake: setting up the solver for {self._job.scene.triangle_count} triangles, "
+                f"{time.monotonic() - self._invoked:.1f} s — Esc to cancel")
+        return {'PASS_THROUGH'}
+
     def _end_modal(self, context):
         wm = context.window_manager
         wm.event_timer_remove(self._timer)
         wm.progress_end()
         context.workspace.status_text_set(None)
         RADBAKE_OT_bake._running = False
+        RADBAKE_OT_bake._current = None
 
-    def _make_job(self, context):
+    def _make_job(self, context, background=False):
         try:
             with edit_mode.object_mode(context):     # the export reads the edits
-                return BakeJob(context, context.scene.radbake)
+                job = BakeJob(context, context.scene.radbake, prepare_solver=False)
+            job.prepare(background)
+            return job
         except BakeError as e:
             self.report({'ERROR'}, f"RadBake: {e}")
             return None

@@ -32,25 +32,32 @@ GpuInfo query_gpu_info() {
     return info;
 }
 
-Solver::Solver(Scene scene, Settings settings) : m_scene(std::move(scene)), m_settings(settings) {
+Solver::Solver(Scene scene, Settings settings, bool background_setup)
+    : m_scene(std::move(scene)), m_settings(settings) {
     m_settings.validate();
+    m_progress.setting_up = true;
     m_thread = std::thread([this] { worker_loop(); });
-    try {
+    if (background_setup) {
         submit([this] {
-            m_context = std::make_unique<EglContext>();
-            m_info = m_context->info();
-            MemoryLimits limits;
-            limits.software = m_info.software;
-            limits.free_device_bytes = m_info.free_device_bytes;
-            limits.max_storage_block_bytes = m_info.max_storage_block_bytes;
-            m_engine = std::make_unique<Engine>(m_scene, m_settings, limits);
-            m_engine->set_shot_callback([this](int done, int total) {
+            try {
+                set_up();
+            } catch (const std::exception& e) {
+                m_setup_error = std::current_exception();
+                m_engine.reset();
+                m_context.reset();
                 std::lock_guard<std::mutex> lock(m_mutex);
-                m_progress.shot = done;
-                m_progress.shots = total;
-            });
-            return_free_memory();
-        }, true);
+                m_progress.error = e.what();
+                m_progress.done = true;
+                m_progress.stop_reason = "error";
+            }
+            std::lock_guard<std::mutex> lock(m_mutex);
+            m_progress.setting_up = false;
+            m_cv.notify_all();
+        }, false);
+        return;
+    }
+    try {
+        submit([this] { set_up(); }, true);
     } catch (...) {
         submit([this] {
             m_engine.reset();
@@ -65,7 +72,41 @@ Solver::Solver(Scene scene, Settings settings) : m_scene(std::move(scene)), m_se
         throw;
     }
     std::lock_guard<std::mutex> lock(m_mutex);
+    m_progress.setting_up = false;
+}
+
+void Solver::set_up() {
+    m_context = std::make_unique<EglContext>();
+    m_info = m_context->info();
+    MemoryLimits limits;
+    limits.software = m_info.software;
+    limits.free_device_bytes = m_info.free_device_bytes;
+    limits.max_storage_block_bytes = m_info.max_storage_block_bytes;
+    m_engine = std::make_unique<Engine>(m_scene, m_settings, limits);
+    m_engine->set_shot_callback([this](int done, int total) {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_progress.shot = done;
+        m_progress.shots = total;
+    });
+    return_free_memory();
+    std::lock_guard<std::mutex> lock(m_mutex);
     m_progress.convergence = m_engine->convergence();
+}
+
+void Solver::throw_if_setup_failed() const {
+    if (m_setup_error) std::rethrow_exception(m_setup_error);
+}
+
+bool Solver::wait_setup(double timeout_s) {
+    {
+        std::unique_lock<std::mutex> lock(m_mutex);
+        const double span = std::isnan(timeout_s) ? 0.0 : std::clamp(timeout_s, 0.0, 1e7);
+        auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(span));
+        if (!m_cv.wait_until(lock, until, [this] { return !m_progress.setting_up; })) return false;
+    }
+    throw_if_setup_failed();  // written before setting_up ended (under the mutex)
+    return true;
 }
 
 Solver::~Solver() {
@@ -131,6 +172,7 @@ bool Solver::should_stop() {
 }
 
 void Solver::run_iterations(int max_steps) {
+    if (!m_engine) return;  // the background setup failed: progress says so
     for (int i = 0; max_steps < 0 || i < max_steps; ++i) {
         if (should_stop()) break;
         auto t0 = std::chrono::steady_clock::now();
@@ -156,9 +198,12 @@ bool Solver::step(int iterations) {
     {
         std::lock_guard<std::mutex> lock(m_mutex);
         if (m_progress.running) throw InputError("step: the solver is already running in the background");
-        if (m_progress.done) return false;
+        if (m_progress.done && !m_setup_error) return false;
     }
-    submit([this, iterations] { run_iterations(iterations); }, true);
+    submit([this, iterations] {
+        throw_if_setup_failed();
+        run_iterations(iterations);
+    }, true);
     std::lock_guard<std::mutex> lock(m_mutex);
     return !m_progress.done;
 }
@@ -212,6 +257,7 @@ std::shared_ptr<Result> Solver::snapshot() {
     if (m_result) return m_result;
     auto r = std::make_shared<Result>();
     submit([this, &r] {
+        throw_if_setup_failed();
         *r = m_engine->finish();
         r->stats.solve_s = m_solve_s;
         r->stats.stop_reason = progress().stop_reason;
@@ -222,11 +268,13 @@ std::shared_ptr<Result> Solver::snapshot() {
 std::shared_ptr<Result> Solver::result() {
     {
         std::unique_lock<std::mutex> lock(m_mutex);
-        m_cv.wait(lock, [this] { return !m_progress.running; });
+        m_cv.wait(lock, [this] { return !m_progress.running && !m_progress.setting_up; });
+        if (m_setup_error) std::rethrow_exception(m_setup_error);  // its own type (MemoryError...)
         if (!m_progress.error.empty()) throw GpuError("Solver background run", m_progress.error);
     }
     if (!m_result) {
         submit([this] {
+            throw_if_setup_failed();
             if (!progress().done) run_iterations(-1);  // result() means: run to the end
             m_engine->release_solve_buffers();
             auto r = std::make_shared<Result>(m_engine->finish());

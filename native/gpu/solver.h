@@ -11,6 +11,7 @@
 #include <mutex>
 #include <optional>
 #include <deque>
+#include <exception>
 #include <thread>
 
 #include "core/result.h"
@@ -36,6 +37,9 @@ struct Progress {
     // shot so far and in all. A large scene's iteration shoots many blocks and takes
     // seconds; these move while iteration and convergence stand still.
     int shot = 0, shots = 0;
+    // The setup (atlas, elements, GPU buffers) still runs: a Solver made with
+    // background_setup returns at once and sets up on its worker (seconds on a large scene).
+    bool setting_up = false;
 };
 
 // Info about the device the context runs on (creates a short-lived context once).
@@ -43,7 +47,10 @@ GpuInfo query_gpu_info();
 
 class Solver {
 public:
-    Solver(Scene scene, Settings settings);  // runs setup; throws InputError / GpuError
+    // Runs the setup and throws InputError / GpuError / MemoryLimitError; with
+    // background_setup it returns at once and the setup runs on the worker: its error is
+    // thrown by wait_setup(), step(), snapshot() and result(), and is progress().error.
+    Solver(Scene scene, Settings settings, bool background_setup = false);
     ~Solver();
     Solver(const Solver&) = delete;
     Solver& operator=(const Solver&) = delete;
@@ -52,6 +59,8 @@ public:
     void start();               // run to the end in the background
     void cancel();
     bool wait(double timeout_s);  // true when done
+    // True once set up (at once without background_setup); rethrows the setup's error.
+    bool wait_setup(double timeout_s);
     Progress progress() const;
     // Waits until done and reads the answer back once; the engine (its GPU buffers) is freed
     // then. Shared, not copied: the Solver and every caller hold the same Result. If the read-
@@ -64,6 +73,8 @@ public:
 
 private:
     void submit(std::function<void()> job, bool wait_for_it);
+    void set_up();                        // on the worker: context and engine
+    void throw_if_setup_failed() const;   // on the worker, before touching the engine
     void worker_loop();
     void run_iterations(int max_steps);  // on the worker
     bool should_stop();                  // on the worker; sets the stop reason
@@ -74,6 +85,7 @@ private:
     std::unique_ptr<EglContext> m_context;  // worker thread only
     std::unique_ptr<Engine> m_engine;       // worker thread only
     std::shared_ptr<Result> m_result;
+    std::exception_ptr m_setup_error;       // written by the worker before setting_up ends
 
     std::thread m_thread;
     mutable std::mutex m_mutex;

@@ -93,6 +93,7 @@ py::dict progress_dict(const gpu::Progress& p) {
     d["last_shooter"] = py::make_tuple(p.last_mesh, p.last_index);
     d["shot"] = p.shot;
     d["shots"] = p.shots;
+    d["setting_up"] = p.setting_up;
     return d;
 }
 
@@ -423,10 +424,16 @@ void bind_solver(py::module_& m) {
         }, py::arg("path_prefix"), "Writes one EXR per page (radiosity RGBA + irradiance); returns the paths.");
 
     py::class_<gpu::Solver>(m, "Solver")
-        .def(py::init([](const Scene& scene, const Settings& settings) {
+        .def(py::init([](const Scene& scene, const Settings& settings, bool background_setup) {
             py::gil_scoped_release release;
-            return std::make_unique<gpu::Solver>(scene, settings);
-        }), py::arg("scene"), py::arg("settings") = Settings{})
+            return std::make_unique<gpu::Solver>(scene, settings, background_setup);
+        }), py::arg("scene"), py::arg("settings") = Settings{}, py::arg("background_setup") = false,
+           "Sets the solve up (atlas, elements, GPU buffers) and raises its errors here; with "
+           "background_setup=True it returns at once and sets up on its own thread (progress['setting_up']), "
+           "whose error wait_setup(), step(), snapshot() and result() raise.")
+        .def("wait_setup", &gpu::Solver::wait_setup, py::arg("timeout_s"), py::call_guard<py::gil_scoped_release>(),
+             "True once set up (False if timeout_s passed first); raises the setup's error (MemoryError, "
+             "GpuError, ValueError) if it failed.")
         .def("step", &gpu::Solver::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
         .def("start", &gpu::Solver::start, py::call_guard<py::gil_scoped_release>())
         .def("cancel", &gpu::Solver::cancel)

@@ -20,7 +20,7 @@ mkdir -p "$BLENDER_USER_SCRIPTS" "$BLENDER_USER_CONFIG" "$RADBAKE_TEST_TMP"
   || { tail -n 30 "$TMP/make.log"; echo "0 passed, 1 failed"; exit 1; }
 timeout 600 xvfb-run -a -s "-screen 0 1280x1024x24" "$BLENDER" "$TMP/work/modal.blend" \
     --python "$HERE/ui/modal_bake.py" > "$TMP/ui.log" 2>&1
-grep -E "^(PASS|FAIL) |^UI |Traceback|Error" "$TMP/ui.log" | tail -n 30
+grep -E "^(PASS|FAIL) |^UI |Traceback|Error" "$TMP/ui.log" | tail -n 60
 passed=$(grep -c "^PASS" "$RADBAKE_TEST_RESULTS")
 failed=$(grep -c "^FAIL" "$RADBAKE_TEST_RESULTS")
 [ "$passed" -eq 0 ] && [ "$failed" -eq 0 ] && failed=1     # crashed or timed out before a verdict

@@ -43,6 +43,31 @@ def test_cancel_mid_bake_changes_nothing():
     expect(harness.snapshot() == before, "cancel changed the scene")
 
 
+def test_cancel_during_the_background_setup():
+    # Esc while the solver still sets up on its thread (the modal operator's path): the
+    # solver is kept until its setup ends, a new bake waits meanwhile, the scene is as it was.
+    from radbake import retired_solvers
+    from radbake.operators import RADBAKE_OT_bake
+    harness.open_sample("museum.blend")
+    before = harness.snapshot()
+    s = bpy.context.scene.radbake
+    s.preset, s.tile_size, s.max_elements = "custom", "128", 0     # a setup of ~1 s
+    job = BakeJob(bpy.context, s, prepare_solver=False)
+    job.prepare(background=True)
+    expect(not job.ready(), "the setup ended before it could be cancelled")
+    solver, job.solver = job.solver, None
+    retired_solvers.retire(solver)
+    expect(retired_solvers.busy() and not RADBAKE_OT_bake.poll(bpy.context),
+           "a new bake may start beside a setting-up solver")
+    del solver
+    t0 = time.monotonic()
+    while retired_solvers.busy() and time.monotonic() - t0 < 60:
+        time.sleep(0.05)
+    print(f"the cancelled setup ended {time.monotonic() - t0:.2f} s after Esc")
+    expect(not retired_solvers.busy() and RADBAKE_OT_bake.poll(bpy.context), "the retired solver is still held")
+    expect(harness.snapshot() == before, "cancel changed the scene")
+
+
 def test_rebake_replaces_and_clear_removes():
     harness.open_sample("museum.blend")
     _user_data()

@@ -7,6 +7,7 @@ back in Edit Mode and no temporary scene left. Prints PASS/FAIL and quits with 0
 """
 import os
 import sys
+import time
 
 import bpy
 
@@ -23,11 +24,11 @@ def make(path):
     s = harness.hard_lamp_and_save(300.0, (0.0, 0.0, 2.0), os.path.basename(path))
     s.lightmap_layout = 'SMART_UV'
     # Long enough (seconds) for the event loop's ticks to show it is not blocked.
-    s.preset, s.tile_size, s.target_convergence = "custom", "64", 0.99
+    s.preset, s.tile_size, s.target_convergence, s.max_iterations = "custom", "64", 0.99, 3
     bpy.ops.wm.save_as_mainfile(filepath=path)
 
 
-state = {"ticks": 0, "ticks_at_start": None, "failures": []}
+state = {"ticks": 0, "ticks_at_start": None, "failures": [], "setup": None, "setup_ticks": 0}
 
 
 def check(cond, message):
@@ -58,16 +59,36 @@ def step():
             bpy.context.view_layer.objects.active = ball
             ball.select_set(True)
             bpy.ops.object.mode_set(mode='EDIT')
+            t_inv = time.monotonic()
             started = bpy.ops.radbake.bake('INVOKE_DEFAULT')
+            state["invoke_s"] = time.monotonic() - t_inv
         check(started == {'RUNNING_MODAL'}, f"the bake runs modal: {started}")
         state["ticks_at_start"] = state["ticks"]
+        from radbake.operators import RADBAKE_OT_bake
+        state["setup"] = RADBAKE_OT_bake._current
+        check(state["setup"] is not None, "the modal bake's job")
+        # invoke returns before the solver's setup ends: it runs on the solver's thread.
+        state["setting_up_after_invoke"] = (state["setup"] is not None
+                                            and state["setup"].solver.progress["setting_up"])
         return 0.05
+    if state["setup"] is not None and state["setup"].solver.progress["setting_up"]:
+        state["setup_ticks"] += 1
     if not s.last_report and state["ticks"] < 2400:
         return 0.05
     during = state["ticks"] - state["ticks_at_start"]
     print(f"UI modal bake: {during} timer ticks while it ran; {s.last_report.splitlines()[0] if s.last_report else 'no report'}")
     check(bool(s.last_report), "the bake finished with a report")
     check(during >= 10, f"the event loop went on during the bake ({during} ticks)")
+    # The solver's setup (seconds on a large scene) runs on the solver's thread while the
+    # window goes on: invoke returned while it still ran (a blocking setup cannot). The ticks
+    # before it ended are printed, not checked: under Xvfb's software drawing the first ticks
+    # after invoke come 0.2-0.5 s apart, longer than this scene's setup.
+    job = state["setup"]
+    setup_s = job.result.stats["seconds"]["setup"] if job is not None else 0.0
+    print(f"UI setup: {setup_s:.2f} s on the solver's thread; invoke returned in {state['invoke_s']:.2f} s "
+          f"with the setup running: {state['setting_up_after_invoke']}; {state['setup_ticks']} timer ticks "
+          f"before it ended")
+    check(state["setting_up_after_invoke"], "invoke waited for the solver's setup")
     check(bpy.data.objects["ball"].mode == 'EDIT', "the ball is back in Edit Mode")
     check(list(bpy.data.scenes.keys()) == [win.scene.name], f"no temporary scene left: {list(bpy.data.scenes.keys())}")
     for name in OBJECTS:
