@@ -12,6 +12,17 @@
 #include "gpu/engine.h"
 
 namespace rb::gpu {
+namespace {
+
+// Bounded: now + inf (or any span past the clock's range) overflows the time point, and the
+// wait would never end. NaN waits not at all.
+std::chrono::steady_clock::time_point deadline(double timeout_s) {
+    const double span = std::isnan(timeout_s) ? 0.0 : std::clamp(timeout_s, 0.0, 1e7);
+    return std::chrono::steady_clock::now() +
+           std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(span));
+}
+
+}  // namespace
 
 GpuInfo query_gpu_info() {
     static std::once_flag once;
@@ -45,10 +56,7 @@ Solver::Solver(Scene scene, Settings settings, bool background_setup)
                 m_setup_error = std::current_exception();
                 m_engine.reset();
                 m_context.reset();
-                std::lock_guard<std::mutex> lock(m_mutex);
-                m_progress.error = e.what();
-                m_progress.done = true;
-                m_progress.stop_reason = "error";
+                record_error(e);
             }
             std::lock_guard<std::mutex> lock(m_mutex);
             m_progress.setting_up = false;
@@ -100,10 +108,7 @@ void Solver::throw_if_setup_failed() const {
 bool Solver::wait_setup(double timeout_s) {
     {
         std::unique_lock<std::mutex> lock(m_mutex);
-        const double span = std::isnan(timeout_s) ? 0.0 : std::clamp(timeout_s, 0.0, 1e7);
-        auto until = std::chrono::steady_clock::now() +
-                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(span));
-        if (!m_cv.wait_until(lock, until, [this] { return !m_progress.setting_up; })) return false;
+        if (!m_cv.wait_until(lock, deadline(timeout_s), [this] { return !m_progress.setting_up; })) return false;
     }
     throw_if_setup_failed();  // written before setting_up ended (under the mutex)
     return true;
@@ -218,10 +223,7 @@ void Solver::start() {
         try {
             run_iterations(-1);
         } catch (const std::exception& e) {
-            std::lock_guard<std::mutex> lock(m_mutex);
-            m_progress.error = e.what();
-            m_progress.done = true;
-            m_progress.stop_reason = "error";
+            record_error(e);
         }
         std::lock_guard<std::mutex> lock(m_mutex);
         m_progress.running = false;
@@ -229,16 +231,18 @@ void Solver::start() {
     }, false);
 }
 
+void Solver::record_error(const std::exception& e) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    m_progress.error = e.what();
+    m_progress.done = true;
+    m_progress.stop_reason = "error";
+}
+
 void Solver::cancel() { m_cancel = true; }
 
 bool Solver::wait(double timeout_s) {
     std::unique_lock<std::mutex> lock(m_mutex);
-    // Bounded: now + inf (or any span past the clock's range) overflows the time point, and
-    // the wait would never end. NaN waits not at all.
-    const double span = std::isnan(timeout_s) ? 0.0 : std::clamp(timeout_s, 0.0, 1e7);
-    auto until = std::chrono::steady_clock::now() +
-                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(span));
-    return m_cv.wait_until(lock, until, [this] { return m_progress.done && !m_progress.running; });
+    return m_cv.wait_until(lock, deadline(timeout_s), [this] { return m_progress.done && !m_progress.running; });
 }
 
 Progress Solver::progress() const {

@@ -75,6 +75,7 @@ private:
     void submit(std::function<void()> job, bool wait_for_it);
     void set_up();                        // on the worker: context and engine
     void throw_if_setup_failed() const;   // on the worker, before touching the engine
+    void record_error(const std::exception& e);  // progress: done, stop reason "error"
     void worker_loop();
     void run_iterations(int max_steps);  // on the worker
     bool should_stop();                  // on the worker; sets the stop reason
