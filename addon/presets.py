@@ -9,9 +9,12 @@ PRESETS = {
     # "fast" is for previews: no refinement at shadow boundaries. "balanced" and "high" refine
     # one level where direct light casts a shadow edge across a triangle (paper 4; the core's
     # default, Settings.subdivision_levels).
-    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=400,
+    # The iteration caps are a backstop, not the stop: the 52 k-triangle room needs ~900
+    # iterations to Fast's 90% and 2 850 to Balanced's 98% (its 490 shooter clusters shoot
+    # several times each); Fast's former 400 stopped it at 52% shot, 65% estimated error.
+    "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=5000,
                      subdivision_levels=0),
-    "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=5000),
+    "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000),
     # "high" also splits shooter clusters near what they light (Settings.cluster_splits: ~10x
     # the shots on large scenes, light near big clusters right instead of up to ~10% off).
     "high":     dict(tile_size=64, shoot_level=4, target_convergence=0.995,
