@@ -35,7 +35,6 @@ def fit(rb, scene, core_kwargs, preset, custom_budget, texel_density):
     if budget <= 0 or (texel_density or 0.0) > 0.0:
         return None
     kwargs = dict(core_kwargs, max_tile_size=1024)   # as core_settings sets it at a density
-    kwargs.pop("texels_per_metre", None)
     f = rb.fit_texel_density(scene, rb.Settings(**kwargs), budget)
     if f["texels_per_metre"] <= 0.0:
         return None

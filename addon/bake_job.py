@@ -159,11 +159,8 @@ def _load_core():
 
 def _fit_density(rb, scene, desc, settings):
     """The automatic texel density where the preset's tiles exceed its element budget."""
-    try:
-        return auto_density.fit(rb, scene, core_kwargs(settings, desc), settings.preset,
-                                getattr(settings, "max_elements", 0), desc.texel_density)
-    except ValueError as e:
-        raise BakeError(f"invalid settings or scene data: {e}") from None
+    return _checked(lambda: auto_density.fit(rb, scene, core_kwargs(settings, desc), settings.preset,
+                                             getattr(settings, "max_elements", 0), desc.texel_density))
 
 
 def _checked(make):

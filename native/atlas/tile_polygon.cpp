@@ -5,35 +5,20 @@
 
 namespace rb {
 
-std::vector<glm::dvec2> square_in_triangle(const TriangleTile& tile, glm::dvec2 origin, double size) {
-    // Sutherland-Hodgman: the square clipped by the triangle's three edges.
-    std::vector<glm::dvec2> poly = {origin, origin + glm::dvec2(size, 0), origin + glm::dvec2(size, size),
-                                    origin + glm::dvec2(0, size)};
-    glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
-    double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
-    for (int k = 0; k < 3 && !poly.empty(); ++k) {
-        glm::dvec2 a = q[k], b = q[(k + 1) % 3];
-        auto side = [&](glm::dvec2 p) { return ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) * orient; };
-        std::vector<glm::dvec2> out;
-        for (size_t i = 0; i < poly.size(); ++i) {
-            glm::dvec2 p = poly[i], r = poly[(i + 1) % poly.size()];
-            double sp = side(p), sr = side(r);
-            if (sp >= 0) out.push_back(p);
-            if ((sp >= 0) != (sr >= 0)) out.push_back(p + (r - p) * (sp / (sp - sr)));
-        }
-        poly.swap(out);
-    }
-    return poly;
-}
+namespace {
 
-double square_coverage(const TriangleTile& tile, glm::dvec2 origin, double size) {
-    // square_in_triangle's clipping on the stack (a square cut by three edges keeps at most
-    // 7 vertices), with its arithmetic unchanged: the same areas, bit for bit. Most texels
-    // of a tile lie wholly inside or outside one edge; they skip the clipping.
-    glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
+// Sutherland-Hodgman: the square clipped by the triangle's three edges into `out`, on the
+// stack (each edge adds at most one vertex: at most 7); returns the vertex count. Texels
+// wholly on the triangle's side of an edge skip its clipping (most of a tile's).
+int clip_square(const TriangleTile& tile, glm::dvec2 origin, double size, glm::dvec2 (&out)[8]) {
+    const glm::dvec2 q[3] = {glm::dvec2(tile.q[0]), glm::dvec2(tile.q[1]), glm::dvec2(tile.q[2])};
     const double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
-    glm::dvec2 a[8] = {origin, origin + glm::dvec2(size, 0), origin + glm::dvec2(size, size), origin + glm::dvec2(0, size)};
+    glm::dvec2* a = out;
     glm::dvec2 b[8];
+    a[0] = origin;
+    a[1] = origin + glm::dvec2(size, 0);
+    a[2] = origin + glm::dvec2(size, size);
+    a[3] = origin + glm::dvec2(0, size);
     int n = 4;
     for (int k = 0; k < 3 && n > 0; ++k) {
         const glm::dvec2 e0 = q[k], e1 = q[(k + 1) % 3];
@@ -43,7 +28,7 @@ double square_coverage(const TriangleTile& tile, glm::dvec2 origin, double size)
             side[i] = ((e1.x - e0.x) * (a[i].y - e0.y) - (e1.y - e0.y) * (a[i].x - e0.x)) * orient;
             inside += side[i] >= 0;
         }
-        if (inside == n) continue;  // wholly on the triangle's side of this edge
+        if (inside == n) continue;
         int m = 0;
         for (int i = 0; i < n; ++i) {
             const int j = (i + 1) % n;
@@ -53,22 +38,32 @@ double square_coverage(const TriangleTile& tile, glm::dvec2 origin, double size)
         n = m;
         std::copy(b, b + n, a);
     }
+    return n;
+}
+
+double shoelace_area(const glm::dvec2* poly, size_t n) {
     double a2 = 0.0;
-    for (int i = 0; i < n; ++i) {
-        const auto &p = a[i], &r = a[(i + 1) % n];
+    for (size_t i = 0; i < n; ++i) {
+        const auto &p = poly[i], &r = poly[(i + 1) % n];
         a2 += p.x * r.y - p.y * r.x;
     }
     return 0.5 * std::fabs(a2);
 }
 
-double polygon_area(const std::vector<glm::dvec2>& poly) {
-    double a2 = 0.0;
-    for (size_t i = 0; i < poly.size(); ++i) {
-        const auto &p = poly[i], &r = poly[(i + 1) % poly.size()];
-        a2 += p.x * r.y - p.y * r.x;
-    }
-    return 0.5 * std::fabs(a2);
+}  // namespace
+
+std::vector<glm::dvec2> square_in_triangle(const TriangleTile& tile, glm::dvec2 origin, double size) {
+    glm::dvec2 poly[8];
+    const int n = clip_square(tile, origin, size, poly);
+    return std::vector<glm::dvec2>(poly, poly + n);
 }
+
+double square_coverage(const TriangleTile& tile, glm::dvec2 origin, double size) {
+    glm::dvec2 poly[8];
+    return shoelace_area(poly, size_t(clip_square(tile, origin, size, poly)));
+}
+
+double polygon_area(const std::vector<glm::dvec2>& poly) { return shoelace_area(poly.data(), poly.size()); }
 
 std::vector<glm::dvec3> block_polygon(const TriangleTile& tile, const GpuTri& tri, glm::ivec2 texel, int level) {
     const glm::ivec2 tile0(tile.x0, tile.y0);

@@ -273,12 +273,11 @@ std::shared_ptr<Result> Solver::result() {
     {
         std::unique_lock<std::mutex> lock(m_mutex);
         m_cv.wait(lock, [this] { return !m_progress.running && !m_progress.setting_up; });
-        if (m_setup_error) std::rethrow_exception(m_setup_error);  // its own type (MemoryError...)
+        throw_if_setup_failed();  // its own type (MemoryError...), not the GpuError below
         if (!m_progress.error.empty()) throw GpuError("Solver background run", m_progress.error);
     }
     if (!m_result) {
         submit([this] {
-            throw_if_setup_failed();
             if (!progress().done) run_iterations(-1);  // result() means: run to the end
             m_engine->release_solve_buffers();
             auto r = std::make_shared<Result>(m_engine->finish());
