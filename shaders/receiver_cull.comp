@@ -1,11 +1,13 @@
 #version 450 core
 // Receiver hierarchy, pass 0 (issue 10): lists the coarse receivers an element shot can
-// reach, so that gather.comp runs over those alone. A short program on purpose: a software
-// rasteriser runs every instruction of a shader for every lane, so receivers behind the
-// shooter or facing away from it (about half of a closed room) cost a full gather each
-// when gather.comp rejects them itself. Exact: it drops only receivers to which
-// gather.comp would give a zero form factor. Writes 0 for every dropped receiver and -1
-// for those too near the shooter for one value per block (coarse_apply.comp).
+// reach, so that gather.comp runs over those alone. With u_fine it lists the fine elements
+// of a per-texel shot (direct light from emissive triangles) the same way: no factors
+// written, no near test. A short program on purpose: a software rasteriser runs every
+// instruction of a shader for every lane, so receivers behind the shooter or facing away
+// from it (about half of a closed room) cost a full gather each when gather.comp rejects
+// them itself. Exact: it drops only receivers to which gather.comp would give a zero form
+// factor. Writes 0 for every dropped receiver and -1 for those too near the shooter for one
+// value per block (coarse_apply.comp).
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
@@ -21,27 +23,47 @@ uniform float u_near_coarse;
 uniform float u_polygon_range;
 uniform vec3 u_block_poly[8];
 uniform int u_block_poly_count;
-void main() {
-    int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
-    if (c >= u_elem_count) return;
+uniform int u_sub_discs;   // a cluster's sub-discs: near receivers keep whatever their horizon
+uniform bool u_fine;
+
+// Whether gather.comp could give receiver c a non-zero form factor (and, coarse, its factor
+// reset: 0, or -1 when it is too near the shooter for one value per block).
+bool reaches(int c) {
     vec4 pa = elems[c].pos_area;
     vec4 nt = elems[c].normal;
-    coarse_ff[c] = 0.0;
+    if (!u_fine) coarse_ff[c] = 0.0;
     int tri = int(nt.w);
-    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return;
+    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
     vec3 v = u_origin - pa.xyz;
     float d2 = dot(v, v);
-    if (!(d2 >= u_near_coarse * pa.w && pa.w > 0.0)) {
+    if (!u_fine && !(d2 >= u_near_coarse * pa.w && pa.w > 0.0)) {
         coarse_ff[c] = -1.0;
-        return;
+        return false;
     }
-    if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
-    if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
+    if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return false;  // behind the shooter
+    bool near = d2 < u_polygon_range * u_shooter_area;
+    if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
+    if (near && u_block_poly_count >= 3) {
         bool above = false;  // polygon form factor: zero when the whole block is below the horizon
         for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt.xyz, v + u_block_poly[i]) > 0.0;
-        if (!above) return;
-    } else if (dot(nt.xyz, v) <= 0.0) {
-        return;  // disc form factor: zero when the shooter's centre is below the horizon
+        return above;
     }
-    list[atomicAdd(list_count, 1u)] = c;
+    return dot(nt.xyz, v) > 0.0;  // disc form factor: zero when the shooter's centre is below the horizon
+}
+
+// One global atomic per workgroup, not per receiver: llvmpipe runs each lane's atomic in
+// turn, and the list keeps the receivers' own order within a workgroup (the gather then
+// reads the elements nearly in sequence).
+shared uint s_count;
+shared uint s_base;
+void main() {
+    int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+    if (gl_LocalInvocationIndex == 0u) s_count = 0u;
+    barrier();
+    bool keep = c < u_elem_count && reaches(c);
+    uint slot = keep ? atomicAdd(s_count, 1u) : 0u;
+    barrier();
+    if (gl_LocalInvocationIndex == 0u) s_base = atomicAdd(list_count, s_count);
+    barrier();
+    if (keep) list[s_base + slot] = c;
 }

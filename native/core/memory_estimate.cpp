@@ -14,11 +14,12 @@ namespace rb {
 namespace {
 
 // Bytes per fine element in the solve (gpu/engine.cpp): the element, its unshot radiosity
-// and its irradiance (RGBA float each), and the shot's form factor.
-constexpr double k_elem_device = sizeof(GpuElem) + 16 + 16 + 4;
-// With the receiver hierarchy: coarse index, member list and near list per fine element,
-// and per coarse receiver its element, form factor and member range.
-constexpr double k_hier_fine_device = 4 + 4 + 4;
+// and its irradiance (RGBA float each), the shot's form factor and the list of receivers a
+// shot can reach (engine_receivers.cpp).
+constexpr double k_elem_device = sizeof(GpuElem) + 16 + 16 + 4 + 4;
+// With the receiver hierarchy: coarse index and member list per fine element, and per
+// coarse receiver its element, form factor and member range.
+constexpr double k_hier_fine_device = 4 + 4;
 constexpr double k_coarse_device = sizeof(GpuElem) + 4 + 8;
 // Per triangle on the GPU: GpuTri, its power and capture share, cluster membership.
 constexpr double k_tri_device = sizeof(GpuTri) + 16 + 4 + 8;

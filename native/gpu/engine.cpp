@@ -666,11 +666,14 @@ int Engine::shoot_level_of(int tri) const {
     const TriangleRef r = m_set.tri_refs[tri];
     const int size = m_set.tris[tri].info.w;
     int level = usual_shoot_level(tri);
-    // Emissive triangles: blocks per row enough for their share of emitter_blocks (about
+    // Emissive triangles: blocks per row nearest to their share of emitter_blocks (about
     // half of a tile's blocks cover the triangle), never coarser than the level above.
+    // Nearest, not at least: a lamp of many small triangles (the add-on's 80-triangle sphere
+    // lamp, 0.8 blocks each) keeps one block per triangle, where rounding up split each
+    // into 2x2 (~4.5 shots per triangle, 360 map + gather passes for a 64-block budget).
     const float want = m_emitter_blocks[r.mesh][r.triangle];
     if (want > 0.0f) {
-        const int per_row = int(std::ceil(std::sqrt(2.0f * want)));
+        const int per_row = std::max(1, int(std::lround(std::sqrt(2.0f * want))));
         int fine = 0;
         while (fine < level && (size >> (fine + 1)) >= per_row) ++fine;
         level = std::min(level, fine);

@@ -42,7 +42,9 @@ void Engine::build_receiver_buffers() {
     m_coarse_members = upload_and_free(cr.members);
     m_coarse_ranges = upload_and_free(cr.ranges);
     m_coarse_ff = make_buffer(GLsizeiptr(m_coarse_count * sizeof(float)), nullptr);
-    m_near_list = make_buffer(GLsizeiptr((fine + 4) * sizeof(int)), nullptr);  // count, 3 pad, list
+    // The near list of coarse shots, and the list of fine elements a per-texel shot can reach
+    // (cull_fine): every element at most, with or without the hierarchy.
+    m_near_list = make_buffer(GLsizeiptr((std::max(fine, m_elem_count) + 4) * sizeof(int)), nullptr);  // count, 3 pad, list
     m_near_args = make_buffer(GLsizeiptr(3 * sizeof(GLuint)), nullptr);
     m_stats.coarse_receivers = m_coarse_count;
     check_gl("upload coarse receivers");
@@ -69,12 +71,50 @@ void Engine::clear_list() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
+// A per-texel element shot (direct light from emissive triangles, every shot without the
+// hierarchy) over the fine elements it can reach: receiver_cull.comp lists them, dropping
+// only those gather.comp would give a zero form factor (behind the shooter, below their
+// horizon), and gather.comp runs over the list. A software rasteriser runs every instruction
+// of the gather for every lane, so the half of a room behind an emissive triangle cost a full
+// gather each: 209 k-triangle room, 4.4 M elements, one shot of a sphere lamp's triangle 1.0 -> 0.31 s;
+// where little is behind the shooter (a wall of a bare room) it costs about what it saves.
+void Engine::gather_fine_list(const VisibilityView& view, int skip_tri, const ElementShot& shot) {
+    const Program& gather = gather_program(&shot);
+    if (shot.deferred) {
+        // The gather writes shot_ff only for the listed elements; shot_apply.comp reads all.
+        const float zero = 0.0f;
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+        glClearNamedBufferData(m_shot_ff.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
+    clear_list();
+    const Program& cull = m_receiver_cull;
+    glUseProgram(cull.id());
+    set_uniform(cull, "u_fine", 1);
+    set_uniform(cull, "u_elem_count", int(m_elem_count));
+    set_uniform(cull, "u_skip_tri", skip_tri);
+    set_uniform(cull, "u_origin", view.origin);
+    set_shot_uniforms(cull, shot);
+    dispatch_1d(m_elem_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    set_uniform(cull, "u_fine", 0);
+    glUseProgram(gather.id());
+    set_uniform(gather, "u_coarse_pass", 0);
+    set_uniform(gather, "u_use_list", 1);
+    dispatch_list(gather, 64);
+    set_uniform(gather, "u_use_list", 0);
+}
+
 // The gather program, its map and buffers are bound (gather_common). Element shots with the
 // hierarchy: receiver_cull.comp lists the coarse receivers the shot can reach, gather.comp
 // runs over that list, coarse_apply.comp hands the values to the fine elements (listing
 // those near the shooter), and gather.comp runs again over that second list.
 void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
     m_last_shot_coarse = false;
+    if (shot && (!shot->coarse || m_coarse_count == 0)) {
+        gather_fine_list(view, skip_tri, *shot);
+        return;
+    }
     if (!shot || !shot->coarse || m_coarse_count == 0) {
         set_uniform(gather_program(shot), "u_coarse_pass", 0);
         dispatch_1d(m_elem_count, 64);
