@@ -352,6 +352,8 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 24, m_capture.id());
+    m_queued.clear();
+    m_queue_next = 0;
     m_timers.begin(Phase::Select);
     // Small tiles: one invocation per triangle; large ones: one workgroup per triangle.
     const bool per_thread = m_elem_count <= size_t(k_thread_select_elements) * size_t(t);
@@ -384,6 +386,8 @@ void Engine::select() {
         m_selection.cluster = m_selection.best;
         m_selection.best = glm::floatBitsToInt(best.x);
         m_selection.cluster_tri_power = best.y;
+        if (shoot_whole_cluster())
+            queue_clusters(clusters_split() ? m_parent_power.id() : m_cluster_power.id(), best_of);
     }
     m_timers.collect();  // the read-back above waited for the GPU: no stall
     check_gl("shooter selection");
@@ -424,6 +428,8 @@ bool Engine::area_light_triangle(TriangleRef r) const {
 
 void Engine::iterate() {
     if (m_next_emitter < m_emitters.size()) {
+        m_queued.clear();  // ranked before this emitter's light arrived
+        m_queue_next = 0;
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
         m_last_shooter = {-1, int(m_next_emitter) - 1};
@@ -474,7 +480,7 @@ void Engine::iterate() {
         return;
     }
     ++m_iterations;
-    select();
+    if (!take_queued()) select();
     check_finite("after the shot");
 }
 

@@ -18,6 +18,10 @@ namespace {
 // at least this share of the cluster's unshot power: a triangle lit by a lamp keeps its
 // full resolution; a cluster whose light is spread over many triangles shoots once.
 constexpr float k_alone_share = 0.5f;
+// Batched selection (queue_clusters): parents within this share of the best's power, up to
+// this many shots per reduction.
+constexpr float k_batch_share = 0.5f;
+constexpr int k_batch = 8;
 // Receivers within sqrt(k x spread area) of a cluster shot take its sub-discs
 // (atlas/cluster_frame.h), the rest the one disc. Box room of the scaling bench at 99%:
 // 2.9 k triangles 3.76% RMS with the one disc, 2.50% with sub-discs at k = 8; 10.6 k
@@ -110,9 +114,55 @@ void Engine::seed_capture() {
 }
 
 bool Engine::shoot_whole_cluster() const {
-    const int c = m_selection.cluster;
-    return c >= 0 && m_clusters.parents[c].z > 1 &&
-           m_selection.cluster_tri_power < k_alone_share * m_selection.best_power.w;
+    return whole_cluster(m_selection.cluster, m_selection.cluster_tri_power, m_selection.best_power.w);
+}
+
+bool Engine::whole_cluster(int parent, float tri_power, float power) const {
+    return parent >= 0 && m_clusters.parents[size_t(parent)].z > 1 && tri_power < k_alone_share * power;
+}
+
+// Batched selection (issue 10): after a reduction that chose a whole-cluster shot, the next
+// parents by unshot power (down to k_batch_share of the best, up to k_batch in all) shoot
+// before the next reduction. Selection is a pass over every element and a read-back; at
+// 209 k triangles (4.4 M elements) it was 56 of the 382 ms of a cluster iteration. A queued
+// parent shoots its unshot power as it is when its turn comes (cluster_build.comp reads the
+// residual then), so what a batch changes is only the order: the parents ranked 2nd..8th
+// shoot before one that the first shots may have lifted above them.
+void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
+    const size_t n = m_clusters.parents.size();
+    std::vector<glm::vec4> power(n), best(n);
+    glGetNamedBufferSubData(power_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), power.data());
+    glGetNamedBufferSubData(best_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), best.data());
+    const float floor = k_batch_share * m_selection.best_power.w;
+    std::vector<int> next;
+    for (size_t p = 0; p < n; ++p)
+        if (int(p) != m_selection.cluster && power[p].w > 0.0f && power[p].w >= floor &&
+            whole_cluster(int(p), best[p].y, power[p].w))
+            next.push_back(int(p));
+    const size_t take = std::min(next.size(), size_t(k_batch - 1));
+    std::partial_sort(next.begin(), next.begin() + ptrdiff_t(take), next.end(), [&](int a, int b) {
+        return power[size_t(a)].w > power[size_t(b)].w || (power[size_t(a)].w == power[size_t(b)].w && a < b);
+    });
+    for (size_t i = 0; i < take; ++i) {
+        const size_t p = size_t(next[i]);
+        Selection q = m_selection;
+        q.cluster = int(p);
+        q.best = glm::floatBitsToInt(best[p].x);
+        q.cluster_tri_power = best[p].y;
+        q.best_power = power[p];
+        m_queued.push_back(q);
+    }
+}
+
+// The next queued whole-cluster shot as the selection; false when the queue is spent.
+// The unshot total stays the reduction's (convergence lags by the batch: at most
+// k_batch - 1 shots more than needed at the end).
+bool Engine::take_queued() {
+    if (m_queue_next >= m_queued.size()) return false;
+    const glm::vec4 total = m_selection.total;
+    m_selection = m_queued[m_queue_next++];
+    m_selection.total = total;
+    return true;
 }
 
 // A parent's children shoot one after the other, each from its own map: near what they
