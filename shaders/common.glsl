@@ -76,6 +76,19 @@ float map_fragment_depth(int mode, ivec2 q, int res, vec4 plane, vec2 near_far, 
     return mode == MODE_DIRECTIONAL ? frag_z : exact_depth(q, res, plane, near_far, frag_z);
 }
 
+// Tessellation of the stereographic map (visibility.tesc), and map_split.comp's choice of
+// which triangles need it: an edge is split into segments of at most MAX_EDGE_ANGLE as seen
+// from the shooter.
+const float MAX_EDGE_ANGLE = 0.12;  // radians (7 degrees): 1.4x the untessellated cost on llvmpipe (2 degrees: 9x)
+// A triangle lying in the shooter's plane projects onto the horizon circle and receives
+// nothing: it is dropped (its elevation sine below this everywhere).
+const float HORIZON_SINE = 0.004;
+
+float edge_level(vec3 a, vec3 b) {
+    float angle = acos(clamp(dot(a, b), -1.0, 1.0));
+    return clamp(ceil(angle / MAX_EDGE_ANGLE), 1.0, 64.0);
+}
+
 // Stereographic hemisphere projection in homogeneous form: x/w = v.x/(|v| + v.z) is the
 // stereographic map of direction v/|v|; w >= 0 for every direction, so points behind the
 // shooter's plane stay finite until the clip plane removes them. Depth is the paper's

@@ -15,15 +15,8 @@ uniform mat3 u_frame_t;
 uniform int u_mode;
 uniform bool u_light_shot;  // VisibilityPass::render with ids: lamps (visibility.tese)
 
-const float MAX_EDGE_ANGLE = 0.12;  // radians (7 degrees): 1.4x the untessellated cost on llvmpipe (2 degrees: 9x)
-// A triangle lying in the shooter's plane projects onto the horizon circle and receives
-// nothing: it is dropped (its elevation sine below this everywhere).
-const float HORIZON_SINE = 0.004;
-
-float edge_level(vec3 a, vec3 b) {
-    float angle = acos(clamp(dot(a, b), -1.0, 1.0));
-    return clamp(ceil(angle / MAX_EDGE_ANGLE), 1.0, 64.0);
-}
+// MAX_EDGE_ANGLE, HORIZON_SINE and edge_level are common.glsl's: map_split.comp decides with
+// them which triangles need this stage at all.
 
 void main() {
     c_world[gl_InvocationID] = v_world[gl_InvocationID];

@@ -21,8 +21,9 @@ constexpr double k_elem_device = sizeof(GpuElem) + 16 + 16 + 4 + 4;
 // coarse receiver its element, form factor and member range.
 constexpr double k_hier_fine_device = 4 + 4;
 constexpr double k_coarse_device = sizeof(GpuElem) + 4 + 8;
-// Per triangle on the GPU: GpuTri, its power and capture share, cluster membership.
-constexpr double k_tri_device = sizeof(GpuTri) + 16 + 4 + 8;
+// Per triangle on the GPU: GpuTri, its power and capture share, cluster membership, and
+// its place in the maps' two draw lists (map_split.comp: 3 indices in each).
+constexpr double k_tri_device = sizeof(GpuTri) + 16 + 4 + 8 + 24;
 // Per triangle on the CPU: the element set's copy of the triangle, its references, tile,
 // levels and cluster bookkeeping.
 constexpr double k_tri_host = sizeof(GpuTri) + 96;

@@ -292,6 +292,9 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     m_tris = upload_vector(m_set.tris, 0);
     m_tri_edges = upload_vector(occluder_edges(m_set.tris), 0);
     m_occluders = occluder_runs(occluding_triangles());
+    m_map_lists = make_buffer(GLsizeiptr(map_list_bytes(t)), nullptr);
+    m_occluders.lists = m_map_lists.id();
+    m_occluders.triangles = t;
     if (irradiance.empty()) {
         m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
         const glm::vec4 none(0.0f, 0.0f, 0.0f, 1.0f);

@@ -205,6 +205,7 @@ private:
     std::unique_ptr<VisibilityPass> m_visibility;  // direct light: lamps, emissive triangles
     // Reflected light (Settings::reflected_resolution); null where it is the same edge.
     std::unique_ptr<VisibilityPass> m_reflected_visibility;
+    Buffer m_map_lists;                   // map_split.comp's draw lists (m_occluders.lists)
     OccluderRuns m_occluders;             // what the visibility maps draw (calculation surfaces not)
     std::vector<bool> occluding_triangles() const;
     VisibilityPass* m_last_pass = nullptr;  // the map of the last gather (normalisation reads it)

@@ -49,6 +49,8 @@ void bind_visibility_program(const Program& program, const VertexArray& vao, con
 VisibilityPass::VisibilityPass(int resolution)
     : m_resolution(resolution),
       m_program(make_program({"visibility.vert", "visibility.tesc", "visibility.tese", "visibility.frag"})),
+      m_plain(make_program({"visibility_plain.vert", "visibility.frag"})),
+      m_split(make_program({"map_split.comp"})),
       m_depth(make_texture_2d(GL_DEPTH_COMPONENT32F, resolution, resolution)),
       m_front(make_texture_2d(GL_R8, resolution, resolution)),
       m_fbo(make_framebuffer()),
@@ -89,11 +91,52 @@ void VisibilityPass::render(const VisibilityView& view, GLuint tri_buffer, const
     }
     bind_visibility_program(m_program, m_vao, view, m_resolution, tri_buffer);
     set_uniform(m_program, "u_light_shot", with_ids ? 1 : 0);
-    occluders.draw();
+    if (occluders.lists) draw_split(view, tri_buffer, occluders, with_ids);
+    else occluders.draw();
     glDisable(GL_CLIP_DISTANCE0);
     glDisable(GL_DEPTH_CLAMP);
     glDisable(GL_DEPTH_TEST);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+// The occluders in two draws (map_split.comp): those whose every edge spans at most the
+// tessellation's angle from this view without the tessellation stages, the rest with them
+// (m_program, bound with its uniforms by render). The same map: a level-1 patch is the
+// triangle itself. A cluster shot's map at 209 k triangles 106 -> 69 ms; 50 k-triangle box
+// room (bench_scaling's family) 47 -> 21 ms, identical maps but for float rounding.
+void VisibilityPass::draw_split(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders,
+                                bool light_shot) {
+    const GLuint header = GLuint(k_map_list_header), tess_first = GLuint(k_map_list_header + 3 * occluders.triangles);
+    const GLuint commands[10] = {0, 1, header, 0, 0, 0, 1, tess_first, 0, 0};
+    glNamedBufferSubData(occluders.lists, 0, sizeof commands, commands);
+    glUseProgram(m_split.id());
+    set_uniform(m_split, "u_origin", view.origin);
+    set_uniform(m_split, "u_frame_t", view.frame_t);
+    set_uniform(m_split, "u_mode", view.mode);
+    set_uniform(m_split, "u_light_shot", light_shot ? 1 : 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 31, occluders.lists);
+    for (size_t r = 0; r < occluders.first.size(); ++r) {
+        set_uniform(m_split, "u_first", int(occluders.first[r] / 3));
+        set_uniform(m_split, "u_tri_count", int(occluders.count[r] / 3));
+        dispatch_1d(size_t(occluders.count[r] / 3), 256);
+    }
+    glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_ELEMENT_ARRAY_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    glVertexArrayElementBuffer(m_vao.id(), occluders.lists);
+    glBindVertexArray(m_vao.id());
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, occluders.lists);
+    glUseProgram(m_plain.id());
+    set_uniform(m_plain, "u_origin", view.origin);
+    set_uniform(m_plain, "u_frame_t", view.frame_t);
+    set_uniform(m_plain, "u_near_far", view.near_far);
+    set_uniform(m_plain, "u_mode", view.mode);
+    set_uniform(m_plain, "u_ortho_scale", view.ortho_scale);
+    set_uniform(m_plain, "u_vis_res", m_resolution);
+    glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, nullptr);
+    glUseProgram(m_program.id());
+    glDrawElementsIndirect(GL_PATCHES, GL_UNSIGNED_INT, reinterpret_cast<const void*>(5 * sizeof(GLuint)));
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    glVertexArrayElementBuffer(m_vao.id(), 0);
 }
 
 }  // namespace rb::gpu

@@ -25,9 +25,17 @@ struct VisibilityView {
 struct OccluderRuns {
     std::vector<GLint> first;    // in vertices (3 per triangle)
     std::vector<GLsizei> count;
+    // Where VisibilityPass::render may split them per view into plain and tessellated
+    // triangles (map_split.comp): a buffer of map_list_bytes(triangles), not owned; 0: all
+    // tessellated (the shadow-boundary detector's draws).
+    GLuint lists = 0;
+    size_t triangles = 0;
     void draw() const;           // GL_PATCHES, the visibility program bound
 };
 OccluderRuns occluder_runs(const std::vector<bool>& occludes);
+// Two indirect draw commands and two index lists of 3 per triangle (map_split.comp).
+constexpr size_t k_map_list_header = 16;  // words before the first index
+inline size_t map_list_bytes(size_t triangles) { return (k_map_list_header + 6 * triangles) * sizeof(GLuint); }
 
 // Frame whose third row is n (any tangent): v -> (t·v, b·v, n·v).
 glm::mat3 frame_from_normal(const glm::vec3& n);
@@ -51,8 +59,12 @@ public:
     int resolution() const { return m_resolution; }
 
 private:
+    void draw_split(const VisibilityView& view, GLuint tri_buffer, const OccluderRuns& occluders, bool light_shot);
+
     int m_resolution;
     Program m_program;
+    Program m_plain;   // visibility_plain.vert: the triangles no edge of which needs splitting
+    Program m_split;   // map_split.comp
     Texture m_depth;
     Texture m_front;
     Texture m_tri_ids;
