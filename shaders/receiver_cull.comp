@@ -1,7 +1,8 @@
 #version 450 core
 // Receiver hierarchy, pass 0 (issue 10): lists the coarse receivers an element shot can
 // reach, so that gather.comp runs over those alone. With u_fine it lists the fine elements
-// of a per-texel shot (direct light from emissive triangles) the same way: no factors
+// of a per-texel shot (direct light from emissive triangles, and every shot without the
+// hierarchy) the same way: no factors
 // written, no near test. A short program on purpose: a software rasteriser runs every
 // instruction of a shader for every lane, so receivers behind the shooter or facing away
 // from it (about half of a closed room) cost a full gather each when gather.comp rejects

@@ -154,6 +154,7 @@ private:
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
+    void list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine);
     void gather_fine_list(const VisibilityView& view, int skip_tri, const ElementShot& shot);
     void set_shot_uniforms(const Program& p, const ElementShot& shot);  // gather.comp, receiver_cull.comp
     bool emitter_casts_shadows(int tri);  // probe from its centre: is any receiver occluded?

@@ -43,7 +43,7 @@ void Engine::build_receiver_buffers() {
     m_coarse_ranges = upload_and_free(cr.ranges);
     m_coarse_ff = make_buffer(GLsizeiptr(m_coarse_count * sizeof(float)), nullptr);
     // The near list of coarse shots, and the list of fine elements a per-texel shot can reach
-    // (cull_fine): every element at most, with or without the hierarchy.
+    // (gather_fine_list): every element at most, with or without the hierarchy.
     m_near_list = make_buffer(GLsizeiptr((std::max(fine, m_elem_count) + 4) * sizeof(int)), nullptr);  // count, 3 pad, list
     m_near_args = make_buffer(GLsizeiptr(3 * sizeof(GLuint)), nullptr);
     m_stats.coarse_receivers = m_coarse_count;
@@ -71,6 +71,23 @@ void Engine::clear_list() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
+// receiver_cull.comp into the list at binding 17 (cleared first): the `count` receivers
+// bound as Elems (the fine elements, or the coarse receivers with their factors reset) that
+// the shot can reach.
+void Engine::list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine) {
+    clear_list();
+    const Program& cull = m_receiver_cull;
+    glUseProgram(cull.id());
+    set_uniform(cull, "u_fine", fine ? 1 : 0);
+    set_uniform(cull, "u_elem_count", int(count));
+    set_uniform(cull, "u_skip_tri", skip_tri);
+    set_uniform(cull, "u_origin", view.origin);
+    set_uniform(cull, "u_near_coarse", k_near_coarse);
+    set_shot_uniforms(cull, shot);
+    dispatch_1d(count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 // A per-texel element shot (direct light from emissive triangles, every shot without the
 // hierarchy) over the fine elements it can reach: receiver_cull.comp lists them, dropping
 // only those gather.comp would give a zero form factor (behind the shooter, below their
@@ -87,17 +104,7 @@ void Engine::gather_fine_list(const VisibilityView& view, int skip_tri, const El
         glClearNamedBufferData(m_shot_ff.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
-    clear_list();
-    const Program& cull = m_receiver_cull;
-    glUseProgram(cull.id());
-    set_uniform(cull, "u_fine", 1);
-    set_uniform(cull, "u_elem_count", int(m_elem_count));
-    set_uniform(cull, "u_skip_tri", skip_tri);
-    set_uniform(cull, "u_origin", view.origin);
-    set_shot_uniforms(cull, shot);
-    dispatch_1d(m_elem_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    set_uniform(cull, "u_fine", 0);
+    list_reachable(view, skip_tri, shot, m_elem_count, true);
     glUseProgram(gather.id());
     set_uniform(gather, "u_coarse_pass", 0);
     set_uniform(gather, "u_use_list", 1);
@@ -127,16 +134,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_coarse.id());
 
-    clear_list();
-    const Program& cull = m_receiver_cull;
-    glUseProgram(cull.id());
-    set_uniform(cull, "u_elem_count", int(m_coarse_count));
-    set_uniform(cull, "u_skip_tri", skip_tri);
-    set_uniform(cull, "u_origin", view.origin);
-    set_uniform(cull, "u_near_coarse", k_near_coarse);
-    set_shot_uniforms(cull, *shot);
-    dispatch_1d(m_coarse_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    list_reachable(view, skip_tri, *shot, m_coarse_count, false);
 
     set_uniform(m_gather, "u_coarse_pass", 1);
     set_uniform(m_gather, "u_use_list", 1);

@@ -32,8 +32,10 @@ void OccluderRuns::draw() const {
     else if (!first.empty()) glMultiDrawArrays(GL_PATCHES, first.data(), count.data(), GLsizei(first.size()));
 }
 
-void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view, int resolution,
-                             GLuint tri_buffer) {
+namespace {
+
+// The view's uniforms of a visibility program (tessellated or plain), bound.
+void set_view_uniforms(const Program& program, const VisibilityView& view, int resolution) {
     glUseProgram(program.id());
     set_uniform(program, "u_origin", view.origin);
     set_uniform(program, "u_frame_t", view.frame_t);
@@ -41,6 +43,13 @@ void bind_visibility_program(const Program& program, const VertexArray& vao, con
     set_uniform(program, "u_mode", view.mode);
     set_uniform(program, "u_ortho_scale", view.ortho_scale);
     set_uniform(program, "u_vis_res", resolution);
+}
+
+}  // namespace
+
+void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view, int resolution,
+                             GLuint tri_buffer) {
+    set_view_uniforms(program, view, resolution);
     glBindVertexArray(vao.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);
     glPatchParameteri(GL_PATCH_VERTICES, 3);
@@ -125,13 +134,7 @@ void VisibilityPass::draw_split(const VisibilityView& view, GLuint tri_buffer, c
     glVertexArrayElementBuffer(m_vao.id(), occluders.lists);
     glBindVertexArray(m_vao.id());
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, occluders.lists);
-    glUseProgram(m_plain.id());
-    set_uniform(m_plain, "u_origin", view.origin);
-    set_uniform(m_plain, "u_frame_t", view.frame_t);
-    set_uniform(m_plain, "u_near_far", view.near_far);
-    set_uniform(m_plain, "u_mode", view.mode);
-    set_uniform(m_plain, "u_ortho_scale", view.ortho_scale);
-    set_uniform(m_plain, "u_vis_res", m_resolution);
+    set_view_uniforms(m_plain, view, m_resolution);
     glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, nullptr);
     glUseProgram(m_program.id());
     glDrawElementsIndirect(GL_PATCHES, GL_UNSIGNED_INT, reinterpret_cast<const void*>(5 * sizeof(GLuint)));
