@@ -20,8 +20,8 @@ namespace {
 constexpr float k_alone_share = 0.5f;
 // Batched selection (queue_clusters): parents within this share of the best's power, up to
 // this many shots per reduction.
-constexpr float k_batch_share = 0.5f;
-constexpr int k_batch = 8;
+constexpr float k_batch_share = 0.25f;
+constexpr int k_batch = 16;
 // Receivers within sqrt(k x spread area) of a cluster shot take its sub-discs
 // (atlas/cluster_frame.h), the rest the one disc. Box room of the scaling bench at 99%:
 // 2.9 k triangles 3.76% RMS with the one disc, 2.50% with sub-discs at k = 8; 10.6 k
@@ -126,8 +126,11 @@ bool Engine::whole_cluster(int parent, float tri_power, float power) const {
 // before the next reduction. Selection is a pass over every element and a read-back; at
 // 209 k triangles (4.4 M elements) it was 56 of the 382 ms of a cluster iteration. A queued
 // parent shoots its unshot power as it is when its turn comes (cluster_build.comp reads the
-// residual then), so what a batch changes is only the order: the parents ranked 2nd..8th
-// shoot before one that the first shots may have lifted above them.
+// residual then), so what a batch changes is only the order: the parents ranked after the
+// first shoot before one that the first shots may have lifted above them. 50 k-triangle box
+// room (bench_scaling): the same RMS at every sampled iteration with batches of up to 8
+// within 1/2 of the best or up to 16 within 1/4; selection 3.2 s and 2.2 s of the 1 093
+// iterations.
 void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
     const size_t n = m_clusters.parents.size();
     std::vector<glm::vec4> power(n), best(n);
