@@ -89,6 +89,21 @@ float edge_level(vec3 a, vec3 b) {
     return clamp(ceil(angle / MAX_EDGE_ANGLE), 1.0, 64.0);
 }
 
+// A triangle's corners as unit directions in the shooter frame, and the highest and lowest
+// elevation sine among them (visibility.tesc and map_split.comp decide from the same).
+void view_directions(vec3 p0, vec3 p1, vec3 p2, vec3 origin, mat3 frame_t, out vec3 w[3], out float top,
+                     out float bottom) {
+    vec3 p[3] = vec3[3](p0, p1, p2);
+    top = -1.0;
+    bottom = 1.0;
+    for (int k = 0; k < 3; ++k) {
+        vec3 v = frame_t * (p[k] - origin);
+        w[k] = v / max(length(v), 1e-30);
+        top = max(top, w[k].z);
+        bottom = min(bottom, w[k].z);
+    }
+}
+
 // Stereographic hemisphere projection in homogeneous form: x/w = v.x/(|v| + v.z) is the
 // stereographic map of direction v/|v|; w >= 0 for every direction, so points behind the
 // shooter's plane stay finite until the clip plane removes them. Depth is the paper's

@@ -25,13 +25,8 @@ uniform bool u_light_shot;
 int kind(int t) {
     if (u_mode == MODE_DIRECTIONAL) return 1;
     vec3 w[3];
-    float top = -1.0, bottom = 1.0;
-    for (int k = 0; k < 3; ++k) {
-        vec3 v = u_frame_t * (tris[t].p[k].xyz - u_origin);
-        w[k] = v / max(length(v), 1e-30);
-        top = max(top, w[k].z);
-        bottom = min(bottom, w[k].z);
-    }
+    float top, bottom;
+    view_directions(tris[t].p[0].xyz, tris[t].p[1].xyz, tris[t].p[2].xyz, u_origin, u_frame_t, w, top, bottom);
     if (top < HORIZON_SINE) return 0;
     // A lamp's triangle crossing its plane: visibility.tese moves the points behind it.
     if (u_light_shot && bottom < 0.0) return 2;

@@ -33,13 +33,8 @@ void main() {
         return;
     }
     vec3 w[3];
-    float top = -1.0, bottom = 1.0;
-    for (int k = 0; k < 3; ++k) {
-        vec3 v = u_frame_t * (v_world[k] - u_origin);
-        w[k] = v / max(length(v), 1e-30);
-        top = max(top, w[k].z);
-        bottom = min(bottom, w[k].z);
-    }
+    float top, bottom;
+    view_directions(v_world[0], v_world[1], v_world[2], u_origin, u_frame_t, w, top, bottom);
     if (top < HORIZON_SINE) {
         gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 0.0;  // discard
         gl_TessLevelInner[0] = 0.0;

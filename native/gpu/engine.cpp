@@ -356,7 +356,6 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 24, m_capture.id());
     m_queued.clear();
-    m_queue_next = 0;
     m_timers.begin(Phase::Select);
     // Small tiles: one invocation per triangle; large ones: one workgroup per triangle.
     const bool per_thread = m_elem_count <= size_t(k_thread_select_elements) * size_t(t);
@@ -432,7 +431,6 @@ bool Engine::area_light_triangle(TriangleRef r) const {
 void Engine::iterate() {
     if (m_next_emitter < m_emitters.size()) {
         m_queued.clear();  // ranked before this emitter's light arrived
-        m_queue_next = 0;
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
         m_last_shooter = {-1, int(m_next_emitter) - 1};

@@ -2,6 +2,7 @@
 // Lives on the solver's worker thread, whose EGL context must be current.
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -137,10 +138,10 @@ private:
     void select();
     void select_clusters();           // engine_clusters.cpp: cluster sums and arg-max
     void build_cluster_buffers();     // after every (re)build of the element set
-    bool shoot_whole_cluster() const;
+    bool shoot_whole_cluster() const; // the selected cluster shoots as one element
     bool whole_cluster(int parent, float tri_power, float power) const;
     void queue_clusters(GLuint power_of, GLuint best_of);
-    bool take_queued(); // the selected cluster shoots as one element
+    bool take_queued();
     void shoot_cluster(int cluster);  // one cluster from one map (no progress report)
     void shoot_parent(int parent);    // every child of a parent cluster, one map each
     // A parent has children of its own (cluster_splits split one): select over parents.
@@ -183,8 +184,7 @@ private:
     Selection m_selection;
     // Whole-cluster shots the last reduction ranked next (queue_clusters): shot before the
     // next reduction, so its pass over every element and its read-back serve several shots.
-    std::vector<Selection> m_queued;
-    size_t m_queue_next = 0;
+    std::deque<Selection> m_queued;
     int m_iterations = 0;
     std::pair<int, int> m_last_shooter{-1, -1};
     Stats m_stats;

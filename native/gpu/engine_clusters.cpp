@@ -161,9 +161,10 @@ void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
 // The unshot total stays the reduction's (convergence lags by the batch: at most
 // k_batch - 1 shots more than needed at the end).
 bool Engine::take_queued() {
-    if (m_queue_next >= m_queued.size()) return false;
+    if (m_queued.empty()) return false;
     const glm::vec4 total = m_selection.total;
-    m_selection = m_queued[m_queue_next++];
+    m_selection = m_queued.front();
+    m_queued.pop_front();
     m_selection.total = total;
     return true;
 }

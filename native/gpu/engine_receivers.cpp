@@ -122,7 +122,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
         gather_fine_list(view, skip_tri, *shot);
         return;
     }
-    if (!shot || !shot->coarse || m_coarse_count == 0) {
+    if (!shot) {  // a lamp or the sun: every element
         set_uniform(gather_program(shot), "u_coarse_pass", 0);
         dispatch_1d(m_elem_count, 64);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
