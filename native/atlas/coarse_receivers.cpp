@@ -1,19 +1,31 @@
 #include "atlas/coarse_receivers.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rb {
 
-CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, int level,
+std::vector<ReceiverTile> receiver_tiles(const ElementSet& set) {
+    std::vector<ReceiverTile> out(set.tris.size());
+    for (size_t g = 0; g < set.tris.size(); ++g) {
+        const GpuTri& t = set.tris[g];
+        const glm::vec3 p0(t.p[0]), p1(t.p[1]), p2(t.p[2]);
+        out[g] = {set.tri_refs[g].mesh, 0.5 * double(glm::length(glm::cross(p1 - p0, p2 - p0))),
+                  std::sqrt(double(glm::length(glm::cross(glm::vec3(t.texel_x), glm::vec3(t.texel_y))))), t.info.w};
+    }
+    return out;
+}
+
+CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, const std::vector<int>& levels,
                                        const ElementAt& element) {
     CoarseReceivers out;
     out.of.assign(elements, 0);
     // At most one coarse receiver per block and per element: reserved, so that growth by
     // doubling never holds two copies of the array (issue 10: memory).
     size_t bound = 0;
-    for (const auto& t : set.tris) {
-        const size_t per_row = size_t(std::max(t.info.w >> level, 1));
-        bound += std::min(per_row * per_row, size_t(t.info.y));
+    for (size_t g = 0; g < set.tris.size(); ++g) {
+        const size_t per_row = size_t(std::max(set.tris[g].info.w >> levels[g], 1));
+        bound += std::min(per_row * per_row, size_t(set.tris[g].info.y));
     }
     out.elems.reserve(bound);
     std::vector<int> count;  // fine elements per coarse receiver
@@ -21,6 +33,7 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, i
     std::vector<int> slot;   // block of the current tile -> coarse index, -1 if none yet
     for (size_t g = 0; g < set.tris.size(); ++g) {
         const GpuTri& t = set.tris[g];
+        const int level = levels[g];
         const int per_row = std::max(t.info.w >> level, 1);
         slot.assign(size_t(per_row) * per_row, -1);
         for (int i = 0; i < t.info.y; ++i) {

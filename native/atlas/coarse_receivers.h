@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "atlas/elements.h"
+#include "atlas/receiver_levels.h"
 
 namespace rb {
 
@@ -24,8 +25,13 @@ struct CoarseReceivers {
 };
 
 // element(e): the fine element e, asked for in increasing e (the engine reads them back from
-// the GPU a chunk at a time: its CPU copy is gone by then).
+// the GPU a chunk at a time: its CPU copy is gone by then). levels[g]: the mip level of
+// triangle g's blocks (atlas/receiver_levels.h).
 using ElementAt = std::function<const GpuElem&(size_t)>;
-CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, int level, const ElementAt& element);
+CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, const std::vector<int>& levels,
+                                       const ElementAt& element);
+
+// The receiver_levels input of each triangle of the set.
+std::vector<ReceiverTile> receiver_tiles(const ElementSet& set);
 
 }  // namespace rb

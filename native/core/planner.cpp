@@ -136,7 +136,11 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
             why = (on ? "on" : "off") + std::string(" (receiver_hierarchy = ") + (on ? "True" : "False") + "), " + why;
         else
             why += on ? ": reflected light is gathered once per " + std::to_string(b) + "x" + std::to_string(b) +
-                            " texel block away from its shooter; direct light per texel"
+                            " texel block away from its shooter" +
+                            (settings.receiver_world_size ? std::string(" (as large in the world where a tile's texels are finer than "
+                                                                        "the scene's: up to one block per tile)")
+                                                          : std::string()) +
+                            "; direct light per texel"
                       : ": below " + std::to_string(k_cluster_triangles) + " every texel gathers every shot";
         plan.push_back({"receiver_hierarchy", on, why});
     }

@@ -40,6 +40,7 @@ struct Stats {
     size_t buried_cluster_points = 0;  // cluster shots moved off a point inside an object
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
+    std::vector<size_t> receiver_levels;  // triangles per coarse level 0..4 (empty: off)
     size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)
     size_t replayed_shots = 0;     // element shots replayed from stored form-factor rows (shot cache)
     size_t shot_cache_rows = 0, shot_cache_bytes = 0;  // rows stored at most, and their bytes

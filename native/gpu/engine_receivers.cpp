@@ -26,7 +26,10 @@ void Engine::build_receiver_buffers() {
     CoarseReceivers cr;
     if (m_use_hierarchy) {
         BufferWindow<GpuElem> window(m_elems.id(), m_elem_count);  // the CPU copy is gone
-        cr = build_coarse_receivers(m_set, m_elem_count, m_settings.receiver_level,
+        const std::vector<int> levels = receiver_levels(receiver_tiles(m_set), m_scene, m_settings);
+        m_stats.receiver_levels.assign(5, 0);
+        for (int k : levels) ++m_stats.receiver_levels[size_t(k)];
+        cr = build_coarse_receivers(m_set, m_elem_count, levels,
                                     [&](size_t e) -> const GpuElem& { return window(e); });
     }
     m_coarse_count = cr.elems.size();

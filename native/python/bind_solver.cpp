@@ -59,6 +59,7 @@ py::dict stats_dict(const Stats& s) {
     d["cluster_shots"] = s.cluster_shots;
     d["buried_cluster_points"] = s.buried_cluster_points;
     d["coarse_receivers"] = s.coarse_receivers;
+    d["receiver_levels"] = s.receiver_levels;
     d["emitter_probes"] = s.emitter_probes;
     d["coarse_reshots"] = s.coarse_reshots;
     d["replayed_shots"] = s.replayed_shots;
@@ -288,6 +289,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("emitter_blocks", s.emitter_blocks);
     set_switch("receiver_hierarchy", s.receiver_hierarchy);
     set_int("receiver_level", s.receiver_level);
+    set_bool("receiver_world_size", s.receiver_world_size);
     set_bool("coarse_reshots", s.coarse_reshots);
     set_int("shot_cache_mb", s.shot_cache_mb);
     set_int("memory_limit_mb", s.memory_limit_mb);
@@ -348,6 +350,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("cluster_splits", &Settings::cluster_splits)
         .def_readonly("emitter_blocks", &Settings::emitter_blocks)
         .def_readonly("receiver_level", &Settings::receiver_level)
+        .def_readonly("receiver_world_size", &Settings::receiver_world_size)
         .def_readonly("coarse_reshots", &Settings::coarse_reshots)
         .def_readonly("shot_cache_mb", &Settings::shot_cache_mb)
         .def_readonly("memory_limit_mb", &Settings::memory_limit_mb)

@@ -1,0 +1,32 @@
+// Receiver hierarchy (issue 10): which mip level of its tile each triangle gathers reflected
+// light at. A fixed level (Settings::receiver_level) ties the coarse block to a texel count,
+// so where tiles are finer than the scene needs - small triangles raised to the smallest
+// tile, a triangle's tile rounded up to a power of two - blocks are small in the world and
+// the gather runs over more coarse receivers than the light's smoothness asks for. With
+// Settings::receiver_world_size the block's world size is held instead: each triangle gathers
+// at the coarsest level whose block edge stays within 2^receiver_level nominal texels of its
+// mesh (1 / texel density; with fixed tiles, the scene's area-weighted median texel edge).
+// Box-grid room at 50 k triangles (bench_scaling.py's 1.0 M elements): the same RMS against
+// the reference at every sampled iteration, the gather 46 -> 11 s.
+#pragma once
+
+#include <vector>
+
+#include "core/scene.h"
+#include "core/settings.h"
+
+namespace rb {
+
+struct ReceiverTile {
+    int mesh = 0;
+    double area = 0.0;   // the triangle's world area (m²)
+    double texel = 0.0;  // world edge of one of its texels: sqrt(texel area)
+    int size = 0;        // tile edge in texels
+};
+
+// Per triangle, the level its coarse receivers are built at (>= receiver_level, <= 4, at
+// least one block per tile). Normal-mapped meshes keep receiver_level: their texels' own
+// normals are what the map is for.
+std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const Scene& scene, const Settings& settings);
+
+}  // namespace rb

@@ -1,0 +1,97 @@
+"""Receiver blocks that keep their world size (issue 10, atlas/receiver_levels.h). The
+scaling bench's room at 4 k triangles: the room split into 0.6 m quads (walls 0.6 x 0.3 m),
+its 16 boxes into 0.15 m-wide quads, all at tile 8, so the boxes' texels are 2.4-4x finer
+than the room's area-weighted median (a wall's) and their coarse receivers would be as much
+smaller in the world. Holding the blocks' world size, the boxes gather reflected light at
+level 2 or 3. Checked by physics against the per-texel gather (no hierarchy): the boxes'
+and the room's radiosity, and energy balance."""
+import numpy as np
+import pytest
+
+import radbake_core as rb
+import scenes
+
+LUM = np.array([0.3, 0.59, 0.11])
+ROOM_SPLIT, BOX_SPLIT = 10, 4
+
+
+@pytest.fixture(scope="module")
+def bakes():
+    scene = scenes.add_meshes(rb, scenes.box_grid_room(ROOM_SPLIT, BOX_SPLIT))
+    cfg = dict(tile_size=8, shoot_level=3, target_convergence=0.95, max_iterations=100000)
+    out = {}
+    for name, kw in (("world", {}), ("fixed", dict(receiver_world_size=False)),
+                     ("texel", dict(receiver_hierarchy=False))):
+        out[name] = rb.bake(scene, rb.Settings(**cfg, **kw))
+    return out
+
+
+def box_points(count=300, seed=7):
+    """(mesh, tri, bary) of points on the boxes' top and side faces (face 0 stands on the floor)."""
+    rng = np.random.default_rng(seed)
+    box = rng.integers(0, 16, count)
+    st = np.column_stack([rng.integers(1, 6, count), rng.uniform(0.02, 0.98, count), rng.uniform(0.02, 0.98, count)])
+    tri, bary = scenes.box_face_points((0, 0, 0), (1, 1, 1), BOX_SPLIT, st, inward=False)
+    return box + 2, tri, bary  # meshes: room, lamp, box0 ...
+
+
+def box_luminance(result, pts):
+    mesh, tri, bary = pts
+    out = np.empty(len(mesh))
+    for m in np.unique(mesh):
+        sel = mesh == m
+        out[sel] = result.sample(int(m), tri[sel], bary[sel]) @ LUM
+    return out
+
+
+def rms(a, b):
+    lit = b > 0.05 * b.max()
+    return float(np.sqrt(np.mean((a[lit] / b[lit] - 1.0) ** 2)))
+
+
+def test_small_triangles_gather_once_per_tile(bakes):
+    """The boxes' 3 072 triangles gather at level 2 (4 blocks per 8-texel tile) or coarser,
+    the room's keep level 1: the coarse receivers fall to under 0.6 of the fixed level's
+    (measured 0.55)."""
+    w, f = bakes["world"].stats, bakes["fixed"].stats
+    levels = w["receiver_levels"]
+    assert sum(levels) == w["triangles"] and f["receiver_levels"][1] == f["triangles"]
+    assert sum(levels[2:]) >= 0.9 * 192 * BOX_SPLIT ** 2, levels
+    assert levels[1] >= 12 * ROOM_SPLIT ** 2 * 0.9, levels  # the room's, less those refined
+    assert w["coarse_receivers"] < 0.6 * f["coarse_receivers"], (w["coarse_receivers"], f["coarse_receivers"])
+    assert bakes["texel"].stats["coarse_receivers"] == 0
+
+
+def test_boxes_and_room_agree_with_the_per_texel_gather(bakes):
+    """At the same convergence, the boxes' radiosity within 2% RMS of the per-texel gather
+    and no further from it than the fixed-level blocks' + 0.5%; the room's points likewise;
+    the same energy balance within 0.5%."""
+    pts = box_points()
+    texel = box_luminance(bakes["texel"], pts)
+    world, fixed = rms(box_luminance(bakes["world"], pts), texel), rms(box_luminance(bakes["fixed"], pts), texel)
+    print("boxes: world-size blocks %.4f, fixed level %.4f RMS from the per-texel gather" % (world, fixed))
+    assert world < 0.02 and world < fixed + 0.005, (world, fixed)
+    rng = np.random.default_rng(3)
+    st = np.column_stack([rng.integers(0, 6, 300), rng.uniform(0.05, 0.95, 300), rng.uniform(0.05, 0.95, 300)])
+    tri, bary = scenes.box_face_points((-3, -3, 0), (3, 3, 3), ROOM_SPLIT, st)
+    room = {k: r.sample(0, tri, bary) @ LUM for k, r in bakes.items()}
+    rw, rf = rms(room["world"], room["texel"]), rms(room["fixed"], room["texel"])
+    print("room: %.4f, %.4f" % (rw, rf))
+    assert rw < 0.02 and rw < rf + 0.005, (rw, rf)
+    bal = [(r.stats["absorbed_power"] + r.stats["unshot_power"]) / r.stats["emitted_power"] for r in bakes.values()]
+    print("balance", bal, "iterations", [r.stats["iterations"] for r in bakes.values()],
+          "solve s", [round(r.stats["seconds"]["solve"], 2) for r in bakes.values()])
+    assert max(bal) - min(bal) < 0.005, bal
+
+
+def test_the_switch_and_the_estimate():
+    """receiver_world_size is a Settings field (default on); rb.estimate_memory counts the
+    blocks it makes, within 10% of the engine's."""
+    assert rb.Settings().receiver_world_size is True
+    assert rb.Settings(receiver_world_size=False).receiver_world_size is False
+    scene = scenes.add_meshes(rb, scenes.box_grid_room(ROOM_SPLIT, BOX_SPLIT))
+    for ws in (True, False):
+        s = rb.Settings(tile_size=8, shoot_level=3, subdivision_levels=0, receiver_world_size=ws, max_iterations=1)
+        est = rb.estimate_memory(scene, s)["coarse_receivers"]
+        got = rb.bake(scene, s).stats["coarse_receivers"]
+        assert abs(est / got - 1.0) < 0.1, (ws, est, got)
