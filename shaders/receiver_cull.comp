@@ -27,6 +27,20 @@ uniform int u_block_poly_count;
 uniform int u_sub_discs;   // a cluster's sub-discs: near receivers keep whatever their horizon
 uniform bool u_fine;
 
+// Whether a coarse receiver (centroid and area pa, squared distance d2 from the shooter's
+// origin, height above the shooter's plane) is too near for one value per block: within 4
+// block edges of the origin, or of the shooter's surface - a disc of its area around the
+// origin. The origin alone missed a box's foot on a large floor cluster (its origin ~0.5 m
+// off): blocks a triangle wide read 5-8% RMS off the per-texel gather within 10 cm of the
+// floor (tests/python/test_receiver_world_size.py).
+bool too_near(vec4 pa, float d2, float height) {
+    float near2 = u_near_coarse * pa.w;
+    if (!(pa.w > 0.0) || d2 < near2) return true;
+    if (height * height >= near2) return false;
+    float reach = sqrt(u_shooter_area / 3.14159265) + sqrt(near2);
+    return d2 - height * height < reach * reach;
+}
+
 // Whether gather.comp could give receiver c a non-zero form factor (and, coarse, its factor
 // reset: 0, or -1 when it is too near the shooter for one value per block).
 bool reaches(int c) {
@@ -37,7 +51,7 @@ bool reaches(int c) {
     if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
     vec3 v = u_origin - pa.xyz;
     float d2 = dot(v, v);
-    if (!u_fine && !(d2 >= u_near_coarse * pa.w && pa.w > 0.0)) {
+    if (!u_fine && too_near(pa, d2, dot(u_shooter_normal, -v))) {
         coarse_ff[c] = -1.0;
         return false;
     }

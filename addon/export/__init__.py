@@ -61,7 +61,9 @@ def _check_uv_map(settings, desc):
 
 
 def _median_texel(desc, settings):
-    """The receivers' median texel edge (m), for deciding whether a lamp's radius shows."""
+    """The receivers' nominal texel edge (m), for deciding whether a lamp's radius shows: 1 /
+    their median texel density where they have one (the texels the density asks for; the
+    smallest tile can make a small triangle's finer), else the area-weighted median texel."""
     densities = sorted(r.texel_density for r in desc.receivers if r.texel_density > 0.0)
     if densities:
         return 1.0 / densities[len(densities) // 2]

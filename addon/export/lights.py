@@ -73,11 +73,11 @@ def _point_or_spot(ob, lamp, pos, nadir, power, colour, desc, texel):
                                     emission=exitance, tile_size=sphere_lamps.TILE, spot=cone))
         desc.lamp_notes.append(f"{ob.name}: {what} {radius:g} m baked as a sphere"
                                f"{' in its cone' if spot else ''} (soft shadows; the lightmaps' "
-                               f"median texel is {texel:.3g} m)")
+                               f"nominal texel is {texel:.3g} m)")
         return
     if radius > 0.0:
-        desc.lamp_notes.append(f"{ob.name}: {what} {radius:g} m below half the median texel "
-                               f"({texel:.3g} m), baked as a point (the penumbra would not show)")
+        desc.lamp_notes.append(f"{ob.name}: {what} {radius:g} m below half the lightmaps' "
+                               f"nominal texel ({texel:.3g} m), baked as a point (the penumbra would not show)")
     if spot:
         desc.lights.append(LightDesc(kind="spot", name=ob.name, position=pos, direction=cone[0],
                                      value=intensity, spot_size=cone[1], spot_blend=cone[2],

@@ -8,6 +8,12 @@ namespace rb {
 namespace {
 
 constexpr int k_max_level = 4;  // Settings::validate's bound for receiver_level
+// At most one level coarser than receiver_level: a block's single value is a step at its
+// edges. Box-grid room at 13.5 k triangles (boxes' texels 1/5 of the room's), boxes against
+// the per-texel gather: fixed level 1.05% RMS, one level coarser 1.14%, up to one block per
+// tile (level 3) 1.52% (1.2% where the fixed level reads 0.6%: every triangle's one value
+// steps at its edges), for solves of 25.7 / 20.0 / 17.7 s.
+constexpr int k_max_coarsening = 1;
 
 // The texel density a mesh's tiles were sized from (atlas_layout.cpp density_tile_sizes), 0
 // where its tiles are fixed.
@@ -50,7 +56,9 @@ std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const S
         // (a triangle of the nominal's shape at half its size ties the next level).
         const double block = std::ldexp(nominal, base) * 1.01;
         int k = base;
-        while (k < k_max_level && (t.size >> (k + 1)) >= 1 && std::ldexp(t.texel, k + 1) <= block) ++k;
+        while (k < k_max_level && k < base + k_max_coarsening && (t.size >> (k + 1)) >= 1 &&
+               std::ldexp(t.texel, k + 1) <= block)
+            ++k;
         out[i] = k;
     }
     return out;

@@ -4,10 +4,9 @@
 // tile, a triangle's tile rounded up to a power of two - blocks are small in the world and
 // the gather runs over more coarse receivers than the light's smoothness asks for. With
 // Settings::receiver_world_size the block's world size is held instead: each triangle gathers
-// at the coarsest level whose block edge stays within 2^receiver_level nominal texels of its
-// mesh (1 / texel density; with fixed tiles, the scene's area-weighted median texel edge).
-// Box-grid room at 50 k triangles (bench_scaling.py's 1.0 M elements): the same RMS against
-// the reference at every sampled iteration, the gather 46 -> 11 s.
+// at the coarsest level, at most one above receiver_level, whose block edge stays within
+// 2^receiver_level nominal texels of its mesh (1 / texel density; with fixed tiles, the
+// scene's area-weighted median texel edge).
 #pragma once
 
 #include <vector>
@@ -24,8 +23,8 @@ struct ReceiverTile {
     int size = 0;        // tile edge in texels
 };
 
-// Per triangle, the level its coarse receivers are built at (>= receiver_level, <= 4, at
-// least one block per tile). Normal-mapped meshes keep receiver_level: their texels' own
+// Per triangle, the level its coarse receivers are built at (receiver_level or one above,
+// <= 4, at least one block per tile). Normal-mapped meshes keep receiver_level: their texels' own
 // normals are what the map is for.
 std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const Scene& scene, const Settings& settings);
 

@@ -2,8 +2,8 @@
 scaling bench's room at 4 k triangles: the room split into 0.6 m quads (walls 0.6 x 0.3 m),
 its 16 boxes into 0.15 m-wide quads, all at tile 8, so the boxes' texels are 2.4-4x finer
 than the room's area-weighted median (a wall's) and their coarse receivers would be as much
-smaller in the world. Holding the blocks' world size, the boxes gather reflected light at
-level 2 or 3. Checked by physics against the per-texel gather (no hierarchy): the boxes'
+smaller in the world. Holding the blocks' world size, the boxes gather reflected light one
+level coarser (the most it may). Checked by physics against the per-texel gather (no hierarchy): the boxes'
 and the room's radiosity, and energy balance."""
 import numpy as np
 import pytest
@@ -50,13 +50,14 @@ def rms(a, b):
 
 
 def test_small_triangles_gather_once_per_tile(bakes):
-    """The boxes' 3 072 triangles gather at level 2 (4 blocks per 8-texel tile) or coarser,
-    the room's keep level 1: the coarse receivers fall to under 0.6 of the fixed level's
+    """The boxes' 3 072 triangles gather at level 2 (4 blocks per 8-texel tile), the room's
+    keep level 1: the coarse receivers fall to under 0.6 of the fixed level's
     (measured 0.55)."""
     w, f = bakes["world"].stats, bakes["fixed"].stats
     levels = w["receiver_levels"]
     assert sum(levels) == w["triangles"] and f["receiver_levels"][1] == f["triangles"]
     assert sum(levels[2:]) >= 0.9 * 192 * BOX_SPLIT ** 2, levels
+    assert levels[3] == levels[4] == 0, levels  # at most one level above receiver_level
     assert levels[1] >= 12 * ROOM_SPLIT ** 2 * 0.9, levels  # the room's, less those refined
     assert w["coarse_receivers"] < 0.6 * f["coarse_receivers"], (w["coarse_receivers"], f["coarse_receivers"])
     assert bakes["texel"].stats["coarse_receivers"] == 0
@@ -95,3 +96,24 @@ def test_the_switch_and_the_estimate():
         est = rb.estimate_memory(scene, s)["coarse_receivers"]
         got = rb.bake(scene, s).stats["coarse_receivers"]
         assert abs(est / got - 1.0) < 0.1, (ws, est, got)
+
+
+def test_a_box_foot_on_a_large_floor_cluster_stays_near(bakes):
+    """Side faces within 10% of their height of the floor, where the floor clusters' light
+    changes fastest: a coarse receiver there is near the shooter's surface though ~0.5 m from
+    its origin, and its texels gather one by one (receiver_cull.comp too_near). Measured: 2.9%
+    RMS from the per-texel gather there (fixed level 2.6%); near the origin alone, 5.8% (4.9%).
+    At 13.5 k triangles: 1.7% (1.3%), near the origin alone 3.9%."""
+    rng = np.random.default_rng(13)
+    count = 300
+    face = rng.integers(2, 6, count)
+    along, up = rng.uniform(0.02, 0.98, count), rng.uniform(0.005, 0.1, count)
+    # box(): faces 2 and 5 run their first coordinate up the box, faces 3 and 4 their second
+    first_up = np.isin(face, [2, 5])
+    st = np.column_stack([face, np.where(first_up, up, along), np.where(first_up, along, up)])
+    tri, bary = scenes.box_face_points((0, 0, 0), (1, 1, 1), BOX_SPLIT, st, inward=False)
+    pts = (rng.integers(0, 16, count) + 2, tri, bary)
+    texel = box_luminance(bakes["texel"], pts)
+    world, fixed = rms(box_luminance(bakes["world"], pts), texel), rms(box_luminance(bakes["fixed"], pts), texel)
+    print("box feet: world-size blocks %.4f, fixed level %.4f" % (world, fixed))
+    assert world < 0.035 and fixed < 0.035 and world < fixed + 0.01, (world, fixed)
