@@ -6,14 +6,18 @@ triangle too, for previews and tests on software OpenGL.
 """
 
 PRESETS = {
-    # "fast" is for previews: no refinement at shadow boundaries. "balanced" and "high" refine
+    # "fast" is for previews: no refinement at shadow boundaries, and at a texel density
+    # (automatic above its budget, or typed) small triangles may go down to 4-texel tiles
+    # (3 elements, not 8-texel tiles' 21): the 52 k-triangle room, at the 8-texel floor
+    # 1.09 M elements and 121 s to 90%, bakes 211 k elements in 99 s, its images as far from
+    # Balanced's as before (boxes ~7% darker at 90%, the room 1%). "balanced" and "high" refine
     # one level where direct light casts a shadow edge across a triangle (paper 4; the core's
     # default, Settings.subdivision_levels).
     # The iteration caps are a backstop, not the stop: the 52 k-triangle room needs ~900
     # iterations to Fast's 90% and 2 850 to Balanced's 98% (its 490 shooter clusters shoot
     # several times each); Fast's former 400 stopped it at 52% shot, 65% estimated error.
     "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=5000,
-                     subdivision_levels=0),
+                     subdivision_levels=0, min_tile_size=4),
     "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000),
     # "high" also splits shooter clusters near what they light (Settings.cluster_splits: ~10x
     # the shots on large scenes, light near big clusters right instead of up to ~10% off).

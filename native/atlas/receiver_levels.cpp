@@ -28,7 +28,7 @@ std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const S
     const int base = settings.receiver_level;
     std::vector<int> out(tiles.size(), base);
     if (!settings.receiver_world_size) return out;
-    // Fixed tiles: the texel edge that half the area of such triangles has or exceeds.
+    // Fixed tiles: the area-weighted median texel edge (half their area has texels no larger).
     std::vector<std::pair<double, double>> fixed;  // texel edge, area
     double fixed_area = 0.0;
     for (const auto& t : tiles)

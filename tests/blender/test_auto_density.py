@@ -16,7 +16,7 @@ from harness import expect  # noqa: E402
 
 harness.addon()
 from radbake import core_loader  # noqa: E402
-from radbake.bake_job import BakeJob, core_settings  # noqa: E402
+from radbake.bake_job import BakeJob, core_kwargs, core_settings  # noqa: E402
 
 rb = core_loader.load()
 
@@ -91,6 +91,35 @@ def test_within_the_budget_the_paper_tiles_stay():
     expect("chosen automatically" not in report and "fixed charts: Texel Density 0" in report,
            f"report: {report}")
     print(f"fast preset, {fixed} elements at its tiles: the paper's layout")
+
+
+def test_fast_takes_small_triangles_down_to_four_texel_tiles():
+    """At a texel density a triangle gets at least the smallest tile: 8 texels (21 elements)
+    for Balanced, 4 (3 elements) for Fast, whose bakes are previews. At 2 texels/m all but
+    the floor are at the floor: Fast's own settings solve the exported scene with under 1/5
+    of the elements they had with 8-texel tiles, every object's area-weighted mean radiosity
+    within 3% of theirs (measured: 0.2% at most, 1 566 against 11 070 elements); the bake
+    writes images."""
+    s = _scene("fast")
+    s.texel_density = 2.0
+    job = BakeJob(bpy.context, s)
+    job.solver = None
+    kw = core_kwargs(s, job.desc)
+    expect(kw.get("min_tile_size") == 4 and kw.get("texels_per_metre") == 2.0, f"Fast's settings {kw}")
+    solved = {floor: rb.bake(job.scene, rb.Settings(**dict(kw, min_tile_size=floor))) for floor in (4, 8)}
+    counts = {k: r.stats["elements"] for k, r in solved.items()}
+    expect(counts[4] * 5 < counts[8], f"elements {counts}")
+    for mi, m in enumerate(job.desc.meshes):
+        tri = np.arange(len(m.triangles))
+        p = m.positions[m.triangles]
+        area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+        bary = np.full((len(tri), 2), 1.0 / 3.0)
+        mean = {k: float(area @ (r.sample(mi, tri, bary) @ [0.3, 0.59, 0.11]) / area.sum()) for k, r in solved.items()}
+        print(f"{m.name}: mean radiosity at 4-texel floor {mean[4]:.4g}, 8-texel {mean[8]:.4g}; elements {counts}")
+        expect(mean[8] > 0.0 and abs(mean[4] / mean[8] - 1.0) < 0.03, f"{m.name}: {mean}")
+    _, images = _bake(s)
+    expect(sorted(images) == ["ball", "box", "floor"] and all(float(np.mean(v[..., :3])) > 0.0 for v in images.values()),
+           f"images {sorted(images)}")
 
 
 harness.run(globals())

@@ -117,3 +117,23 @@ def test_a_box_foot_on_a_large_floor_cluster_stays_near(bakes):
     world, fixed = rms(box_luminance(bakes["world"], pts), texel), rms(box_luminance(bakes["fixed"], pts), texel)
     print("box feet: world-size blocks %.4f, fixed level %.4f" % (world, fixed))
     assert world < 0.035 and fixed < 0.035 and world < fixed + 0.01, (world, fixed)
+
+
+def test_normal_mapped_meshes_keep_the_fixed_level():
+    """A normal map's texels are what it is there for: the same boxes, normal-mapped (a flat
+    map), keep receiver_level; without the map they gather one level coarser."""
+    levels = {}
+    for mapped in (False, True):
+        scene = rb.Scene()
+        for m in scenes.box_grid_room(ROOM_SPLIT, BOX_SPLIT):
+            kw = dict(reflectance=m["rho"], emission=m["emission"], name=m["name"])
+            if mapped and m["name"].startswith("box"):
+                n = len(m["T"])
+                kw.update(texcoords=np.zeros((n, 3, 2)), tangents=np.tile([1.0, 0.0, 0.0, 1.0], (n, 3, 1)),
+                          normal_map=np.tile([0.5, 0.5, 1.0], (4, 4, 1)))
+            scene.add_mesh(m["P"], m["T"], **kw)
+        s = rb.bake(scene, rb.Settings(tile_size=8, shoot_level=3, subdivision_levels=0, max_iterations=1)).stats
+        assert s["effects"]["receiver_hierarchy"]["on"]
+        levels[mapped] = s["receiver_levels"]
+    boxes = 192 * BOX_SPLIT ** 2
+    assert levels[False][2] >= boxes and levels[True][2] == 0 and levels[True][1] == sum(levels[True]), levels
