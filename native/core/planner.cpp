@@ -137,8 +137,8 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         else
             why += on ? ": reflected light is gathered once per " + std::to_string(b) + "x" + std::to_string(b) +
                             " texel block away from its shooter" +
-                            (settings.receiver_world_size ? std::string(" (as large in the world where a tile's texels are finer than "
-                                                                        "the scene's: up to one block per tile)")
+                            (settings.receiver_world_size ? std::string(" (one level coarser where a tile's texels are at least twice "
+                                                                        "as fine as the scene's)")
                                                           : std::string()) +
                             "; direct light per texel"
                       : ": below " + std::to_string(k_cluster_triangles) + " every texel gathers every shot";
