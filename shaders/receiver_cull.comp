@@ -31,13 +31,14 @@ uniform bool u_fine;
 // origin, height above the shooter's plane) is too near for one value per block: within 4
 // block edges of the origin, or of the shooter's surface - a disc of its area around the
 // origin. The origin alone missed a box's foot on a large floor cluster (its origin ~0.5 m
-// off): blocks a triangle wide read 5-8% RMS off the per-texel gather within 10 cm of the
-// floor (tests/python/test_receiver_world_size.py).
+// off): the box sides' lowest tenth read 4.9% RMS off the per-texel gather at the fixed
+// level, 5.8% one level coarser; 2.6 / 2.9% with the surface (tests/python/
+// test_receiver_world_size.py).
 bool too_near(vec4 pa, float d2, float height) {
     float near2 = u_near_coarse * pa.w;
     if (!(pa.w > 0.0) || d2 < near2) return true;
     if (height * height >= near2) return false;
-    float reach = sqrt(u_shooter_area / 3.14159265) + sqrt(near2);
+    float reach = sqrt(u_shooter_area / 3.14159265358979) + sqrt(near2);  // the disc's radius + 4 edges
     return d2 - height * height < reach * reach;
 }
 

@@ -95,6 +95,11 @@ int normal_map_tile(const Mesh& m, size_t t, const Settings& settings) {
 
 }  // namespace
 
+double tile_density(const Mesh& m, const Settings& settings) {
+    if (m.tile_size > 0 || (settings.match_normal_maps && m.has_normal_map())) return 0.0;
+    return m.texels_per_metre > 0.0 ? m.texels_per_metre : settings.texels_per_metre;
+}
+
 std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Settings& settings) {
     std::vector<std::vector<int>> out;
     bool any_map = false, any_fixed = false;
@@ -109,7 +114,7 @@ std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Setti
             glm::vec3 p[3] = {m.positions[t.x], m.positions[t.y], m.positions[t.z]};
             double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
             int s = settings.tile_size;
-            const double density = m.texels_per_metre > 0.0 ? m.texels_per_metre : settings.texels_per_metre;
+            const double density = tile_density(m, settings);
             if (density > 0.0) s = pow2_tile(std::isfinite(longest) ? longest * density + 3.0 : 0.0, settings);
             if (settings.match_normal_maps && m.has_normal_map())
                 s = normal_map_tile(m, sizes.size(), settings);

@@ -42,6 +42,10 @@ bool too_far_to_resolve(const glm::vec3& a, const glm::vec3& b, const glm::vec3&
 // True when the triangle has a usable area (not NaN, area above round-off of its edges).
 bool triangle_is_valid(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
+// The texel density (texels per metre) a mesh's tiles are sized from; 0 where they are not
+// (its own tile_size, or tiles matched to its normal map).
+double tile_density(const Mesh& m, const Settings& settings);
+
 // Tile edge per triangle from Settings::texels_per_metre, normal maps and meshes' own
 // tile_size (empty when none of them applies: every tile is Settings::tile_size).
 std::vector<std::vector<int>> density_tile_sizes(const Scene& scene, const Settings& settings);

@@ -1,20 +1,8 @@
 #include "atlas/coarse_receivers.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace rb {
-
-std::vector<ReceiverTile> receiver_tiles(const ElementSet& set) {
-    std::vector<ReceiverTile> out(set.tris.size());
-    for (size_t g = 0; g < set.tris.size(); ++g) {
-        const GpuTri& t = set.tris[g];
-        const glm::vec3 p0(t.p[0]), p1(t.p[1]), p2(t.p[2]);
-        out[g] = {set.tri_refs[g].mesh, 0.5 * double(glm::length(glm::cross(p1 - p0, p2 - p0))),
-                  std::sqrt(double(glm::length(glm::cross(glm::vec3(t.texel_x), glm::vec3(t.texel_y))))), t.info.w};
-    }
-    return out;
-}
 
 CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, const std::vector<int>& levels,
                                        const ElementAt& element) {

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "atlas/elements.h"
-#include "atlas/receiver_levels.h"
 
 namespace rb {
 
@@ -30,8 +29,5 @@ struct CoarseReceivers {
 using ElementAt = std::function<const GpuElem&(size_t)>;
 CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, const std::vector<int>& levels,
                                        const ElementAt& element);
-
-// The receiver_levels input of each triangle of the set.
-std::vector<ReceiverTile> receiver_tiles(const ElementSet& set);
 
 }  // namespace rb

@@ -15,14 +15,25 @@ constexpr int k_max_level = 4;  // Settings::validate's bound for receiver_level
 // steps at its edges), for solves of 25.7 / 20.0 / 17.7 s.
 constexpr int k_max_coarsening = 1;
 
-// The texel density a mesh's tiles were sized from (atlas_layout.cpp density_tile_sizes), 0
-// where its tiles are fixed.
-double mesh_density(const Mesh& m, const Settings& s) {
-    if (m.tile_size > 0 || (s.match_normal_maps && m.has_normal_map())) return 0.0;
-    return m.texels_per_metre > 0.0 ? m.texels_per_metre : s.texels_per_metre;
-}
-
 }  // namespace
+
+std::vector<ReceiverTile> receiver_tiles(const Scene& scene, const AtlasLayout& layout) {
+    std::vector<ReceiverTile> out;
+    for (size_t m = 0; m < layout.tiles.size(); ++m)
+        for (size_t i = 0; i < layout.tiles[m].size(); ++i) {
+            const TriangleTile& t = layout.tiles[m][i];
+            if (t.page < 0) continue;
+            const Mesh& mesh = scene.meshes[m];
+            const glm::uvec3 v = mesh.triangles[i];
+            const glm::dvec3 p0(mesh.positions[v.x]), p1(mesh.positions[v.y]), p2(mesh.positions[v.z]);
+            const glm::dvec2 q0(t.q[0]), q1(t.q[1]), q2(t.q[2]);
+            const double area = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
+            // The tile map is affine: a texel's world area is the triangle's over its texels.
+            const double texels = 0.5 * std::fabs((q1 - q0).x * (q2 - q0).y - (q1 - q0).y * (q2 - q0).x);
+            out.push_back({int(m), int(i), area, texels > 0.0 ? std::sqrt(area / texels) : 0.0, t.size});
+        }
+    return out;
+}
 
 std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const Scene& scene, const Settings& settings) {
     const int base = settings.receiver_level;
@@ -32,7 +43,7 @@ std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const S
     std::vector<std::pair<double, double>> fixed;  // texel edge, area
     double fixed_area = 0.0;
     for (const auto& t : tiles)
-        if (mesh_density(scene.meshes[size_t(t.mesh)], settings) <= 0.0 && t.texel > 0.0 && t.area > 0.0) {
+        if (tile_density(scene.meshes[size_t(t.mesh)], settings) <= 0.0 && t.texel > 0.0 && t.area > 0.0) {
             fixed.emplace_back(t.texel, t.area);
             fixed_area += t.area;
         }
@@ -50,7 +61,7 @@ std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const S
         const ReceiverTile& t = tiles[i];
         const Mesh& mesh = scene.meshes[size_t(t.mesh)];
         if (mesh.has_normal_map() || !(t.texel > 0.0)) continue;
-        const double d = mesh_density(mesh, settings);
+        const double d = tile_density(mesh, settings);
         const double nominal = d > 0.0 ? 1.0 / d : fixed_nominal;
         // The edge a level-`base` block has at the nominal texel; 1% over it for round-off
         // (a triangle of the nominal's shape at half its size ties the next level).

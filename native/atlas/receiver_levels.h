@@ -11,19 +11,24 @@
 
 #include <vector>
 
+#include "atlas/atlas_layout.h"
 #include "core/scene.h"
 #include "core/settings.h"
 
 namespace rb {
 
 struct ReceiverTile {
-    int mesh = 0;
+    int mesh = 0, triangle = 0;
     double area = 0.0;   // the triangle's world area (m²)
     double texel = 0.0;  // world edge of one of its texels: sqrt(texel area)
     int size = 0;        // tile edge in texels
 };
 
-// Per triangle, the level its coarse receivers are built at (receiver_level or one above,
+// One per placed tile of the layout, mesh by mesh (what the engine and rb.estimate_memory
+// both read, so they count the same blocks).
+std::vector<ReceiverTile> receiver_tiles(const Scene& scene, const AtlasLayout& layout);
+
+// Per tile, the level its coarse receivers are built at (receiver_level or one above,
 // <= 4, at least one block per tile). Normal-mapped meshes keep receiver_level: their texels' own
 // normals are what the map is for.
 std::vector<int> receiver_levels(const std::vector<ReceiverTile>& tiles, const Scene& scene, const Settings& settings);

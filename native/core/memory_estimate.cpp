@@ -1,7 +1,6 @@
 #include "core/memory_estimate.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -60,24 +59,15 @@ MemoryEstimate estimate_memory(const Scene& scene, const Settings& settings, con
     MemoryEstimate est;
     const bool hierarchy = plans_receiver_hierarchy(settings, scene.triangle_count());
     double blocks = 0.0, pages = 0.0, largest_page = 0.0;
-    std::vector<ReceiverTile> receivers;  // the engine's levels (atlas/receiver_levels.h), from the layout
-    for (size_t m = 0; m < layout.tiles.size(); ++m)
-        for (size_t i = 0; i < layout.tiles[m].size(); ++i) {
-            const TriangleTile& t = layout.tiles[m][i];
+    for (const auto& tiles : layout.tiles)
+        for (const auto& t : tiles) {
             if (t.page < 0) continue;
             ++est.triangles;
             est.elements += elements_per_tile(t.size);
             blocks += sq(std::max(t.size >> settings.shoot_level, 1));
-            if (!hierarchy) continue;
-            const Mesh& mesh = scene.meshes[m];
-            const glm::uvec3 v = mesh.triangles[i];
-            const glm::dvec3 p0(mesh.positions[v.x]), p1(mesh.positions[v.y]), p2(mesh.positions[v.z]);
-            const glm::dvec2 q0(t.q[0]), q1(t.q[1]), q2(t.q[2]);
-            const double area = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-            const double texels = 0.5 * std::fabs((q1 - q0).x * (q2 - q0).y - (q1 - q0).y * (q2 - q0).x);
-            receivers.push_back({int(m), area, texels > 0.0 ? std::sqrt(area / texels) : 0.0, t.size});
         }
-    if (hierarchy) {
+    if (hierarchy) {  // the engine's levels (atlas/receiver_levels.h)
+        const std::vector<ReceiverTile> receivers = receiver_tiles(scene, layout);
         const std::vector<int> levels = receiver_levels(receivers, scene, settings);
         for (size_t i = 0; i < receivers.size(); ++i)
             est.coarse_receivers += coarse_receivers_per_tile(receivers[i].size, levels[i]);

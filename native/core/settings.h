@@ -126,9 +126,9 @@ struct Settings {
     Switch receiver_hierarchy = Switch::Auto;
     int receiver_level = 1;
     // The blocks' world size follows the texel density, not the tile's texel count
-    // (atlas/receiver_levels.h): where a triangle's texels are finer than its mesh's nominal
-    // texel (small triangles at the smallest tile, tiles rounded up to a power of two) its
-    // blocks are that many levels coarser, up to one per tile.
+    // (atlas/receiver_levels.h): where a triangle's texels are at least twice as fine as its
+    // mesh's nominal texel (small triangles at the smallest tile, tiles rounded up to a power
+    // of two) its blocks are one level coarser.
     bool receiver_world_size = true;
     // Memory the bake may use, MiB (core/memory_estimate.h): a bake whose estimated peak is
     // above it is refused before anything is allocated, and refinement at shadow boundaries

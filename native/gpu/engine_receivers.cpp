@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "atlas/coarse_receivers.h"
+#include "atlas/receiver_levels.h"
 #include "core/errors.h"
 #include "gpu/engine.h"
 #include "gpu/buffer_io.h"
@@ -26,9 +27,14 @@ void Engine::build_receiver_buffers() {
     CoarseReceivers cr;
     if (m_use_hierarchy) {
         BufferWindow<GpuElem> window(m_elems.id(), m_elem_count);  // the CPU copy is gone
-        const std::vector<int> levels = receiver_levels(receiver_tiles(m_set), m_scene, m_settings);
+        const std::vector<ReceiverTile> tiles = receiver_tiles(m_scene, m_layout);
+        const std::vector<int> by_tile = receiver_levels(tiles, m_scene, m_settings);
+        std::vector<int> levels(m_set.tris.size(), m_settings.receiver_level);  // by global triangle
         m_stats.receiver_levels.assign(5, 0);
-        for (int k : levels) ++m_stats.receiver_levels[size_t(k)];
+        for (size_t i = 0; i < tiles.size(); ++i) {
+            levels[size_t(m_set.global[size_t(tiles[i].mesh)][size_t(tiles[i].triangle)])] = by_tile[i];
+            ++m_stats.receiver_levels[size_t(by_tile[i])];
+        }
         cr = build_coarse_receivers(m_set, m_elem_count, levels,
                                     [&](size_t e) -> const GpuElem& { return window(e); });
     }
