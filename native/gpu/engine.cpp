@@ -247,6 +247,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
+    m_release_bindings = make_program({"release_bindings.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     if (m_settings.reflected_map_resolution() != m_settings.visibility_resolution)
         m_reflected_visibility = std::make_unique<VisibilityPass>(m_settings.reflected_map_resolution());
@@ -1038,13 +1039,25 @@ glm::dvec3 Engine::ambient(double capture) const {
 }
 
 void Engine::release_solve_buffers() {
-    for (Buffer* b : {&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_near_args, &m_coarse_members,
-                      &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
-                      &m_cluster_best, &m_tri_cluster, &m_sub_discs})
-        b->reset();
+    release({&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_near_args, &m_coarse_members, &m_coarse_ranges,
+             &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power, &m_cluster_best,
+             &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
     std::vector<ClusterFrame>().swap(m_cluster_frames);
     m_cache.reset(0, 0);  // the stored rows: up to shot_cache_mb
+}
+
+void Engine::release(std::initializer_list<Buffer*> buffers) {
+    for (Buffer* b : buffers) b->reset();
+    // Deleting unbinds them from the context, but the driver keeps them bound until a
+    // dispatch of a program with storage buffers revalidates its bindings: without this one
+    // llvmpipe kept ~2/3 of the solve buffers' host memory through the read-back (198 k
+    // triangles: the result phase's peak 211 -> 200 bytes per element, bench_memory.py).
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+    glUseProgram(m_release_bindings.id());
+    glDispatchCompute(1, 1, 1);
+    glFinish();
+    return_free_memory();
 }
 
 // Every shot adds rho * E to an element's radiosity and E to its irradiance (gather.comp,

@@ -77,6 +77,9 @@ public:
     // factors), so that the final read-back's Result does not add to the solve's peak.
     // finish() still works; iterate() must not be called again.
     void release_solve_buffers();
+    // Deletes buffers and makes the driver let go of their storage now
+    // (shaders/release_bindings.comp).
+    void release(std::initializer_list<Buffer*> buffers);
     // Called after each visibility map and gather of an iteration with (done, total): one
     // iteration shoots many blocks and can take seconds on a large scene, so progress must
     // move within it (issue 10). On the engine's thread.
@@ -222,6 +225,7 @@ private:
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
+    Program m_release_bindings;
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
     Buffer m_shot_scale_buf, m_probe;
     Buffer m_tri_edges;  // ivec4 per triangle: occluder_edges, for the lamp and sun ray test

@@ -1,0 +1,11 @@
+#version 450 core
+// Binds one storage buffer and never touches it. Dispatched after buffers are deleted
+// (Engine::release): Mesa hands the driver new storage-buffer bindings only at a dispatch
+// whose program has storage buffers, and until then llvmpipe holds the deleted buffers'
+// storage (host memory) bound (issue 10: the peak of the read-back at the end of a bake).
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) buffer Unused { uint unused[]; };
+uniform uint u_never = 0xffffffffu;
+void main() {
+    if (gl_GlobalInvocationID.x == u_never) unused[0] = 0u;
+}
