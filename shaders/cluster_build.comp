@@ -8,7 +8,7 @@
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
 layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
@@ -42,7 +42,7 @@ void main() {
         for (int i = int(lid); i < info.y; i += 256) {
             int e = info.x + i;
             Elem el = elems[e];
-            vec3 p = residual[e].rgb * el.pos_area.w;
+            vec3 p = from_rgb(residual[e]) * el.pos_area.w;
             float w = luminance(p);
             pos += vec4(el.pos_area.xyz * w, w);
             nrm += vec4(el.normal.xyz * w, 1.0);
@@ -72,10 +72,10 @@ void main() {
             int e = info.x + i;
             vec3 d = elems[e].pos_area.xyz - centre;
             float d2 = dot(d, d);
-            float b = luminance(residual[e].rgb);
+            float b = luminance(from_rgb(residual[e]));
             if (d2 < best && b >= lit) { best = d2; index = e; }
             if (b > brightest) { brightest = b; bright_index = e; }
-            residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
+            residual[e] = Rgb(0.0, 0.0, 0.0);
         }
     }
     s_d[lid] = best;

@@ -9,6 +9,14 @@ struct Tri {
     vec4 texel_y;   // world step of one texel along page y
 };
 
+// An element's unshot radiosity and its irradiance: three floats, not a vec4, whose 16-byte
+// stride would carry 4 bytes per element that nothing reads (issue 10: memory).
+struct Rgb {
+    float r, g, b;
+};
+vec3 from_rgb(Rgb c) { return vec3(c.r, c.g, c.b); }
+Rgb to_rgb(vec3 v) { return Rgb(v.r, v.g, v.b); }
+
 struct Elem {        // 48 bytes: on llvmpipe every byte per element is host memory (issue 10)
     vec4 pos_area;  // world position (m), element area (m²)
     vec4 normal;    // shading normal (possibly normal-mapped), w = triangle index

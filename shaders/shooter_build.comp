@@ -6,7 +6,7 @@
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
 layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 uniform int u_tri;
 uniform int u_level;
@@ -28,8 +28,8 @@ void main() {
         float area = el.pos_area.w;
         a += vec4(el.pos_area.xyz * area, area);
         n += vec4(el.normal.xyz * area, 1.0);
-        pw.rgb += residual[e].rgb * area;
-        residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
+        pw.rgb += from_rgb(residual[e]) * area;
+        residual[e] = Rgb(0.0, 0.0, 0.0);
     }
     s_a[lid] = a;
     s_b[lid] = n;
