@@ -33,7 +33,7 @@ void main() {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
         for (int i = int(lid); i < info.y; i += 256) {
             int e = info.x + i;
-            vec4 pa = elems[e].pos_area;
+            vec4 pa = elem_pos_area(elems[e]);
             vec3 d = pa.xyz - u_bin_origin;
             ivec2 cell = clamp(ivec2(floor(vec2(dot(d, u_bin_u), dot(d, u_bin_v)) * float(u_bins))), 0, u_bins - 1);
             if (cell.x + cell.y * u_bins != bin) continue;

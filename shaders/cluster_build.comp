@@ -42,12 +42,12 @@ void main() {
         for (int i = int(lid); i < info.y; i += 256) {
             int e = info.x + i;
             Elem el = elems[e];
-            vec3 p = from_rgb(residual[e]) * el.pos_area.w;
+            vec3 p = from_rgb(residual[e]) * el.area;
             float w = luminance(p);
-            pos += vec4(el.pos_area.xyz * w, w);
-            nrm += vec4(el.normal.xyz * w, 1.0);
-            pw += vec4(p, el.pos_area.w);
-            if (el.pos_area.w > 0.0) sq += w * w / el.pos_area.w;  // B² A with B = w / A
+            pos += vec4(elem_pos(el) * w, w);
+            nrm += vec4(elem_normal(el) * w, 1.0);
+            pw += vec4(p, el.area);
+            if (el.area > 0.0) sq += w * w / el.area;  // B² A with B = w / A
         }
     }
     s_e[lid] = sq;
@@ -70,7 +70,7 @@ void main() {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
         for (int i = int(lid); i < info.y; i += 256) {
             int e = info.x + i;
-            vec3 d = elems[e].pos_area.xyz - centre;
+            vec3 d = elem_pos(elems[e]) - centre;
             float d2 = dot(d, d);
             float b = luminance(from_rgb(residual[e]));
             if (d2 < best && b >= lit) { best = d2; index = e; }
@@ -103,13 +103,13 @@ void main() {
         // receiver within a few cluster sizes (a wall beside a spot-lit floor: -14%).
         float p = total_power;
         float spread = s_e[0] > 0.0 ? min(total_area, p * p / s_e[0]) : total_area;
-        sh.pos_area = s_i[0] >= 0 ? vec4(elems[s_i[0]].pos_area.xyz, spread) : vec4(0.0);
+        sh.pos_area = s_i[0] >= 0 ? vec4(elem_pos(elems[s_i[0]]), spread) : vec4(0.0);
         sh.normal = vec4(len > 0.0 ? s_b[0].xyz / len : vec3(0.0), s_b[0].w);
         sh.power = vec4(total_pw.rgb, luminance(total_pw.rgb));
         sh.block = vec4(-1.0);
         shooters[0] = sh;
         // The same shot from its brightest element, for when the first point is buried.
-        if (s_j[0] >= 0) sh.pos_area.xyz = elems[s_j[0]].pos_area.xyz;
+        if (s_j[0] >= 0) sh.pos_area.xyz = elem_pos(elems[s_j[0]]);
         shooters[1] = sh;
     }
 }

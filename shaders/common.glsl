@@ -17,13 +17,27 @@ struct Rgb {
 vec3 from_rgb(Rgb c) { return vec3(c.r, c.g, c.b); }
 Rgb to_rgb(vec3 v) { return Rgb(v.r, v.g, v.b); }
 
-struct Elem {        // 48 bytes: on llvmpipe every byte per element is host memory (issue 10)
-    vec4 pos_area;  // world position (m), element area (m²)
-    vec4 normal;    // shading normal (possibly normal-mapped), w = triangle index
-    vec3 rho;       // reflectance rgb
-    uint texel;     // page texel x | y << 16 (elem_texel)
+// 40 bytes, scalars only (a vec3 or vec4 member's 16-byte alignment would pad the stride to
+// 48): on llvmpipe every byte per element is host memory (issue 10). atlas/elements.h GpuElem.
+struct Elem {
+    float px, py, pz, area;  // world position (m), element area (m²)
+    uint normal;             // shading normal (possibly normal-mapped), octahedral snorm16 x 2
+    uint tri;                // global triangle index
+    float rho_r, rho_g, rho_b;  // reflectance
+    uint texel;              // page texel x | y << 16 (elem_texel)
 };
 
+vec3 elem_pos(Elem el) { return vec3(el.px, el.py, el.pz); }
+vec4 elem_pos_area(Elem el) { return vec4(el.px, el.py, el.pz, el.area); }
+vec3 elem_rho(Elem el) { return vec3(el.rho_r, el.rho_g, el.rho_b); }
+// Octahedral unit vector (Cigolle et al. 2014), as atlas/elements.cpp encode_normal packs it:
+// 16 bits per coordinate, within ~6e-5 rad.
+vec3 elem_normal(Elem el) {
+    vec2 e = unpackSnorm2x16(el.normal);
+    vec3 v = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    if (v.z < 0.0) v.xy = (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);
+    return normalize(v);
+}
 ivec2 elem_texel(Elem el) { return ivec2(int(el.texel & 0x7fffu), int(el.texel >> 16)); }
 // A passive element: a calculation surface's (core/scene.h) or an in-place duplicate's
 // (atlas/passive_triangles.h); atlas/elements.h k_calculation_bit.
@@ -31,11 +45,11 @@ bool elem_calculation(Elem el) { return (el.texel & 0x8000u) != 0u; }
 // What a receiver takes of a shot in its energy check (shot_sum*.comp): F A, but nothing on a
 // calculation surface, which is in no map (else a work plane would dim every other receiver).
 // The flag is on the element: a per-triangle lookup cost the normalise phase 9%.
-float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.pos_area.w; }
+float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.area; }
 // The reflectance that re-shoots what an element receives: none for passive elements
 // (calculation surfaces, in-place duplicates: atlas/passive_triangles.h), whose rho is for
 // display only.
-vec3 shooting_rho(Elem el) { return elem_calculation(el) ? vec3(0.0) : el.rho.rgb; }
+vec3 shooting_rho(Elem el) { return elem_calculation(el) ? vec3(0.0) : elem_rho(el); }
 
 struct Shooter {
     vec4 pos_area;  // area-weighted centroid, total area

@@ -237,7 +237,7 @@ bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
 #endif
 
 bool visible_at(Elem el, vec3 at);
-bool visible(Elem el) { return visible_at(el, el.pos_area.xyz); }
+bool visible(Elem el) { return visible_at(el, elem_pos(el)); }
 
 // A lamp's or the sun's hard shadow: visibility tested once at the texel centre is a
 // per-texel step, whose 50% contour after bilinear interpolation is a staircase wandering by
@@ -253,7 +253,7 @@ uniform bool u_supersample;
 const vec2 k_footprint[4] = vec2[4](vec2(-0.375, -0.125), vec2(0.125, -0.375), vec2(0.375, 0.125), vec2(-0.125, 0.375));
 float lit_share(Elem el) {
     if (!u_supersample) return visible(el) ? 1.0 : 0.0;
-    int ti = int(el.normal.w);
+    int ti = int(el.tri);
     vec3 p0 = tris[ti].p[0].xyz, e1 = tris[ti].p[1].xyz - p0, e2 = tris[ti].p[2].xyz - p0;
     vec3 dots = vec3(dot(e1, e1), dot(e1, e2), dot(e2, e2));
     float det = dots.x * dots.z - dots.y * dots.y;
@@ -266,16 +266,16 @@ float lit_share(Elem el) {
     vec3 margin = quarter * vec3(length(e2 - e1), sqrt(dots.z), sqrt(dots.x));
     float lit = 0.0;
     for (int k = 0; k < 4; ++k) {
-        vec3 p = el.pos_area.xyz + tris[ti].texel_x.xyz * k_footprint[k].x + tris[ti].texel_y.xyz * k_footprint[k].y;
+        vec3 p = elem_pos(el) + tris[ti].texel_x.xyz * k_footprint[k].x + tris[ti].texel_y.xyz * k_footprint[k].y;
         vec3 q = p - p0;
         float b1 = (dots.z * dot(q, e1) - dots.y * dot(q, e2)) / det;
         float b2 = (dots.x * dot(q, e2) - dots.y * dot(q, e1)) / det;
-        if (!(b1 >= margin.y && b2 >= margin.z && 1.0 - b1 - b2 >= margin.x)) p = el.pos_area.xyz;
+        if (!(b1 >= margin.y && b2 >= margin.z && 1.0 - b1 - b2 >= margin.x)) p = elem_pos(el);
         // A point beyond a point light's hemisphere plane projects outside this map's disc,
         // onto texels nothing is drawn on, and read as lit: an element at the lamp's height
         // took light through a wall 0.3 m from the lamp (its four points straddle the plane).
         // The element's own position, on this side (the gather's side test), stands in.
-        if (u_mode == MODE_POINT && (u_frame_t * (p - u_origin)).z <= 0.0) p = el.pos_area.xyz;
+        if (u_mode == MODE_POINT && (u_frame_t * (p - u_origin)).z <= 0.0) p = elem_pos(el);
         if (visible_at(el, p)) lit += 0.25;
     }
     return lit;
@@ -287,7 +287,7 @@ bool visible_at(Elem el, vec3 at) {
     vec3 ndc = clip.xyz / clip.w;
     float z = ndc.z * 0.5 + 0.5;
     ivec2 texel = ivec2(floor((ndc.xy * 0.5 + 0.5) * float(u_vis_res)));
-    int ti = int(el.normal.w);  // members read one by one: a whole Tri is 7 vec4 per receiver
+    int ti = int(el.tri);  // members read one by one: a whole Tri is 7 vec4 per receiver
     vec3 p0 = tris[ti].p[0].xyz;
     vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
     vec4 plane = vec4(u_frame_t * pn, dot(pn, at - u_origin));  // as visibility.tese
@@ -443,9 +443,9 @@ void main() {
     if (coarse) coarse_ff[e] = 0.0;
     else if (u_deferred) shot_ff[e] = 0.0;
     Elem el = elems[e];
-    if (int(el.normal.w) == u_skip_tri) return;
-    if (u_skip_cluster >= 0 && tri_cluster[int(el.normal.w)] == u_skip_cluster) return;
-    vec3 x = el.pos_area.xyz, n = el.normal.xyz;
+    if (int(el.tri) == u_skip_tri) return;
+    if (u_skip_cluster >= 0 && tri_cluster[int(el.tri)] == u_skip_cluster) return;
+    vec3 x = elem_pos(el), n = elem_normal(el);
     vec3 irr;
     if (u_mode == MODE_ELEMENT) {
         vec3 v = u_origin - x;
@@ -487,7 +487,7 @@ void main() {
         if (cos_i <= 0.0) return;
         float dist = distribution(w);
         if (dist <= 0.0) return;
-        irr = u_intensity * dist * point_falloff(d2, cos_i, el.pos_area.w);
+        irr = u_intensity * dist * point_falloff(d2, cos_i, el.area);
     } else {
         float cos_i = -dot(n, u_sun_dir);
         if (cos_i <= 0.0) return;

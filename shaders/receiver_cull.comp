@@ -45,10 +45,10 @@ bool too_near(vec4 pa, float d2, float height) {
 // Whether gather.comp could give receiver c a non-zero form factor (and, coarse, its factor
 // reset: 0, or -1 when it is too near the shooter for one value per block).
 bool reaches(int c) {
-    vec4 pa = elems[c].pos_area;
-    vec4 nt = elems[c].normal;
+    vec4 pa = elem_pos_area(elems[c]);
+    vec3 nt = elem_normal(elems[c]);
     if (!u_fine) coarse_ff[c] = 0.0;
-    int tri = int(nt.w);
+    int tri = int(elems[c].tri);
     if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
     vec3 v = u_origin - pa.xyz;
     float d2 = dot(v, v);
@@ -61,10 +61,10 @@ bool reaches(int c) {
     if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
     if (near && u_block_poly_count >= 3) {
         bool above = false;  // polygon form factor: zero when the whole block is below the horizon
-        for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt.xyz, v + u_block_poly[i]) > 0.0;
+        for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt, v + u_block_poly[i]) > 0.0;
         return above;
     }
-    return dot(nt.xyz, v) > 0.0;  // disc form factor: zero when the shooter's centre is below the horizon
+    return dot(nt, v) > 0.0;  // disc form factor: zero when the shooter's centre is below the horizon
 }
 
 // One global atomic per workgroup, not per receiver: llvmpipe runs each lane's atomic in

@@ -18,7 +18,7 @@ void main() {
     vec3 acc = vec3(0.0);
     for (int i = int(lid); i < info.y; i += 64) {
         int e = info.x + i;
-        acc += from_rgb(residual[e]) * elems[e].pos_area.w;
+        acc += from_rgb(residual[e]) * elems[e].area;
     }
     s_sum[lid] = acc;
     barrier();

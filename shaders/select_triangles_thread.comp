@@ -15,6 +15,6 @@ void main() {
     if (tri >= u_tri_count) return;
     ivec4 info = tris[tri].info;
     vec3 acc = vec3(0.0);
-    for (int e = info.x; e < info.x + info.y; ++e) acc += from_rgb(residual[e]) * elems[e].pos_area.w;
+    for (int e = info.x; e < info.x + info.y; ++e) acc += from_rgb(residual[e]) * elems[e].area;
     tri_power[tri] = vec4(acc, luminance(acc) * capture[tri]);  // as select_triangles.comp
 }

@@ -25,9 +25,9 @@ void main() {
         Elem el = elems[e];
         ivec2 local = elem_texel(el) - t.tile.xy;
         if ((local >> u_level) != b) continue;
-        float area = el.pos_area.w;
-        a += vec4(el.pos_area.xyz * area, area);
-        n += vec4(el.normal.xyz * area, 1.0);
+        float area = el.area;
+        a += vec4(elem_pos(el) * area, area);
+        n += vec4(elem_normal(el) * area, 1.0);
         pw.rgb += from_rgb(residual[e]) * area;
         residual[e] = Rgb(0.0, 0.0, 0.0);
     }

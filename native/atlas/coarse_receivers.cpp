@@ -18,6 +18,8 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
     out.elems.reserve(bound);
     std::vector<int> count;  // fine elements per coarse receiver
     count.reserve(bound);
+    std::vector<glm::vec3> normal_sum;  // area-weighted, per coarse receiver
+    normal_sum.reserve(bound);
     std::vector<int> slot;   // block of the current tile -> coarse index, -1 if none yet
     for (size_t g = 0; g < set.tris.size(); ++g) {
         const GpuTri& t = set.tris[g];
@@ -32,14 +34,15 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
             int& c = slot[size_t(b.y) * per_row + b.x];
             if (c < 0) {
                 c = int(out.elems.size());
-                out.elems.push_back({glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, float(g)), glm::vec3(0.0f),
-                                     el.texel & k_calculation_bit});
+                out.elems.push_back({glm::vec3(0.0f), 0.0f, 0u, uint32_t(g), glm::vec3(0.0f), el.texel & k_calculation_bit});
                 count.push_back(0);
+                normal_sum.emplace_back(0.0f);
             }
             GpuElem& ce = out.elems[size_t(c)];
-            const float a = el.pos_area.w;
-            ce.pos_area += glm::vec4(glm::vec3(el.pos_area) * a, a);
-            ce.normal += glm::vec4(glm::vec3(el.normal) * a, 0.0f);
+            const float a = el.area;
+            ce.pos += el.pos * a;
+            ce.area += a;
+            normal_sum[size_t(c)] += el.unit_normal() * a;
             ce.rho += el.rho * a;
             ++count[size_t(c)];
             out.of[e] = c;
@@ -58,18 +61,18 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
             out.members[size_t(out.ranges[c].x + fill[c]++)] = int(e);
         }
     }
-    for (auto& ce : out.elems) {
-        const float a = ce.pos_area.w;
+    for (size_t c = 0; c < out.elems.size(); ++c) {
+        GpuElem& ce = out.elems[c];
+        const float a = ce.area;
         if (a > 0.0f) {
-            ce.pos_area = glm::vec4(glm::vec3(ce.pos_area) / a, a);
+            ce.pos /= a;
             ce.rho /= a;
         }
-        const glm::vec3 n(ce.normal);
-        const float len = glm::length(n);
+        const float len = glm::length(normal_sum[c]);
         // A block whose normals cancel (smooth normals folding within two texels) has no
         // one normal: area 0 tells gather.comp to evaluate its elements one by one.
-        ce.normal = glm::vec4(len > 0.0f ? n / len : n, ce.normal.w);
-        if (!(len > 0.0f)) ce.pos_area.w = 0.0f;
+        ce.normal = encode_normal(len > 0.0f ? normal_sum[c] / len : glm::vec3(0.0f));
+        if (!(len > 0.0f)) ce.area = 0.0f;
     }
     return out;
 }

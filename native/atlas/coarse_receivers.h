@@ -14,9 +14,9 @@
 namespace rb {
 
 struct CoarseReceivers {
-    // Same layout as the fine elements: pos_area = area-weighted centroid and summed area,
-    // normal = normalised area-weighted normal (w = global triangle), rho = area-weighted
-    // reflectance, texel 0 (unused).
+    // Same layout as the fine elements: pos = area-weighted centroid, area = summed area,
+    // normal = normalised area-weighted normal, tri = the global triangle, rho = area-weighted
+    // reflectance, texel = only the fine elements' k_calculation_bit.
     std::vector<GpuElem> elems;
     std::vector<int> of;  // per fine element: its coarse receiver
     std::vector<int> members;          // fine elements grouped by coarse receiver

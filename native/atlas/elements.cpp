@@ -8,6 +8,52 @@
 #include "atlas/tile_polygon.h"
 
 namespace rb {
+
+namespace {
+
+glm::vec2 snorm_pair(uint32_t packed) {  // GLSL unpackSnorm2x16
+    const auto f = [](uint16_t b) { return std::clamp(float(int16_t(b)) / 32767.0f, -1.0f, 1.0f); };
+    return {f(uint16_t(packed & 0xffffu)), f(uint16_t(packed >> 16))};
+}
+
+uint32_t pack_snorm_pair(int x, int y) {
+    return uint32_t(uint16_t(int16_t(x))) | (uint32_t(uint16_t(int16_t(y))) << 16);
+}
+
+}  // namespace
+
+glm::vec3 decode_normal(uint32_t packed) {
+    const glm::vec2 e = snorm_pair(packed);
+    glm::vec3 v(e, 1.0f - std::abs(e.x) - std::abs(e.y));
+    if (v.z < 0.0f)
+        v = glm::vec3((1.0f - std::abs(v.y)) * (v.x >= 0.0f ? 1.0f : -1.0f),
+                      (1.0f - std::abs(v.x)) * (v.y >= 0.0f ? 1.0f : -1.0f), v.z);
+    return glm::normalize(v);
+}
+
+uint32_t encode_normal(const glm::vec3& n) {
+    const float l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
+    if (!(l1 > 0.0f)) return 0u;  // decodes as +z
+    glm::vec2 p = glm::vec2(n) / l1;
+    if (n.z < 0.0f)
+        p = glm::vec2((1.0f - std::abs(p.y)) * (p.x >= 0.0f ? 1.0f : -1.0f),
+                      (1.0f - std::abs(p.x)) * (p.y >= 0.0f ? 1.0f : -1.0f));
+    // Of the four codes around p, the one that decodes nearest n (half the error of rounding).
+    const glm::vec3 u = glm::normalize(n);
+    const glm::vec2 q = glm::clamp(p, -1.0f, 1.0f) * 32767.0f;
+    uint32_t best = 0u;
+    float best_dot = -2.0f;
+    for (int dy = 0; dy <= 1; ++dy)
+        for (int dx = 0; dx <= 1; ++dx) {
+            const int x = std::clamp(int(std::floor(q.x)) + dx, -32767, 32767);
+            const int y = std::clamp(int(std::floor(q.y)) + dy, -32767, 32767);
+            const uint32_t code = pack_snorm_pair(x, y);
+            const float d = glm::dot(decode_normal(code), u);
+            if (d > best_dot) best_dot = d, best = code;
+        }
+    return best;
+}
+
 namespace {
 
 glm::vec3 sample_image(const std::vector<glm::vec3>& img, int w, int h, glm::vec2 uv) {
@@ -215,7 +261,7 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             if (rho.x > 1.0f || rho.y > 1.0f || rho.z > 1.0f) ++set.clamped_reflectance[size_t(mi)];
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
             const float elem_area = float(areas[k++]);
-            set.elems.push_back({glm::vec4(glm::vec3(x), elem_area), glm::vec4(n, float(g)), rho, pack_texel(texel, passive)});
+            set.elems.push_back({glm::vec3(x), elem_area, encode_normal(n), uint32_t(g), rho, pack_texel(texel, passive)});
             set.emission.push_back(passive ? glm::vec3(0.0f) : m.emission[ti]);  // a duplicate's is its original's
         }
         std::vector<glm::ivec2>().swap(texels[g]);  // done with it: the lists shrink as elements grow

@@ -26,18 +26,26 @@ constexpr uint32_t k_texel_x_mask = 0x7fffu;     // (as common.glsl's elem_texel
 constexpr uint32_t k_calculation_bit = 0x8000u;  // a passive element (atlas/passive_triangles.h): no shot's
                                                   // energy check, no re-shooting, no energy sums
 
+// A unit vector in 32 bits, octahedral (Cigolle et al. 2014, snorm16 x 2): ~6e-5 rad, 8
+// bytes per element less than a vec4 (issue 10); common.glsl elem_normal decodes it.
+uint32_t encode_normal(const glm::vec3& n);  // a zero vector packs as +z
+glm::vec3 decode_normal(uint32_t packed);
+
 struct GpuElem {
-    glm::vec4 pos_area;
-    glm::vec4 normal;  // w = global triangle index
-    glm::vec3 rho;
-    uint32_t texel;    // page texel x | y << 16 (pages are at most 16384 texels wide), and
-                       // k_calculation_bit on a passive element (calculation surface, in-place duplicate)
+    glm::vec3 pos{0.0f};  // world position (m)
+    float area = 0.0f;    // m²
+    uint32_t normal = 0;  // shading normal (possibly normal-mapped): encode_normal
+    uint32_t tri = 0;     // global triangle index
+    glm::vec3 rho{0.0f};
+    uint32_t texel = 0;   // page texel x | y << 16 (pages are at most 16384 texels wide), and
+                          // k_calculation_bit on a passive element (calculation surface, in-place duplicate)
+    glm::vec3 unit_normal() const { return decode_normal(normal); }
     glm::ivec2 texel_xy() const { return {int(texel & k_texel_x_mask), int(texel >> 16)}; }
     // Out of the transport and the energy sums (atlas/passive_triangles.h); elem_calculation
     // in shaders/common.glsl.
     bool passive() const { return (texel & k_calculation_bit) != 0; }
 };
-static_assert(sizeof(GpuElem) == 48, "GpuElem mirrors the std430 Elem of shaders/common.glsl");
+static_assert(sizeof(GpuElem) == 40, "GpuElem mirrors the std430 Elem of shaders/common.glsl");
 
 inline uint32_t pack_texel(glm::ivec2 t, bool calculation = false) {
     return uint32_t(t.x) | (uint32_t(t.y) << 16) | (calculation ? k_calculation_bit : 0u);

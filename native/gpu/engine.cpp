@@ -193,11 +193,11 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         glNamedBufferSubData(m_residual.id(), GLintptr(at * sizeof(glm::vec3)),
                              GLsizeiptr(emission.size() * sizeof(glm::vec3)), emission.data());
         for (const auto& el : elems) {
-            glm::dvec3 p(el.pos_area);
+            glm::dvec3 p(el.pos);
             m_bounds_min = first ? p : glm::min(m_bounds_min, p);
             m_bounds_max = first ? p : glm::max(m_bounds_max, p);
             first = false;
-            if (!el.passive()) rho_area += glm::dvec3(el.rho) * double(el.pos_area.w);
+            if (!el.passive()) rho_area += glm::dvec3(el.rho) * double(el.area);
         }
     };
     build_elements(scene, m_layout, rasterize_occupancy(m_layout, raster_corners(m_set, m_layout)), m_set, &stream);
@@ -521,7 +521,7 @@ double Engine::arrived_power() {
         read_range(m_irradiance.id(), first, count, h);
         read_range(m_elems.id(), first, count, el);
         for (size_t i = 0; i < count; ++i)
-            if (!el[i].passive()) sum += luminance(h[i]) * el[i].pos_area.w;
+            if (!el[i].passive()) sum += luminance(h[i]) * el[i].area;
     });
     return sum;
 }
@@ -1065,7 +1065,7 @@ void Engine::release(std::initializer_list<Buffer*> buffers) {
 // radiosity is its triangle's emission plus rho times that: 16 bytes per element less in
 // the solve's buffers (issue 10: on llvmpipe they are host memory).
 glm::vec3 Engine::shot_radiosity_of(const GpuElem& el, const glm::vec3& irradiance) const {
-    const TriangleRef r = m_set.tri_refs[size_t(el.normal.w)];
+    const TriangleRef r = m_set.tri_refs[el.tri];
     return m_scene.meshes[r.mesh].emission[r.triangle] + el.rho * irradiance;
 }
 
@@ -1102,7 +1102,7 @@ Result Engine::finish() {
         read_range(m_irradiance.id(), first, count, h);
         read_range(m_residual.id(), first, count, u);
         for (size_t i = 0; i < count; ++i) {
-            const double a = el[i].pos_area.w;
+            const double a = el[i].area;
             const glm::vec3 rho = el[i].rho;
             const glm::vec3 b = shot_radiosity_of(el[i], h[i]);
             if (!el[i].passive()) {  // passive elements are not in the energy balance

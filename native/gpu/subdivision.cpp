@@ -181,7 +181,7 @@ std::vector<glm::vec3> resample_elements(const ElementSet& old_set, const AtlasL
             const auto& el = old_set.elems[e];
             int x = el.texel_xy().x - otile.x0, y = el.texel_xy().y - otile.y0;
             if (x >= 0 && y >= 0 && x < s && y < s) at[size_t(y) * s + x] = e;
-            sum_old += glm::dvec3(values[e]) * double(el.pos_area.w);
+            sum_old += glm::dvec3(values[e]) * double(el.area);
         }
         const GpuTri& nt = new_set.tris[g];
         glm::dvec3 sum_new(0.0);
@@ -211,7 +211,7 @@ std::vector<glm::vec3> resample_elements(const ElementSet& old_set, const AtlasL
                 }
             }
             out[e] = wsum > 0.0f ? acc / wsum : glm::vec3(0.0f);
-            sum_new += glm::dvec3(out[e]) * double(el.pos_area.w);
+            sum_new += glm::dvec3(out[e]) * double(el.area);
         }
         if (conserve)
             for (int c = 0; c < 3; ++c) {

@@ -118,12 +118,12 @@ def test_a_scene_no_machine_holds_is_refused_at_once():
 
 
 def test_a_buffer_past_the_binding_limit_is_refused():
-    # 200 triangles at 1024-texel tiles: 104 M elements, 5 GB in the one element buffer, past
+    # 200 triangles at 1024-texel tiles: 104 M elements, 4 GB in the one element buffer, past
     # what a shader may bind (llvmpipe: 2 GiB). The memory limit is set out of the way.
     s = _lit_grid(5.0, 10)
     st = rb.Settings(tile_size=1024, max_tile_size=1024, memory_limit_mb=2 ** 30)
     est = rb.estimate_memory(s, st)
-    assert est["largest_buffer_bytes"] == est["elements"] * 48 > 2 ** 31
+    assert est["largest_buffer_bytes"] == est["elements"] * 40 > 2 ** 31
     t0 = time.monotonic()
     with pytest.raises(rb.MemoryLimitError, match="GL_MAX_SHADER_STORAGE_BLOCK_SIZE") as err:
         rb.Solver(s, st)
