@@ -13,7 +13,7 @@
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) readonly buffer Residual { Rgb residual[]; };
+layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
 layout(std430, binding = 29) writeonly buffer SubDiscs { vec4 sub_discs[32]; };
@@ -37,7 +37,7 @@ void main() {
             vec3 d = pa.xyz - u_bin_origin;
             ivec2 cell = clamp(ivec2(floor(vec2(dot(d, u_bin_u), dot(d, u_bin_v)) * float(u_bins))), 0, u_bins - 1);
             if (cell.x + cell.y * u_bins != bin) continue;
-            float w = luminance(from_rgb(residual[e]) * pa.w);
+            float w = luminance(residual[e].rgb * pa.w);
             bp += vec4(pa.xyz * w, w);
             ba += pa.w;
             if (pa.w > 0.0) sq += w * w / pa.w;

@@ -8,7 +8,7 @@
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
@@ -42,12 +42,12 @@ void main() {
         for (int i = int(lid); i < info.y; i += 256) {
             int e = info.x + i;
             Elem el = elems[e];
-            vec3 p = from_rgb(residual[e]) * el.area;
+            vec3 p = residual[e].rgb * elem_area(el);
             float w = luminance(p);
             pos += vec4(elem_pos(el) * w, w);
             nrm += vec4(elem_normal(el) * w, 1.0);
-            pw += vec4(p, el.area);
-            if (el.area > 0.0) sq += w * w / el.area;  // B² A with B = w / A
+            pw += vec4(p, elem_area(el));
+            if (elem_area(el) > 0.0) sq += w * w / elem_area(el);  // B² A with B = w / A
         }
     }
     s_e[lid] = sq;
@@ -72,10 +72,10 @@ void main() {
             int e = info.x + i;
             vec3 d = elem_pos(elems[e]) - centre;
             float d2 = dot(d, d);
-            float b = luminance(from_rgb(residual[e]));
+            float b = luminance(residual[e].rgb);
             if (d2 < best && b >= lit) { best = d2; index = e; }
             if (b > brightest) { brightest = b; bright_index = e; }
-            residual[e] = Rgb(0.0, 0.0, 0.0);
+            residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
         }
     }
     s_d[lid] = best;

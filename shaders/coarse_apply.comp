@@ -8,8 +8,8 @@
 // much as the full one.
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
-layout(std430, binding = 4) buffer Irradiance { Rgb irradiance[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 16) readonly buffer CoarseOf { int coarse_of[]; };
 layout(std430, binding = 17) buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
@@ -24,7 +24,7 @@ void main() {
     } else if (f > 0.0) {
         vec3 irr = f * u_shooter_radiosity;
         vec3 db = shooting_rho(elems[e]) * irr;
-        residual[e] = to_rgb(from_rgb(residual[e]) + db);
-        irradiance[e] = to_rgb(from_rgb(irradiance[e]) + irr);
+        residual[e].rgb += db;
+        irradiance[e].rgb += irr;
     }
 }

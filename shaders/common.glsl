@@ -9,27 +9,23 @@ struct Tri {
     vec4 texel_y;   // world step of one texel along page y
 };
 
-// An element's unshot radiosity and its irradiance: three floats, not a vec4, whose 16-byte
-// stride would carry 4 bytes per element that nothing reads (issue 10: memory).
-struct Rgb {
-    float r, g, b;
-};
-vec3 from_rgb(Rgb c) { return vec3(c.r, c.g, c.b); }
-Rgb to_rgb(vec3 v) { return Rgb(v.r, v.g, v.b); }
-
-// 40 bytes, scalars only (a vec3 or vec4 member's 16-byte alignment would pad the stride to
-// 48): on llvmpipe every byte per element is host memory (issue 10). atlas/elements.h GpuElem.
+// 40 bytes: no vec3 or vec4 member, whose 16-byte alignment would pad the stride to 48 (on
+// llvmpipe every byte per element is host memory, issue 10); vec2 members (8-byte aligned)
+// where a scalar per component would cost llvmpipe one load each. atlas/elements.h GpuElem.
 struct Elem {
-    float px, py, pz, area;  // world position (m), element area (m²)
-    uint normal;             // shading normal (possibly normal-mapped), octahedral snorm16 x 2
-    uint tri;                // global triangle index
-    float rho_r, rho_g, rho_b;  // reflectance
-    uint texel;              // page texel x | y << 16 (elem_texel)
+    vec2 pos_xy;     // world position (m)
+    vec2 pos_z_area; // and element area (m²)
+    uint normal;     // shading normal (possibly normal-mapped), octahedral snorm16 x 2
+    uint tri;        // global triangle index
+    vec2 rho_rg;     // reflectance
+    float rho_b;
+    uint texel;      // page texel x | y << 16 (elem_texel)
 };
 
-vec3 elem_pos(Elem el) { return vec3(el.px, el.py, el.pz); }
-vec4 elem_pos_area(Elem el) { return vec4(el.px, el.py, el.pz, el.area); }
-vec3 elem_rho(Elem el) { return vec3(el.rho_r, el.rho_g, el.rho_b); }
+vec3 elem_pos(Elem el) { return vec3(el.pos_xy, el.pos_z_area.x); }
+vec4 elem_pos_area(Elem el) { return vec4(el.pos_xy, el.pos_z_area); }
+float elem_area(Elem el) { return el.pos_z_area.y; }
+vec3 elem_rho(Elem el) { return vec3(el.rho_rg, el.rho_b); }
 // Octahedral unit vector (Cigolle et al. 2014), as atlas/elements.cpp encode_normal packs it:
 // 16 bits per coordinate, within ~6e-5 rad.
 vec3 elem_normal(Elem el) {
@@ -45,7 +41,7 @@ bool elem_calculation(Elem el) { return (el.texel & 0x8000u) != 0u; }
 // What a receiver takes of a shot in its energy check (shot_sum*.comp): F A, but nothing on a
 // calculation surface, which is in no map (else a work plane would dim every other receiver).
 // The flag is on the element: a per-triangle lookup cost the normalise phase 9%.
-float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * el.area; }
+float taken(Elem el, float ff) { return elem_calculation(el) ? 0.0 : ff * elem_area(el); }
 // The reflectance that re-shoots what an element receives: none for passive elements
 // (calculation surfaces, in-place duplicates: atlas/passive_triangles.h), whose rho is for
 // display only.

@@ -4,8 +4,8 @@
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
-layout(std430, binding = 4) buffer Irradiance { Rgb irradiance[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  // deferred shots
 uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds it normalised
 layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
@@ -487,7 +487,7 @@ void main() {
         if (cos_i <= 0.0) return;
         float dist = distribution(w);
         if (dist <= 0.0) return;
-        irr = u_intensity * dist * point_falloff(d2, cos_i, el.area);
+        irr = u_intensity * dist * point_falloff(d2, cos_i, elem_area(el));
     } else {
         float cos_i = -dot(n, u_sun_dir);
         if (cos_i <= 0.0) return;
@@ -497,6 +497,6 @@ void main() {
     if (share <= 0.0) return;
     irr *= share;
     vec3 db = shooting_rho(el) * irr;
-    residual[e] = to_rgb(from_rgb(residual[e]) + db);
-    irradiance[e] = to_rgb(from_rgb(irradiance[e]) + irr);
+    residual[e].rgb += db;
+    irradiance[e].rgb += irr;
 }

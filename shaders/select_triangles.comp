@@ -5,7 +5,7 @@
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) readonly buffer Residual { Rgb residual[]; };
+layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
 layout(std430, binding = 24) readonly buffer Capture { float capture[]; };
 uniform int u_tri_count;
@@ -18,7 +18,7 @@ void main() {
     vec3 acc = vec3(0.0);
     for (int i = int(lid); i < info.y; i += 64) {
         int e = info.x + i;
-        acc += from_rgb(residual[e]) * elems[e].area;
+        acc += residual[e].rgb * elem_area(elems[e]);
     }
     s_sum[lid] = acc;
     barrier();

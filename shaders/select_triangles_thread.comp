@@ -6,7 +6,7 @@
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) readonly buffer Residual { Rgb residual[]; };
+layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
 layout(std430, binding = 24) readonly buffer Capture { float capture[]; };  // Engine::seed_capture
 uniform int u_tri_count;
@@ -15,6 +15,6 @@ void main() {
     if (tri >= u_tri_count) return;
     ivec4 info = tris[tri].info;
     vec3 acc = vec3(0.0);
-    for (int e = info.x; e < info.x + info.y; ++e) acc += from_rgb(residual[e]) * elems[e].area;
+    for (int e = info.x; e < info.x + info.y; ++e) acc += residual[e].rgb * elem_area(elems[e]);
     tri_power[tri] = vec4(acc, luminance(acc) * capture[tri]);  // as select_triangles.comp
 }

@@ -6,7 +6,7 @@
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
 layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 uniform int u_tri;
 uniform int u_level;
@@ -25,11 +25,11 @@ void main() {
         Elem el = elems[e];
         ivec2 local = elem_texel(el) - t.tile.xy;
         if ((local >> u_level) != b) continue;
-        float area = el.area;
+        float area = elem_area(el);
         a += vec4(elem_pos(el) * area, area);
         n += vec4(elem_normal(el) * area, 1.0);
-        pw.rgb += from_rgb(residual[e]) * area;
-        residual[e] = Rgb(0.0, 0.0, 0.0);
+        pw.rgb += residual[e].rgb * area;
+        residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
     }
     s_a[lid] = a;
     s_b[lid] = n;

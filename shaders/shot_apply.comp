@@ -8,8 +8,8 @@
 // its own (shot_ff) where that receiver was near the shooter (-1).
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { Rgb residual[]; };
-layout(std430, binding = 4) buffer Irradiance { Rgb irradiance[]; };
+layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 4) buffer Irradiance { vec4 irradiance[]; };
 layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 16) readonly buffer CoarseOf { int coarse_of[]; };
@@ -32,6 +32,6 @@ void main() {
     if (f <= 0.0) return;
     vec3 irr = f * u_shooter_radiosity;
     vec3 db = shooting_rho(elems[e]) * irr;
-    residual[e] = to_rgb(from_rgb(residual[e]) + db);
-    irradiance[e] = to_rgb(from_rgb(irradiance[e]) + irr);
+    residual[e].rgb += db;
+    irradiance[e].rgb += irr;
 }

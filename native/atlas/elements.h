@@ -66,7 +66,7 @@ struct ElementSet {
     // Per element, sorted by triangle. The engine keeps them only while it builds its GPU
     // buffers (issue 10: memory); the GPU copy is the one the solve reads.
     std::vector<GpuElem> elems;
-    std::vector<glm::vec3> emission;      // per element, W/m² (initial radiosity and residual)
+    std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
     double total_area = 0.0;              // calculation surfaces left out
     // Per mesh: elements whose reflectance times albedo texture was above 1 and was clamped
     // (a surface cannot reflect more than it receives); the engine warns of them.
@@ -95,7 +95,7 @@ void set_tile_map(GpuTri& gt, const TriangleTile& tile, const glm::dvec3& p0, co
 // the CPU never holds them all beside the GPU's copy (issue 10, memory).
 struct ElementStream {
     std::function<void(size_t total)> begin;
-    std::function<void(size_t first, const std::vector<GpuElem>& elems, const std::vector<glm::vec3>& emission)> chunk;
+    std::function<void(size_t first, const std::vector<GpuElem>& elems, const std::vector<glm::vec4>& emission)> chunk;
 };
 
 // occupancy[page]: per texel the global triangle it belongs to, -1 for none (raster pass).

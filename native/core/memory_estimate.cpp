@@ -15,9 +15,9 @@ namespace rb {
 namespace {
 
 // Bytes per fine element in the solve (gpu/engine.cpp): the element, its unshot radiosity
-// and its irradiance (RGB float each), the shot's form factor and the list of receivers a
+// and its irradiance (RGBA float each), the shot's form factor and the list of receivers a
 // shot can reach (engine_receivers.cpp).
-constexpr double k_elem_device = sizeof(GpuElem) + 12 + 12 + 4 + 4;
+constexpr double k_elem_device = sizeof(GpuElem) + 16 + 16 + 4 + 4;
 // With the receiver hierarchy: coarse index and member list per fine element, and per
 // coarse receiver its element, form factor and member range.
 constexpr double k_hier_fine_device = 4 + 4;

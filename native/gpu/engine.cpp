@@ -185,13 +185,13 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_elem_count = total;
         const size_t n = std::max<size_t>(total, 1);
         m_elems = make_buffer(GLsizeiptr(n * sizeof(GpuElem)), nullptr);
-        m_residual = make_buffer(GLsizeiptr(n * sizeof(glm::vec3)), nullptr);
+        m_residual = make_buffer(GLsizeiptr(n * sizeof(glm::vec4)), nullptr);
     };
-    stream.chunk = [&](size_t at, const std::vector<GpuElem>& elems, const std::vector<glm::vec3>& emission) {
+    stream.chunk = [&](size_t at, const std::vector<GpuElem>& elems, const std::vector<glm::vec4>& emission) {
         glNamedBufferSubData(m_elems.id(), GLintptr(at * sizeof(GpuElem)), GLsizeiptr(elems.size() * sizeof(GpuElem)),
                              elems.data());
-        glNamedBufferSubData(m_residual.id(), GLintptr(at * sizeof(glm::vec3)),
-                             GLsizeiptr(emission.size() * sizeof(glm::vec3)), emission.data());
+        glNamedBufferSubData(m_residual.id(), GLintptr(at * sizeof(glm::vec4)),
+                             GLsizeiptr(emission.size() * sizeof(glm::vec4)), emission.data());
         for (const auto& el : elems) {
             glm::dvec3 p(el.pos);
             m_bounds_min = first ? p : glm::min(m_bounds_min, p);
@@ -282,13 +282,13 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
 
 Engine::~Engine() = default;
 
-void Engine::upload(const std::vector<glm::vec3>& residual, const std::vector<glm::vec3>& irradiance) {
+void Engine::upload(const std::vector<glm::vec4>& residual, const std::vector<glm::vec4>& irradiance) {
     m_elem_count = m_set.elems.size();
     m_residual = upload_vector(residual);
     upload_solve_buffers(irradiance);
 }
 
-void Engine::upload_solve_buffers(const std::vector<glm::vec3>& irradiance) {
+void Engine::upload_solve_buffers(const std::vector<glm::vec4>& irradiance) {
     const size_t t = m_set.tris.size();
     m_tris = upload_vector(m_set.tris, 0);
     m_tri_edges = upload_vector(occluder_edges(m_set.tris), 0);
@@ -297,9 +297,9 @@ void Engine::upload_solve_buffers(const std::vector<glm::vec3>& irradiance) {
     m_occluders.lists = m_map_lists.id();
     m_occluders.triangles = t;
     if (irradiance.empty()) {
-        m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec3)), nullptr);
-        const float none = 0.0f;
-        glClearNamedBufferData(m_irradiance.id(), GL_R32F, GL_RED, GL_FLOAT, &none);
+        m_irradiance = make_buffer(GLsizeiptr(std::max<size_t>(m_elem_count, 1) * sizeof(glm::vec4)), nullptr);
+        const glm::vec4 none(0.0f, 0.0f, 0.0f, 1.0f);
+        glClearNamedBufferData(m_irradiance.id(), GL_RGBA32F, GL_RGBA, GL_FLOAT, &none);
     } else {
         m_irradiance = upload_vector(irradiance);
     }
@@ -515,7 +515,7 @@ void Engine::check_finite(const char* when) const {
 double Engine::arrived_power() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     double sum = 0.0;
-    std::vector<glm::vec3> h;
+    std::vector<glm::vec4> h;
     std::vector<GpuElem> el;
     for_chunks(m_elem_count, [&](size_t first, size_t count) {
         read_range(m_irradiance.id(), first, count, h);
@@ -1006,8 +1006,8 @@ bool Engine::rebuild_atlas() {
         m_stats.memory_estimate_device_bytes = std::max(m_stats.memory_estimate_device_bytes, est.device_bytes);
     }
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    auto res = read_buffer<glm::vec3>(m_residual.id(), n);
-    auto irr = read_buffer<glm::vec3>(m_irradiance.id(), n);
+    auto res = read_buffer<glm::vec4>(m_residual.id(), n);
+    auto irr = read_buffer<glm::vec4>(m_irradiance.id(), n);
     m_set.elems = read_buffer<GpuElem>(m_elems.id(), n);  // resampling reads the old elements
     AtlasLayout old_layout = std::move(m_layout);
     ElementSet old_set = std::move(m_set);
@@ -1018,7 +1018,7 @@ bool Engine::rebuild_atlas() {
     // the unshot power of every triangle is kept exactly.
     upload(resample_elements(old_set, old_layout, m_set, m_layout, res, true),
            resample_elements(old_set, old_layout, m_set, m_layout, irr, false));
-    std::vector<glm::vec3>().swap(m_set.emission);
+    std::vector<glm::vec4>().swap(m_set.emission);
     upload_elements();
     build_cluster_buffers();
     build_receiver_buffers();
@@ -1096,7 +1096,7 @@ Result Engine::finish() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;
     std::vector<GpuElem> el;
-    std::vector<glm::vec3> h, u;
+    std::vector<glm::vec4> h, u;
     for_chunks(n, [&](size_t first, size_t count) {
         read_range(m_elems.id(), first, count, el);
         read_range(m_irradiance.id(), first, count, h);
@@ -1104,9 +1104,9 @@ Result Engine::finish() {
         for (size_t i = 0; i < count; ++i) {
             const double a = el[i].area;
             const glm::vec3 rho = el[i].rho;
-            const glm::vec3 b = shot_radiosity_of(el[i], h[i]);
+            const glm::vec3 b = shot_radiosity_of(el[i], glm::vec3(h[i]));
             if (!el[i].passive()) {  // passive elements are not in the energy balance
-                absorbed += luminance((glm::vec3(1.0f) - rho) * h[i]) * a;
+                absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
                 unshot += luminance(u[i]) * a;
                 arrived += luminance(h[i]) * a;
                 shot_radiosity += luminance(b) * a;
@@ -1117,7 +1117,7 @@ Result Engine::finish() {
                                  "scene's scale nearer to metres");
             // The ambient term is for display only: weighted by ρ for radiosity, 1 for irradiance.
             result.radiosity[first + i] = b + rho * amb;
-            result.irradiance[first + i] = h[i] + amb;
+            result.irradiance[first + i] = glm::vec3(h[i]) + amb;
             result.texels[first + i] = el[i].texel;
         }
     });

@@ -88,12 +88,12 @@ public:
 private:
     // After a rebuild (subdivision): residual and upload_solve_buffers. The first build
     // streams elements and residual instead (the constructor).
-    void upload(const std::vector<glm::vec3>& residual, const std::vector<glm::vec3>& irradiance);
+    void upload(const std::vector<glm::vec4>& residual, const std::vector<glm::vec4>& irradiance);
     // Radiosity of an element from its irradiance (the solve keeps no radiosity buffer).
     glm::vec3 shot_radiosity_of(const GpuElem& el, const glm::vec3& irradiance) const;
     // The triangles and every per-element buffer but elements and residual, for
     // m_elem_count elements. irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
-    void upload_solve_buffers(const std::vector<glm::vec3>& irradiance);
+    void upload_solve_buffers(const std::vector<glm::vec4>& irradiance);
     // After a rebuild: the elements go to the GPU and their CPU copy is freed (the solve
     // reads the GPU's), before the clusters and coarse receivers are built. What reads
     // elements after this reads them back (buffer_io.h).

@@ -162,10 +162,10 @@ int refine_levels(const Scene& scene, const std::vector<TriangleRef>& flagged, i
     return changed;
 }
 
-std::vector<glm::vec3> resample_elements(const ElementSet& old_set, const AtlasLayout& old_layout,
+std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasLayout& old_layout,
                                          const ElementSet& new_set, const AtlasLayout& new_layout,
-                                         const std::vector<glm::vec3>& values, bool conserve) {
-    std::vector<glm::vec3> out(new_set.elems.size(), glm::vec3(0.0f));
+                                         const std::vector<glm::vec4>& values, bool conserve) {
+    std::vector<glm::vec4> out(new_set.elems.size(), glm::vec4(0, 0, 0, 1));
     for (size_t g = 0; g < new_set.tri_refs.size(); ++g) {
         const auto [m, t] = new_set.tri_refs[g];
         int og = old_set.global[m][t];
@@ -192,7 +192,7 @@ std::vector<glm::vec3> resample_elements(const ElementSet& old_set, const AtlasL
             const float u = uv.x, v = uv.y;
             glm::vec2 q = otile.q[0] * (1 - u - v) + otile.q[1] * u + otile.q[2] * v - glm::vec2(otile.x0, otile.y0) - 0.5f;
             int x0 = int(std::floor(q.x)), y0 = int(std::floor(q.y));
-            glm::vec3 acc(0.0f);
+            glm::vec4 acc(0.0f);
             float wsum = 0.0f;
             for (int dy = 0; dy <= 1; ++dy)
                 for (int dx = 0; dx <= 1; ++dx) {
@@ -210,7 +210,8 @@ std::vector<glm::vec3> resample_elements(const ElementSet& old_set, const AtlasL
                     if (d < best) best = d, acc = values[ot.info.x + k], wsum = 1.0f;
                 }
             }
-            out[e] = wsum > 0.0f ? acc / wsum : glm::vec3(0.0f);
+            out[e] = wsum > 0.0f ? acc / wsum : glm::vec4(0.0f);
+            out[e].w = 1.0f;
             sum_new += glm::dvec3(out[e]) * double(el.area);
         }
         if (conserve)

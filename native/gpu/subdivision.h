@@ -71,8 +71,8 @@ int refine_levels(const Scene& scene, const std::vector<TriangleRef>& flagged, i
 // Per-element values of the old element set carried to the new one: bilinear on the old
 // tile's texels of the same triangle (children inherit the parent's values by linear
 // interpolation, paper 4). `conserve` rescales per triangle so Σ value·area is unchanged.
-std::vector<glm::vec3> resample_elements(const ElementSet& old_set, const AtlasLayout& old_layout,
+std::vector<glm::vec4> resample_elements(const ElementSet& old_set, const AtlasLayout& old_layout,
                                          const ElementSet& new_set, const AtlasLayout& new_layout,
-                                         const std::vector<glm::vec3>& values, bool conserve);
+                                         const std::vector<glm::vec4>& values, bool conserve);
 
 }  // namespace rb::gpu
