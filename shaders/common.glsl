@@ -27,7 +27,7 @@ vec4 elem_pos_area(Elem el) { return vec4(el.pos_xy, el.pos_z_area); }
 float elem_area(Elem el) { return el.pos_z_area.y; }
 vec3 elem_rho(Elem el) { return vec3(el.rho_rg, el.rho_b); }
 // Octahedral unit vector (Cigolle et al. 2014), as atlas/elements.cpp encode_normal packs it:
-// 16 bits per coordinate, within ~6e-5 rad.
+// 16 bits per coordinate, within 1.3e-4 rad (tests/native/test_normal_encoding.cpp).
 vec3 elem_normal(Elem el) {
     vec2 e = unpackSnorm2x16(el.normal);
     vec3 v = vec3(e, 1.0 - abs(e.x) - abs(e.y));

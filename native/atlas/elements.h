@@ -26,7 +26,7 @@ constexpr uint32_t k_texel_x_mask = 0x7fffu;     // (as common.glsl's elem_texel
 constexpr uint32_t k_calculation_bit = 0x8000u;  // a passive element (atlas/passive_triangles.h): no shot's
                                                   // energy check, no re-shooting, no energy sums
 
-// A unit vector in 32 bits, octahedral (Cigolle et al. 2014, snorm16 x 2): ~6e-5 rad, 8
+// A unit vector in 32 bits, octahedral (Cigolle et al. 2014, snorm16 x 2): within 1.3e-4 rad, 8
 // bytes per element less than a vec4 (issue 10); common.glsl elem_normal decodes it.
 uint32_t encode_normal(const glm::vec3& n);  // a zero vector packs as +z
 glm::vec3 decode_normal(uint32_t packed);
