@@ -287,6 +287,10 @@ std::shared_ptr<Result> Solver::result() {
                             {"device_index", std::to_string(m_info.device_index)}};
             m_result = std::move(r);
             m_engine.reset();  // done: nothing reads its buffers again (step, start and snapshot check done)
+            // Nor its context: llvmpipe frees the storage of the element, residual and
+            // irradiance buffers only with it (deleting them gave nothing back), ~80 bytes
+            // per element that a Blender session would otherwise hold until the Solver goes.
+            m_context.reset();
             return_free_memory();
         }, true);
     }
