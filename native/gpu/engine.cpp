@@ -248,6 +248,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
     m_release_bindings = make_program({"release_bindings.comp"});
+    m_listed_apply = make_program({"listed_apply.comp"});
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     if (m_settings.reflected_map_resolution() != m_settings.visibility_resolution)
         m_reflected_visibility = std::make_unique<VisibilityPass>(m_settings.reflected_map_resolution());
@@ -827,6 +828,10 @@ void Engine::replay_shot(const ShooterElement& s, GLuint row) {
 // shot_apply.comp over every element: form factors from `factors` (or, coarse, from the
 // coarse receivers), scaled by binding 22 when `normalised`, stored into `row` when not 0.
 void Engine::apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bool normalised, GLuint row) {
+    if (coarse && !row) {  // a stored row needs every element: shot_apply.comp's full pass
+        apply_listed(s, normalised);
+        return;
+    }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
@@ -845,6 +850,28 @@ void Engine::apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bo
     set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     dispatch_1d(m_elem_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
+// Over the coarse receivers the shot reached (their blocks' elements), then over the near
+// list's elements: at 50 k triangles the full pass was about half of the normalise phase,
+// and most of its invocations found nothing to apply (listed_apply.comp).
+void Engine::apply_listed(const ShooterElement& s, bool normalised) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
+    set_uniform(m_listed_apply, "u_normalised", normalised ? 1 : 0);
+    set_uniform(m_listed_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
+    for (const Buffer* list : {&m_coarse_list, &m_near_list}) {
+        set_uniform(m_listed_apply, "u_coarse_list", list == &m_coarse_list ? 1 : 0);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, list->id());
+        dispatch_list(m_listed_apply, 64);
+    }
 }
 
 size_t Engine::shoot_blocks(int tri) const {
@@ -1039,9 +1066,9 @@ glm::dvec3 Engine::ambient(double capture) const {
 }
 
 void Engine::release_solve_buffers() {
-    release({&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_near_args, &m_coarse_members, &m_coarse_ranges,
-             &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power, &m_cluster_best,
-             &m_tri_cluster, &m_sub_discs});
+    release({&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_near_args, &m_coarse_members,
+             &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
+             &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
     std::vector<ClusterFrame>().swap(m_cluster_frames);
     m_cache.reset(0, 0);  // the stored rows: up to shot_cache_mb

@@ -152,13 +152,16 @@ private:
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot);  // after a map
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
-    void clear_list();
+    void clear_list(const Buffer& list);  // and binds it at 17
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri, bool coarser);  // coarser: a re-shot one level up (Settings::coarse_reshots)
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
-    void list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine);
+    void list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine,
+                        const Buffer& list);
+    // A deferred coarse shot's last pass over only what it reached (listed_apply.comp).
+    void apply_listed(const ShooterElement& s, bool normalised);
     void gather_fine_list(const VisibilityView& view, int skip_tri, const ElementShot& shot);
     void set_shot_uniforms(const Program& p, const ElementShot& shot);  // gather.comp, receiver_cull.comp
     bool emitter_casts_shadows(int tri);  // probe from its centre: is any receiver occluded?
@@ -224,8 +227,9 @@ private:
     bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
+    Buffer m_coarse_list;  // the coarse receivers a coarse shot reached (kept for apply_listed)
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
-    Program m_release_bindings;
+    Program m_release_bindings, m_listed_apply;
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
     Buffer m_shot_scale_buf, m_probe;
     Buffer m_tri_edges;  // ivec4 per triangle: occluder_edges, for the lamp and sun ray test

@@ -55,6 +55,7 @@ void Engine::build_receiver_buffers() {
     // (gather_fine_list): every element at most, with or without the hierarchy.
     m_near_list = make_buffer(GLsizeiptr((std::max(fine, m_elem_count) + 4) * sizeof(int)), nullptr);  // count, 3 pad, list
     m_near_args = make_buffer(GLsizeiptr(3 * sizeof(GLuint)), nullptr);
+    m_coarse_list = make_buffer(GLsizeiptr((m_coarse_count + 4) * sizeof(int)), nullptr);  // the same layout
     m_stats.coarse_receivers = m_coarse_count;
     check_gl("upload coarse receivers");
 }
@@ -73,18 +74,20 @@ void Engine::dispatch_list(const Program& program, int local) {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
-void Engine::clear_list() {
+void Engine::clear_list(const Buffer& list) {
     const GLuint zero = 0;
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    glClearNamedBufferSubData(m_near_list.id(), GL_R32UI, 0, sizeof zero, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glClearNamedBufferSubData(list.id(), GL_R32UI, 0, sizeof zero, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, list.id());
 }
 
 // receiver_cull.comp into the list at binding 17 (cleared first): the `count` receivers
 // bound as Elems (the fine elements, or the coarse receivers with their factors reset) that
 // the shot can reach.
-void Engine::list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine) {
-    clear_list();
+void Engine::list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine,
+                            const Buffer& list) {
+    clear_list(list);
     const Program& cull = m_receiver_cull;
     glUseProgram(cull.id());
     set_uniform(cull, "u_fine", fine ? 1 : 0);
@@ -113,7 +116,7 @@ void Engine::gather_fine_list(const VisibilityView& view, int skip_tri, const El
         glClearNamedBufferData(m_shot_ff.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
-    list_reachable(view, skip_tri, shot, m_elem_count, true);
+    list_reachable(view, skip_tri, shot, m_elem_count, true, m_near_list);
     glUseProgram(gather.id());
     set_uniform(gather, "u_coarse_pass", 0);
     set_uniform(gather, "u_use_list", 1);
@@ -139,11 +142,11 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_of.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_coarse.id());
 
-    list_reachable(view, skip_tri, *shot, m_coarse_count, false);
+    // Its own list: apply_listed reads it again after the near list is made.
+    list_reachable(view, skip_tri, *shot, m_coarse_count, false, m_coarse_list);
 
     set_uniform(m_gather, "u_coarse_pass", 1);
     set_uniform(m_gather, "u_use_list", 1);
@@ -153,7 +156,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     set_uniform(m_gather, "u_elem_count", int(m_elem_count));
     m_stats.coarse_updates += double(m_coarse_count);
 
-    clear_list();
+    clear_list(m_near_list);
     if (shot->deferred) {
         // Normalised: list the near blocks' elements from the coarse receivers alone;
         // normalise_and_apply then sums and applies everything in one pass over the texels.
