@@ -5,7 +5,8 @@
 // cent that discretised form factors gain or lose per shot, which high reflectances would
 // otherwise compound into a large bias (1/(1-rho) bounces). The scale: shot_scale.comp.
 // Through the receiver hierarchy an element takes its coarse receiver's form factor, or
-// its own (shot_ff) where that receiver was near the shooter (-1).
+// its own (shot_ff) where that receiver was near the shooter (-1); this pass over every
+// element serves those shots only when they store a cache row (else listed_apply.comp).
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };

@@ -159,7 +159,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     clear_list(m_near_list);
     if (shot->deferred) {
         // Normalised: list the near blocks' elements from the coarse receivers alone;
-        // normalise_and_apply then sums and applies everything in one pass over the texels.
+        // normalise_and_apply then sums them and applies over the two lists (apply_listed).
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
         glUseProgram(m_coarse_near.id());
