@@ -1076,8 +1076,8 @@ void Engine::release_solve_buffers() {
 
 void Engine::release(std::initializer_list<Buffer*> buffers) {
     for (Buffer* b : buffers) b->reset();
-    // Deleting unbinds them from the context, but the driver keeps them bound until a
-    // dispatch of a program with storage buffers revalidates its bindings: without this one
+    // Deleting unbinds them from the context, but the driver keeps them bound until the next
+    // dispatch passes it the context's bindings: without this one
     // llvmpipe kept ~2/3 of the solve buffers' host memory through the read-back (198 k
     // triangles: the result phase's peak 211 -> 200 bytes per element, bench_memory.py).
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
