@@ -20,24 +20,26 @@ uint32_t pack_snorm_pair(int x, int y) {
     return uint32_t(uint16_t(int16_t(x))) | (uint32_t(uint16_t(int16_t(y))) << 16);
 }
 
+// The octahedron's lower half unfolded onto the square's corners, and back: the same map
+// both ways (common.glsl elem_normal does it in place).
+glm::vec2 octahedron_fold(glm::vec2 p) {
+    return {(1.0f - std::abs(p.y)) * (p.x >= 0.0f ? 1.0f : -1.0f),
+            (1.0f - std::abs(p.x)) * (p.y >= 0.0f ? 1.0f : -1.0f)};
+}
+
 }  // namespace
 
 glm::vec3 decode_normal(uint32_t packed) {
     const glm::vec2 e = snorm_pair(packed);
-    glm::vec3 v(e, 1.0f - std::abs(e.x) - std::abs(e.y));
-    if (v.z < 0.0f)
-        v = glm::vec3((1.0f - std::abs(v.y)) * (v.x >= 0.0f ? 1.0f : -1.0f),
-                      (1.0f - std::abs(v.x)) * (v.y >= 0.0f ? 1.0f : -1.0f), v.z);
-    return glm::normalize(v);
+    const float z = 1.0f - std::abs(e.x) - std::abs(e.y);
+    return glm::normalize(glm::vec3(z < 0.0f ? octahedron_fold(e) : e, z));
 }
 
 uint32_t encode_normal(const glm::vec3& n) {
     const float l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
     if (!(l1 > 0.0f)) return 0u;  // decodes as +z
     glm::vec2 p = glm::vec2(n) / l1;
-    if (n.z < 0.0f)
-        p = glm::vec2((1.0f - std::abs(p.y)) * (p.x >= 0.0f ? 1.0f : -1.0f),
-                      (1.0f - std::abs(p.x)) * (p.y >= 0.0f ? 1.0f : -1.0f));
+    if (n.z < 0.0f) p = octahedron_fold(p);
     // Of the four codes around p, the one that decodes nearest n (half the error of rounding).
     const glm::vec3 u = glm::normalize(n);
     const glm::vec2 q = glm::clamp(p, -1.0f, 1.0f) * 32767.0f;
