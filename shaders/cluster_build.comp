@@ -3,12 +3,12 @@
 // total area and power-weighted normal, shot from the member element nearest to the power-
 // weighted centroid (a point on a real surface: the centroid of a floor patch with a box
 // on it may lie inside the box); shooters[1] is the same shot from its brightest element.
-// The members' residual is zeroed here, as shooter_build.comp
-// does for a triangle; the gather skips the cluster's own receivers.
+// The members' residual is zeroed after the shot (cluster_zero.comp); the gather skips the
+// cluster's own receivers.
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
-layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
+layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
 layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
@@ -75,7 +75,6 @@ void main() {
             float b = luminance(residual[e].rgb);
             if (d2 < best && b >= lit) { best = d2; index = e; }
             if (b > brightest) { brightest = b; bright_index = e; }
-            residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
         }
     }
     s_d[lid] = best;

@@ -14,7 +14,6 @@ layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; 
 layout(std430, binding = 16) readonly buffer CoarseOf { int coarse_of[]; };
 layout(std430, binding = 17) buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
 uniform int u_elem_count;
-uniform vec3 u_shooter_radiosity;
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;
@@ -22,7 +21,7 @@ void main() {
     if (f < 0.0) {
         near_list[atomicAdd(near_count, 1u)] = e;
     } else if (f > 0.0) {
-        vec3 irr = f * u_shooter_radiosity;
+        vec3 irr = f * sv.radiosity;
         vec3 db = shooting_rho(elems[e]) * irr;
         residual[e].rgb += db;
         irradiance[e].rgb += irr;

@@ -54,6 +54,33 @@ struct Shooter {
     vec4 block;     // x, y: page texel of the block's corner (its outline: atlas/tile_polygon.cpp)
 };
 
+// The shot in progress (issue 10: a loop that does not wait on read-backs): where it is
+// seen from and what it shoots, one uniform block that the maps, the culls, the gathers and
+// the applies read instead of uniforms. The CPU writes it for lamps, the sun, triangle
+// blocks and probes (Engine::upload_shot_view); a cluster shot's is written on the GPU from
+// its shooter (cluster_view.comp), so nothing is read back between the cluster's build and
+// its apply. gpu/shot_view.h ShotView mirrors it (std140 and std430 lay it out alike).
+struct ShotView {
+    vec3 origin;     // shooter element / light position
+    float valid;     // 0: nothing to shoot (a cluster without unshot power): map and lists empty
+    mat3 frame_t;    // visibility frame (rows t, b, n)
+    vec3 normal;     // shooter element normal (MODE_ELEMENT)
+    float area;
+    vec3 radiosity;  // its unshot radiosity, W/m²
+    float sub_norm;  // a cluster's spread area / power (gather.comp sub_disc_form_factor)
+};
+#ifndef SHOT_VIEW_WRITER
+layout(std140, binding = 0) uniform ShotViewBlock { ShotView sv; };
+#endif
+
+// Frame whose third row is n, as gpu/visibility_pass.cpp frame_from_normal.
+mat3 frame_from_normal(vec3 n) {
+    vec3 a = abs(n.x) > 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    vec3 t = normalize(cross(a, n));
+    vec3 b = cross(n, t);
+    return transpose(mat3(t, b, n));
+}
+
 const int MODE_ELEMENT = 0;      // Lambertian area element (disc approximation, eq. 2)
 const int MODE_POINT = 1;        // point emitter with an intensity distribution
 const int MODE_DIRECTIONAL = 2;  // parallel light (orthographic map)

@@ -27,8 +27,6 @@ uniform bool u_probe;
 uniform int u_elem_count;
 uniform int u_mode;
 uniform int u_skip_tri;       // the shooter's own triangle (coplanar: receives nothing)
-uniform vec3 u_origin;        // shooter element / light position
-uniform mat3 u_frame_t;       // visibility frame (rows t, b, n)
 uniform vec2 u_near_far;
 uniform vec3 u_ortho_scale;
 uniform sampler2D u_depth;
@@ -41,9 +39,6 @@ uniform float u_depth_tol;
 uniform int u_neighbours;
 uniform bool u_strict_side;   // second hemisphere of a point light: plane points belong to the first
 // MODE_ELEMENT
-uniform vec3 u_shooter_normal;
-uniform float u_shooter_area;
-uniform vec3 u_shooter_radiosity;  // unshot radiosity of the shooter element, W/m²
 uniform float u_far_regulariser;   // 1: the paper's disc term (eq. 2); 0: point kernel
 // Emission profiles (ElementShot::mask): the shot's light toward a receiver times a mask of
 // the direction from the shooter to it. 1: a spot lamp's sphere (Mesh::spot_masked), the
@@ -169,7 +164,7 @@ float depth_span(float d) {
 }
 float map_footprint(vec3 p) {
     return u_mode == MODE_DIRECTIONAL ? 2.0 / (abs(u_ortho_scale.x) * float(u_vis_res))
-                                      : length(p - u_origin) * 4.0 / float(u_vis_res);  // stereographic: <= 4 / res rad
+                                      : length(p - sv.origin) * 4.0 / float(u_vis_res);  // stereographic: <= 4 / res rad
 }
 bool occluder_is_near(vec2 own, vec3 p) { return depth_span(own.x - own.y) <= k_near_occluder * map_footprint(p); }
 
@@ -213,7 +208,7 @@ bool walk_crosses(int j, int ti, vec3 p, vec3 dir, float t_min, float t_max) {
 bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
     // Toward the light: unit toward the sun, or t in (0, 1) along the segment to the lamp.
     bool parallel = u_mode == MODE_DIRECTIONAL;
-    vec3 dir = parallel ? vec3(0.0, 0.0, -sign(u_ortho_scale.z)) * u_frame_t : u_origin - p;
+    vec3 dir = parallel ? vec3(0.0, 0.0, -sign(u_ortho_scale.z)) * sv.frame_t : sv.origin - p;
     float t_max = parallel ? 1e30 : 1.0 - 1e-4;
     float footprint = map_footprint(p);
     float t_min = 0.01 * footprint / length(dir);
@@ -275,14 +270,14 @@ float lit_share(Elem el) {
         // onto texels nothing is drawn on, and read as lit: an element at the lamp's height
         // took light through a wall 0.3 m from the lamp (its four points straddle the plane).
         // The element's own position, on this side (the gather's side test), stands in.
-        if (u_mode == MODE_POINT && (u_frame_t * (p - u_origin)).z <= 0.0) p = elem_pos(el);
+        if (u_mode == MODE_POINT && (sv.frame_t * (p - sv.origin)).z <= 0.0) p = elem_pos(el);
         if (visible_at(el, p)) lit += 0.25;
     }
     return lit;
 }
 
 bool visible_at(Elem el, vec3 at) {
-    vec4 clip = visibility_clip(at, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
+    vec4 clip = visibility_clip(at, sv.origin, sv.frame_t, u_near_far, u_mode, u_ortho_scale);
     if (clip.w <= 0.0) return false;
     vec3 ndc = clip.xyz / clip.w;
     float z = ndc.z * 0.5 + 0.5;
@@ -290,7 +285,7 @@ bool visible_at(Elem el, vec3 at) {
     int ti = int(el.tri);  // members read one by one: a whole Tri is 7 vec4 per receiver
     vec3 p0 = tris[ti].p[0].xyz;
     vec3 pn = cross(tris[ti].p[1].xyz - p0, tris[ti].p[2].xyz - p0);
-    vec4 plane = vec4(u_frame_t * pn, dot(pn, at - u_origin));  // as visibility.tese
+    vec4 plane = vec4(sv.frame_t * pn, dot(pn, at - sv.origin));  // as visibility.tese
 #ifdef LIGHT_SHOTS
     {
         // The whole ray where the map tells nothing (an empty texel) or too little: within
@@ -357,7 +352,7 @@ float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
 // multiply by 1/(1-rho). The block shoots one (average) radiosity, so the exact answer is
 // the form factor to the block's own surface: its square clipped to the triangle
 // (atlas/tile_polygon.cpp), as a polygon.
-uniform vec3 u_block_poly[8];  // vertices relative to the block centre u_origin
+uniform vec3 u_block_poly[8];  // vertices relative to the block centre sv.origin
 uniform int u_block_poly_count;
 uniform float u_polygon_range;  // squared distance / block area below which to use the polygon
 // The block's element area over its outline's area: elements share their triangle's whole
@@ -411,10 +406,9 @@ float polygon_form_factor(vec3 c, vec3 n) {
 // Near field of a cluster shot (atlas/cluster_frame.h): the members' unshot power binned
 // over the cluster's plane by cluster_bins.comp, each cell a disc of its own area at the
 // centre of its power (eq. 2 per cell). The sum, relative to the shot's radiosity
-// (u_sub_norm = its spread area / its power), is the form factor the rest of the shot uses.
+// (sv.sub_norm = its spread area / its power), is the form factor the rest of the shot uses.
 layout(std430, binding = 29) readonly buffer SubDiscs { vec4 sub_discs[32]; };
 uniform int u_sub_discs;  // 0: none
-uniform float u_sub_norm;
 float sub_disc_form_factor(vec3 x, vec3 n) {
     float sum = 0.0;
     for (int b = 0; b < u_sub_discs; ++b) {
@@ -422,13 +416,13 @@ float sub_disc_form_factor(vec3 x, vec3 n) {
         float a = sub_discs[16 + b].x;
         vec3 v = d.xyz - x;
         if (d.w <= 0.0 || a <= 0.0 || dot(v, v) <= 0.0) continue;
-        sum += d.w / a * disc_form_factor(v, a, n, u_shooter_normal);  // B_b F_b
+        sum += d.w / a * disc_form_factor(v, a, n, sv.normal);  // B_b F_b
     }
-    return sum * u_sub_norm;
+    return sum * sv.sub_norm;
 }
 
 float block_form_factor(vec3 x, vec3 n) {
-    return u_block_poly_scale * polygon_form_factor(u_origin - x, n);
+    return u_block_poly_scale * polygon_form_factor(sv.origin - x, n);
 }
 
 void main() {
@@ -448,19 +442,19 @@ void main() {
     vec3 x = elem_pos(el), n = elem_normal(el);
     vec3 irr;
     if (u_mode == MODE_ELEMENT) {
-        vec3 v = u_origin - x;
+        vec3 v = sv.origin - x;
         float d2 = dot(v, v);
-        if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return;  // behind the shooter
+        if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return;  // behind the shooter
         float f;
-        if (d2 < u_polygon_range * u_shooter_area && u_sub_discs > 0) {
+        if (d2 < u_polygon_range * sv.area && u_sub_discs > 0) {
             f = sub_disc_form_factor(x, n);
-        } else if (d2 < u_polygon_range * u_shooter_area && u_block_poly_count >= 3) {
+        } else if (d2 < u_polygon_range * sv.area && u_block_poly_count >= 3) {
             f = block_form_factor(x, n);
         } else {
-            f = disc_form_factor(v, u_shooter_area, n, u_shooter_normal);  // Wallace et al., eq. 2
+            f = disc_form_factor(v, sv.area, n, sv.normal);  // Wallace et al., eq. 2
         }
         if (u_mask == 1) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
-        else if (u_mask == 2) f *= spread_mask(-dot(u_shooter_normal, v) * inversesqrt(d2));
+        else if (u_mask == 2) f *= spread_mask(-dot(sv.normal, v) * inversesqrt(d2));
         if (f <= 0.0) return;
         if (u_probe) {  // count only: does anything shadow this emitter's light?
             if (visible(el)) atomicAdd(probe_lit, 1u);
@@ -475,10 +469,10 @@ void main() {
             if (visible(el)) shot_ff[e] = f;
             return;
         }
-        irr = f * u_shooter_radiosity;
+        irr = f * sv.radiosity;
     } else if (u_mode == MODE_POINT) {
-        vec3 v = x - u_origin;
-        float side = (u_frame_t * v).z;
+        vec3 v = x - sv.origin;
+        float side = (sv.frame_t * v).z;
         if (side < 0.0 || (u_strict_side && side == 0.0)) return;
         float d2 = dot(v, v);
         if (d2 <= 0.0) return;

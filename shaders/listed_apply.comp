@@ -19,10 +19,9 @@ layout(std430, binding = 20) readonly buffer CoarseRanges { ivec2 coarse_ranges[
 layout(std430, binding = 22) readonly buffer Scale { float shot_scale; };
 uniform bool u_coarse_list;  // the list holds coarse receivers (else fine elements)
 uniform bool u_normalised;
-uniform vec3 u_shooter_radiosity;
 
 void take(int e, float f) {
-    vec3 irr = f * u_shooter_radiosity;
+    vec3 irr = f * sv.radiosity;
     vec3 db = shooting_rho(elems[e]) * irr;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;

@@ -16,17 +16,16 @@ layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 31) buffer Lists { uint plain_cmd[5]; uint tess_cmd[5]; uint pad[6]; uint indices[]; };
 uniform int u_first;      // this run of occluding triangles (OccluderRuns)
 uniform int u_tri_count;
-uniform vec3 u_origin;
-uniform mat3 u_frame_t;
 uniform int u_mode;
 uniform bool u_light_shot;
 
 // 0: not drawn, 1: plain, 2: tessellated (visibility.tesc: the same levels and discard).
 int kind(int t) {
+    if (sv.valid == 0.0) return 0;  // a cluster with nothing to shoot: an empty map
     if (u_mode == MODE_DIRECTIONAL) return 1;
     vec3 w[3];
     float top, bottom;
-    view_directions(tris[t].p[0].xyz, tris[t].p[1].xyz, tris[t].p[2].xyz, u_origin, u_frame_t, w, top, bottom);
+    view_directions(tris[t].p[0].xyz, tris[t].p[1].xyz, tris[t].p[2].xyz, sv.origin, sv.frame_t, w, top, bottom);
     if (top < HORIZON_SINE) return 0;
     // A lamp's triangle crossing its plane: visibility.tese moves the points behind it.
     if (u_light_shot && bottom < 0.0) return 2;

@@ -17,9 +17,6 @@ layout(std430, binding = 17) buffer List { uint list_count; uint list_pad[3]; in
 uniform int u_elem_count;
 uniform int u_skip_tri;
 uniform int u_skip_cluster;
-uniform vec3 u_origin;
-uniform vec3 u_shooter_normal;
-uniform float u_shooter_area;
 uniform float u_near_coarse;
 uniform float u_polygon_range;
 uniform vec3 u_block_poly[8];
@@ -38,7 +35,7 @@ bool too_near(vec4 pa, float d2, float height) {
     float near2 = u_near_coarse * pa.w;
     if (!(pa.w > 0.0) || d2 < near2) return true;
     if (height * height >= near2) return false;
-    float reach = sqrt(u_shooter_area / 3.14159265358979) + sqrt(near2);  // the disc's radius + 4 edges
+    float reach = sqrt(sv.area / 3.14159265358979) + sqrt(near2);  // the disc's radius + 4 edges
     return d2 - height * height < reach * reach;
 }
 
@@ -48,16 +45,17 @@ bool reaches(int c) {
     vec4 pa = elem_pos_area(elems[c]);
     vec3 nt = elem_normal(elems[c]);
     if (!u_fine) coarse_ff[c] = 0.0;
+    if (sv.valid == 0.0) return false;  // a cluster with nothing to shoot
     int tri = int(elems[c].tri);
     if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
-    vec3 v = u_origin - pa.xyz;
+    vec3 v = sv.origin - pa.xyz;
     float d2 = dot(v, v);
-    if (!u_fine && too_near(pa, d2, dot(u_shooter_normal, -v))) {
+    if (!u_fine && too_near(pa, d2, dot(sv.normal, -v))) {
         coarse_ff[c] = -1.0;
         return false;
     }
-    if (d2 <= 0.0 || dot(u_shooter_normal, v) >= 0.0) return false;  // behind the shooter
-    bool near = d2 < u_polygon_range * u_shooter_area;
+    if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return false;  // behind the shooter
+    bool near = d2 < u_polygon_range * sv.area;
     if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
     if (near && u_block_poly_count >= 3) {
         bool above = false;  // polygon form factor: zero when the whole block is below the horizon

@@ -22,7 +22,6 @@ uniform bool u_store_row;
 uniform bool u_normalised;  // false: a shot deferred only to store its row, scale 1
 uniform int u_elem_count;
 uniform bool u_from_coarse;
-uniform vec3 u_shooter_radiosity;
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;
@@ -31,7 +30,7 @@ void main() {
     f = f > 0.0 ? f * (u_normalised ? shot_scale : 1.0) : 0.0;
     if (u_store_row) row[e] = f;
     if (f <= 0.0) return;
-    vec3 irr = f * u_shooter_radiosity;
+    vec3 irr = f * sv.radiosity;
     vec3 db = shooting_rho(elems[e]) * irr;
     residual[e].rgb += db;
     irradiance[e].rgb += irr;

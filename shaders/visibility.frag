@@ -10,7 +10,6 @@ in vec3 t_world;
 flat in vec3 t_normal;
 flat in vec4 t_plane;
 flat in int t_tri;
-uniform vec3 u_origin;
 uniform vec2 u_near_far;
 uniform int u_mode;
 uniform int u_vis_res;
@@ -20,6 +19,6 @@ layout(location = 0) out float o_front;
 layout(location = 1) out int o_tri;
 void main() {
     o_tri = t_tri;
-    o_front = dot(t_normal, u_origin - t_world) > 0.0 ? 1.0 : 0.4;
+    o_front = dot(t_normal, sv.origin - t_world) > 0.0 ? 1.0 : 0.4;
     gl_FragDepth = map_fragment_depth(u_mode, ivec2(gl_FragCoord.xy), u_vis_res, t_plane, u_near_far, gl_FragCoord.z);
 }

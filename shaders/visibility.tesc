@@ -10,8 +10,6 @@ in vec3 v_world[];
 out vec3 c_world[];
 in int v_tri[];
 out int c_tri[];
-uniform vec3 u_origin;
-uniform mat3 u_frame_t;
 uniform int u_mode;
 uniform bool u_light_shot;  // VisibilityPass::render with ids: lamps (visibility.tese)
 
@@ -34,7 +32,7 @@ void main() {
     }
     vec3 w[3];
     float top, bottom;
-    view_directions(v_world[0], v_world[1], v_world[2], u_origin, u_frame_t, w, top, bottom);
+    view_directions(v_world[0], v_world[1], v_world[2], sv.origin, sv.frame_t, w, top, bottom);
     if (top < HORIZON_SINE) {
         gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 0.0;  // discard
         gl_TessLevelInner[0] = 0.0;

@@ -4,8 +4,6 @@
 layout(triangles, equal_spacing, ccw) in;
 in vec3 c_world[];
 in int c_tri[];
-uniform vec3 u_origin;
-uniform mat3 u_frame_t;
 uniform vec2 u_near_far;
 uniform int u_mode;
 uniform vec3 u_ortho_scale;
@@ -25,16 +23,16 @@ void main() {
         // clip space, where w is not linear: a fan's spokes, as long as the triangle, then end
         // well inside the circle and leave holes where the triangle is (a wall 0.3 m from a
         // lamp let it light the room behind within a few degrees of its height).
-        vec3 up = vec3(0.0, 0.0, 1.0) * u_frame_t;                     // the frame's normal, world
+        vec3 up = vec3(0.0, 0.0, 1.0) * sv.frame_t;                     // the frame's normal, world
         vec3 g = up - t_normal * (dot(up, t_normal) / max(dot(t_normal, t_normal), 1e-30));
-        float below = dot(up, p - u_origin);
+        float below = dot(up, p - sv.origin);
         if (below < 0.0 && dot(g, g) > 1e-12) p -= g * (below / dot(g, g));
     }
     t_world = p;
     t_tri = c_tri[0];
-    t_plane = vec4(u_frame_t * t_normal, dot(t_normal, c_world[0] - u_origin));
-    gl_Position = visibility_clip(p, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
+    t_plane = vec4(sv.frame_t * t_normal, dot(t_normal, c_world[0] - sv.origin));
+    gl_Position = visibility_clip(p, sv.origin, sv.frame_t, u_near_far, u_mode, u_ortho_scale);
     // Triangles behind the shooter's plane are clipped at the plane (paper: culled).
     // (Only what stays behind is clipped: a triangle parallel to the shooter's plane.)
-    gl_ClipDistance[0] = (u_mode == MODE_DIRECTIONAL) ? 1.0 : (u_frame_t * (p - u_origin)).z + 1e-6 * length(p - u_origin);
+    gl_ClipDistance[0] = (u_mode == MODE_DIRECTIONAL) ? 1.0 : (sv.frame_t * (p - sv.origin)).z + 1e-6 * length(p - sv.origin);
 }

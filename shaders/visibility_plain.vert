@@ -3,8 +3,6 @@
 // corner projected as visibility.tese projects the corners of a level-1 patch, with the
 // same outputs, for visibility.frag.
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
-uniform vec3 u_origin;
-uniform mat3 u_frame_t;
 uniform vec2 u_near_far;
 uniform int u_mode;
 uniform vec3 u_ortho_scale;
@@ -20,7 +18,7 @@ void main() {
     t_normal = cross(b - a, c - a);
     t_world = p;
     t_tri = tri;
-    t_plane = vec4(u_frame_t * t_normal, dot(t_normal, a - u_origin));
-    gl_Position = visibility_clip(p, u_origin, u_frame_t, u_near_far, u_mode, u_ortho_scale);
-    gl_ClipDistance[0] = (u_mode == MODE_DIRECTIONAL) ? 1.0 : (u_frame_t * (p - u_origin)).z + 1e-6 * length(p - u_origin);
+    t_plane = vec4(sv.frame_t * t_normal, dot(t_normal, a - sv.origin));
+    gl_Position = visibility_clip(p, sv.origin, sv.frame_t, u_near_far, u_mode, u_ortho_scale);
+    gl_ClipDistance[0] = (u_mode == MODE_DIRECTIONAL) ? 1.0 : (sv.frame_t * (p - sv.origin)).z + 1e-6 * length(p - sv.origin);
 }

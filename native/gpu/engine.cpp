@@ -30,7 +30,7 @@ constexpr int k_mode_element = 0, k_mode_point = 1, k_mode_directional = 2;
 // cancellation as d²/A grows (a 1 mm emitter 1 m away, d²/A = 1e7: +0.1% RMS; 1e8: 44%).
 constexpr float k_near_block = 8.0f;
 // A shot point whose map shows back faces over more than this cosine-weighted share lies
-// inside a closed object (Engine::shot_point_buried).
+// inside a closed object (shot_scale.comp, for cluster shots).
 constexpr float k_buried_share = 0.5f;
 constexpr float k_polygon_range = 1e4f;
 // Mean elements per triangle up to which selection sums each triangle in one invocation
@@ -249,6 +249,9 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_shot_scale = make_program({"shot_scale.comp"});
     m_release_bindings = make_program({"release_bindings.comp"});
     m_listed_apply = make_program({"listed_apply.comp"});
+    m_cluster_view = make_program({"cluster_view.comp"}, "#define SHOT_VIEW_WRITER 1\n");
+    m_cluster_zero = make_program({"cluster_zero.comp"});
+    m_shot_view = make_shot_view_buffer();
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     if (m_settings.reflected_map_resolution() != m_settings.visibility_resolution)
         m_reflected_visibility = std::make_unique<VisibilityPass>(m_settings.reflected_map_resolution());
@@ -379,6 +382,7 @@ void Engine::select() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     m_timers.end();
     auto r = read_buffer<glm::vec4>(m_selection_buf.id(), 3);
+    note_readback();
     m_selection.total = r[0];
     m_selection.best = glm::floatBitsToInt(r[1].x);
     m_selection.best_power = r[2];
@@ -387,6 +391,7 @@ void Engine::select() {
         glm::vec4 best;
         const GLuint best_of = clusters_split() ? m_parent_best.id() : m_cluster_best.id();
         glGetNamedBufferSubData(best_of, GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
+        note_readback();
         m_selection.cluster = m_selection.best;
         m_selection.best = glm::floatBitsToInt(best.x);
         m_selection.cluster_tri_power = best.y;
@@ -532,20 +537,27 @@ double Engine::arrived_power() {
 void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
     set_uniform(p, "u_deferred", shot.deferred ? 1 : 0);
     set_uniform(p, "u_skip_cluster", shot.skip_cluster);
-    set_uniform(p, "u_shooter_normal", shot.normal);
-    set_uniform(p, "u_shooter_area", shot.area);
-    set_uniform(p, "u_shooter_radiosity", shot.radiosity);
     set_uniform(p, "u_polygon_range", shot.polygon_range);
     if (!shot.block_poly.empty()) set_uniform(p, "u_block_poly", shot.block_poly);
     set_uniform(p, "u_block_poly_count", int(shot.block_poly.size()));
     set_uniform(p, "u_block_poly_scale", shot.poly_scale);
     set_uniform(p, "u_sub_discs", shot.sub_discs ? k_sub_bins * k_sub_bins : 0);
-    set_uniform(p, "u_sub_norm", shot.sub_norm);
     set_uniform(p, "u_mask", shot.mask);
     if (shot.mask != 0) {
         set_uniform(p, "u_mask_axis", shot.mask_axis);
         set_uniform(p, "u_mask_shape", shot.mask_shape);
     }
+}
+
+void Engine::write_shot_view(const VisibilityView& view, const ElementShot* shot) {
+    ShotView v = shot_view_of(view);
+    if (shot) {
+        v.normal = shot->normal;
+        v.area = shot->area;
+        v.radiosity = shot->radiosity;
+        v.sub_norm = shot->sub_norm;
+    }
+    upload_shot_view(m_shot_view, v);
 }
 
 // shot: an element shot (null: a lamp, whose uniforms shoot_emitter has set).
@@ -558,6 +570,8 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
         set_uniform(gather, "u_skip_cluster", -1);
         set_uniform(gather, "u_mask", 0);
     }
+    if (shot && shot->gpu_view) glBindBufferBase(GL_UNIFORM_BUFFER, k_shot_view_binding, m_shot_view.id());
+    else write_shot_view(view, shot);
     m_timers.begin(Phase::Map);
     VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
                            : (shot && shot->coarse && !shot->full_map && m_reflected_visibility) ? *m_reflected_visibility
@@ -569,8 +583,6 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     set_uniform(gather, "u_elem_count", int(m_elem_count));
     set_uniform(gather, "u_mode", view.mode);
     set_uniform(gather, "u_skip_tri", skip_tri);
-    set_uniform(gather, "u_origin", view.origin);
-    set_uniform(gather, "u_frame_t", view.frame_t);
     set_uniform(gather, "u_near_far", view.near_far);
     set_uniform(gather, "u_ortho_scale", view.ortho_scale);
     set_uniform(gather, "u_vis_res", pass.resolution());
@@ -593,7 +605,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 30, m_tri_edges.id());
-    gather_receivers(view, skip_tri, shot);
+    gather_receivers(skip_tri, shot);
     m_timers.end();
     m_stats.element_updates += double(m_elem_count);
     ++m_stats.shooter_elements;
@@ -720,6 +732,7 @@ bool Engine::emitter_casts_shadows(int tri) {
     GLuint counts[2] = {0, 0};
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glGetNamedBufferSubData(m_probe.id(), 0, sizeof counts, counts);
+    note_readback();
     ++m_stats.emitter_probes;
     // Beyond a few receivers at silhouettes, which the neighbour check may count either way.
     return counts[1] > std::max<GLuint>(8, (counts[0] + counts[1]) / 500);
@@ -738,6 +751,7 @@ std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
     glDispatchCompute(GLuint(per_row * per_row), 1, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     auto all = read_buffer<ShooterElement>(m_shooters.id(), size_t(per_row * per_row));
+    note_readback();  // the blocks' merge and outlines are made here (merge_uniform_blocks)
     std::vector<ShooterElement> out;
     for (const auto& s : all)  // blocks without power stay: they keep their siblings apart
         if (s.pos_area.w > 0.0f && glm::dot(glm::vec3(s.normal), glm::vec3(s.normal)) > 0.0f) out.push_back(s);
@@ -809,7 +823,7 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         gather_common(view, tri, &shot);
         // A masked shot reaches only its cone: scaling it to its map's covered hemisphere
         // would spread the cone's light over the whole of it.
-        if (shot.deferred) normalise_and_apply(s, m_normalise && shot.mask == 0, row);
+        if (shot.deferred) normalise_and_apply(m_normalise && shot.mask == 0, row);
         shot_done();
     }
     if (all_stored) m_tri_cached[size_t(tri)] = 1;
@@ -821,15 +835,19 @@ void Engine::shoot_triangle(int tri, bool coarser) {
 // shot_apply.comp reading them in place of a new gather's: unscaled, nothing stored.
 void Engine::replay_shot(const ShooterElement& s, GLuint row) {
     PhaseScope phase(m_timers, Phase::Replay);
-    apply_shot(s, row, false, false, 0);
+    ShotView v;  // what shot_apply.comp reads of it: the radiosity
+    v.area = s.pos_area.w;
+    v.radiosity = glm::vec3(s.power) / s.pos_area.w;
+    upload_shot_view(m_shot_view, v);
+    apply_shot(row, false, false, 0);
     ++m_stats.replayed_shots;
 }
 
 // shot_apply.comp over every element: form factors from `factors` (or, coarse, from the
 // coarse receivers), scaled by binding 22 when `normalised`, stored into `row` when not 0.
-void Engine::apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bool normalised, GLuint row) {
+void Engine::apply_shot(GLuint factors, bool coarse, bool normalised, GLuint row) {
     if (coarse && !row) {  // a stored row needs every element: shot_apply.comp's full pass
-        apply_listed(s, normalised);
+        apply_listed(normalised);
         return;
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
@@ -847,7 +865,6 @@ void Engine::apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bo
     set_uniform(m_shot_apply, "u_from_coarse", coarse ? 1 : 0);
     set_uniform(m_shot_apply, "u_normalised", normalised ? 1 : 0);
     set_uniform(m_shot_apply, "u_store_row", row ? 1 : 0);
-    set_uniform(m_shot_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     dispatch_1d(m_elem_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
@@ -855,7 +872,7 @@ void Engine::apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bo
 // Over the coarse receivers the shot reached (their blocks' elements), then over the near
 // list's elements: at 50 k triangles the full pass was about half of the normalise phase,
 // and most of its invocations found nothing to apply (listed_apply.comp).
-void Engine::apply_listed(const ShooterElement& s, bool normalised) {
+void Engine::apply_listed(bool normalised) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
@@ -866,7 +883,6 @@ void Engine::apply_listed(const ShooterElement& s, bool normalised) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
     set_uniform(m_listed_apply, "u_normalised", normalised ? 1 : 0);
-    set_uniform(m_listed_apply, "u_shooter_radiosity", glm::vec3(s.power) / s.pos_area.w);
     for (const Buffer* list : {&m_coarse_list, &m_near_list}) {
         set_uniform(m_listed_apply, "u_coarse_list", list == &m_coarse_list ? 1 : 0);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, list->id());
@@ -900,31 +916,20 @@ size_t Engine::partial_count(size_t receivers) const {
 // weighted part of the hemisphere the (tessellated) visibility map shows covered: what the
 // exact form factors would sum to. Discretised form factors gain or lose up to ~1% per shot,
 // which high reflectances multiply by up to 1/(1-ρ).
-void Engine::normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row) {
+void Engine::normalise_and_apply(bool normalise, GLuint row, int cluster) {
     const bool coarse = m_last_shot_coarse;
     PhaseScope phase(m_timers, Phase::Normalise);
-    if (normalise) shot_scale(s);
-    apply_shot(s, m_shot_ff.id(), coarse, normalise, row);
+    if (normalise) shot_scale(cluster);
+    apply_shot(m_shot_ff.id(), coarse, normalise, row);
     m_last_shot_coarse = false;
 }
 
-bool Engine::shot_point_buried(const ShooterElement& s) {
-    // The map's texels only (shot_sum.comp with no receivers): a 256² reduction instead of
-    // one over every element (at 50 k triangles the full one made the normalise phase 1.6x).
-    PhaseScope phase(m_timers, Phase::Normalise);
-    shot_scale(s, true);
-    float scale_and_share[2] = {1.0f, 0.0f};
-    glGetNamedBufferSubData(m_shot_scale_buf.id(), 0, sizeof scale_and_share, scale_and_share);
-    return scale_and_share[1] > k_buried_share;
-}
-
 // The normalisation scale of the shot just gathered (shot_sum*.comp, shot_scale.comp) and
-// its map's back-face share into binding 22. map_only: the share alone (no receivers summed).
-void Engine::shot_scale(const ShooterElement& s, bool map_only) {
-    const bool coarse = m_last_shot_coarse && !map_only;
-    const int half = m_last_pass->resolution() / 2;
-    const size_t groups = map_only ? (size_t(half) * size_t(half) + 255) / 256
-                                   : partial_count(coarse ? m_coarse_count : m_elem_count);
+// its map's back-face share into binding 22; for a cluster shot also whether it is undone
+// (a buried point: binding 25, read by cluster_view.comp and cluster_zero.comp).
+void Engine::shot_scale(int cluster) {
+    const bool coarse = m_last_shot_coarse;
+    const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
@@ -941,7 +946,7 @@ void Engine::shot_scale(const ShooterElement& s, bool map_only) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
         set_uniform(sum, "u_coarse_count", int(m_coarse_count));
     } else {
-        set_uniform(sum, "u_elem_count", map_only ? 0 : int(m_elem_count));
+        set_uniform(sum, "u_elem_count", int(m_elem_count));
     }
     set_uniform(sum, "u_vis_res", m_last_pass->resolution());  // the map of the shot just gathered
     set_uniform(sum, "u_front", 1);
@@ -950,7 +955,12 @@ void Engine::shot_scale(const ShooterElement& s, bool map_only) {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glUseProgram(m_shot_scale.id());
     set_uniform(m_shot_scale, "u_partials", int(groups));
-    set_uniform(m_shot_scale, "u_shooter_area", s.pos_area.w);
+    set_uniform(m_shot_scale, "u_cluster", cluster);
+    if (cluster >= 0) {
+        set_uniform(m_shot_scale, "u_buried_share", k_buried_share);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
+    }
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
@@ -1066,7 +1076,8 @@ glm::dvec3 Engine::ambient(double capture) const {
 }
 
 void Engine::release_solve_buffers() {
-    release({&m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_near_args, &m_coarse_members,
+    take_buried_count();
+    release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_near_args, &m_coarse_members,
              &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
              &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
@@ -1098,6 +1109,7 @@ glm::vec3 Engine::shot_radiosity_of(const GpuElem& el, const glm::vec3& irradian
 
 Result Engine::finish() {
     auto t0 = std::chrono::steady_clock::now();
+    take_buried_count();
     Result result;
     const glm::dvec3 unshot_ambient = ambient();
     const glm::vec3 amb = m_settings.ambient ? glm::vec3(unshot_ambient) : glm::vec3(0.0f);

@@ -19,6 +19,7 @@
 #include "gpu/phase_timers.h"
 #include "gpu/shooters.h"
 #include "gpu/shot_cache.h"
+#include "gpu/shot_view.h"
 #include "gpu/subdivision.h"
 #include "gpu/visibility_pass.h"
 
@@ -57,6 +58,9 @@ struct ElementShot {           // what the gather of an element shot needs besid
     // (Mesh::spread), mask_shape = (tan a, 1 / (tan a - a), 0) about the shooter's normal.
     int mask = 0;
     glm::vec3 mask_axis{0.0f, 0.0f, -1.0f}, mask_shape{0.0f};
+    // Its ShotView (origin, frame, normal, area, radiosity, sub_norm) is already on the GPU
+    // (cluster_view.comp wrote it): the fields above that it holds are not uploaded.
+    bool gpu_view = false;
 };
 
 class Engine {
@@ -124,13 +128,12 @@ private:
     size_t partial_count(size_t receivers) const;  // workgroups of shot_sum over these receivers
     // The deferred shot just gathered: scaled to its map's covered hemisphere when
     // `normalise`, applied, and its row written to `row` when that is not 0 (the shot cache).
-    void normalise_and_apply(const ShooterElement& s, bool normalise, GLuint row);
-    void shot_scale(const ShooterElement& s, bool map_only = false);  // binding 22: scale, back-face share
-    // After a deferred gather: whether the shot's map shows mostly back faces (its point lies
-    // inside a closed object). Reads one value back.
-    bool shot_point_buried(const ShooterElement& s);
+    // The shot's radiosity and area are the ShotView's (uniform block 0). cluster >= 0: a
+    // cluster shot, which shot_scale.comp may undo (its point inside an object).
+    void normalise_and_apply(bool normalise, GLuint row, int cluster = -1);
+    void shot_scale(int cluster);  // binding 22: scale, back-face share
     void replay_shot(const ShooterElement& s, GLuint row);  // a stored row times s's radiosity
-    void apply_shot(const ShooterElement& s, GLuint factors, bool coarse, bool normalised, GLuint row);
+    void apply_shot(GLuint factors, bool coarse, bool normalised, GLuint row);
     void reset_shot_cache();  // after every (re)build of the element set
     size_t shoot_blocks(int tri) const;  // blocks of its tile at its shoot level (occupied or not)
     size_t shooter_block_count() const;  // of every triangle: an upper bound on the blocks that shoot
@@ -150,7 +153,7 @@ private:
     // A parent has children of its own (cluster_splits split one): select over parents.
     bool clusters_split() const { return m_clusters.parents.size() != m_clusters.ranges.size(); }
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
-    void gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot);  // after a map
+    void gather_receivers(int skip_tri, const ElementShot* shot);  // after a map
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
     void clear_list(const Buffer& list);  // and binds it at 17
     void shoot_emitter(const Emitter& e);
@@ -158,12 +161,20 @@ private:
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
-    void list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine,
+    void list_reachable(int skip_tri, const ElementShot& shot, size_t count, bool fine,
                         const Buffer& list);
     // A deferred coarse shot's last pass over only what it reached (listed_apply.comp).
-    void apply_listed(const ShooterElement& s, bool normalised);
-    void gather_fine_list(const VisibilityView& view, int skip_tri, const ElementShot& shot);
+    void apply_listed(bool normalised);
+    void gather_fine_list(int skip_tri, const ElementShot& shot);
     void set_shot_uniforms(const Program& p, const ElementShot& shot);  // gather.comp, receiver_cull.comp
+    // The ShotView of a shot the CPU knows (lamps, the sun, blocks, probes; null shot: a light).
+    void write_shot_view(const VisibilityView& view, const ElementShot* shot);
+    // Every GPU-to-CPU read while solving waits for the GPU: counted (Stats::readbacks).
+    void note_readback() { ++m_stats.readbacks; }
+    // The GPU's count of cluster shots moved off a buried point (shot_scale.comp) into
+    // Stats::buried_cluster_points; before the flags are rebuilt or freed.
+    void take_buried_count();
+    size_t m_buried_before = 0;
     bool emitter_casts_shadows(int tri);  // probe from its centre: is any receiver occluded?
     void gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot = nullptr);
     double arrived_power();
@@ -229,7 +240,9 @@ private:
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Buffer m_coarse_list;  // the coarse receivers a coarse shot reached (kept for apply_listed)
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
-    Program m_release_bindings, m_listed_apply;
+    Program m_release_bindings, m_listed_apply, m_cluster_view, m_cluster_zero;
+    Buffer m_shot_view;      // ShotView, uniform block 0 (gpu/shot_view.h)
+    Buffer m_cluster_flags;  // undo, buried count, pad, then per cluster: moved to its brightest member
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list
     Buffer m_shot_scale_buf, m_probe;
     Buffer m_tri_edges;  // ivec4 per triangle: occluder_edges, for the lamp and sun ray test

@@ -63,6 +63,10 @@ void Engine::build_cluster_buffers() {
     const size_t p = std::max<size_t>(m_clusters.parents.size(), 1);
     m_parent_power = make_buffer(GLsizeiptr(p * sizeof(glm::vec4)), nullptr);
     m_parent_best = make_buffer(GLsizeiptr(p * sizeof(glm::vec4)), nullptr);
+    take_buried_count();  // a rebuild (refinement) starts the flags again
+    m_cluster_flags = make_buffer(GLsizeiptr((4 + c) * sizeof(GLuint)), nullptr);
+    const GLuint zero = 0;
+    glClearNamedBufferData(m_cluster_flags.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     m_stats.clusters = m_clusters.ranges.size();
     check_gl("upload shooter clusters");
 }
@@ -136,6 +140,7 @@ void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
     std::vector<glm::vec4> power(n), best(n);
     glGetNamedBufferSubData(power_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), power.data());
     glGetNamedBufferSubData(best_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), best.data());
+    note_readback();  // one for both: the first waited
     const float floor = k_batch_share * m_selection.best_power.w;
     std::vector<int> next;
     for (size_t p = 0; p < n; ++p)
@@ -180,8 +185,26 @@ void Engine::shoot_parent(int parent) {
     }
 }
 
+void Engine::take_buried_count() {
+    if (m_cluster_flags) {
+        GLuint count = 0;
+        glGetNamedBufferSubData(m_cluster_flags.id(), sizeof(GLuint), sizeof count, &count);
+        m_buried_before += count;
+        const GLuint zero = 0;
+        glClearNamedBufferSubData(m_cluster_flags.id(), GL_R32UI, sizeof(GLuint), sizeof zero, GL_RED_INTEGER,
+                                  GL_UNSIGNED_INT, &zero);
+    }
+    m_stats.buried_cluster_points = m_buried_before;
+}
+
+// One cluster shot, queued on the GPU without a read-back (issue 10: on a hardware GPU each
+// read-back stalls the loop until the GPU is idle, and the CPU then issues the next shot
+// while the GPU waits). cluster_build.comp makes the shooter, cluster_view.comp its
+// ShotView, from which the map, the cull, the gather and the apply take the shot; the
+// normalisation (shot_scale.comp) decides whether the point was inside an object, and
+// cluster_zero.comp then zeroes the members' unshot power or, for an undone shot, leaves it.
+// Until this, the shooter and the map's back-face share were read back: two waits per shot.
 void Engine::shoot_cluster(int cluster) {
-    ShooterElement s[2];  // the point nearest the power's centroid, and the brightest one
     const ClusterFrame& frame = m_cluster_frames[size_t(cluster)];
     {
         PhaseScope phase(m_timers, Phase::Shooters);
@@ -191,8 +214,10 @@ void Engine::shoot_cluster(int cluster) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_shot_view.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());  // written here, read by the gather
-        if (frame.valid) {  // the near field's bins, before cluster_build zeroes the residual
+        if (frame.valid) {  // the near field's bins (cluster_zero.comp zeroes the residual after the shot)
             glUseProgram(m_cluster_bins.id());
             set_uniform(m_cluster_bins, "u_cluster", cluster);
             set_uniform(m_cluster_bins, "u_bins", k_sub_bins);
@@ -205,43 +230,43 @@ void Engine::shoot_cluster(int cluster) {
         glUseProgram(m_cluster_build.id());
         set_uniform(m_cluster_build, "u_cluster", cluster);
         glDispatchCompute(1, 1, 1);
-        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-        glGetNamedBufferSubData(m_shooters.id(), 0, sizeof s, s);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glUseProgram(m_cluster_view.id());
+        set_uniform(m_cluster_view, "u_cluster", cluster);
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_UNIFORM_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     }
     check_gl("build cluster shooter");
     ++m_stats.cluster_shots;
-    if (!(s[0].pos_area.w > 0.0f && s[0].power.w > 0.0f) || glm::dot(glm::vec3(s[0].normal), glm::vec3(s[0].normal)) <= 0.0f)
-        return;  // nothing to shoot (its residual is zeroed all the same)
     ElementShot shot;  // near the cluster its sub-discs, beyond it one disc
-    shot.radiosity = glm::vec3(s[0].power) / s[0].pos_area.w;
+    shot.gpu_view = true;
     shot.deferred = true;
-    shot.normal = glm::vec3(s[0].normal);
-    shot.area = s[0].pos_area.w;
     shot.skip_cluster = cluster;
     shot.full_map = true;
     if (frame.valid) {
         shot.polygon_range = k_cluster_near;
         shot.sub_discs = true;
-        shot.sub_norm = s[0].pos_area.w / s[0].power.w;
     }
     // Shot from one of its member elements: the element nearest the centroid of the power
     // lies on a real surface, but it may lie under something standing on that surface (a
     // floor element under a box, lit through the contact edge: 22 of the box room's 1 014
     // cluster shots saw only the box's inside, their normalisation clamped at half, 1.2% of
-    // the room's light lost). A map that shows mostly back faces says so; the shot is then
-    // gathered again from the brightest member.
-    for (int k = 0; k < 2; ++k) {
-        VisibilityView view;
-        view.origin = glm::vec3(s[k].pos_area);
-        view.frame_t = frame_from_normal(glm::vec3(s[k].normal));
-        view.near_far = {0.0f, far_distance()};
-        gather_common(view, -1, &shot);
-        if (k == 1 || s[1].pos_area == s[0].pos_area || !shot_point_buried(s[k])) {
-            if (k == 1) ++m_stats.buried_cluster_points;
-            normalise_and_apply(s[k], true, 0);  // cluster shots are always normalised, never stored
-            break;
-        }
-    }
+    // the room's light lost). A map that shows mostly back faces says so: shot_scale.comp
+    // then undoes the shot, and the cluster shoots from its brightest member when next
+    // selected (a reduction later, with the same power).
+    VisibilityView view;
+    view.near_far = {0.0f, far_distance()};
+    gather_common(view, -1, &shot);
+    normalise_and_apply(true, 0, cluster);  // cluster shots are always normalised, never stored
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
+    glUseProgram(m_cluster_zero.id());
+    set_uniform(m_cluster_zero, "u_cluster", cluster);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 }  // namespace rb::gpu

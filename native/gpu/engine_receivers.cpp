@@ -85,7 +85,7 @@ void Engine::clear_list(const Buffer& list) {
 // receiver_cull.comp into the list at binding 17 (cleared first): the `count` receivers
 // bound as Elems (the fine elements, or the coarse receivers with their factors reset) that
 // the shot can reach.
-void Engine::list_reachable(const VisibilityView& view, int skip_tri, const ElementShot& shot, size_t count, bool fine,
+void Engine::list_reachable(int skip_tri, const ElementShot& shot, size_t count, bool fine,
                             const Buffer& list) {
     clear_list(list);
     const Program& cull = m_receiver_cull;
@@ -93,7 +93,6 @@ void Engine::list_reachable(const VisibilityView& view, int skip_tri, const Elem
     set_uniform(cull, "u_fine", fine ? 1 : 0);
     set_uniform(cull, "u_elem_count", int(count));
     set_uniform(cull, "u_skip_tri", skip_tri);
-    set_uniform(cull, "u_origin", view.origin);
     set_uniform(cull, "u_near_coarse", k_near_coarse);
     set_shot_uniforms(cull, shot);
     dispatch_1d(count, 256);
@@ -107,7 +106,7 @@ void Engine::list_reachable(const VisibilityView& view, int skip_tri, const Elem
 // of the gather for every lane, so the half of a room behind an emissive triangle cost a full
 // gather each: 209 k-triangle room, 4.4 M elements, one shot of a sphere lamp's triangle 1.0 -> 0.31 s;
 // where little is behind the shooter (a wall of a bare room) it costs about what it saves.
-void Engine::gather_fine_list(const VisibilityView& view, int skip_tri, const ElementShot& shot) {
+void Engine::gather_fine_list(int skip_tri, const ElementShot& shot) {
     const Program& gather = gather_program(&shot);
     if (shot.deferred) {
         // The gather writes shot_ff only for the listed elements; shot_apply.comp reads all.
@@ -116,7 +115,7 @@ void Engine::gather_fine_list(const VisibilityView& view, int skip_tri, const El
         glClearNamedBufferData(m_shot_ff.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
-    list_reachable(view, skip_tri, shot, m_elem_count, true, m_near_list);
+    list_reachable(skip_tri, shot, m_elem_count, true, m_near_list);
     glUseProgram(gather.id());
     set_uniform(gather, "u_coarse_pass", 0);
     set_uniform(gather, "u_use_list", 1);
@@ -128,10 +127,10 @@ void Engine::gather_fine_list(const VisibilityView& view, int skip_tri, const El
 // hierarchy: receiver_cull.comp lists the coarse receivers the shot can reach, gather.comp
 // runs over that list, coarse_apply.comp hands the values to the fine elements (listing
 // those near the shooter), and gather.comp runs again over that second list.
-void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
+void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     m_last_shot_coarse = false;
     if (shot && (!shot->coarse || m_coarse_count == 0)) {
-        gather_fine_list(view, skip_tri, *shot);
+        gather_fine_list(skip_tri, *shot);
         return;
     }
     if (!shot) {  // a lamp or the sun: every element
@@ -146,7 +145,7 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_coarse.id());
 
     // Its own list: apply_listed reads it again after the near list is made.
-    list_reachable(view, skip_tri, *shot, m_coarse_count, false, m_coarse_list);
+    list_reachable(skip_tri, *shot, m_coarse_count, false, m_coarse_list);
 
     set_uniform(m_gather, "u_coarse_pass", 1);
     set_uniform(m_gather, "u_use_list", 1);
@@ -174,7 +173,6 @@ void Engine::gather_receivers(const VisibilityView& view, int skip_tri, const El
     }
     glUseProgram(m_coarse_apply.id());
     set_uniform(m_coarse_apply, "u_elem_count", int(m_elem_count));
-    set_uniform(m_coarse_apply, "u_shooter_radiosity", shot->radiosity);
     dispatch_1d(m_elem_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 

@@ -10,6 +10,7 @@
 #include "core/errors.h"
 #include "gpu/buffer_io.h"
 #include "gpu/shader_library.h"
+#include "gpu/shot_view.h"
 
 namespace rb::gpu {
 
@@ -21,7 +22,8 @@ ShadowBoundaryDetector::ShadowBoundaryDetector(int resolution)
       m_nearest(make_texture_2d(GL_R32I, resolution, resolution)),
       m_depth_fbo(make_framebuffer()),
       m_count_fbo(make_framebuffer()),
-      m_vao(make_vertex_array()) {
+      m_vao(make_vertex_array()),
+      m_view(make_shot_view_buffer()) {
     glNamedFramebufferTexture(m_depth_fbo.id(), GL_DEPTH_ATTACHMENT, m_depth.id(), 0);
     glNamedFramebufferTexture(m_depth_fbo.id(), GL_COLOR_ATTACHMENT1, m_nearest.id(), 0);
     const GLenum ids_only[2] = {GL_NONE, GL_COLOR_ATTACHMENT1};  // visibility.frag's o_tri
@@ -64,6 +66,7 @@ std::vector<float> ShadowBoundaryDetector::visible_ratio(const VisibilityView& v
     glEnable(GL_DEPTH_TEST);
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
+    upload_shot_view(m_view, shot_view_of(view));
     bind_visibility_program(m_depth_program, m_vao, view, m_resolution, tri_buffer);
     set_uniform(m_depth_program, "u_light_shot", light_shot ? 1 : 0);
     occluders.draw();

@@ -59,6 +59,7 @@ private:
     Framebuffer m_count_fbo;  // no attachment: the counts go to a buffer
     VertexArray m_vao;
     Buffer m_counts;
+    Buffer m_view;  // its views' ShotView (gpu/shot_view.h)
     int m_count_capacity = 0;  // triangles m_counts holds
 };
 

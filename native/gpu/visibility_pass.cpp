@@ -34,11 +34,10 @@ void OccluderRuns::draw() const {
 
 namespace {
 
-// The view's uniforms of a visibility program (tessellated or plain), bound.
+// The view's uniforms of a visibility program (tessellated or plain), bound. Its origin and
+// frame are the ShotView's (gpu/shot_view.h), bound as uniform block 0 by the caller.
 void set_view_uniforms(const Program& program, const VisibilityView& view, int resolution) {
     glUseProgram(program.id());
-    set_uniform(program, "u_origin", view.origin);
-    set_uniform(program, "u_frame_t", view.frame_t);
     set_uniform(program, "u_near_far", view.near_far);
     set_uniform(program, "u_mode", view.mode);
     set_uniform(program, "u_ortho_scale", view.ortho_scale);
@@ -119,8 +118,6 @@ void VisibilityPass::draw_split(const VisibilityView& view, GLuint tri_buffer, c
     const GLuint commands[10] = {0, 1, header, 0, 0, 0, 1, tess_first, 0, 0};
     glNamedBufferSubData(occluders.lists, 0, sizeof commands, commands);
     glUseProgram(m_split.id());
-    set_uniform(m_split, "u_origin", view.origin);
-    set_uniform(m_split, "u_frame_t", view.frame_t);
     set_uniform(m_split, "u_mode", view.mode);
     set_uniform(m_split, "u_light_shot", light_shot ? 1 : 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, tri_buffer);

@@ -41,7 +41,8 @@ inline size_t map_list_bytes(size_t triangles) { return (k_map_list_header + 6 *
 glm::mat3 frame_from_normal(const glm::vec3& n);
 
 // Uses the visibility program (visibility.vert/.tesc/.tese/.frag) for this view, with the
-// scene's triangle buffer: shared by the map and the shadow-boundary detector.
+// scene's triangle buffer: shared by the map and the shadow-boundary detector. The view's
+// origin and frame are read from the ShotView bound as uniform block 0 (gpu/shot_view.h).
 void bind_visibility_program(const Program& program, const VertexArray& vao, const VisibilityView& view, int resolution,
                              GLuint tri_buffer);
 

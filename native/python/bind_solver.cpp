@@ -58,6 +58,7 @@ py::dict stats_dict(const Stats& s) {
     d["clusters"] = s.clusters;
     d["cluster_shots"] = s.cluster_shots;
     d["buried_cluster_points"] = s.buried_cluster_points;
+    d["readbacks"] = s.readbacks;
     d["coarse_receivers"] = s.coarse_receivers;
     d["receiver_levels"] = s.receiver_levels;
     d["emitter_probes"] = s.emitter_probes;

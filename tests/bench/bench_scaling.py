@@ -67,7 +67,8 @@ def run_one(split, clusters, cap_s):
     return dict(split=split, clusters=clusters, triangles=stats["triangles"], elements=stats["elements"],
                 clusters_n=stats["clusters"], setup_s=setup, curve=curve, peak_rss=rss,
                 phases=stats["seconds"]["gpu_phases"], post_s=stats["seconds"]["post"],
-                updates=stats["element_updates"], solve_s=stats["seconds"]["solve"])
+                updates=stats["element_updates"], solve_s=stats["seconds"]["solve"],
+                readbacks=stats["readbacks"], cluster_shots=stats["cluster_shots"])
 
 
 def time_to(curve, thr):
@@ -143,15 +144,17 @@ def write_outputs(runs, device, load, stamp=None):
              f"Device: {device['renderer']} ({device['version']}), load average {load[0]:.2f} at start, "
              f"{os.cpu_count()} cores.", "",
              "| triangles | elements | clusters | " + " | ".join(f"to {t * 100:.0f}% RMS" for t in THRESHOLDS) +
-             " | last RMS, bias (s, iterations) | peak RSS B/element | map / gather / normalise / select s |",
-             "|---|---|---|" + "---|" * len(THRESHOLDS) + "---|---|---|"]
+             " | last RMS, bias (s, iterations) | peak RSS B/element | map / gather / normalise / select s |"
+             " read-backs per iteration |",
+             "|---|---|---|" + "---|" * len(THRESHOLDS) + "---|---|---|---|"]
     for r in runs:
         c = r["curve"][-1]
         ph = r["phases"]
         tt = ["%.1f s" % t if t else "—" for t in (time_to(r["curve"], t) for t in THRESHOLDS)]
         lines.append(f"| {r['triangles']} | {r['elements']} | {'on (%d)' % r['clusters_n'] if r['clusters'] else 'off'} | "
                      f"{' | '.join(tt)} | {c['rms'] * 100:.1f}%, {c['bias'] * 100:+.1f}% ({c['t']:.0f} s, {c['it']}) | {r['peak_rss'] / r['elements']:.0f} | "
-                     f"{ph['map']:.1f} / {ph['gather']:.1f} / {ph['normalise']:.1f} / {ph['select']:.1f} |")
+                     f"{ph['map']:.1f} / {ph['gather']:.1f} / {ph['normalise']:.1f} / {ph['select']:.1f} | "
+                     + ("%.2f |" % (r["readbacks"] / max(c["it"], 1)) if "readbacks" in r else "— |"))
     for thr in SLOPES:
         s = slope(runs, thr)
         lines.append("")
