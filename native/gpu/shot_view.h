@@ -33,8 +33,10 @@ inline ShotView shot_view_of(const VisibilityView& v) {
 
 inline Buffer make_shot_view_buffer() { return make_buffer(GLsizeiptr(sizeof(ShotView)), nullptr); }
 
-// Writes s into buffer and binds it as uniform block 0.
+// Writes s into buffer and binds it as uniform block 0. The barrier orders this write after
+// cluster_view.comp's shader write of the same buffer.
 inline void upload_shot_view(const Buffer& buffer, const ShotView& s) {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glNamedBufferSubData(buffer.id(), 0, GLsizeiptr(sizeof s), &s);
     glBindBufferBase(GL_UNIFORM_BUFFER, k_shot_view_binding, buffer.id());
 }
