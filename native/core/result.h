@@ -38,7 +38,7 @@ struct Stats {
     size_t clusters = 0;           // shooter clusters (0: off)
     size_t cluster_shots = 0;      // iterations that shot a whole cluster
     size_t buried_cluster_points = 0;  // cluster shots moved off a point inside an object
-    size_t readbacks = 0;  // GPU-to-CPU reads while solving, each a wait for the GPU (issue 10)
+    size_t readbacks = 0;  // waits for the GPU to read results back while solving (issue 10)
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     std::vector<size_t> receiver_levels;  // triangles per coarse level 0..4 (empty: off)

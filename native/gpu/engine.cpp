@@ -382,7 +382,7 @@ void Engine::select() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     m_timers.end();
     auto r = read_buffer<glm::vec4>(m_selection_buf.id(), 3);
-    note_readback();
+    note_readback();  // the reads below find the GPU idle: no second wait
     m_selection.total = r[0];
     m_selection.best = glm::floatBitsToInt(r[1].x);
     m_selection.best_power = r[2];
@@ -391,7 +391,6 @@ void Engine::select() {
         glm::vec4 best;
         const GLuint best_of = clusters_split() ? m_parent_best.id() : m_cluster_best.id();
         glGetNamedBufferSubData(best_of, GLintptr(m_selection.best * sizeof(glm::vec4)), sizeof best, &best);
-        note_readback();
         m_selection.cluster = m_selection.best;
         m_selection.best = glm::floatBitsToInt(best.x);
         m_selection.cluster_tri_power = best.y;
@@ -520,6 +519,7 @@ void Engine::check_finite(const char* when) const {
 
 double Engine::arrived_power() {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    note_readback();  // after each lamp or sun shot (the power it delivered)
     double sum = 0.0;
     std::vector<glm::vec4> h;
     std::vector<GpuElem> el;
@@ -1009,8 +1009,10 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views, bool ligh
     for (int pass = 0; pass < m_settings.subdivision_levels; ++pass) {
         const int t = int(m_set.tris.size());
         std::vector<char> flag(t, 0);
-        for (const auto& view : views)
+        for (const auto& view : views) {
             m_detector->mark_boundaries(view, m_tris.id(), m_occluders, m_settings, light_shot, flag);
+            note_readback();  // its counts
+        }
         std::vector<TriangleRef> flagged;
         for (int i = 0; i < t; ++i)
             if (flag[i]) flagged.push_back(m_set.tri_refs[i]);

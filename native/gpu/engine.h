@@ -169,7 +169,8 @@ private:
     void set_shot_uniforms(const Program& p, const ElementShot& shot);  // gather.comp, receiver_cull.comp
     // The ShotView of a shot the CPU knows (lamps, the sun, blocks, probes; null shot: a light).
     void write_shot_view(const VisibilityView& view, const ElementShot* shot);
-    // Every GPU-to-CPU read while solving waits for the GPU: counted (Stats::readbacks).
+    // A GPU-to-CPU read while solving waits until the GPU has done what was issued: counted
+    // once per wait (Stats::readbacks), not per read (reads right after one find it idle).
     void note_readback() { ++m_stats.readbacks; }
     // The GPU's count of cluster shots moved off a buried point (shot_scale.comp) into
     // Stats::buried_cluster_points; before the flags are rebuilt or freed.

@@ -140,7 +140,6 @@ void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
     std::vector<glm::vec4> power(n), best(n);
     glGetNamedBufferSubData(power_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), power.data());
     glGetNamedBufferSubData(best_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), best.data());
-    note_readback();  // one for both: the first waited
     const float floor = k_batch_share * m_selection.best_power.w;
     std::vector<int> next;
     for (size_t p = 0; p < n; ++p)

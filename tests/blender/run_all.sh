@@ -30,7 +30,7 @@ for t in "$HERE"/test_*.py; do
   if ! "$BLENDER" -b --python-exit-code 1 --python "$t" > "$TMP/log.txt" 2>&1; then
     grep -q "$(basename "$t")::" "$RADBAKE_TEST_RESULTS" || crashed=$((crashed + 1))
   fi
-  grep -E "^(PASS|FAIL) |^Traceback|Error|^radbake:|^UNITS|^CALC|^LUX|^LUXPREVIEW|^PAGES|^OWNUV|^SMARTUV|^EDITMODE|^HOSTONLY|^  File|^    " "$TMP/log.txt" | grep -v "^Fra:" | tail -n 60
+  grep -E "^(PASS|FAIL) |^Traceback|Error|^radbake:|^UNITS|^CALC|^LUX|^LUXPREVIEW|^PAGES|^OWNUV|^SMARTUV|^SHADOWEDGE|^EDITMODE|^HOSTONLY|^  File|^    " "$TMP/log.txt" | grep -v "^Fra:" | tail -n 60
 done
 passed=$(grep -c "^PASS" "$RADBAKE_TEST_RESULTS")
 failed=$(( $(grep -c "^FAIL" "$RADBAKE_TEST_RESULTS") + crashed ))

@@ -88,11 +88,11 @@ def test_a_cluster_shot_waits_on_no_read_back():
     """Issue 10, a loop that does not stall on read-backs: on a hardware GPU each one waits
     until the GPU is idle, and the GPU then waits while the CPU issues the next shot. A
     cluster shot (shooter, ShotView, map, cull, gather, normalisation, the buried-point test,
-    apply, zeroing) is queued on the GPU without one; what is read back is the selection
-    after a batch of cluster shots (up to three reads, shared by the batch) and a triangle
-    shot's blocks. Stepped one iteration at a time, each cluster step's new read-backs are
-    counted. Measured: 100 cluster steps, 94 with none, 0.12 on average, at most 2 (before:
-    the shooter and the back-face share, two per shot, then the selection)."""
+    apply, zeroing) is queued on the GPU without one; what waits is the selection after a
+    batch of cluster shots (one wait, shared by the batch) and a triangle shot's blocks.
+    Stepped one iteration at a time, each cluster step's new waits are counted. Measured: 100
+    cluster steps, 94 with none, 0.06 on average, at most 1 (before: the shooter and the
+    back-face share, two per shot, then the selection)."""
     scene = scenes.add_meshes(rb, scenes.box_grid_room(10, 1))
     solver = rb.Solver(scene, rb.Settings(tile_size=8, shoot_level=3, shooter_clusters=True,
                                           target_convergence=0.99, max_iterations=100000))
@@ -106,7 +106,7 @@ def test_a_cluster_shot_waits_on_no_read_back():
     print(f"{len(deltas)} cluster steps: {deltas.count(0)} without a read-back, mean {np.mean(deltas):.2f}, "
           f"max {max(deltas)}")
     assert len(deltas) == 100
-    assert max(deltas) <= 3
+    assert max(deltas) <= 1
     assert np.mean(deltas) < 1.0
     assert deltas.count(0) > len(deltas) // 2
 
