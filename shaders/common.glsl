@@ -56,10 +56,10 @@ struct Shooter {
 
 // The shot in progress (issue 10: a loop that does not wait on read-backs): where it is
 // seen from and what it shoots, one uniform block that the maps, the culls, the gathers and
-// the applies read instead of uniforms. The CPU writes it for lamps, the sun, triangle
-// blocks and probes (Engine::upload_shot_view); a cluster shot's is written on the GPU from
-// its shooter (cluster_view.comp), so nothing is read back between the cluster's build and
-// its apply. gpu/shot_view.h ShotView mirrors it (std140 and std430 lay it out alike).
+// the applies read instead of uniforms. The CPU writes it for lamps, the sun, blocks of
+// triangles shot in several and probes (Engine::write_shot_view); a cluster shot's and a
+// one-block triangle shot's are written on the GPU from their shooter (shot_view.comp), so
+// nothing is read back between the shooter's build and its apply. gpu/shot_view.h ShotView mirrors it (std140 and std430 lay it out alike).
 struct ShotView {
     vec3 origin;     // shooter element / light position
     float valid;     // 0: nothing to shoot (a cluster without unshot power): map and lists empty

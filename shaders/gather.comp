@@ -352,7 +352,14 @@ float disc_form_factor(vec3 v, float a, vec3 n, vec3 ns) {
 // multiply by 1/(1-rho). The block shoots one (average) radiosity, so the exact answer is
 // the form factor to the block's own surface: its square clipped to the triangle
 // (atlas/tile_polygon.cpp), as a polygon.
-uniform vec3 u_block_poly[8];  // vertices relative to the block centre sv.origin
+uniform vec3 u_block_poly[8];  // vertices relative to u_block_poly_origin
+// The point the outline's vertices are offsets from: the block's centre, or where the shot's
+// view was written on the GPU (Engine::shoot_one_block) the outline's own centroid. Offsets
+// from a nearby point keep a small block's shape in float32 far from the world origin.
+uniform vec3 u_block_poly_origin;
+// > 0: the outline's area, the scale then being the shot's element area over it (the
+// area is the GPU's: Engine::shoot_one_block); 0: u_block_poly_scale is the scale.
+uniform float u_block_poly_area;
 uniform int u_block_poly_count;
 uniform float u_polygon_range;  // squared distance / block area below which to use the polygon
 // The block's element area over its outline's area: elements share their triangle's whole
@@ -422,7 +429,8 @@ float sub_disc_form_factor(vec3 x, vec3 n) {
 }
 
 float block_form_factor(vec3 x, vec3 n) {
-    return u_block_poly_scale * polygon_form_factor(sv.origin - x, n);
+    float scale = u_block_poly_area > 0.0 ? clamp(sv.area / u_block_poly_area, 0.5, 2.0) : u_block_poly_scale;
+    return scale * polygon_form_factor(u_block_poly_origin - x, n);
 }
 
 void main() {

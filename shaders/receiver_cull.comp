@@ -19,7 +19,8 @@ uniform int u_skip_tri;
 uniform int u_skip_cluster;
 uniform float u_near_coarse;
 uniform float u_polygon_range;
-uniform vec3 u_block_poly[8];
+uniform vec3 u_block_poly[8];   // offsets from u_block_poly_origin (gather.comp)
+uniform vec3 u_block_poly_origin;
 uniform int u_block_poly_count;
 uniform int u_sub_discs;   // a cluster's sub-discs: near receivers keep whatever their horizon
 uniform bool u_fine;
@@ -59,7 +60,8 @@ bool reaches(int c) {
     if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
     if (near && u_block_poly_count >= 3) {
         bool above = false;  // polygon form factor: zero when the whole block is below the horizon
-        for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt, v + u_block_poly[i]) > 0.0;
+        vec3 vp = u_block_poly_origin - pa.xyz;
+        for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt, vp + u_block_poly[i]) > 0.0;
         return above;
     }
     return dot(nt, v) > 0.0;  // disc form factor: zero when the shooter's centre is below the horizon

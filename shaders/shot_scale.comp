@@ -13,7 +13,7 @@ uniform int u_partials;
 // says its point lies inside an object, where the normalisation would deliver half of the
 // shot's power at most. The shot is then undone (scale 0: nothing applied, the members keep
 // their power: cluster_zero.comp) and the cluster moves to its brightest member
-// (cluster_view.comp), once; decided here so that the CPU reads nothing back.
+// (shot_view.comp), once; decided here so that the CPU reads nothing back.
 uniform int u_cluster;
 uniform float u_buried_share;
 layout(std430, binding = 7) readonly buffer Shooters { Shooter shooters[]; };

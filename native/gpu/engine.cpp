@@ -249,7 +249,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_shot_scale = make_program({"shot_scale.comp"});
     m_release_bindings = make_program({"release_bindings.comp"});
     m_listed_apply = make_program({"listed_apply.comp"});
-    m_cluster_view = make_program({"cluster_view.comp"}, "#define SHOT_VIEW_WRITER 1\n");
+    m_view_writer = make_program({"shot_view.comp"}, "#define SHOT_VIEW_WRITER 1\n");
     m_cluster_zero = make_program({"cluster_zero.comp"});
     m_shot_view = make_shot_view_buffer();
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
@@ -540,7 +540,9 @@ void Engine::set_shot_uniforms(const Program& p, const ElementShot& shot) {
     set_uniform(p, "u_polygon_range", shot.polygon_range);
     if (!shot.block_poly.empty()) set_uniform(p, "u_block_poly", shot.block_poly);
     set_uniform(p, "u_block_poly_count", int(shot.block_poly.size()));
+    set_uniform(p, "u_block_poly_origin", shot.poly_origin);
     set_uniform(p, "u_block_poly_scale", shot.poly_scale);
+    set_uniform(p, "u_block_poly_area", shot.poly_area);
     set_uniform(p, "u_sub_discs", shot.sub_discs ? k_sub_bins * k_sub_bins : 0);
     set_uniform(p, "u_mask", shot.mask);
     if (shot.mask != 0) {
@@ -769,6 +771,12 @@ void Engine::shoot_triangle(int tri, bool coarser) {
     }
     const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
     const GpuTri& gt = m_set.tris[tri];
+    // One block and no shot cache (whose keys and rows the loop below keeps): nothing to
+    // merge or skip, so nothing the CPU must read first.
+    if ((gt.info.w >> level) <= 1 && !m_use_cache) {
+        shoot_one_block(tri, level);
+        return;
+    }
     const float tolerance = emits(e) ? 0.0f : float(m_settings.merge_tolerance);  // emitters: blocks for penumbrae
     std::vector<LevelledShooter> shooters =
         merge_uniform_blocks(build_shooters(tri, level), level, glm::ivec2(gt.tile.x, gt.tile.y), gt.info.w, tolerance);
@@ -793,8 +801,6 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         view.frame_t = frame_from_normal(glm::vec3(s.normal));
         view.near_far = {0.0f, far};
         view.mode = k_mode_element;
-        const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri],
-                                        glm::ivec2(int(s.block.x), int(s.block.y)), s_level);
         ElementShot shot;
         shot.radiosity = glm::vec3(s.power) / s.pos_area.w;
         shot.deferred = m_normalise || row != 0;  // a stored row is written by shot_apply.comp
@@ -802,24 +808,9 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         shot.normal = glm::vec3(s.normal);
         shot.area = s.pos_area.w;
         shot.polygon_range = polygon_range;
-        // Offsets from the block centre, in double here: the shader adds them to (centre - x),
-        // so a small block far from the origin keeps its shape in float32.
-        for (const auto& v : poly) shot.block_poly.emplace_back(glm::dvec3(v) - glm::dvec3(s.pos_area));
-        double poly_area = 0.0;  // fan from vertex 0: the outline is convex
-        const auto& o = shot.block_poly;
-        for (size_t i = 2; i < o.size(); ++i)
-            poly_area += 0.5 * glm::length(glm::cross(glm::dvec3(o[i - 1] - o[0]), glm::dvec3(o[i] - o[0])));
-        const double ratio = poly_area > 0.0 ? double(s.pos_area.w) / poly_area : 1.0;
-        shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
-        const Mesh& mesh = m_scene.meshes[size_t(ref.mesh)];
-        if (mesh.spot_masked) {
-            shot.mask = 1;
-            shot.mask_axis = glm::normalize(mesh.spot_cone.axis);
-            shot.mask_shape = spot_shape(mesh.spot_cone.spot_size, mesh.spot_cone.spot_blend, mesh.spot_cone.cosine_falloff);
-        } else if (mesh.spread_masked()) {
-            shot.mask = 2;
-            shot.mask_shape = spread_shape(mesh.spread);
-        }
+        const glm::dvec3 centre(s.pos_area);
+        set_block_shape(shot, tri, glm::ivec2(int(s.block.x), int(s.block.y)), s_level, &centre);
+        set_emission_profile(shot, tri);
         gather_common(view, tri, &shot);
         // A masked shot reaches only its cone: scaling it to its map's covered hemisphere
         // would spread the cone's light over the whole of it.
@@ -829,6 +820,82 @@ void Engine::shoot_triangle(int tri, bool coarser) {
     if (all_stored) m_tri_cached[size_t(tri)] = 1;
     m_stats.shot_cache_rows = std::max(m_stats.shot_cache_rows, m_cache.rows());
     m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());
+}
+
+void Engine::set_block_shape(ElementShot& shot, int tri, glm::ivec2 block_texel, int level, const glm::dvec3* origin) {
+    const TriangleRef ref = m_set.tri_refs[tri];
+    const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri], block_texel, level);
+    glm::dvec3 centroid(0.0);
+    for (const auto& v : poly) centroid += glm::dvec3(v);
+    if (!poly.empty()) centroid /= double(poly.size());
+    // Offsets from a point of the block, in double here: the shader adds them to (origin - x),
+    // so a small block far from the world origin keeps its shape in float32.
+    shot.poly_origin = glm::vec3(origin ? *origin : centroid);
+    for (const auto& v : poly) shot.block_poly.emplace_back(glm::dvec3(v) - glm::dvec3(shot.poly_origin));
+    double poly_area = 0.0;  // fan from vertex 0: the outline is convex
+    const auto& o = shot.block_poly;
+    for (size_t i = 2; i < o.size(); ++i)
+        poly_area += 0.5 * glm::length(glm::cross(glm::dvec3(o[i - 1] - o[0]), glm::dvec3(o[i] - o[0])));
+    if (shot.gpu_view) {
+        shot.poly_area = float(poly_area);  // the element area is the GPU's (gather.comp block_form_factor)
+        return;
+    }
+    const double ratio = poly_area > 0.0 ? double(shot.area) / poly_area : 1.0;
+    shot.poly_scale = float(std::clamp(ratio, 0.5, 2.0));
+}
+
+void Engine::set_emission_profile(ElementShot& shot, int tri) const {
+    const Mesh& mesh = m_scene.meshes[size_t(m_set.tri_refs[tri].mesh)];
+    if (mesh.spot_masked) {
+        shot.mask = 1;
+        shot.mask_axis = glm::normalize(mesh.spot_cone.axis);
+        shot.mask_shape = spot_shape(mesh.spot_cone.spot_size, mesh.spot_cone.spot_blend, mesh.spot_cone.cosine_falloff);
+    } else if (mesh.spread_masked()) {
+        shot.mask = 2;
+        shot.mask_shape = spread_shape(mesh.spread);
+    }
+}
+
+// shooter_build.comp for the one block (it zeroes the triangle's residual), shot_view.comp for
+// its view, then the map, cull, gather and apply as any block's: the CPU knows the block's
+// outline (the tile's geometry) and its profile, the GPU its centre, normal and power. The
+// outline's offsets are from its own centroid (the block's centre is the GPU's).
+void Engine::shoot_one_block(int tri, int level) {
+    const TriangleRef ref = m_set.tri_refs[tri];
+    const GpuTri& gt = m_set.tris[tri];
+    {
+        PhaseScope phase(m_timers, Phase::Shooters);
+        glUseProgram(m_shooter_build.id());
+        set_uniform(m_shooter_build, "u_tri", tri);
+        set_uniform(m_shooter_build, "u_level", level);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_shot_view.id());
+        glUseProgram(m_view_writer.id());
+        set_uniform(m_view_writer, "u_cluster", -1);
+        glDispatchCompute(1, 1, 1);
+        glMemoryBarrier(GL_UNIFORM_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    }
+    check_gl("build one-block shooter");
+    begin_shots(1);
+    ElementShot shot;
+    shot.gpu_view = true;
+    shot.deferred = m_normalise;
+    shot.coarse = !emits(m_scene.meshes[ref.mesh].emission[ref.triangle]);  // direct light: per texel
+    shot.polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
+    set_block_shape(shot, tri, glm::ivec2(gt.tile.x, gt.tile.y), level, nullptr);  // from its centroid
+    set_emission_profile(shot, tri);
+    VisibilityView view;
+    view.near_far = {0.0f, far_distance()};
+    view.mode = k_mode_element;
+    gather_common(view, tri, &shot);
+    if (shot.deferred) normalise_and_apply(m_normalise && shot.mask == 0, 0);
+    shot_done();
 }
 
 // The stored row holds the shot's final form factors (scale included), so a replay is
@@ -926,7 +993,7 @@ void Engine::normalise_and_apply(bool normalise, GLuint row, int cluster) {
 
 // The normalisation scale of the shot just gathered (shot_sum*.comp, shot_scale.comp) and
 // its map's back-face share into binding 22; for a cluster shot also whether it is undone
-// (a buried point: binding 25, read by cluster_view.comp and cluster_zero.comp).
+// (a buried point: binding 25, read by shot_view.comp and cluster_zero.comp).
 void Engine::shot_scale(int cluster) {
     const bool coarse = m_last_shot_coarse;
     const size_t groups = partial_count(coarse ? m_coarse_count : m_elem_count);

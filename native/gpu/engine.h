@@ -46,8 +46,10 @@ struct ElementShot {           // what the gather of an element shot needs besid
     float area = 0.0f;
     int skip_cluster = -1;       // a cluster shot's own members receive nothing
     float polygon_range = 0.0f;  // squared distance / area below which the near field's form factor
-    std::vector<glm::vec3> block_poly;  // outline, offsets from the centre; empty: the disc term only
+    std::vector<glm::vec3> block_poly;  // outline, offsets from poly_origin; empty: the disc term only
+    glm::vec3 poly_origin{0.0f};  // the block's centre (or, gpu_view, the outline's centroid)
     float poly_scale = 1.0f;     // element area / outline area
+    float poly_area = 0.0f;      // gpu_view: the outline's area (the GPU divides its element area by it)
     // A cluster shot's near field: its sub-discs (binding 29, cluster_bins.comp) instead of
     // the outline, with spread area / power to make their sum a form factor.
     bool sub_discs = false;
@@ -59,7 +61,7 @@ struct ElementShot {           // what the gather of an element shot needs besid
     int mask = 0;
     glm::vec3 mask_axis{0.0f, 0.0f, -1.0f}, mask_shape{0.0f};
     // Its ShotView (origin, frame, normal, area, radiosity, sub_norm) is already on the GPU
-    // (cluster_view.comp wrote it): the fields above that it holds are not uploaded.
+    // (shot_view.comp wrote it): the fields above that it holds are not uploaded.
     bool gpu_view = false;
 };
 
@@ -158,6 +160,14 @@ private:
     void clear_list(const Buffer& list);  // and binds it at 17
     void shoot_emitter(const Emitter& e);
     void shoot_triangle(int tri, bool coarser);  // coarser: a re-shot one level up (Settings::coarse_reshots)
+    // A triangle whose tile is one block at its shoot level, shot without a read-back: its
+    // shooter's view written on the GPU (shot_view.comp), as a cluster shot's.
+    void shoot_one_block(int tri, int level);
+    // The shot's near-field outline (block_polygon's vertices, offsets from `origin`, null:
+    // from the outline's centroid) and emission profile (a spot's cone, an area lamp's
+    // Spread) for a block of triangle tri.
+    void set_block_shape(ElementShot& shot, int tri, glm::ivec2 block_texel, int level, const glm::dvec3* origin);
+    void set_emission_profile(ElementShot& shot, int tri) const;
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
@@ -241,7 +251,7 @@ private:
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Buffer m_coarse_list;  // the coarse receivers a coarse shot reached (kept for apply_listed)
     Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
-    Program m_release_bindings, m_listed_apply, m_cluster_view, m_cluster_zero;
+    Program m_release_bindings, m_listed_apply, m_view_writer, m_cluster_zero;
     Buffer m_shot_view;      // ShotView, uniform block 0 (gpu/shot_view.h)
     Buffer m_cluster_flags;  // undo, buried count, pad, then per cluster: moved to its brightest member
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list

@@ -198,7 +198,7 @@ void Engine::take_buried_count() {
 
 // One cluster shot, queued on the GPU without a read-back (issue 10: on a hardware GPU each
 // read-back stalls the loop until the GPU is idle, and the CPU then issues the next shot
-// while the GPU waits). cluster_build.comp makes the shooter, cluster_view.comp its
+// while the GPU waits). cluster_build.comp makes the shooter, shot_view.comp its
 // ShotView, from which the map, the cull, the gather and the apply take the shot; the
 // normalisation (shot_scale.comp) decides whether the point was inside an object, and
 // cluster_zero.comp then zeroes the members' unshot power or, for an undone shot, leaves it.
@@ -230,8 +230,8 @@ void Engine::shoot_cluster(int cluster) {
         set_uniform(m_cluster_build, "u_cluster", cluster);
         glDispatchCompute(1, 1, 1);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-        glUseProgram(m_cluster_view.id());
-        set_uniform(m_cluster_view, "u_cluster", cluster);
+        glUseProgram(m_view_writer.id());
+        set_uniform(m_view_writer, "u_cluster", cluster);
         glDispatchCompute(1, 1, 1);
         glMemoryBarrier(GL_UNIFORM_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     }

@@ -1,7 +1,7 @@
 // The shot in progress as the shaders read it (common.glsl ShotView, uniform block 0): the
 // view a map is drawn from and what the shooter shoots. Written by the CPU for lamps, the
-// sun, triangle blocks and probes, on the GPU for cluster shots (cluster_view.comp), so that
-// a cluster shot needs no read-back (issue 10).
+// sun, blocks of triangles shot in several and probes, on the GPU for cluster shots and
+// one-block triangle shots (shot_view.comp), so that those need no read-back (issue 10).
 #pragma once
 
 #include <glm/glm.hpp>
@@ -34,7 +34,7 @@ inline ShotView shot_view_of(const VisibilityView& v) {
 inline Buffer make_shot_view_buffer() { return make_buffer(GLsizeiptr(sizeof(ShotView)), nullptr); }
 
 // Writes s into buffer and binds it as uniform block 0. The barrier orders this write after
-// cluster_view.comp's shader write of the same buffer.
+// shot_view.comp's shader write of the same buffer.
 inline void upload_shot_view(const Buffer& buffer, const ShotView& s) {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glNamedBufferSubData(buffer.id(), 0, GLsizeiptr(sizeof s), &s);

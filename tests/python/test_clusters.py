@@ -84,31 +84,35 @@ def test_a_cluster_shot_never_starts_inside_an_object():
     assert 0.998 < balance < 1.01, balance
 
 
-def test_a_cluster_shot_waits_on_no_read_back():
+def test_cluster_and_one_block_shots_wait_on_no_read_back():
     """Issue 10, a loop that does not stall on read-backs: on a hardware GPU each one waits
     until the GPU is idle, and the GPU then waits while the CPU issues the next shot. A
     cluster shot (shooter, ShotView, map, cull, gather, normalisation, the buried-point test,
-    apply, zeroing) is queued on the GPU without one; what waits is the selection after a
-    batch of cluster shots (one wait, shared by the batch) and a triangle shot's blocks.
-    Stepped one iteration at a time, each cluster step's new waits are counted. Measured: 100
-    cluster steps, 94 with none, 0.06 on average, at most 1 (before: the shooter and the
-    back-face share, two per shot, then the selection)."""
+    apply, zeroing) and a triangle shot of one block (tile 8 at shoot level 3, as every
+    triangle of the scaling bench; no shot cache, as there) are queued on the GPU without
+    one; what waits is the selection after a batch of cluster shots (one wait, shared by the
+    batch) or after a triangle shot. Stepped one iteration at a time, each step's new waits
+    are counted. Measured: 100 cluster steps, 94 with none, 0.06 on average, at most 1; 75
+    triangle steps, 73 with one (the selection), 2 with 3 (the lamp's emissive triangles:
+    their emitter probe and blocks). Before: cluster steps 2 waits each (the shooter, the
+    back-face share) and the selection, triangle steps 2 (their blocks, the selection)."""
     scene = scenes.add_meshes(rb, scenes.box_grid_room(10, 1))
-    solver = rb.Solver(scene, rb.Settings(tile_size=8, shoot_level=3, shooter_clusters=True,
+    solver = rb.Solver(scene, rb.Settings(tile_size=8, shoot_level=3, shooter_clusters=True, shot_cache_mb=0,
                                           target_convergence=0.99, max_iterations=100000))
     prev = solver.snapshot().stats
-    deltas = []
-    while len(deltas) < 100 and solver.step(1):
+    cluster, triangle = [], []
+    while len(cluster) < 100 and solver.step(1):
         s = solver.snapshot().stats
-        if s["cluster_shots"] > prev["cluster_shots"]:
-            deltas.append(s["readbacks"] - prev["readbacks"])
+        waits = s["readbacks"] - prev["readbacks"]
+        (cluster if s["cluster_shots"] > prev["cluster_shots"] else triangle).append(waits)
         prev = s
-    print(f"{len(deltas)} cluster steps: {deltas.count(0)} without a read-back, mean {np.mean(deltas):.2f}, "
-          f"max {max(deltas)}")
-    assert len(deltas) == 100
-    assert max(deltas) <= 1
-    assert np.mean(deltas) < 1.0
-    assert deltas.count(0) > len(deltas) // 2
+    print(f"{len(cluster)} cluster steps: {cluster.count(0)} without a wait, mean {np.mean(cluster):.2f}, "
+          f"max {max(cluster)}; {len(triangle)} triangle steps: waits {np.bincount(triangle).tolist()}")
+    assert len(cluster) == 100 and len(triangle) > 20
+    assert max(cluster) <= 1
+    assert np.mean(cluster) < 0.5
+    assert cluster.count(0) > len(cluster) // 2
+    assert np.mean(np.array(triangle) <= 1) > 0.9   # the selection only
 
 
 def test_planner_turns_clusters_on_for_large_scenes():
