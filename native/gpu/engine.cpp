@@ -740,9 +740,7 @@ bool Engine::emitter_casts_shadows(int tri) {
     return counts[1] > std::max<GLuint>(8, (counts[0] + counts[1]) / 500);
 }
 
-std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
-    const int per_row = std::max(m_set.tris[tri].info.w >> level, 1);
-    PhaseScope phase(m_timers, Phase::Shooters);
+void Engine::dispatch_shooter_build(int tri, int level, int blocks) {
     glUseProgram(m_shooter_build.id());
     set_uniform(m_shooter_build, "u_tri", tri);
     set_uniform(m_shooter_build, "u_level", level);
@@ -750,7 +748,13 @@ std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
-    glDispatchCompute(GLuint(per_row * per_row), 1, 1);
+    glDispatchCompute(GLuint(blocks), 1, 1);
+}
+
+std::vector<ShooterElement> Engine::build_shooters(int tri, int level) {
+    const int per_row = std::max(m_set.tris[tri].info.w >> level, 1);
+    PhaseScope phase(m_timers, Phase::Shooters);
+    dispatch_shooter_build(tri, level, per_row * per_row);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
     auto all = read_buffer<ShooterElement>(m_shooters.id(), size_t(per_row * per_row));
     note_readback();  // the blocks' merge and outlines are made here (merge_uniform_blocks)
@@ -865,14 +869,7 @@ void Engine::shoot_one_block(int tri, int level) {
     const GpuTri& gt = m_set.tris[tri];
     {
         PhaseScope phase(m_timers, Phase::Shooters);
-        glUseProgram(m_shooter_build.id());
-        set_uniform(m_shooter_build, "u_tri", tri);
-        set_uniform(m_shooter_build, "u_level", level);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
-        glDispatchCompute(1, 1, 1);
+        dispatch_shooter_build(tri, level, 1);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_shot_view.id());

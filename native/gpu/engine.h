@@ -163,6 +163,7 @@ private:
     // A triangle whose tile is one block at its shoot level, shot without a read-back: its
     // shooter's view written on the GPU (shot_view.comp), as a cluster shot's.
     void shoot_one_block(int tri, int level);
+    void dispatch_shooter_build(int tri, int level, int blocks);  // shooter_build.comp into m_shooters
     // The shot's near-field outline (block_polygon's vertices, offsets from `origin`, null:
     // from the outline's centroid) and emission profile (a spot's cone, an area lamp's
     // Spread) for a block of triangle tri.
