@@ -145,7 +145,7 @@ def write_outputs(runs, device, load, stamp=None):
              f"{os.cpu_count()} cores.", "",
              "| triangles | elements | clusters | " + " | ".join(f"to {t * 100:.0f}% RMS" for t in THRESHOLDS) +
              " | last RMS, bias (s, iterations) | peak RSS B/element | map / gather / normalise / select s |"
-             " read-backs per iteration |",
+             " waits on the GPU per iteration |",
              "|---|---|---|" + "---|" * len(THRESHOLDS) + "---|---|---|---|"]
     for r in runs:
         c = r["curve"][-1]
