@@ -557,7 +557,6 @@ void Engine::write_shot_view(const VisibilityView& view, const ElementShot* shot
         v.normal = shot->normal;
         v.area = shot->area;
         v.radiosity = shot->radiosity;
-        v.sub_norm = shot->sub_norm;
     }
     upload_shot_view(m_shot_view, v);
 }
@@ -773,7 +772,7 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         ++level;
         ++m_stats.coarse_reshots;
     }
-    const float polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
+    const float polygon_range = block_polygon_range();
     const GpuTri& gt = m_set.tris[tri];
     // One block and no shot cache (whose keys and rows the loop below keeps): nothing to
     // merge or skip, so nothing the CPU must read first.
@@ -826,15 +825,21 @@ void Engine::shoot_triangle(int tri, bool coarser) {
     m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());
 }
 
+float Engine::block_polygon_range() const {
+    return m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
+}
+
 void Engine::set_block_shape(ElementShot& shot, int tri, glm::ivec2 block_texel, int level, const glm::dvec3* origin) {
     const TriangleRef ref = m_set.tri_refs[tri];
     const auto poly = block_polygon(m_layout.tiles[ref.mesh][ref.triangle], m_set.tris[tri], block_texel, level);
-    glm::dvec3 centroid(0.0);
-    for (const auto& v : poly) centroid += glm::dvec3(v);
-    if (!poly.empty()) centroid /= double(poly.size());
+    glm::dvec3 at = origin ? *origin : glm::dvec3(0.0);
+    if (!origin && !poly.empty()) {
+        for (const auto& v : poly) at += glm::dvec3(v);
+        at /= double(poly.size());
+    }
     // Offsets from a point of the block, in double here: the shader adds them to (origin - x),
     // so a small block far from the world origin keeps its shape in float32.
-    shot.poly_origin = glm::vec3(origin ? *origin : centroid);
+    shot.poly_origin = glm::vec3(at);
     for (const auto& v : poly) shot.block_poly.emplace_back(glm::dvec3(v) - glm::dvec3(shot.poly_origin));
     double poly_area = 0.0;  // fan from vertex 0: the outline is convex
     const auto& o = shot.block_poly;
@@ -884,7 +889,7 @@ void Engine::shoot_one_block(int tri, int level) {
     shot.gpu_view = true;
     shot.deferred = m_normalise;
     shot.coarse = !emits(m_scene.meshes[ref.mesh].emission[ref.triangle]);  // direct light: per texel
-    shot.polygon_range = m_settings.form_factor == FormFactor::Polygon ? k_polygon_range : k_near_block;
+    shot.polygon_range = block_polygon_range();
     set_block_shape(shot, tri, glm::ivec2(gt.tile.x, gt.tile.y), level, nullptr);  // from its centroid
     set_emission_profile(shot, tri);
     VisibilityView view;

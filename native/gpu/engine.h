@@ -51,17 +51,17 @@ struct ElementShot {           // what the gather of an element shot needs besid
     float poly_scale = 1.0f;     // element area / outline area
     float poly_area = 0.0f;      // gpu_view: the outline's area (the GPU divides its element area by it)
     // A cluster shot's near field: its sub-discs (binding 29, cluster_bins.comp) instead of
-    // the outline, with spread area / power to make their sum a form factor.
+    // the outline; their norm (spread area / power) is the ShotView's, written on the GPU.
     bool sub_discs = false;
-    float sub_norm = 0.0f;
     // An emission profile: each receiver's share times a mask of the direction from the
     // shooter to it. 1: a spot lamp's sphere (Mesh::spot_masked), the cone about mask_axis
     // (mask_shape as spot_shape: cos half angle, width, cosine); 2: an area lamp's Spread
     // (Mesh::spread), mask_shape = (tan a, 1 / (tan a - a), 0) about the shooter's normal.
     int mask = 0;
     glm::vec3 mask_axis{0.0f, 0.0f, -1.0f}, mask_shape{0.0f};
-    // Its ShotView (origin, frame, normal, area, radiosity, sub_norm) is already on the GPU
-    // (shot_view.comp wrote it): the fields above that it holds are not uploaded.
+    // Its ShotView (origin, frame, normal, area, radiosity and, for a cluster, sub_norm) is
+    // already on the GPU (shot_view.comp wrote it): the fields above that it holds are not
+    // uploaded.
     bool gpu_view = false;
 };
 
@@ -169,6 +169,8 @@ private:
     // Spread) for a block of triangle tri.
     void set_block_shape(ElementShot& shot, int tri, glm::ivec2 block_texel, int level, const glm::dvec3* origin);
     void set_emission_profile(ElementShot& shot, int tri) const;
+    // Squared distance / block area within which a block's receivers take its outline's form factor.
+    float block_polygon_range() const;
     std::vector<ShooterElement> build_shooters(int tri, int level);
     int usual_shoot_level(int tri) const;  // mip level without emitter blocks
     int shoot_level_of(int tri) const;  // mip level this triangle shoots from
