@@ -80,7 +80,8 @@ class BakeJob:
             png_encoding=str(getattr(settings, "png_encoding", "NONE")),
             uv_map=(str(getattr(settings, "lightmap_uv_map", "") or "")
                     if getattr(settings, "lightmap_layout", 'CHARTS') == 'UV_MAP' else ""),
-            layout=str(getattr(settings, "lightmap_layout", 'CHARTS')))
+            layout=str(getattr(settings, "lightmap_layout", 'CHARTS')),
+            atlas=int(str(getattr(settings, "atlas_size", "AUTO")).replace("AUTO", "0")))
 
     def prepare(self, background=False):
         """The solver's setup; raises BakeError. background: it runs on the solver's own
@@ -125,7 +126,7 @@ class BakeJob:
     def finish(self):
         """Write the result into the Blender scene; returns the report lines."""
         result = self.result = self.solver.result()   # kept for the CLI's lux view
-        written, warnings, lux, csv_path, texel_edges = importer.import_results(
+        written, warnings, lux, csv_path, texel_edges, images = importer.import_results(
             self.desc, result, self.mids, self.chart_size, self.output)
         seconds = time.monotonic() - self.started
         stats = dict(result.stats)
@@ -136,6 +137,7 @@ class BakeJob:
         if texels:
             lines.append(texels + (f" at {self.desc.texel_density:g} texels/m"
                                    if self.desc.texel_density > 0.0 else " (fixed charts: Texel Density 0)"))
+        lines.append(report.images_line(images, self.output.atlas))
         lines += importer.illuminance.report_lines(lux, csv_path)
         lines += importer.images.png_lines(self.output)
         if self.desc.lamp_notes:

@@ -103,6 +103,8 @@ def _bake_file(tag, path, target, args, many):
         settings.texel_density = args.texel_density
     if args.lightmap_uvs is not None:
         settings.lightmap_layout = 'SMART_UV' if args.lightmap_uvs == "smart" else 'CHARTS'
+    if args.atlas_size is not None:
+        settings.atlas_size = args.atlas_size.upper()
     if args.uv_map is not None:
         if args.uv_map or args.lightmap_uvs is None:
             settings.lightmap_layout = 'UV_MAP' if args.uv_map else 'CHARTS'

@@ -7,7 +7,7 @@ import tempfile
 
 from . import lux_view, presets
 
-_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--lightmap-uvs charts|smart] [--uv-map NAME] [--lightmap radiosity|radiance|light] '
+_OPTIONS = ('[--output DIR | --in-place] [--pack] [--preset P] [--time-limit S] [--memory-limit MIB] [--texel-density T] [--lightmap-uvs charts|smart] [--atlas-size auto|512|...|8192] [--uv-map NAME] [--lightmap radiosity|radiance|light] '
             '[--png-encoding none|rgbm|logluv|both] [--gltf GLB|GLTF] '
             '[--no-preview] [--render PNG] [--lux-render PNG [--lux-steps LIST] [--lux-scale stepped|log] '
             '[--lux-contours]] [--progress-seconds S]')
@@ -73,6 +73,10 @@ def parser():
     p.add_argument("--lightmap-uvs", choices=("charts", "smart"), default=None,
                    help="who lays out the \"RadBake\" UV map: RadBake's charts (one per polygon) or "
                         "Blender's Smart UV Project and Pack Islands; default: the scene's setting")
+    p.add_argument("--atlas-size", choices=("auto", "512", "1024", "2048", "4096", "8192"), default=None,
+                   help="pack the \"RadBake\" UV maps of many objects into square lightmap pages of this "
+                        "edge (auto: one image per group of objects sharing materials, sized to its "
+                        "charts); default: the scene's setting")
     p.add_argument("--uv-map", default=None, metavar="NAME",
                    help="lay the lightmaps out on this UV map of each object (your lightmap UVs; "
                         "objects without it get RadBake's charts); default: the scene's setting")

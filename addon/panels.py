@@ -24,6 +24,8 @@ class RADBAKE_PT_render(bpy.types.Panel):
         layout.prop(s, "lightmap_layout")
         if s.lightmap_layout == 'UV_MAP':
             layout.prop(s, "lightmap_uv_map")
+        else:
+            layout.prop(s, "atlas_size")
         col = layout.column(align=True)
         col.active = s.preset == "custom"
         col.prop(s, "tile_size")

@@ -41,6 +41,15 @@ class RadBakeSettings(bpy.types.PropertyGroup):
                 "polygons, 2-texel gutters); objects sharing a material share one image"),
                ('UV_MAP', "Own UV Map", "Your lightmap UV map, named below (one image per object; "
                 "objects without it get RadBake charts)")])
+    # Issue 13: many objects on a few square images of a size engines expect.
+    atlas_size: EnumProperty(
+        name="Atlas Size", default='AUTO',
+        description="Edge of the lightmap images RadBake's UV maps are packed into",
+        items=[('AUTO', "Per Material Group", "One image per group of objects sharing materials, "
+                "sized to its charts at the texel density")] +
+              [(str(e), f"{e} × {e}", f"Square {e}-texel pages, as many objects on each as fit (objects "
+                "sharing a material stay on one page; a group too large for one is made coarser)")
+               for e in (512, 1024, 2048, 4096, 8192)])
     lightmap_uv_map: StringProperty(
         name="UV Map", default="",
         description="Name of your lightmap UV map (non-overlapping, inside 0-1)")

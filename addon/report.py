@@ -63,3 +63,17 @@ def progress_line(p):
     if p.get("running") and shots > 1 and shot < shots:
         line += f" (iteration {it + 1}: map {shot + 1} of {shots})"
     return line
+
+
+def images_line(sizes, atlas=0):
+    """The report's line on the lightmap images: how many, of which size, how full (sizes:
+    (width, height, texels used) of each; atlas: the Atlas Size edge, 0 = sized per page)."""
+    if not sizes:
+        return "no lightmap images"
+    area = sum(w * h for w, h, _ in sizes)
+    used = sum(u for _, _, u in sizes) / max(area, 1)
+    edges = sorted({(w, h) for w, h, _ in sizes}, reverse=True)
+    shown = ", ".join(f"{w}x{h}" for w, h in edges[:4]) + (", ..." if len(edges) > 4 else "")
+    kind = f"atlas {atlas}x{atlas}" if atlas else "sized per page"
+    return (f"lightmap images: {len(sizes)} ({kind}; {shown}), {area * 16 / 2 ** 20:.0f} MiB as RGBA32F, "
+            f"{used:.0%} of their texels used")

@@ -12,8 +12,8 @@ import numpy as np
 
 from .. import core_loader, texel_density
 from .. import lightmap_quantity as quantity
-from . import (illuminance, images, lux_preview, names, output_paths, own_uv, page_layout,
-               pages, preview, sampling, uvs)
+from . import (atlas, illuminance, images, lux_preview, names, output_paths, own_uv,
+               page_layout, pages, preview, sampling, uvs)
 from .clear import clear_results  # noqa: F401  (the operators' Clear Bake)
 from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 
@@ -21,11 +21,11 @@ from .images import OutputOptions  # noqa: F401  (re-exported for bake_job)
 def import_results(desc, result, mids, chart_size, options):
     """Write the bake onto every receiver object; returns (objects written, warnings,
     illuminance statistics per object, the CSV they were written to or None, every chart's
-    texel edge in metres)."""
+    texel edge in metres, (width, height, texels used) of every image)."""
     warnings = []
     targets = _targets(desc, warnings)
     staged = images.StagedFiles(core_loader.load(), bpy.data.filepath, options)
-    page_uvs, stats, points, lux_maps, texel_edges = [], [], {}, {}, []
+    page_uvs, stats, points, lux_maps, texel_edges, sizes = [], [], {}, {}, [], []
     # Objects sharing a mesh share its UV layer, so its charts: the finest density asked.
     shared = texel_density.shared_densities(
         (ob.data.name, rmap.texel_density * rmap.world_scale) for ob, rmap in targets)
@@ -35,6 +35,7 @@ def import_results(desc, result, mids, chart_size, options):
 
         def stage(members, rgba, lux, loop_uvs, extra=None):
             """A page's EXR under its temporary name, its header stating each object's lux."""
+            sizes.append((rgba.shape[1], rgba.shape[0], int(np.count_nonzero(rgba[..., 3] > 0.0))))
             page_stats = [_object_stats(result, desc, mids, rmap, points) for _, rmap in members]
             stats.extend(page_stats)
             owner = members[0][0].name
@@ -53,11 +54,12 @@ def import_results(desc, result, mids, chart_size, options):
         linked = page_layout.LinkedMeshes(targets_charts)
         smart = options.layout == page_layout.SMART_UV
         header = {"radbake:uv_layout": "Smart UV Project + Pack Islands"} if smart else {}
-        for members in _pages(desc, targets_charts):
+        for members, planned in _planned_pages(desc, targets_charts, chart_size, shared, options, warnings):
             made = linked.page_for(members)
             if made is None:
-                made = (page_layout.smart_page(members, chart_size, warnings) if smart else
-                        page_layout.chart_page(members, chart_size, shared))
+                edge = options.atlas if planned is not None else 0
+                made = (page_layout.smart_page(members, chart_size, warnings, edge, planned) if smart else
+                        page_layout.chart_page(members, chart_size, shared, edge, planned))
                 linked.remember(members, made[0])
             page, edges = made
             texel_edges.append(edges)
@@ -88,19 +90,42 @@ def import_results(desc, result, mids, chart_size, options):
         os.remove(path)
         images.remove_pngs_beside(staged.blend, path)
     edges = np.concatenate(texel_edges) if texel_edges else np.zeros(0)
-    return written, warnings, stats, csv_path, edges
+    return written, warnings, stats, csv_path, edges, sizes
 
 
 def _pages(desc, targets):
     """The targets grouped into lightmap pages (importer/pages.py): objects that share a
     material share one image. A calculation surface holds irradiance, not the page's
     quantity, and its material is ignored: it keeps its own image."""
-    def materials(ob, rmap):
-        if any(desc.meshes[i].calculation_surface for i in rmap.parts):
-            return []
-        return [s.material.name for s in ob.material_slots if s.material is not None]
-    groups = pages.group([(ob.name, ob.data.name, materials(ob, rmap)) for ob, rmap in targets])
+    groups = pages.group([(ob.name, ob.data.name, [] if _calculation(desc, rmap) else
+                           [s.material.name for s in ob.material_slots if s.material is not None])
+                          for ob, rmap in targets])
     return [[targets[i] for i in g] for g in groups]
+
+
+def _calculation(desc, rmap):
+    return any(desc.meshes[i].calculation_surface for i in rmap.parts)
+
+
+def _planned_pages(desc, targets, chart_size, shared, options, warnings):
+    """[(members, planned)] of every image: planned is None for a page sized to its charts,
+    else its place on an atlas page of options.atlas (atlas.py): the members' (density,
+    chart edge), or their Smart UV layout.  A linked duplicate after its mesh's first user,
+    and a calculation surface, keep an image of their own."""
+    groups = _pages(desc, targets)
+    if not options.atlas:
+        return [(members, None) for members in groups]
+    first_user = {}
+    for ob, _ in targets:
+        first_user.setdefault(ob.data.name, ob.name)
+    rank = {ob.name: i for i, (ob, _) in enumerate(targets)}
+
+    def keeps_own(members):
+        ob, rmap = members[0]
+        return len(members) == 1 and (first_user[ob.data.name] != ob.name or _calculation(desc, rmap))
+    if options.layout == page_layout.SMART_UV:
+        return atlas.smart_pages(groups, chart_size, options.atlas, keeps_own, rank)
+    return atlas.chart_pages(groups, chart_size, options.atlas, shared, keeps_own, rank, warnings)
 
 
 def _object_stats(result, desc, mids, rmap, points):

@@ -30,33 +30,24 @@ class ChartLayout:
 
 
 def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0, density=0.0,
-           max_chart=1024):
+           max_chart=1024, page_edge=0):
     """density > 0 (texels per unit of tri_corners): each polygon's chart edge is the power of
     two that gives its longer bounding-box side that many texels per unit (at least 4, at most
     max_chart), and the charts are packed by size (pack_squares); 0: every chart is
-    chart_size, on a grid.  density may also be one value per triangle (layout_page: the
-    objects of a page each at their own density; all > 0)."""
-    polys, chart_of_tri = np.unique(tri_polys, return_inverse=True)
-    n_charts = len(polys)
-    density = np.asarray(density, dtype=np.float64)
-    if density.ndim:                                          # per triangle -> per chart
-        per_chart = np.zeros(n_charts)
-        per_chart[chart_of_tri] = density
-        density = per_chart
-    xy = _project(chart_of_tri, n_charts, tri_corners)        # (T,3,2) in the chart plane
-    lo = np.full((n_charts, 2), np.inf)
-    hi = np.full((n_charts, 2), -np.inf)
-    np.minimum.at(lo, chart_of_tri, xy.min(axis=1))
-    np.maximum.at(hi, chart_of_tri, xy.max(axis=1))
-    extent = np.maximum(hi - lo, 1e-12)
-    if np.all(density > 0.0):
-        sizes = chart_sizes(extent.max(axis=1), density, margin, max_chart)
+    chart_size, on a grid.  density and chart_size may also be one value per triangle
+    (layout_page: the objects of a page each at their own).  page_edge > 0 (a power of two):
+    the image is that square, the charts packed into it (their area must fit: fit_page)."""
+    frame = _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart)
+    chart_of_tri, sizes, xy, lo, extent = frame
+    n_charts = len(sizes)
+    if page_edge:
+        origins, width, height = pack_squares(sizes, side=int(page_edge))
+    elif np.ndim(density) or np.ndim(chart_size) or np.any(np.asarray(density) > 0.0):
         origins, width, height = pack_squares(sizes)
     else:
         cols = int(np.ceil(np.sqrt(n_charts)))
         rows = int(np.ceil(n_charts / cols))
         s = int(chart_size)
-        sizes = np.full(n_charts, s, dtype=np.int64)
         origins = np.stack([np.arange(n_charts) % cols, np.arange(n_charts) // cols], axis=1) * s
         width, height = cols * s, rows * s
     # Texel coordinates of each corner: bbox -> [margin, s - margin] inside the chart.
@@ -74,6 +65,43 @@ def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0
                        texel_edge=extent.max(axis=1) / (sizes - 2 * margin))
 
 
+def _per_chart(value, chart_of_tri, n_charts):
+    """A scalar, or one value per triangle taken per chart (a polygon's triangles agree)."""
+    value = np.asarray(value, dtype=np.float64)
+    if not value.ndim:
+        return np.full(n_charts, float(value))
+    out = np.zeros(n_charts)
+    out[chart_of_tri] = value
+    return out
+
+
+def _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart):
+    """Each triangle's chart, each chart's edge (texels), and the corners in the chart plane
+    with each chart's bounding box: (chart_of_tri, sizes, xy, lo, extent)."""
+    polys, chart_of_tri = np.unique(tri_polys, return_inverse=True)
+    n_charts = len(polys)
+    density = _per_chart(density, chart_of_tri, n_charts)
+    fixed = _per_chart(chart_size, chart_of_tri, n_charts)
+    xy = _project(chart_of_tri, n_charts, tri_corners)        # (T,3,2) in the chart plane
+    lo = np.full((n_charts, 2), np.inf)
+    hi = np.full((n_charts, 2), -np.inf)
+    np.minimum.at(lo, chart_of_tri, xy.min(axis=1))
+    np.maximum.at(hi, chart_of_tri, xy.max(axis=1))
+    extent = np.maximum(hi - lo, 1e-12)
+    sizes = np.where(density > 0.0, chart_sizes(extent.max(axis=1), np.maximum(density, 1e-30), margin,
+                                                max_chart), fixed).astype(np.int64)
+    return chart_of_tri, sizes, xy, lo, extent
+
+
+def chart_area(tri_polys, tri_corners, chart_size, density, margin=1.0, max_chart=1024):
+    """Texels one object's charts take (the sum of their squares) at this density (or at
+    chart_size where it is 0): what a page must hold for it."""
+    if len(tri_polys) == 0:
+        return 0
+    sizes = _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart)[1]
+    return int(np.sum(sizes * sizes))
+
+
 @dataclass
 class PageLayout:
     """One image holding the charts of several objects (importer/pages.py)."""
@@ -86,9 +114,10 @@ class PageLayout:
         return np.searchsorted(self.tri_start, tri, side='right') - 1
 
 
-def layout_page(objects, chart_size, margin=1.0, max_chart=1024):
+def layout_page(objects, chart_size, margin=1.0, max_chart=1024, page_edge=0):
     """objects: [(tri_polys, tri_corners, tri_loops, loop_count, density)] as layout() takes
-    them, packed into one page: either all at their density (> 0) or all at chart_size."""
+    them, packed into one page, each at its density (> 0) or at chart_size (0); density may
+    also be (density, chart edge) for an object fit_page made coarser.  page_edge: as layout()."""
     counts = [len(o[0]) for o in objects]
     tri_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
     loop_start = np.concatenate([[0], np.cumsum([o[3] for o in objects])]).astype(np.int64)
@@ -97,14 +126,57 @@ def layout_page(objects, chart_size, margin=1.0, max_chart=1024):
     polys = np.concatenate([o[0] + poly_start[k] for k, o in enumerate(objects)])
     corners = np.concatenate([o[1] for o in objects])
     loops = np.concatenate([o[2] + loop_start[k] for k, o in enumerate(objects)])
-    densities = [float(o[4]) for o in objects]
-    density = (np.repeat(densities, counts) if all(d > 0.0 for d in densities) else 0.0)
+    pairs = [o[4] if isinstance(o[4], tuple) else (float(o[4]), chart_size) for o in objects]
+    densities = [float(d) for d, _ in pairs]
+    edges = [int(c) for _, c in pairs]
+    if page_edge or len(set(edges)) > 1 or (any(d > 0.0 for d in densities) and
+                                            not all(d > 0.0 for d in densities)):
+        density, chart_size = np.repeat(densities, counts), np.repeat(edges, counts)
+    else:         # the old page: all at their density, or all at chart_size on a grid
+        density = np.repeat(densities, counts) if all(d > 0.0 for d in densities) else 0.0
     lay = layout(polys, corners, loops, int(loop_start[-1]), chart_size, margin=margin,
-                 density=density, max_chart=max_chart)
+                 density=density, max_chart=min(max_chart, page_edge) if page_edge else max_chart,
+                 page_edge=page_edge)
     used = np.unique(polys)                      # chart k is the k-th polygon id in use
     chart_object = np.searchsorted(poly_start, used, side='right') - 1
     loop_uvs = [lay.loop_uv[loop_start[k]:loop_start[k + 1]] for k in range(len(objects))]
     return PageLayout(layout=lay, tri_start=tri_start, loop_uvs=loop_uvs, chart_object=chart_object)
+
+
+def fit_page(objects, chart_size, page_edge, margin=1.0, max_chart=1024):
+    """objects as layout_page takes them (density plain numbers), together on one page of
+    page_edge (a power of two; no chart above it): the (density, chart edge) pairs that fit,
+    each halved together as often as needed (the charts are powers of two, so any set whose
+    area fits a power-of-two square packs into it); how much coarser than asked the worst
+    chart's texel is (its edge over 1/density, or over a chart_size chart's texel; up to 1
+    where the power-of-two rounding still covers it); and the area (texels) at first and now
+    (now still above page_edge² where even the smallest charts do not fit)."""
+    pairs = [(float(o[4]), int(chart_size)) for o in objects]
+    cap = min(max_chart, page_edge)
+    frames = [_frame(o[0], o[1], c, margin, d, cap) if len(o[0]) else None for o, (d, c) in zip(objects, pairs)]
+
+    def sizes(p):
+        return [_frame(o[0], o[1], c, margin, d, cap)[1] if len(o[0]) else np.zeros(0, np.int64)
+                for o, (d, c) in zip(objects, p)]
+
+    def area(s):
+        return int(sum(int(np.sum(x * x)) for x in s))
+    first = sum(chart_area(o[0], o[1], chart_size, o[4], margin, max_chart) for o in objects)
+    now = sizes(pairs)
+    while area(now) > page_edge * page_edge:
+        smaller = [(d * 0.5, max(c // 2, 4)) for d, c in pairs]
+        fewer = sizes(smaller)
+        if area(fewer) >= area(now):     # at the smallest charts: it cannot shrink further
+            break
+        pairs, now = smaller, fewer
+    coarser = 1.0
+    for o, f, n in zip(objects, frames, now):
+        if f is None:
+            continue
+        side = f[4].max(axis=1)
+        asked = 1.0 / o[4] if o[4] > 0.0 else side / (chart_size - 2 * margin)
+        coarser = max(coarser, float(np.max(side / (n - 2 * margin) / asked)))
+    return pairs, coarser, first, area(now)
 
 
 def chart_sizes(side, density, margin=1.0, max_chart=1024):
@@ -116,25 +188,31 @@ def chart_sizes(side, density, margin=1.0, max_chart=1024):
     return np.minimum(2 ** exp, max_chart).astype(np.int64)
 
 
-def pack_squares(sizes):
+def pack_squares(sizes, side=0):
     """Origins (N,2) of power-of-two squares packed without overlap, and the image's width
     and height.  The squares, largest first, follow a Z-order (Morton) curve in units of the
     smallest, so each starts where a square of its size is aligned (every earlier square is
     a whole multiple of it) and there are no gaps; the curve runs through square blocks of
     the image's width stacked downwards (width: the power of two whose block holds half the
-    charts' area, at least the largest chart), and the image ends at the last row used."""
+    charts' area, at least the largest chart), and the image ends at the last row used.
+    side > 0 (a power of two): the image is that square, which must hold the charts' area
+    (it then does: the curve has no gaps)."""
     sizes = np.asarray(sizes, dtype=np.int64)
     unit = int(sizes.min())
     order = np.argsort(-sizes, kind="stable")
     cells = (sizes[order] // unit) ** 2
     start = np.concatenate([[0], np.cumsum(cells)[:-1]])
-    side = int(sizes.max()) // unit
-    while 2 * side * side < int(cells.sum()):
-        side *= 2
-    x, y = _morton_decode(start % (side * side))
-    y = y + (start // (side * side)) * side
+    if side and (int(sizes.max()) > side or int((sizes * sizes).sum()) > side * side):
+        raise ValueError(f"charts of {int((sizes * sizes).sum())} texels do not fit a {side}-texel page")
+    block = side // unit if side else int(sizes.max()) // unit
+    while not side and 2 * block * block < int(cells.sum()):
+        block *= 2
+    x, y = _morton_decode(start % (block * block))
+    y = y + (start // (block * block)) * block
     origins = np.zeros((len(sizes), 2), dtype=np.int64)
     origins[order] = np.stack([x, y], axis=1) * unit
+    if side:
+        return origins, int(side), int(side)
     width = int((origins[:, 0] + sizes).max())
     height = int((origins[:, 1] + sizes).max())
     return origins, width, height

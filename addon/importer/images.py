@@ -35,6 +35,7 @@ class OutputOptions:
     png_encoding: str = "NONE"   # also RGBM / LogLuv PNGs beside the EXR (hdr_png.py)
     uv_map: str = ""             # the user's lightmap UV map to lay images out on ('': RadBake charts)
     layout: str = "CHARTS"       # the "RadBake" UV map's maker: "CHARTS" or "SMART_UV" (smart_uv.py)
+    atlas: int = 0               # atlas pages of this edge (atlas.py); 0: each page sized to its charts
 
 
 class StagedFiles:

@@ -15,18 +15,21 @@ from . import charts, smart_uv, uv_raster
 SMART_UV = "SMART_UV"     # OutputOptions.layout: Blender's Smart UV Project (smart_uv.py)
 
 
-def chart_page(members, chart_size, shared):
-    """RadBake's charts of the page's objects packed together: (PageLayout, texel edges m)."""
-    page = charts.layout_page([(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops,
-                                rmap.loop_count, shared[ob.data.name]) for ob, rmap in members], chart_size)
+def chart_page(members, chart_size, shared, page_edge=0, fitted=None):
+    """RadBake's charts of the page's objects packed together: (PageLayout, texel edges m).
+    page_edge, fitted: an atlas page (atlas.py) and each member's (density, chart edge) on it."""
+    page = charts.layout_page([(rmap.tri_polys, rmap.tri_corners, rmap.tri_loops, rmap.loop_count,
+                                fitted[k] if fitted else shared[ob.data.name])
+                               for k, (ob, rmap) in enumerate(members)], chart_size, page_edge=page_edge)
     scale = np.array([rmap.world_scale for _, rmap in members])
     return page, page.layout.texel_edge * scale[page.chart_object]
 
 
-def smart_page(members, chart_size, warnings):
+def smart_page(members, chart_size, warnings, page_edge=0, made=None):
     """The page laid out by Smart UV Project and Pack Islands, its texels found by
-    uv_raster.py: (PageLayout, each object's texel edge m)."""
-    made = smart_uv.layout(members, [rmap.texel_density for _, rmap in members], chart_size)
+    uv_raster.py: (PageLayout, each object's texel edge m).  page_edge: an atlas page's edge
+    (atlas.py); made: its smart_uv.layout() when atlas.py made it already."""
+    made = made or smart_uv.layout(members, [rmap.texel_density for _, rmap in members], chart_size, page_edge)
     tri_uv = np.concatenate([uv[rmap.tri_loops] for uv, (_, rmap) in zip(made.loop_uvs, members)])
     raster = uv_raster.rasterize(tri_uv, made.edge, made.edge, gutter=smart_uv.GUTTER)
     if made.needed > made.edge:

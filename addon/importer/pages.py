@@ -42,3 +42,22 @@ def group(objects):
     for i in range(len(objects)):
         pages.setdefault(i if i in alone else find(i), []).append(i)
     return [pages[k] for k in sorted(pages)]
+
+
+def fill(areas, capacity):
+    """Groups of `areas` texels (from group(), each at most `capacity`: one page must hold a
+    group, since its objects share a material's one image node) onto as few pages of
+    `capacity` texels as first-fit decreasing finds (within 11/9 of the fewest).  Returns
+    pages as lists of group indices, each in group order, pages ordered by their first group."""
+    order = sorted(range(len(areas)), key=lambda g: (-areas[g], g))
+    free, pages = [], []
+    for g in order:
+        for k, room in enumerate(free):
+            if areas[g] <= room:
+                free[k] -= areas[g]
+                pages[k].append(g)
+                break
+        else:
+            free.append(capacity - areas[g])
+            pages.append([g])
+    return sorted((sorted(p) for p in pages), key=lambda p: p[0])

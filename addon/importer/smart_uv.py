@@ -36,11 +36,14 @@ class SmartPage:
     texel: np.ndarray       # per member object: its mean texel edge, metres
     covered: float = 0.0    # share of the square the islands cover
     needed: int = 0         # the edge the density asked for (above edge: capped at MAX_EDGE)
+    packing: float = 0.0    # share of their own packed square the islands cover
 
 
-def layout(members, densities, chart_size):
+def layout(members, densities, chart_size, page_edge=0):
     """members: [(ob, rmap)] of one page (distinct meshes); densities: texels per metre of
-    each (0 for all: as many texels as RadBake's charts of chart_size would use)."""
+    each (0 for all: as many texels as RadBake's charts of chart_size would use).  page_edge:
+    an atlas page of that edge (atlas.py), the islands in its corner at the density, or
+    filling it, coarser, where the density asks more; 0: the edge the density asks."""
     tmp = bpy.data.scenes.new("RadBake temporary UV layout")
     copies = []
     try:
@@ -73,11 +76,15 @@ def layout(members, densities, chart_size):
         _unwrap_and_pack(tmp, copies, target)
         uvs = [_uvs(t.data) for t in copies]
         uv_area = np.array([_uv_area(t.data, uv) for t, uv in zip(copies, uvs)])
-        covered = float(uv_area.sum())
-        edge = image_edge(target, covered)
+        packing = float(uv_area.sum())
+        needed = image_edge(target, packing, maximum=1 << 30)
+        edge = int(page_edge) or image_edge(target, packing)
+        shrink = min(needed / edge, 1.0)        # an atlas page larger than the islands need
+        uvs = [uv * shrink for uv in uvs]
+        uv_area = uv_area * shrink * shrink
         texel = np.sqrt(world_area / np.maximum(uv_area * edge * edge, 1e-30))
-        return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, covered=covered,
-                         needed=image_edge(target, covered, maximum=1 << 30))
+        return SmartPage(edge=edge, loop_uvs=uvs, texel=texel, covered=float(uv_area.sum()),
+                         needed=needed, packing=packing)
     finally:
         for t in copies:
             me = t.data

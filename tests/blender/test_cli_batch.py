@@ -185,6 +185,25 @@ def test_smart_uv_from_the_command_line():
     _baked_images(os.path.join(folder, "simple_box_baked.blend"))
 
 
+def test_atlas_size_from_the_command_line():
+    # --atlas-size 1024 reaches the bake: every EXR written is a 1024 page, fewer files than
+    # objects, and the report says so; an unknown size is refused by the parser.
+    src = _sample("simple_box.blend", "atlas")
+    folder = os.path.dirname(src)
+    rc, lines, _ = _cli(src, "--preset", "fast", "--atlas-size", "1000")
+    expect(rc != 0 and not os.path.exists(os.path.join(folder, "simple_box_baked.blend")), str(lines))
+    rc, lines, _ = _cli(src, "--preset", "fast", "--atlas-size", "1024", "--texel-density", "24")
+    expect(rc == 0, str(lines))
+    expect(any("lightmap images:" in l and "atlas 1024x1024" in l for l in lines), f"no images line: {lines}")
+    from radbake import core_loader
+    sizes = [core_loader.load().read_exr(f)[0].shape[:2] for f in _exrs(folder)]
+    objects = next(int(l.split("RadBake: ")[1].split(" object")[0]) for l in lines if "RadBake: " in l)
+    print(f"PAGES cli: {objects} objects in {len(sizes)} EXRs of {sorted(set(sizes))}")
+    expect(sizes and all(s == (1024, 1024) for s in sizes), f"1024 pages: {sizes}")
+    expect(len(sizes) < objects, f"{objects} objects in {len(sizes)} files")
+    _baked_images(os.path.join(folder, "simple_box_baked.blend"))
+
+
 def test_same_file_name_twice_into_output_is_refused():
     a = _sample("simple_box.blend", "dup_a", "x.blend")
     b = _sample("simple_box.blend", "dup_b", "x.blend")

@@ -33,7 +33,7 @@ def _bake_job(s):
     while not job.wait(1.0):
         pass
     result = job.solver.result()
-    written, _, lux, _, edges = importer.import_results(job.desc, result, job.mids, job.chart_size, job.output)
+    written, _, lux, _, edges, _ = importer.import_results(job.desc, result, job.mids, job.chart_size, job.output)
     per_object = {}
     for ob_name in ("floor", "box", "ball"):
         lay_edges = _object_edges(job, ob_name)
