@@ -19,22 +19,27 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 
 
-def bake(folder, density, layout):
-    """The museum baked into folder by the CLI (add-on installed into a temporary profile);
-    returns its lightmap EXRs and the report's texel line."""
+def bake(folder, density, layout, blend=os.path.join(HERE, "museum.blend"), extra=()):
+    """The museum (or `blend`) baked into folder by the CLI (add-on installed into a
+    temporary profile), extra: more CLI arguments; returns its lightmap EXRs and the
+    report's texel line, or with extra given also the report's images line."""
     env = dict(os.environ, BLENDER_USER_SCRIPTS=os.path.join(folder, "scripts"),
                BLENDER_USER_CONFIG=os.path.join(folder, "config"))
     subprocess.run(["blender", "-b", "--factory-startup", "--python",
                     os.path.join(REPO, "tests", "blender", "install_addon.py"), "--",
                     os.path.join(REPO, "build", "radbake-addon.zip")], env=env, check=True,
                    capture_output=True)
-    out = subprocess.run(["blender", "-b", os.path.join(HERE, "museum.blend"), "--python-exit-code", "1",
+    out = subprocess.run(["blender", "-b", blend, "--python-exit-code", "1",
                           "--python-expr", "import radbake.cli; radbake.cli.main()", "--",
                           "--preset", "fast", "--texel-density", str(density), "--lightmap-uvs", layout,
-                          "--no-preview", "--output", os.path.join(folder, "out")],
+                          "--no-preview", "--output", os.path.join(folder, "out"), *extra],
                          env=env, check=True, capture_output=True, text=True).stdout
     texels = next((l[l.index("lightmap texels"):].strip() for l in out.splitlines() if "lightmap texels" in l), "")
-    return sorted(glob.glob(os.path.join(folder, "out", "radbake", "**", "*.exr"), recursive=True)), texels
+    files = sorted(glob.glob(os.path.join(folder, "out", "radbake", "**", "*.exr"), recursive=True))
+    if not extra:
+        return files, texels
+    images = next((l[l.index("lightmap images"):].strip() for l in out.splitlines() if "lightmap images" in l), "")
+    return files, texels, images
 
 
 def shelf(images, width):
