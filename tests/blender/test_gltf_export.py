@@ -18,6 +18,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
+import lightmap_probe as probe  # noqa: E402
 import png_reader  # noqa: E402
 from harness import expect  # noqa: E402
 
@@ -122,8 +123,8 @@ def _accessor(doc, binary, index):
 
 
 def _exr_path(name):
-    img = next(i for i in bpy.data.images if i.get("radbake_object") == name)
-    return bpy.path.abspath(img.filepath)
+    """The EXR of the image holding name's lightmap (its own, or a page it shares)."""
+    return bpy.path.abspath(probe.lightmap_image(bpy.data.objects[name]).filepath)
 
 
 def _check_object(doc, binary, ob, base_colour):
@@ -185,6 +186,25 @@ def test_glb_carries_each_lightmap_on_its_uv_map_and_leaves_the_scene_as_it_was(
     expect(floor["name"] == "floor paint" and box["name"] == "blue diffuse", f"{floor['name']}, {box['name']}")
     expect(box["pbrMetallicRoughness"].get("roughnessFactor", 1.0) == 1.0, "Diffuse BSDF: roughness 1")
     expect("KHR_materials_emissive_strength" in doc.get("extensionsUsed", []), str(doc.get("extensionsUsed")))
+
+
+def test_an_atlas_page_of_two_materials_is_one_image_in_the_glb():
+    # Atlas Size: floor and box (each its own material) on one 512 page; both materials'
+    # emissive textures are that page, carried once, each object on its own UVs of it.
+    folder = _scene(bake=False)
+    bpy.context.scene.radbake.atlas_size = '512'
+    expect(bpy.ops.radbake.bake() == {'FINISHED'}, "bake")
+    page = probe.lightmap_image(bpy.data.objects["floor"])
+    expect(page == probe.lightmap_image(bpy.data.objects["box"]) and tuple(page.size) == (512, 512),
+           f"one 512 page for both: {tuple(page.size)}")
+    path = os.path.join(folder, "atlas.glb")
+    expect(bpy.ops.radbake.export_gltf(filepath=path) == {'FINISHED'}, "export")
+    doc, binary = _glb(path)
+    floor = _check_object(doc, binary, bpy.data.objects["floor"], ORANGE)
+    box = _check_object(doc, binary, bpy.data.objects["box"], BLUE)
+    sources = {doc["textures"][m["emissiveTexture"]["index"]]["source"] for m in (floor, box)}
+    print(f"GLTF atlas: {len(doc['images'])} image(s) for two materials on one page")
+    expect(len(sources) == 1 and len(doc["images"]) == 1, f"the page carried once: {doc['images']}")
 
 
 def test_a_calculation_surface_stays_out_and_the_selection_is_kept():
