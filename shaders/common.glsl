@@ -165,3 +165,23 @@ vec4 visibility_clip(vec3 p, vec3 origin, mat3 frame_t, vec2 near_far, int mode,
     float depth = 2.0 * (d - near_far.x) / (near_far.y - near_far.x) - 1.0;
     return vec4(v.x, v.y, depth * w, w);
 }
+
+// Blender's spot: zero outside the cone, smoothstep over the blend region; Cycles 3.x also
+// multiplies by the cosine to the axis (spot_attenuation), 4.x does not. shape as u_spot
+// (gather.comp). Here because receiver_cull.comp drops what it zeroes.
+float spot_mask(vec3 shape, vec3 axis, vec3 d) {
+    float t = dot(d, axis);
+    if (t <= shape.x) return 0.0;
+    float x = t - shape.x;
+    float mask = (shape.y > 0.0 && x < shape.y) ? smoothstep(0.0, shape.y, x) : 1.0;
+    return shape.z > 0.5 ? mask * t : mask;
+}
+
+// Cycles' area light Spread (area_light_spread_attenuation) at cos t to the lamp's normal:
+// max(tan a - tan t, 0) / (tan a - a), which keeps the lamp's power; shape = (tan a,
+// 1 / (tan a - a)).
+float spread_mask(vec3 shape, float cos_t) {
+    if (cos_t <= 0.0) return 0.0;
+    float tan_t = sqrt(max(1.0 - cos_t * cos_t, 0.0)) / cos_t;
+    return max(shape.x - tan_t, 0.0) * shape.y;
+}

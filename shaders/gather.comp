@@ -74,23 +74,6 @@ float ldt_lookup(vec3 d) {
     return texture(u_ldt, uv).r;
 }
 
-// Blender's spot: zero outside the cone, smoothstep over the blend region; Cycles 3.x also
-// multiplies by the cosine to the axis (spot_attenuation), 4.x does not. shape as u_spot.
-float spot_mask(vec3 shape, vec3 axis, vec3 d) {
-    float t = dot(d, axis);
-    if (t <= shape.x) return 0.0;
-    float x = t - shape.x;
-    float mask = (shape.y > 0.0 && x < shape.y) ? smoothstep(0.0, shape.y, x) : 1.0;
-    return shape.z > 0.5 ? mask * t : mask;
-}
-
-// Cycles' area light Spread (area_light_spread_attenuation) at cos t to the lamp's normal:
-// max(tan a - tan t, 0) / (tan a - a), which keeps the lamp's power.
-float spread_mask(float cos_t) {
-    if (cos_t <= 0.0) return 0.0;
-    float tan_t = sqrt(max(1.0 - cos_t * cos_t, 0.0)) / cos_t;
-    return max(u_mask_shape.x - tan_t, 0.0) * u_mask_shape.y;
-}
 
 float distribution(vec3 d) {
     if (u_distribution == 1) return spot_mask(u_spot, u_axis, d);
@@ -462,7 +445,7 @@ void main() {
             f = disc_form_factor(v, sv.area, n, sv.normal);  // Wallace et al., eq. 2
         }
         if (u_mask == 1) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
-        else if (u_mask == 2) f *= spread_mask(-dot(sv.normal, v) * inversesqrt(d2));
+        else if (u_mask == 2) f *= spread_mask(u_mask_shape, -dot(sv.normal, v) * inversesqrt(d2));
         if (f <= 0.0) return;
         if (u_probe) {  // count only: does anything shadow this emitter's light?
             if (visible(el)) atomicAdd(probe_lit, 1u);

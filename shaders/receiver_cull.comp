@@ -24,6 +24,9 @@ uniform vec3 u_block_poly_origin;
 uniform int u_block_poly_count;
 uniform int u_sub_discs;   // a cluster's sub-discs: near receivers keep whatever their horizon
 uniform bool u_fine;
+uniform int u_mask;         // the shot's emission profile (gather.comp): its zeros are dropped
+uniform vec3 u_mask_axis;
+uniform vec3 u_mask_shape;
 
 // Whether a coarse receiver (centroid and area pa, squared distance d2 from the shooter's
 // origin, height above the shooter's plane) is too near for one value per block: within 4
@@ -56,6 +59,10 @@ bool reaches(int c) {
         return false;
     }
     if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return false;  // behind the shooter
+    // Outside a spot lamp's cone or an area lamp's Spread: gather.comp's factor times 0. A
+    // headlight's 50-degree cone holds ~1/10 of what is in front of its sphere's faces.
+    if (u_mask == 1 && !(spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2)) > 0.0)) return false;
+    if (u_mask == 2 && !(spread_mask(u_mask_shape, -dot(sv.normal, v) * inversesqrt(d2)) > 0.0)) return false;
     bool near = d2 < u_polygon_range * sv.area;
     if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
     if (near && u_block_poly_count >= 3) {

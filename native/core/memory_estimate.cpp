@@ -57,7 +57,6 @@ size_t coarse_receivers_per_tile(int s, int k) {
 
 MemoryEstimate estimate_memory(const Scene& scene, const Settings& settings, const AtlasLayout& layout) {
     MemoryEstimate est;
-    const bool hierarchy = plans_receiver_hierarchy(settings, scene.triangle_count());
     double blocks = 0.0, pages = 0.0, largest_page = 0.0;
     for (const auto& tiles : layout.tiles)
         for (const auto& t : tiles) {
@@ -66,6 +65,7 @@ MemoryEstimate estimate_memory(const Scene& scene, const Settings& settings, con
             est.elements += elements_per_tile(t.size);
             blocks += sq(std::max(t.size >> settings.shoot_level, 1));
         }
+    const bool hierarchy = plans_receiver_hierarchy(settings, scene.triangle_count(), size_t(est.elements));
     if (hierarchy) {  // the engine's levels (atlas/receiver_levels.h)
         const std::vector<ReceiverTile> receivers = receiver_tiles(scene, layout);
         const std::vector<int> levels = receiver_levels(receivers, scene, settings);

@@ -16,6 +16,11 @@ constexpr double k_normalise_reflectance = 0.85;
 // one-triangle-per-iteration cost (iterations grow with the triangle count, each walks the
 // whole scene) outgrows what clusters cost in accuracy (tests/bench/bench_scaling.py).
 constexpr size_t k_cluster_triangles = 2000;
+// Settings::receiver_hierarchy (Auto) also from this many elements, whatever the triangle
+// count: each shot walks every element, and a texel density gives a few large triangles
+// millions of them (the street sample at 32 texels/m: 468 triangles, 4.3 M elements, 4 s per
+// reflected shot gathered per texel). The Balanced preset's element budget (presets.py).
+constexpr size_t k_hierarchy_elements = size_t(1) << 20;
 
 std::string count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
 
@@ -34,7 +39,7 @@ std::string fixed(double v, int digits) {
 }  // namespace
 
 std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& settings, double mean_reflectance,
-                                         double sky_share) {
+                                         double sky_share, size_t elements) {
     size_t emissive = 0, normal_mapped = 0, textured = 0, triangles = 0, own_density = 0;
     bool grey = true;
     auto is_grey = [](const glm::vec3& c) { return c.x == c.y && c.y == c.z; };
@@ -129,9 +134,9 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
         plan.push_back({"shooter_clusters", on, why});
     }
     {
-        const bool on = plans_receiver_hierarchy(settings, triangles);
+        const bool on = plans_receiver_hierarchy(settings, triangles, elements);
         const int b = 1 << settings.receiver_level;
-        std::string why = count(triangles, "triangles");
+        std::string why = count(triangles, "triangles") + (elements ? ", " + count(elements, "elements") : "");
         if (settings.receiver_hierarchy != Switch::Auto)
             why = (on ? "on" : "off") + std::string(" (receiver_hierarchy = ") + (on ? "True" : "False") + "), " + why;
         else
@@ -141,7 +146,8 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                                                                         "as fine as the scene's)")
                                                           : std::string()) +
                             "; direct light per texel"
-                      : ": below " + std::to_string(k_cluster_triangles) + " every texel gathers every shot";
+                      : ": below " + std::to_string(k_cluster_triangles) + " triangles and " +
+                            std::to_string(k_hierarchy_elements) + " elements every texel gathers every shot";
         plan.push_back({"receiver_hierarchy", on, why});
     }
     plan.push_back({"ambient_term", settings.ambient,
@@ -162,9 +168,10 @@ EffectDecision plan_shot_cache(const Settings& settings, size_t elements, size_t
     return {"shot_cache", true, need + ": a block's later shots replay its first shot's row"};
 }
 
-bool plans_receiver_hierarchy(const Settings& settings, size_t triangles) {
+bool plans_receiver_hierarchy(const Settings& settings, size_t triangles, size_t elements) {
     return settings.receiver_hierarchy == Switch::On ||
-           (settings.receiver_hierarchy == Switch::Auto && triangles >= k_cluster_triangles);
+           (settings.receiver_hierarchy == Switch::Auto &&
+            (triangles >= k_cluster_triangles || elements >= k_hierarchy_elements));
 }
 
 bool effect_on(const std::vector<EffectDecision>& plan, const std::string& name) {

@@ -221,7 +221,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         if (e.kind == Emitter::Kind::Directional) e.power = directional_power_bound(e, radius);
     // The planner decides what is simulated (the sky among it) before the power is counted.
     m_stats.effects = plan_effects(scene, m_settings, luminance(m_reflectance_avg),
-                                   sky_share(scene, m_set.total_area));
+                                   sky_share(scene, m_set.total_area), m_elem_count);
     if (!effect_on(m_stats.effects, "sky_light"))
         m_emitters.erase(std::remove_if(m_emitters.begin(), m_emitters.end(),
                                         [](const Emitter& e) { return e.sky; }),

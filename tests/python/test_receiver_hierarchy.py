@@ -124,6 +124,23 @@ def test_planner_and_settings_of_the_hierarchy():
     assert "2x2 texel block" in s["effects"]["receiver_hierarchy"]["reason"]
     assert not eff(large, receiver_hierarchy=False)["effects"]["receiver_hierarchy"]["on"]
     assert eff(small, receiver_hierarchy=True)["coarse_receivers"] > 0
+
+
+def test_the_hierarchy_comes_on_from_a_million_elements_whatever_the_triangles():
+    # A texel density gives a few large triangles millions of elements, each reflected shot
+    # a gather over all of them: four triangles at 1024-texel tiles (2 M elements) get the
+    # hierarchy, at 512 (a quarter of that, under 2^20) they do not.
+    quad = rb.Scene()
+    P, T = scenes.grid(1.0, 1)
+    quad.add_mesh(P, T, reflectance=0.5)
+    quad.add_mesh(P + np.array([0.0, 0.0, 2.0]), T[:, ::-1], reflectance=0.5)   # a ceiling
+    quad.add_point_light((0, 0, 1), 1.0)
+    for tile, on in ((512, False), (1024, True)):
+        s = rb.bake(quad, rb.Settings(tile_size=tile, shoot_level=6, max_iterations=1)).stats
+        eff = s["effects"]["receiver_hierarchy"]
+        print(f"4 triangles at tile {tile}: {s['elements']} elements, hierarchy {eff['on']}: {eff['reason']}")
+        assert eff["on"] == on and (s["coarse_receivers"] > 0) == on
+        assert (s["elements"] >= 1 << 20) == on and f"{s['elements']} elements" in eff["reason"]
     with pytest.raises(ValueError, match="receiver_hierarchy must be None"):
         rb.Settings(receiver_hierarchy=1)
     with pytest.raises(ValueError, match="receiver_level must be in"):
