@@ -153,3 +153,19 @@ def add_meshes(rb, meshes):
     for m in meshes:
         scene.add_mesh(m["P"], m["T"], reflectance=m["rho"], emission=m["emission"], name=m["name"])
     return scene
+
+
+def chart_quads(sides, start=0.0):
+    """Lightmap-chart input (addon/importer/charts.py): one square quad (two triangles, its
+    own four loops) per side length, side by side from x = start: (tri_polys, tri_corners,
+    tri_loops, loop count)."""
+    corners, polys, loops = [], [], []
+    x = start
+    for k, s in enumerate(sides):
+        p = np.array([[x, 0, 0], [x + s, 0, 0], [x + s, s, 0], [x, s, 0]], float)
+        for tri in ((0, 1, 2), (0, 2, 3)):
+            corners.append(p[list(tri)])
+            polys.append(k)
+            loops.append([4 * k + t for t in tri])
+        x += s + 1.0
+    return np.array(polys), np.array(corners), np.array(loops), 4 * len(sides)

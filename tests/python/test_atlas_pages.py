@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 import pytest
+from scenes import chart_quads
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -18,19 +19,6 @@ def _load(name):
 
 
 charts, pages = _load("charts"), _load("pages")
-
-
-def _quads(sides, start=0.0):
-    corners, polys, loops = [], [], []
-    x = start
-    for k, s in enumerate(sides):
-        p = np.array([[x, 0, 0], [x + s, 0, 0], [x + s, s, 0], [x, s, 0]], float)
-        for tri in ((0, 1, 2), (0, 2, 3)):
-            corners.append(p[list(tri)])
-            polys.append(k)
-            loops.append([4 * k + t for t in tri])
-        x += s + 1.0
-    return np.array(polys), np.array(corners), np.array(loops), 4 * len(sides)
 
 
 def test_fill_never_overfills_and_keeps_groups_whole():
@@ -51,7 +39,7 @@ def test_fill_never_overfills_and_keeps_groups_whole():
 def test_objects_of_mixed_sizes_share_a_fixed_page_without_overlap():
     objs = []
     for k, sides in enumerate(([4.0, 2.0], [0.6, 0.6, 0.6], [0.15, 1.1, 0.05])):
-        polys, corners, loops, n = _quads(sides, start=10.0 * k)
+        polys, corners, loops, n = chart_quads(sides, start=10.0 * k)
         objs.append((polys, corners, loops, n, 32.0))
     page = charts.layout_page(objs, 32, page_edge=512)
     lay = page.layout
@@ -65,7 +53,7 @@ def test_objects_of_mixed_sizes_share_a_fixed_page_without_overlap():
 
 
 def test_a_group_larger_than_a_page_is_made_coarser_until_it_fits():
-    polys, corners, loops, n = _quads([4.0] * 8)
+    polys, corners, loops, n = chart_quads([4.0] * 8)
     objs = [(polys, corners, loops, n, 64.0)]          # 8 charts of 512 texels at 64/m
     fitted, coarser, first, area = charts.fit_page(objs, 32, 512)
     # 16/m gives 66-texel sides, rounded up to 128: texels 4/126 m, 2.03x what 64/m asks.

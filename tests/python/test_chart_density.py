@@ -6,6 +6,7 @@ import importlib.util
 import os
 
 import numpy as np
+from scenes import chart_quads
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 _spec = importlib.util.spec_from_file_location("charts", os.path.join(REPO, "addon", "importer", "charts.py"))
@@ -13,25 +14,11 @@ charts = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(charts)
 
 
-def _quads(sides):
-    """One square quad (two triangles, its own four loops) per side length, side by side."""
-    corners, polys, loops = [], [], []
-    x = 0.0
-    for k, s in enumerate(sides):
-        p = np.array([[x, 0, 0], [x + s, 0, 0], [x + s, s, 0], [x, s, 0]], float)
-        for tri in ((0, 1, 2), (0, 2, 3)):
-            corners.append(p[list(tri)])
-            polys.append(k)
-            loops.append([4 * k + t for t in tri])
-        x += s + 1.0
-    return np.array(polys), np.array(corners), np.array(loops), 4 * len(sides)
-
-
 SIDES = [4.0, 0.6, 0.15, 2.0, 0.6, 1.1, 0.05]
 
 
 def test_one_density_gives_one_texel_size_within_rounding():
-    polys, corners, loops, n = _quads(SIDES)
+    polys, corners, loops, n = chart_quads(SIDES)
     fixed = charts.layout(polys, corners, loops, n, 32)
     dense = charts.layout(polys, corners, loops, n, 32, density=32.0)
     spread_fixed = fixed.texel_edge.max() / fixed.texel_edge.min()
@@ -49,7 +36,7 @@ def test_one_density_gives_one_texel_size_within_rounding():
 
 
 def test_packed_charts_cover_distinct_texels_inside_the_image():
-    polys, corners, loops, n = _quads(SIDES)
+    polys, corners, loops, n = chart_quads(SIDES)
     lay = charts.layout(polys, corners, loops, n, 32, density=32.0)
     idx = lay.texel_index
     assert len(np.unique(idx)) == len(idx)           # no texel owned twice
@@ -80,7 +67,7 @@ def test_pack_squares_never_overlaps():
 
 
 def test_density_zero_keeps_the_fixed_grid():
-    polys, corners, loops, n = _quads(SIDES)
+    polys, corners, loops, n = chart_quads(SIDES)
     lay = charts.layout(polys, corners, loops, n, 16)
     cols = int(np.ceil(np.sqrt(len(SIDES))))
     assert (lay.width, lay.height) == (cols * 16, int(np.ceil(len(SIDES) / cols)) * 16)
@@ -89,7 +76,7 @@ def test_density_zero_keeps_the_fixed_grid():
 
 def test_filling_in_runs_gives_the_same_layout():
     # FILL_TEXELS bounds the memory of one pass; runs of one chart must give the same texels.
-    polys, corners, loops, n = _quads(SIDES * 4)
+    polys, corners, loops, n = chart_quads(SIDES * 4)
     whole = charts.layout(polys, corners, loops, n, 32, density=32.0)
     saved = charts.FILL_TEXELS
     try:
