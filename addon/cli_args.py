@@ -73,7 +73,7 @@ def parser():
     p.add_argument("--lightmap-uvs", choices=("charts", "smart"), default=None,
                    help="who lays out the \"RadBake\" UV map: RadBake's charts (one per polygon) or "
                         "Blender's Smart UV Project and Pack Islands; default: the scene's setting")
-    p.add_argument("--atlas-size", choices=("auto", "512", "1024", "2048", "4096", "8192"), default=None,
+    p.add_argument("--atlas-size", choices=("auto",) + tuple(str(e) for e in presets.ATLAS_EDGES), default=None,
                    help="pack the \"RadBake\" UV maps of many objects into square lightmap pages of this "
                         "edge (auto: one image per group of objects sharing materials, sized to its "
                         "charts); default: the scene's setting")

@@ -63,3 +63,8 @@ def solver_settings(preset, tile_size=32, shoot_level=3, target_convergence=0.98
         raise ValueError(f"shoot level {s['shoot_level']} is beyond the tile's mip levels")
     s["time_limit_s"] = float(time_limit_s) if time_limit_s and time_limit_s > 0 else None
     return s
+
+
+# Atlas Size (importer/atlas.py): the square lightmap pages' edges, powers of two (any set of
+# power-of-two charts whose area fits one packs into it).
+ATLAS_EDGES = (512, 1024, 2048, 4096, 8192)

@@ -49,7 +49,7 @@ class RadBakeSettings(bpy.types.PropertyGroup):
                 "sized to its charts at the texel density")] +
               [(str(e), f"{e} × {e}", f"Square {e}-texel pages, as many objects on each as fit (objects "
                 "sharing a material stay on one page; a group too large for one is made coarser)")
-               for e in (512, 1024, 2048, 4096, 8192)])
+               for e in presets.ATLAS_EDGES])
     lightmap_uv_map: StringProperty(
         name="UV Map", default="",
         description="Name of your lightmap UV map (non-overlapping, inside 0-1)")

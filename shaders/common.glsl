@@ -59,7 +59,8 @@ struct Shooter {
 // the applies read instead of uniforms. The CPU writes it for lamps, the sun, blocks of
 // triangles shot in several and probes (Engine::write_shot_view); a cluster shot's and a
 // one-block triangle shot's are written on the GPU from their shooter (shot_view.comp), so
-// nothing is read back between the shooter's build and its apply. gpu/shot_view.h ShotView mirrors it (std140 and std430 lay it out alike).
+// nothing is read back between the shooter's build and its apply. gpu/shot_view.h ShotView
+// mirrors it (std140 and std430 lay it out alike).
 struct ShotView {
     vec3 origin;     // shooter element / light position
     float valid;     // 0: nothing to shoot (a cluster without unshot power): map and lists empty

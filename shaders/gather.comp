@@ -74,7 +74,6 @@ float ldt_lookup(vec3 d) {
     return texture(u_ldt, uv).r;
 }
 
-
 float distribution(vec3 d) {
     if (u_distribution == 1) return spot_mask(u_spot, u_axis, d);
     if (u_distribution == 2) return ldt_lookup(d);

@@ -18,7 +18,6 @@ import numpy as np
 
 from . import charts, pages, smart_uv
 
-EDGES = (512, 1024, 2048, 4096, 8192)
 COARSER_NOTED = 1.02    # a chart's texel this much above what the density asks is reported
 PACKING_GUESS = 0.6     # share of its square Pack Islands covers, before a page has been packed
 

@@ -37,8 +37,7 @@ def layout(tri_polys, tri_corners, tri_loops, loop_count, chart_size, margin=1.0
     chart_size, on a grid.  density and chart_size may also be one value per triangle
     (layout_page: the objects of a page each at their own).  page_edge > 0 (a power of two):
     the image is that square, the charts packed into it (their area must fit: fit_page)."""
-    frame = _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart)
-    chart_of_tri, sizes, xy, lo, extent = frame
+    chart_of_tri, sizes, xy, lo, extent = _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart)
     n_charts = len(sizes)
     if page_edge:
         origins, width, height = pack_squares(sizes, side=int(page_edge))
@@ -88,18 +87,14 @@ def _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart):
     np.minimum.at(lo, chart_of_tri, xy.min(axis=1))
     np.maximum.at(hi, chart_of_tri, xy.max(axis=1))
     extent = np.maximum(hi - lo, 1e-12)
-    sizes = np.where(density > 0.0, chart_sizes(extent.max(axis=1), np.maximum(density, 1e-30), margin,
-                                                max_chart), fixed).astype(np.int64)
+    sizes = _sizes(extent.max(axis=1), density, fixed, margin, max_chart)
     return chart_of_tri, sizes, xy, lo, extent
 
 
-def chart_area(tri_polys, tri_corners, chart_size, density, margin=1.0, max_chart=1024):
-    """Texels one object's charts take (the sum of their squares) at this density (or at
-    chart_size where it is 0): what a page must hold for it."""
-    if len(tri_polys) == 0:
-        return 0
-    sizes = _frame(tri_polys, tri_corners, chart_size, margin, density, max_chart)[1]
-    return int(np.sum(sizes * sizes))
+def _sizes(side, density, fixed, margin, max_chart):
+    """Chart edges of bounding-box sides `side`: chart_sizes where density > 0, else fixed."""
+    return np.where(density > 0.0, chart_sizes(side, np.maximum(density, 1e-30), margin, max_chart),
+                    fixed).astype(np.int64)
 
 
 @dataclass
@@ -153,15 +148,16 @@ def fit_page(objects, chart_size, page_edge, margin=1.0, max_chart=1024):
     (now still above page_edge² where even the smallest charts do not fit)."""
     pairs = [(float(o[4]), int(chart_size)) for o in objects]
     cap = min(max_chart, page_edge)
-    frames = [_frame(o[0], o[1], c, margin, d, cap) if len(o[0]) else None for o, (d, c) in zip(objects, pairs)]
+    # Each object's chart sides, projected once: the sizes at any density follow from them.
+    sides = [_frame(o[0], o[1], chart_size, margin, 0.0, cap)[4].max(axis=1) if len(o[0]) else np.zeros(0)
+             for o in objects]
 
-    def sizes(p):
-        return [_frame(o[0], o[1], c, margin, d, cap)[1] if len(o[0]) else np.zeros(0, np.int64)
-                for o, (d, c) in zip(objects, p)]
+    def sizes(p, most=cap):
+        return [_sizes(side, d, c, margin, most) for side, (d, c) in zip(sides, p)]
 
     def area(s):
         return int(sum(int(np.sum(x * x)) for x in s))
-    first = sum(chart_area(o[0], o[1], chart_size, o[4], margin, max_chart) for o in objects)
+    first = area(sizes(pairs, max_chart))
     now = sizes(pairs)
     while area(now) > page_edge * page_edge:
         smaller = [(d * 0.5, max(c // 2, 4)) for d, c in pairs]
@@ -170,10 +166,9 @@ def fit_page(objects, chart_size, page_edge, margin=1.0, max_chart=1024):
             break
         pairs, now = smaller, fewer
     coarser = 1.0
-    for o, f, n in zip(objects, frames, now):
-        if f is None:
+    for o, side, n in zip(objects, sides, now):
+        if not len(side):
             continue
-        side = f[4].max(axis=1)
         asked = 1.0 / o[4] if o[4] > 0.0 else side / (chart_size - 2 * margin)
         coarser = max(coarser, float(np.max(side / (n - 2 * margin) / asked)))
     return pairs, coarser, first, area(now)

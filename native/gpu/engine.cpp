@@ -865,6 +865,15 @@ void Engine::set_emission_profile(ElementShot& shot, int tri) const {
     }
 }
 
+void Engine::write_view_on_gpu(int cluster) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_shot_view.id());
+    glUseProgram(m_view_writer.id());
+    set_uniform(m_view_writer, "u_cluster", cluster);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_UNIFORM_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 // shooter_build.comp for the one block (it zeroes the triangle's residual), shot_view.comp for
 // its view, then the map, cull, gather and apply as any block's: the CPU knows the block's
 // outline (the tile's geometry) and its profile, the GPU its centre, normal and power. The
@@ -876,12 +885,7 @@ void Engine::shoot_one_block(int tri, int level) {
         PhaseScope phase(m_timers, Phase::Shooters);
         dispatch_shooter_build(tri, level, 1);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_shot_view.id());
-        glUseProgram(m_view_writer.id());
-        set_uniform(m_view_writer, "u_cluster", -1);
-        glDispatchCompute(1, 1, 1);
-        glMemoryBarrier(GL_UNIFORM_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+        write_view_on_gpu(-1);
     }
     check_gl("build one-block shooter");
     begin_shots(1);

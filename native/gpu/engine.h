@@ -164,6 +164,9 @@ private:
     // shooter's view written on the GPU (shot_view.comp), as a cluster shot's.
     void shoot_one_block(int tri, int level);
     void dispatch_shooter_build(int tri, int level, int blocks);  // shooter_build.comp into m_shooters
+    // shot_view.comp: the ShotView from m_shooters (a cluster's, or with -1 a triangle's one
+    // block), with the barrier that lets the map, cull and gather read it.
+    void write_view_on_gpu(int cluster);
     // The shot's near-field outline (block_polygon's vertices, offsets from `origin`, null:
     // from the outline's centroid) and emission profile (a spot's cone, an area lamp's
     // Spread) for a block of triangle tri.

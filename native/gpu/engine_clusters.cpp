@@ -213,8 +213,6 @@ void Engine::shoot_cluster(int cluster) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 26, m_shot_view.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());  // written here, read by the gather
         if (frame.valid) {  // the near field's bins (cluster_zero.comp zeroes the residual after the shot)
             glUseProgram(m_cluster_bins.id());
@@ -230,10 +228,7 @@ void Engine::shoot_cluster(int cluster) {
         set_uniform(m_cluster_build, "u_cluster", cluster);
         glDispatchCompute(1, 1, 1);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-        glUseProgram(m_view_writer.id());
-        set_uniform(m_view_writer, "u_cluster", cluster);
-        glDispatchCompute(1, 1, 1);
-        glMemoryBarrier(GL_UNIFORM_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+        write_view_on_gpu(cluster);
     }
     check_gl("build cluster shooter");
     ++m_stats.cluster_shots;
