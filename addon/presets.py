@@ -16,8 +16,11 @@ PRESETS = {
     # The iteration caps are a backstop, not the stop: the 52 k-triangle room needs ~900
     # iterations to Fast's 90% and 2 850 to Balanced's 98% (its 490 shooter clusters shoot
     # several times each); Fast's former 400 stopped it at 52% shot, 65% estimated error.
+    # "fast" also shoots area lamps from their 64-block budget where their usual blocks are
+    # more (Settings.emitter_blocks_cap: the street at 32 texels/m, its disc lamp 240 -> 72
+    # shots, the bus's sphere lamps 960 -> 320; soft shadows of thin occluders streakier).
     "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=5000,
-                     subdivision_levels=0, min_tile_size=4),
+                     subdivision_levels=0, min_tile_size=4, emitter_blocks_cap=True),
     "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000),
     # "high" also splits shooter clusters near what they light (Settings.cluster_splits: ~10x
     # the shots on large scenes, light near big clusters right instead of up to ~10% off).

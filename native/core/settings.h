@@ -85,10 +85,18 @@ struct Settings {
     // Emissive triangles shoot direct light, whose penumbrae are only as soft as the shooter
     // is finely split: each area light (an emissive mesh whose emitting area is at most a
     // tenth of the scene's) shoots from about this many blocks over its emitting area (never
-    // coarser than shoot_level; 0 = like every triangle). A 1 m² quad
+    // coarser than shoot_level unless emitter_blocks_cap; 0 = like every triangle). A 1 m² quad
     // lamp of two triangles otherwise shoots from two points: the box-grid room's floor was
     // 19% RMS from the reference with 2 blocks, 7% with 64 (tests/bench/bench_scaling.py).
     int emitter_blocks = 64;
+    // emitter_blocks also caps an area light's blocks where its usual ones are more: a lamp
+    // of many triangles on the usual tiles (the add-on's 24-triangle disc lamp at 16-texel
+    // tiles, shoot level 2: 10 blocks each) shoots ~emitter_blocks instead of ~4x as many.
+    // A uniform emitter's block is exact near it at any size (its polygon form factor); what
+    // fewer blocks lose is penumbra smoothness: the street's lamp post casts a streakier
+    // soft shadow from 72 blocks than from 240. The "fast" preset's (its street bake at 32
+    // texels/m: 240 + 960 lamp shots -> 72 + 320).
+    bool emitter_blocks_cap = false;
     // Re-shots one mip level coarser (issue 10): a triangle's first shot carries the light it
     // received straight from the emitters, with its sharp structure (the patch under a lamp,
     // shadow edges), from the usual blocks; what it gathers after that is reflected light,

@@ -688,17 +688,20 @@ int Engine::shoot_level_of(int tri) const {
     const TriangleRef r = m_set.tri_refs[tri];
     const int size = m_set.tris[tri].info.w;
     int level = usual_shoot_level(tri);
-    // Emissive triangles: blocks per row nearest to their share of emitter_blocks (about
-    // half of a tile's blocks cover the triangle), never coarser than the level above.
-    // Nearest, not at least: a lamp of many small triangles (the add-on's 80-triangle sphere
-    // lamp, 0.8 blocks each) keeps one block per triangle, where rounding up split each
-    // into 2x2 (~4.5 shots per triangle, 360 map + gather passes for a 64-block budget).
+    // Emissive triangles of an area light: blocks per row nearest to their share of
+    // emitter_blocks (about half of a tile's blocks cover the triangle), never coarser than
+    // the level above unless emitter_blocks_cap. Nearest, not at least: a lamp of many small
+    // triangles (the add-on's 80-triangle sphere lamp, 0.8 blocks each) keeps one block per
+    // triangle, where rounding up split each into 2x2 (~4.5 shots per triangle, 360 map +
+    // gather passes for a 64-block budget). With the cap a lamp of many triangles on the
+    // usual tiles (a disc lamp's 24 at 16-texel tiles, 10 blocks each: 240 map + gather
+    // passes over the street's 4.3 M elements, 90 of its 320 s) shoots ~its budget.
     const float want = m_emitter_blocks[r.mesh][r.triangle];
     if (want > 0.0f) {
         const int per_row = std::max(1, int(std::lround(std::sqrt(2.0f * want))));
         int fine = 0;
-        while (fine < level && (size >> (fine + 1)) >= per_row) ++fine;
-        level = std::min(level, fine);
+        while ((size >> (fine + 1)) >= per_row) ++fine;
+        level = m_settings.emitter_blocks_cap ? fine : std::min(level, fine);
     }
     // A Spread profile is read at each block's centre, and it changes fast across a block of
     // a narrow lamp: one level finer (a 60-degree 0.5 m lamp 1 m above a floor: 2.3% -> 1.1%

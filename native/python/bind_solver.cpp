@@ -288,6 +288,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("cluster_cells", s.cluster_cells);
     set_int("cluster_splits", s.cluster_splits);
     set_int("emitter_blocks", s.emitter_blocks);
+    set_bool("emitter_blocks_cap", s.emitter_blocks_cap);
     set_switch("receiver_hierarchy", s.receiver_hierarchy);
     set_int("receiver_level", s.receiver_level);
     set_bool("receiver_world_size", s.receiver_world_size);
@@ -350,6 +351,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("cluster_cells", &Settings::cluster_cells)
         .def_readonly("cluster_splits", &Settings::cluster_splits)
         .def_readonly("emitter_blocks", &Settings::emitter_blocks)
+        .def_readonly("emitter_blocks_cap", &Settings::emitter_blocks_cap)
         .def_readonly("receiver_level", &Settings::receiver_level)
         .def_readonly("receiver_world_size", &Settings::receiver_world_size)
         .def_readonly("coarse_reshots", &Settings::coarse_reshots)
