@@ -120,9 +120,11 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
             why = (on ? "on" : "off") + std::string(" (normalize_shots = ") + (on ? "True" : "False") + "), " + why;
         plan.push_back({"shot_normalisation", on, why});
     }
+    bool clusters = false;
     {
         const bool on = settings.shooter_clusters == Switch::On ||
                         (settings.shooter_clusters == Switch::Auto && triangles >= k_cluster_triangles);
+        clusters = on;
         std::string why = count(triangles, "triangles");
         if (settings.shooter_clusters != Switch::Auto)
             why = (on ? "on" : "off") + std::string(" (shooter_clusters = ") + (on ? "True" : "False") + "), " + why;
@@ -149,6 +151,24 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                       : ": below " + std::to_string(k_cluster_triangles) + " triangles and " +
                             std::to_string(k_hierarchy_elements) + " elements every texel gathers every shot";
         plan.push_back({"receiver_hierarchy", on, why});
+    }
+    {
+        const bool many = elements >= k_hierarchy_elements;
+        const bool on = settings.batched_selection == Switch::On ||
+                        (settings.batched_selection == Switch::Auto && (clusters || many));
+        const std::string batch = "one reduction picks up to 16 shooters within 1/4 of the best's unshot power";
+        std::string why;
+        if (settings.batched_selection != Switch::Auto)
+            why = (on ? "on" : "off") + std::string(" (batched_selection = ") + (on ? "True" : "False") + ")" +
+                  (on ? ": " + batch : std::string(": every shot is selected by its own reduction"));
+        else if (many)
+            why = count(elements, "elements") + ": " + batch + " (each reduction is a pass over every element)";
+        else if (on)
+            why = "shooter clusters: " + batch + " (whole-cluster shots)";
+        else
+            why = "below " + std::to_string(k_hierarchy_elements) +
+                  " elements every shot is selected by its own reduction (the paper's arg-max)";
+        plan.push_back({"batched_selection", on, why});
     }
     plan.push_back({"ambient_term", settings.ambient,
                     settings.ambient ? "ambient estimate (eqs. 4-6) added to the displayed result"

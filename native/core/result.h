@@ -39,6 +39,7 @@ struct Stats {
     size_t cluster_shots = 0;      // iterations that shot a whole cluster
     size_t buried_cluster_points = 0;  // cluster shots moved off a point inside an object
     size_t readbacks = 0;  // waits for the GPU to read results back while solving (issue 10)
+    size_t selections = 0;  // shooter reductions (batched selection: fewer than the iterations)
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     std::vector<size_t> receiver_levels;  // triangles per coarse level 0..4 (empty: off)

@@ -132,6 +132,11 @@ struct Settings {
     // texels share that value, except near the shooter; direct light stays per texel.
     // Auto: on where shooter clusters are (planner.cpp).
     Switch receiver_hierarchy = Switch::Auto;
+    // Batched selection (gpu/selection_batch.h): one reduction picks up to 16 shooters (within
+    // 1/4 of the best's unshot power), which shoot before the next. Auto: with shooter clusters
+    // (whole-cluster shots), and for triangles from 2^20 elements, where each reduction is a
+    // pass over millions of elements (the street at 32 texels/m: 0.1 s of each ~0.6 s shot).
+    Switch batched_selection = Switch::Auto;
     int receiver_level = 1;
     // The blocks' world size follows the texel density, not the tile's texel count
     // (atlas/receiver_levels.h): where a triangle's texels are at least twice as fine as its

@@ -16,6 +16,7 @@
 #include "core/planner.h"
 #include "gpu/preprocess_pass.h"
 #include "gpu/buffer_io.h"
+#include "gpu/selection_batch.h"
 #include "gpu/shader_library.h"
 #include "photometry/photometry.h"
 
@@ -262,6 +263,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");
+    m_batch_select = effect_on(m_stats.effects, "batched_selection");
     build_cluster_buffers();
     build_receiver_buffers();
     // After the coarse receivers: their build's temporaries never coexist with these.
@@ -361,6 +363,7 @@ void Engine::select() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 24, m_capture.id());
     m_queued.clear();
+    ++m_stats.selections;
     m_timers.begin(Phase::Select);
     // Small tiles: one invocation per triangle; large ones: one workgroup per triangle.
     const bool per_thread = m_elem_count <= size_t(k_thread_select_elements) * size_t(t);
@@ -394,11 +397,26 @@ void Engine::select() {
         m_selection.cluster = m_selection.best;
         m_selection.best = glm::floatBitsToInt(best.x);
         m_selection.cluster_tri_power = best.y;
-        if (shoot_whole_cluster())
+        if (shoot_whole_cluster() && m_batch_select)
             queue_clusters(clusters_split() ? m_parent_power.id() : m_cluster_power.id(), best_of);
+    } else if (m_selection.best >= 0 && m_batch_select) {
+        queue_triangles();
     }
     m_timers.collect();  // the read-back above waited for the GPU: no stall
     check_gl("shooter selection");
+}
+
+// Batched selection (gpu/selection_batch.h) of triangles, where each reduction is a pass over
+// millions of elements: the street at 32 texels/m, 4.3 M elements, 0.1 s per reduction.
+void Engine::queue_triangles() {
+    std::vector<glm::vec4> power(m_set.tris.size());
+    glGetNamedBufferSubData(m_tri_power.id(), 0, GLsizeiptr(power.size() * sizeof(glm::vec4)), power.data());
+    for (const int t : batch_after(power, m_selection.best, m_selection.best_power.w, [](int) { return true; })) {
+        Selection q = m_selection;
+        q.best = t;
+        q.best_power = power[size_t(t)];
+        m_queued.push_back(q);
+    }
 }
 
 // A parallel light's orthographic map spans the whole scene, so at the hemisphere maps'

@@ -149,6 +149,8 @@ private:
     bool shoot_whole_cluster() const; // the selected cluster shoots as one element
     bool whole_cluster(int parent, float tri_power, float power) const;
     void queue_clusters(GLuint power_of, GLuint best_of);
+    void queue_triangles();
+    bool m_batch_select = false;  // Settings::batched_selection as planned
     bool take_queued();
     void shoot_cluster(int cluster);  // one cluster from one map (no progress report)
     void shoot_parent(int parent);    // every child of a parent cluster, one map each

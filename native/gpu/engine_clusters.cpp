@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "gpu/buffer_io.h"
 #include "gpu/engine.h"
+#include "gpu/selection_batch.h"
 #include "gpu/shader_library.h"
 
 namespace rb::gpu {
@@ -18,10 +19,6 @@ namespace {
 // at least this share of the cluster's unshot power: a triangle lit by a lamp keeps its
 // full resolution; a cluster whose light is spread over many triangles shoots once.
 constexpr float k_alone_share = 0.5f;
-// Batched selection (queue_clusters): parents within this share of the best's power, up to
-// this many shots per reduction.
-constexpr float k_batch_share = 0.25f;
-constexpr int k_batch = 16;
 // Receivers within sqrt(k x spread area) of a cluster shot take its sub-discs
 // (atlas/cluster_frame.h), the rest the one disc. Box room of the scaling bench at 99%:
 // 2.9 k triangles 3.76% RMS with the one disc, 2.50% with sub-discs at k = 8; 10.6 k
@@ -125,38 +122,21 @@ bool Engine::whole_cluster(int parent, float tri_power, float power) const {
     return parent >= 0 && m_clusters.parents[size_t(parent)].z > 1 && tri_power < k_alone_share * power;
 }
 
-// Batched selection (issue 10): after a reduction that chose a whole-cluster shot, the next
-// parents by unshot power (down to k_batch_share of the best, up to k_batch in all) shoot
-// before the next reduction. Selection is a pass over every element and a read-back; at
-// 209 k triangles (4.4 M elements) it was 56 of the 382 ms of a cluster iteration. A queued
-// parent shoots its unshot power as it is when its turn comes (cluster_build.comp reads the
-// residual then), so what a batch changes is only the order: the parents ranked after the
-// first shoot before one that the first shots may have lifted above them. 50 k-triangle box
-// room (bench_scaling): the same RMS at every sampled iteration with batches of up to 8
-// within 1/2 of the best or up to 16 within 1/4; selection 3.2 s and 2.2 s of the 1 093
-// iterations.
+// Batched selection (gpu/selection_batch.h) after a reduction that chose a whole-cluster
+// shot: the next parents that shoot whole.
 void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
     const size_t n = m_clusters.parents.size();
     std::vector<glm::vec4> power(n), best(n);
     glGetNamedBufferSubData(power_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), power.data());
     glGetNamedBufferSubData(best_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), best.data());
-    const float floor = k_batch_share * m_selection.best_power.w;
-    std::vector<int> next;
-    for (size_t p = 0; p < n; ++p)
-        if (int(p) != m_selection.cluster && power[p].w > 0.0f && power[p].w >= floor &&
-            whole_cluster(int(p), best[p].y, power[p].w))
-            next.push_back(int(p));
-    const size_t take = std::min(next.size(), size_t(k_batch - 1));
-    std::partial_sort(next.begin(), next.begin() + ptrdiff_t(take), next.end(), [&](int a, int b) {
-        return power[size_t(a)].w > power[size_t(b)].w || (power[size_t(a)].w == power[size_t(b)].w && a < b);
-    });
-    for (size_t i = 0; i < take; ++i) {
-        const size_t p = size_t(next[i]);
+    for (const int p : batch_after(power, m_selection.cluster, m_selection.best_power.w, [&](int c) {
+             return whole_cluster(c, best[size_t(c)].y, power[size_t(c)].w);
+         })) {
         Selection q = m_selection;
-        q.cluster = int(p);
-        q.best = glm::floatBitsToInt(best[p].x);
-        q.cluster_tri_power = best[p].y;
-        q.best_power = power[p];
+        q.cluster = p;
+        q.best = glm::floatBitsToInt(best[size_t(p)].x);
+        q.cluster_tri_power = best[size_t(p)].y;
+        q.best_power = power[size_t(p)];
         m_queued.push_back(q);
     }
 }

@@ -59,6 +59,7 @@ py::dict stats_dict(const Stats& s) {
     d["cluster_shots"] = s.cluster_shots;
     d["buried_cluster_points"] = s.buried_cluster_points;
     d["readbacks"] = s.readbacks;
+    d["selections"] = s.selections;
     d["coarse_receivers"] = s.coarse_receivers;
     d["receiver_levels"] = s.receiver_levels;
     d["emitter_probes"] = s.emitter_probes;
@@ -290,6 +291,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("emitter_blocks", s.emitter_blocks);
     set_bool("emitter_blocks_cap", s.emitter_blocks_cap);
     set_switch("receiver_hierarchy", s.receiver_hierarchy);
+    set_switch("batched_selection", s.batched_selection);
     set_int("receiver_level", s.receiver_level);
     set_bool("receiver_world_size", s.receiver_world_size);
     set_bool("coarse_reshots", s.coarse_reshots);
@@ -361,6 +363,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("reflected_resolution", &Settings::reflected_resolution)
         .def_property_readonly("reflected_map_resolution", &Settings::reflected_map_resolution)
         .def_property_readonly("receiver_hierarchy", [](const Settings& s) { return switch_value(s.receiver_hierarchy); })
+        .def_property_readonly("batched_selection", [](const Settings& s) { return switch_value(s.batched_selection); })
         .def_property_readonly("normalize_shots", [](const Settings& s) { return switch_value(s.normalize_shots); })
         .def_property_readonly("shooter_clusters", [](const Settings& s) { return switch_value(s.shooter_clusters); })
         .def_property_readonly("time_limit_s", [](const Settings& s) -> py::object {

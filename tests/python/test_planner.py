@@ -34,7 +34,7 @@ def test_every_effect_on_when_needed_and_off_when_not():
     for name in ("emissive_meshes", "light_distribution_textures", "directional_lights",
                  "normal_mapping", "albedo_textures", "adaptive_subdivision", "texel_density",
                  "normal_map_resolution", "ambient_term", "single_channel", "shot_normalisation",
-                 "shooter_clusters"):
+                 "shooter_clusters", "batched_selection"):
         assert not off[name]["on"], name
     assert off["point_lights"]["on"]
 
