@@ -18,7 +18,7 @@ PRESETS = {
     # several times each); Fast's former 400 stopped it at 52% shot, 65% estimated error.
     # "fast" also shoots area lamps from their 64-block budget where their usual blocks are
     # more (Settings.emitter_blocks_cap: the street at 32 texels/m, its disc lamp 240 -> 72
-    # shots, the bus's sphere lamps 960 -> 320; soft shadows of thin occluders streakier).
+    # shots, the bus's four sphere lamps 1 280 -> 320; soft shadows of thin occluders streakier).
     "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=5000,
                      subdivision_levels=0, min_tile_size=4, emitter_blocks_cap=True),
     "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000),

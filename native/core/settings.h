@@ -95,7 +95,7 @@ struct Settings {
     // A uniform emitter's block is exact near it at any size (its polygon form factor); what
     // fewer blocks lose is penumbra smoothness: the street's lamp post casts a streakier
     // soft shadow from 72 blocks than from 240. The "fast" preset's (its street bake at 32
-    // texels/m: 240 + 960 lamp shots -> 72 + 320).
+    // texels/m: 240 + 1 280 lamp shots -> 72 + 320).
     bool emitter_blocks_cap = false;
     // Re-shots one mip level coarser (issue 10): a triangle's first shot carries the light it
     // received straight from the emitters, with its sharp structure (the patch under a lamp,

@@ -87,3 +87,21 @@ def test_the_budget_still_resolves_a_disc_lamps_penumbra():
     # Fewer blocks, a coarser penumbra: within 1% of the peak, and finer with more blocks.
     assert all(err < 0.01 for _, err in errors.values())
     assert errors[256, True][1] < errors[64, True][1]
+
+
+def test_the_sphere_lamp_shoots_one_block_per_face_at_fast_tiles_with_the_cap():
+    # The add-on's sphere lamp (80 faces on 8-texel tiles, 0.8 blocks each) at shoot level 2:
+    # 2x2 blocks per face without the cap, one with it (the bus's four headlights: 1 280 -> 320).
+    spec = importlib.util.spec_from_file_location("sphere_lamps", os.path.join(REPO, "addon", "export", "sphere_lamps.py"))
+    sl = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sl)
+    shots = {}
+    for cap in (False, True):
+        scene = rb.Scene()
+        P, T = scenes.grid(2.0, 8)
+        scene.add_mesh(P, T, reflectance=0.0)
+        p, t, exitance = sl.sphere_mesh((0.1, -0.2, 1.5), 0.1, (10.0, 10.0, 10.0))
+        scene.add_mesh(p, t, reflectance=0.0, emission=exitance, tile_size=sl.TILE)
+        shots[cap] = _shots(rb.bake(scene, rb.Settings(tile_size=16, shoot_level=2, emitter_blocks_cap=cap,
+                                                       target_convergence=0.999)))
+    assert shots == {False: 320, True: 80}, shots
