@@ -411,7 +411,8 @@ void Engine::select() {
 void Engine::queue_triangles() {
     std::vector<glm::vec4> power(m_set.tris.size());
     glGetNamedBufferSubData(m_tri_power.id(), 0, GLsizeiptr(power.size() * sizeof(glm::vec4)), power.data());
-    for (const int t : batch_after(power, m_selection.best, m_selection.best_power.w, [](int) { return true; })) {
+    for (const int t : batch_after(power, m_selection.best, m_selection.best_power.w, [](int) { return true; },
+                                   unshot_to_target())) {
         Selection q = m_selection;
         q.best = t;
         q.best_power = power[size_t(t)];
@@ -438,6 +439,12 @@ VisibilityPass& Engine::sun_pass() {
 
 bool Engine::has_work() const {
     return m_next_emitter < m_emitters.size() || (m_selection.best >= 0 && m_selection.best_power.w > 0.0f);
+}
+
+double Engine::unshot_to_target() const {
+    if (m_emitted <= 0.0) return 0.0;
+    const double unshot = std::max(0.0, double(luminance(glm::vec3(m_selection.total)))) + m_emitter_unshot;
+    return std::max(0.0, unshot - (1.0 - m_settings.target_convergence) * m_emitted);
 }
 
 double Engine::convergence() const {

@@ -150,6 +150,7 @@ private:
     bool whole_cluster(int parent, float tri_power, float power) const;
     void queue_clusters(GLuint power_of, GLuint best_of);
     void queue_triangles();
+    double unshot_to_target() const;  // luminance of the unshot power above what the target leaves
     bool m_batch_select = false;  // Settings::batched_selection as planned
     bool take_queued();
     void shoot_cluster(int cluster);  // one cluster from one map (no progress report)

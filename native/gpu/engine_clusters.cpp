@@ -131,7 +131,7 @@ void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
     glGetNamedBufferSubData(best_of, 0, GLsizeiptr(n * sizeof(glm::vec4)), best.data());
     for (const int p : batch_after(power, m_selection.cluster, m_selection.best_power.w, [&](int c) {
              return whole_cluster(c, best[size_t(c)].y, power[size_t(c)].w);
-         })) {
+         }, unshot_to_target())) {
         Selection q = m_selection;
         q.cluster = p;
         q.best = glm::floatBitsToInt(best[size_t(p)].x);

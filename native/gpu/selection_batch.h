@@ -20,8 +20,13 @@ constexpr float k_batch_share = 0.25f;  // down to this share of the best's powe
 constexpr int k_batch = 16;             // shots per reduction, the best included
 
 // The shooters to queue after `best`: power[i].w > 0 and >= k_batch_share of best_w, and
-// accept(i); at most k_batch - 1, strongest first (ties: the lower index).
+// accept(i); at most k_batch - 1, strongest first (ties: the lower index). `to_target`: the
+// unshot power (luminance of .rgb) still to shoot before the target convergence; a shot
+// takes at most its own power off the unshot total, so the batch ends with the shot after
+// which the shots so far (the best's included) could have reached the target: a batch never
+// shoots past it (without: up to k_batch - 1 shots past, 67 -> 82 iterations to 90% in
+// bench_density.py).
 std::vector<int> batch_after(const std::vector<glm::vec4>& power, int best, float best_w,
-                             const std::function<bool(int)>& accept);
+                             const std::function<bool(int)>& accept, double to_target);
 
 }  // namespace rb::gpu

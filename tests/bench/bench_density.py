@@ -2,8 +2,10 @@
 triangles (ground, two facades, a bus) lit by a point lamp and a spot lamp's 80-face sphere,
 at a texel density that gives them ~3 M elements.  Each reflected shot is a gather over every
 element; the receiver hierarchy (on from 2^20 elements since 2026-12-24, before only from
-2 000 triangles) gathers reflected light per 2x2 block.  Measured in one run: time to 90% shot
-with the hierarchy off and on (Auto), and how far the two results are apart per texel.
+2 000 triangles) gathers reflected light per 2x2 block; batched selection (on from 2^20
+elements) lets one reduction over every element pick up to 16 shooters.  Measured in one run:
+time to 90% shot with both off, with the hierarchy alone, and with both (Auto), and how far
+the results are apart per texel.
 
     PYTHONPATH=build/python /usr/bin/python3 tests/bench/bench_density.py   # ~2.5 min, llvmpipe
 
@@ -58,10 +60,10 @@ def court():
     return scene
 
 
-def bake(hierarchy):
+def bake(hierarchy, batched):
     # max_tile_size as the add-on sets it at a density (bake_job.py): tiles up to 1024.
     s = rb.Settings(texels_per_metre=DENSITY, max_tile_size=1024, target_convergence=0.9, max_iterations=100000,
-                    receiver_hierarchy=hierarchy)
+                    receiver_hierarchy=hierarchy, batched_selection=batched)
     result = rb.bake(court(), s)
     st = result.stats
     pages = [np.array(p[..., :3], dtype=np.float64) for p in result.pages]
@@ -70,22 +72,31 @@ def bake(hierarchy):
 
 def main():
     rows, pages = [], {}
-    for label, hierarchy in (("hierarchy off", False), ("hierarchy Auto (on)", None)):
-        st, pages[label] = bake(hierarchy)
+    cases = (("hierarchy off, a reduction per shot", False, False),
+             ("hierarchy on, a reduction per shot", True, False),
+             ("hierarchy and batched selection Auto (on)", None, None))
+    for label, hierarchy, batched in cases:
+        st, pages[label] = bake(hierarchy, batched)
         ph = st["seconds"]["gpu_phases"]
         rows.append({"case": label, "triangles": st["triangles"], "elements": st["elements"],
                      "iterations": st["iterations"], "shot": round(st["shot_fraction"], 4),
                      "coarse receivers": st["coarse_receivers"],
                      "solve s": round(st["seconds"]["solve"], 1), "gather s": round(ph["gather"], 1),
-                     "select s": round(ph["select"], 1),
+                     "select s": round(ph["select"], 1), "selections": st["selections"],
                      "mean radiosity": round(st["mean_radiosity"], 6)})
         print(rows[-1], flush=True)
-    a, b = (np.concatenate([p.ravel() for p in pages[k]]) for k in pages)
+    flat = {k: np.concatenate([p.ravel() for p in v]) for k, v in pages.items()}
+    a = flat[cases[0][0]]
     lit = a > 0.0
-    d = (b - a)[lit] / a[lit].mean()
-    diff = (f"per texel channel against the hierarchy-off result: RMS {np.sqrt(np.mean(d * d)):.3%} of the mean, "
-            f"p99 |diff| {np.percentile(np.abs(d), 99):.3%}, max {np.abs(d).max():.2%}")
-    speed = rows[0]["solve s"] / max(rows[1]["solve s"], 1e-9)
+    diffs = []
+    for label, _, _ in cases[1:]:
+        d = (flat[label] - a)[lit] / a[lit].mean()
+        diffs.append(f"{label}: RMS {np.sqrt(np.mean(d * d)):.3%} of the mean, p99 |diff| "
+                     f"{np.percentile(np.abs(d), 99):.3%}, max {np.abs(d).max():.2%}")
+    diff = "per texel channel against the first row's result: " + "; ".join(diffs)
+    t = [max(r["solve s"], 1e-9) for r in rows]
+    speed = (f"the hierarchy {t[0] / t[1]:.2f}x faster than neither, batched selection on top "
+             f"{t[1] / t[2]:.2f}x, both {t[0] / t[2]:.2f}x")
     info = rb.gpu_info()
     out = os.path.join(HERE, "results")
     with open(os.path.join(out, "density.csv"), "w", newline="") as f:
@@ -100,9 +111,8 @@ def main():
         f.write("| " + " | ".join(rows[0]) + " |\n|" + "---|" * len(rows[0]) + "\n")
         for r in rows:
             f.write("| " + " | ".join(str(v) for v in r.values()) + " |\n")
-        f.write(f"\nTime to 90%: hierarchy on {speed:.2f}x faster than off, measured in this run. "
-                f"Results {diff}.\n")
-    print(f"{speed:.2f}x; {diff}")
+        f.write(f"\nTime to 90%, measured in this run: {speed}. Results {diff}.\n")
+    print(f"{speed}; {diff}")
 
 
 if __name__ == "__main__":

@@ -42,9 +42,10 @@ def test_batches_take_fewer_reductions_for_the_same_light():
     print(f"to 90%: {so['iterations']} iterations, {so['selections']} reductions; batched "
           f"{sb['iterations']} iterations, {sb['selections']} reductions")
     assert sb["selections"] < 0.25 * sb["iterations"]
-    # The order changes, the solution does not: the same iterations within a batch's lag, the
-    # same mean, every texel within 2% of the room's mean (the unshot 10% lies differently).
-    assert sb["iterations"] <= 1.1 * so["iterations"] + 16
+    # The order changes, the solution does not: about the same shots (a batch ends where its
+    # shots could reach the target), the same mean, every texel within 2% of the room's mean
+    # (the unshot 10% lies differently).
+    assert abs(sb["iterations"] - so["iterations"]) <= 0.02 * so["iterations"]
     a, b = one.pages[0], batched.pages[0]
     used = a[..., :3].sum(axis=-1) > 0
     mean = a[used][:, :3].mean()
