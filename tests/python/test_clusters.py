@@ -56,16 +56,21 @@ def test_cluster_shots_keep_a_closed_room_in_balance(pair):
 
 
 def test_clustered_solve_agrees_with_per_triangle_shots(pair):
-    """Same room, same convergence: clustered radiosity within 5% RMS of the per-triangle
-    solve at lit points of every room face, per-face means within 1.5%, in under a third
-    of the iterations. Measured: 1.8% RMS, faces within 0.6%, 288 against 1965 iterations;
-    with one disc per cluster shot also near it (before its sub-discs, atlas/cluster_frame.h)
+    """Same room, same convergence: clustered radiosity within 3% RMS of the per-triangle
+    solve at lit points of every room face, per-face means within 2%, in under a third of
+    the iterations. Measured (2026-12-24): 2.1% RMS, faces -0.7 ... -1.5%, 288 against 1971
+    iterations, each solve's estimated remaining error 3.4% (the unshot 5% lies differently
+    in the two; the per-triangle solve also gains ~1% in balance, see above). Until batches
+    of cluster shots stopped at the target they overshot it (95.2%, 294 iterations: faces
+    within 1.4%). With one disc per cluster shot (before its sub-discs, atlas/cluster_frame.h)
     4.5% RMS and the ceiling +2.7%, the polygon of its outline 2.6% and the ceiling -3.8%."""
     on, off = pair
     rms, faces = room_difference(on, off, room_points(SPLIT)[1])
     assert rms < 0.03, rms
     for f, d in enumerate(faces):
-        assert abs(d) < 0.015, (f, d)
+        assert abs(d) < 0.02, (f, d)
+    # And within what each solve says it has still to gather.
+    assert max(abs(d) for d in faces) < min(on.stats["estimated_error"], off.stats["estimated_error"])
     assert on.stats["iterations"] < off.stats["iterations"] / 3
 
 
