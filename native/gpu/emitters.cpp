@@ -67,7 +67,7 @@ glm::vec3 spread_shape(float spread) {
     return {float(t), float(a > 0.05 ? 1.0 / (t - a) : 3.0 / (a * a * a)), 0.0f};
 }
 
-double cone_loss(const Mesh& m) {
+std::vector<double> cone_losses(const Mesh& m) {
     const SpotCone& c = m.spot_cone;
     const glm::vec3 shape = spot_shape(c.spot_size, c.spot_blend, c.cosine_falloff);
     const glm::vec3 axis = glm::normalize(c.axis);
@@ -75,7 +75,7 @@ double cone_loss(const Mesh& m) {
     // ~1e-4 of a 30-degree cone's power.
     const int n = 16384;
     const std::vector<glm::vec3> dirs = fibonacci_directions(n);
-    double loss = 0.0;
+    std::vector<double> loss(m.triangles.size(), 0.0);
     for (size_t t = 0; t < m.triangles.size(); ++t) {
         const double power = luminance(m.emission[t]) * m.triangle_area(t);
         if (!(power > 0.0)) continue;
@@ -87,7 +87,7 @@ double cone_loss(const Mesh& m) {
             const float cos_e = glm::dot(nrm, d);
             if (cos_e > 0.0f) lobe += double(cos_e) * spot_mask(shape, glm::dot(axis, d));
         }
-        loss += power * (1.0 - lobe * (4.0 * k_pi / n) / k_pi);
+        loss[t] = power * (1.0 - lobe * (4.0 * k_pi / n) / k_pi);
     }
     return loss;
 }

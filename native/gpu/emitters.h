@@ -37,11 +37,11 @@ double spot_mask(const glm::vec3& shape, double t);
 // keeps the power, 0), a = spread / 2.
 glm::vec3 spread_shape(float spread);
 
-// What a mesh's spot cone (Mesh::spot_masked) leaves out of its Lambertian emission,
-// luminance-weighted, W: Σ over its emitting triangles of exitance × area × the share of
-// that triangle's Lambertian lobe outside the cone (directions counted from the triangle,
-// as the gather masks them).
-double cone_loss(const Mesh& m);
+// What a mesh's spot cone (Mesh::spot_masked) leaves out of its Lambertian emission, per
+// triangle, luminance-weighted, W: exitance × area × the share of the triangle's Lambertian
+// lobe outside the cone (directions counted from the triangle, as the gather masks them);
+// 0 for triangles that emit nothing.
+std::vector<double> cone_losses(const Mesh& m);
 
 // A parallel light's power until it is shot: the most it can deliver to a scene of this
 // bounding radius (irradiance over the bounding sphere's cross-section), luminance-weighted.

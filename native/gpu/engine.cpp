@@ -278,9 +278,18 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     select();
     check_finite("before the first shot");
     m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
-    // A spot's sphere sends only its cone's share of its Lambertian emission.
-    for (const Mesh& m : m_scene.meshes)
-        if (m.spot_masked) m_emitted -= cone_loss(m);
+    // A spot's sphere sends only its cone's share of its Lambertian emission. Until a face
+    // first shoots, its residual holds all of it, so the unshot total holds the rest too
+    // (m_cone_unshot): without it the street's four headlight spheres read as more unshot
+    // power than the whole scene emits, and its progress said 0.0% shot until the disc lamp
+    // and several spheres had shot.
+    m_cone_loss.clear();
+    m_cone_unshot = 0.0;
+    for (const Mesh& m : m_scene.meshes) {
+        m_cone_loss.push_back(m.spot_masked ? cone_losses(m) : std::vector<double>());
+        for (const double l : m_cone_loss.back()) m_cone_unshot += l;
+    }
+    m_emitted -= m_cone_unshot;
     record_atlas_stats();
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
     m_stats.setup_s = seconds_since(t0);
@@ -441,17 +450,21 @@ bool Engine::has_work() const {
     return m_next_emitter < m_emitters.size() || (m_selection.best >= 0 && m_selection.best_power.w > 0.0f);
 }
 
+// All unshot power, wherever it would go (.w of the total is the capture-weighted rank sum),
+// less what unshot spot spheres hold outside their cones.
+double Engine::unshot_power() const {
+    const double held = std::max(0.0, double(luminance(glm::vec3(m_selection.total))));
+    return std::max(0.0, held - m_cone_unshot) + m_emitter_unshot;
+}
+
 double Engine::unshot_to_target() const {
     if (m_emitted <= 0.0) return 0.0;
-    const double unshot = std::max(0.0, double(luminance(glm::vec3(m_selection.total)))) + m_emitter_unshot;
-    return std::max(0.0, unshot - (1.0 - m_settings.target_convergence) * m_emitted);
+    return std::max(0.0, unshot_power() - (1.0 - m_settings.target_convergence) * m_emitted);
 }
 
 double Engine::convergence() const {
     if (m_emitted <= 0.0) return 1.0;
-    // All unshot power, wherever it would go (.w is the capture-weighted rank sum).
-    double unshot = std::max(0.0, double(luminance(glm::vec3(m_selection.total)))) + m_emitter_unshot;
-    return std::clamp(1.0 - unshot / m_emitted, 0.0, 1.0);
+    return std::clamp(1.0 - unshot_power() / m_emitted, 0.0, 1.0);
 }
 
 bool Engine::area_light_triangle(TriangleRef r) const {
@@ -506,7 +519,14 @@ void Engine::iterate() {
         // Re-shots whose blocks are all stored replay them at the usual level (shot cache).
         const bool coarser = m_settings.coarse_reshots && !first_time && now <= first_power &&
                              !m_tri_cached[size_t(m_set.global[ref.mesh][ref.triangle])];
-        if (first_time) first_power = now;
+        if (first_time) {
+            first_power = now;
+            auto& cone = m_cone_loss[size_t(ref.mesh)];  // shot: its residual holds no more of it
+            if (size_t(ref.triangle) < cone.size()) {
+                m_cone_unshot = std::max(0.0, m_cone_unshot - cone[size_t(ref.triangle)]);
+                cone[size_t(ref.triangle)] = 0.0;
+            }
+        }
         shoot_triangle(m_set.global[ref.mesh][ref.triangle], coarser);
     } else {
         return;
@@ -1294,7 +1314,7 @@ Result Engine::finish() {
                                 : "shadow boundaries found but not refined: " + m_stats.refinement_stopped;
         }
     m_stats.absorbed_power = absorbed;
-    m_stats.unshot_power = unshot + m_emitter_unshot;
+    m_stats.unshot_power = std::max(0.0, unshot - m_cone_unshot) + m_emitter_unshot;
     m_stats.arrived_power = arrived;
     m_stats.emitted_power = m_emitted;
     m_stats.shot_fraction = convergence();

@@ -151,6 +151,9 @@ private:
     void queue_clusters(GLuint power_of, GLuint best_of);
     void queue_triangles();
     double unshot_to_target() const;  // luminance of the unshot power above what the target leaves
+    double unshot_power() const;      // luminance-weighted, emitters included
+    std::vector<std::vector<double>> m_cone_loss;  // per mesh and triangle, until it first shoots (cone_losses)
+    double m_cone_unshot = 0.0;       // their sum
     bool m_batch_select = false;  // Settings::batched_selection as planned
     bool take_queued();
     void shoot_cluster(int cluster);  // one cluster from one map (no progress report)

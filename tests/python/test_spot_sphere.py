@@ -88,3 +88,27 @@ def test_masked_sphere_casts_a_penumbra():
           f"darkest share sphere {share_soft.min():.3f}, point {share_hard.min():.3f}")
     assert partial_soft > 5 * max(partial_hard, 1)
     assert share_hard.min() < 0.01 and share_soft.min() < 0.5
+
+
+def test_progress_counts_only_the_cone_of_an_unshot_sphere():
+    """A sphere face's residual holds its whole Lambertian emission until it shoots, but the
+    scene emits only the cone's share: the unshot total counts only that share too. Before,
+    the faces' out-of-cone light read as unshot power, more than the scene emitted, and the
+    progress said 0% shot until most faces had shot (the street sample's headlights). Over a
+    black floor (nothing reflects) the shot fraction after k face shots is the share of the
+    cone's power those faces carried: it rises from the first shot, monotonically, to 1."""
+    scene, _, _, _ = _scene(0.05)
+    solver = rb.Solver(scene, rb.Settings(tile_size=32, shoot_level=3, target_convergence=0.999))
+    shot = [solver.progress["convergence"]]
+    while not solver.done:
+        solver.step(1)
+        shot.append(solver.progress["convergence"])
+    r = solver.result()
+    print(f"spot sphere: shot fraction after 2, 10, 40 face shots {shot[2]:.4f} {shot[10]:.4f} {shot[40]:.4f}, "
+          f"{len(shot) - 1} shots")
+    assert shot[0] == 0.0 and shot[10] > 0.1  # a face behind the cone adds nothing: 0 after it
+    assert all(b >= a - 1e-6 for a, b in zip(shot, shot[1:]))
+    assert 0.3 < shot[40] < 0.95  # half the faces: about half the cone's power (the brighter first)
+    assert shot[-1] > 0.999 and r.stats["unshot_power"] < 1e-3 * r.stats["emitted_power"]
+    # Every face shot: what they emitted inside the cone is what arrived (none reflects).
+    assert r.stats["arrived_power"] == pytest.approx(r.stats["emitted_power"], rel=0.01)
