@@ -274,21 +274,21 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_stats.effects.push_back(std::move(cache));
     }
     reset_shot_cache();
+    seed_capture();
+    select();
+    check_finite("before the first shot");
+    m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     // A spot's sphere sends only its cone's share of its Lambertian emission. Until a face
     // first shoots, its residual holds all of it, so the unshot total holds the rest too
     // (m_cone_unshot): without it the street's four headlight spheres read as more unshot
     // power than the whole scene emits, and its progress said 0.0% shot until the disc lamp
-    // and several spheres had shot. Selection ranks a face by its share (seed_capture).
+    // and several spheres had shot.
     m_cone_loss.clear();
     m_cone_unshot = 0.0;
     for (const Mesh& m : m_scene.meshes) {
         m_cone_loss.push_back(m.spot_masked ? cone_losses(m) : std::vector<double>());
         for (const double l : m_cone_loss.back()) m_cone_unshot += l;
     }
-    seed_capture();
-    select();
-    check_finite("before the first shot");
-    m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     m_emitted -= m_cone_unshot;
     record_atlas_stats();
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";

@@ -7,7 +7,6 @@
 
 #include "atlas/cluster_probe.h"
 #include "core/errors.h"
-#include "core/luminance.h"
 #include "gpu/buffer_io.h"
 #include "gpu/engine.h"
 #include "gpu/selection_batch.h"
@@ -107,27 +106,10 @@ void Engine::select_clusters() {
 // barely light. (Measuring it again from every shot's map was tried: the map's front-face
 // coverage reads a few per cent short in closed rooms, and ranking by that noise cost the
 // demo room 17% more iterations to 99%, on top of the measuring.)
-//
-// A spot sphere's face is weighed by the share of its Lambertian emission inside the cone
-// (cone_losses): a face that only faces away from the cone lights nothing, and ranked by its
-// whole power it took a map render and a cull as early as the faces that light the scene
-// (the street's 50-degree headlights). A face with no share is never selected; its residual
-// and its loss cancel in the unshot total (unshot_power).
 void Engine::seed_capture() {
-    const bool clustered = m_use_clusters && !m_clusters.ranges.empty();
-    bool cones = false;
-    for (const auto& c : m_cone_loss) cones = cones || !c.empty();
-    if (!clustered && !cones) return;  // every capture stays 1
+    if (!m_use_clusters || m_clusters.ranges.empty()) return;  // every capture stays 1
     std::vector<float> per_tri(m_set.tris.size(), 1.0f);
-    for (size_t t = 0; t < per_tri.size(); ++t) {
-        if (clustered) per_tri[t] = m_cluster_capture[size_t(m_clusters.tri_cluster[t])];
-        const TriangleRef r = m_set.tri_refs[t];
-        const auto& cone = m_cone_loss[size_t(r.mesh)];
-        if (size_t(r.triangle) >= cone.size()) continue;
-        const Mesh& m = m_scene.meshes[size_t(r.mesh)];
-        const double power = luminance(m.emission[size_t(r.triangle)]) * m.triangle_area(size_t(r.triangle));
-        if (power > 0.0) per_tri[t] *= float(std::clamp(1.0 - cone[size_t(r.triangle)] / power, 0.0, 1.0));
-    }
+    for (size_t t = 0; t < per_tri.size(); ++t) per_tri[t] = m_cluster_capture[size_t(m_clusters.tri_cluster[t])];
     glNamedBufferSubData(m_capture.id(), 0, GLsizeiptr(per_tri.size() * sizeof(float)), per_tri.data());
     check_gl("capture prior");
 }

@@ -96,11 +96,7 @@ def test_progress_counts_only_the_cone_of_an_unshot_sphere():
     the faces' out-of-cone light read as unshot power, more than the scene emitted, and the
     progress said 0% shot until most faces had shot (the street sample's headlights). Over a
     black floor (nothing reflects) the shot fraction after k face shots is the share of the
-    cone's power those faces carried: it rises monotonically to 1. Selection ranks each face
-    by that share, so the faces that light most shoot first and those that face wholly away
-    from the cone (normal beyond 90 degrees + the half angle from the axis) never shoot.
-    Measured: 40% after 10 shots, 97% after 40, 56 shots to 99.9% (before: 80 shots, ranked
-    by their whole Lambertian power, 17% after 10)."""
+    cone's power those faces carried: it rises from the first shot, monotonically, to 1."""
     scene, _, _, _ = _scene(0.05)
     solver = rb.Solver(scene, rb.Settings(tile_size=32, shoot_level=3, target_convergence=0.999))
     shot = [solver.progress["convergence"]]
@@ -110,13 +106,9 @@ def test_progress_counts_only_the_cone_of_an_unshot_sphere():
     r = solver.result()
     print(f"spot sphere: shot fraction after 2, 10, 40 face shots {shot[2]:.4f} {shot[10]:.4f} {shot[40]:.4f}, "
           f"{len(shot) - 1} shots")
-    assert shot[0] == 0.0 and shot[10] > 0.3 and shot[40] > 0.9
+    assert shot[0] == 0.0 and shot[10] > 0.1  # a face behind the cone adds nothing: 0 after it
     assert all(b >= a - 1e-6 for a, b in zip(shot, shot[1:]))
-    p, t, _ = sl.sphere_mesh(LAMP, 0.05, (I, I, I))
-    n = np.cross(p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]])
-    from_axis = np.degrees(np.arccos(n @ np.array(AXIS) / np.linalg.norm(n, axis=1)))
-    away = int((from_axis >= 90.0 + math.degrees(SIZE) / 2).sum())
-    assert away > 10 and len(shot) - 1 <= len(t) - away
+    assert 0.3 < shot[40] < 0.95  # half the faces: about half the cone's power (the brighter first)
     assert shot[-1] > 0.999 and r.stats["unshot_power"] < 1e-3 * r.stats["emitted_power"]
     # Every face shot: what they emitted inside the cone is what arrived (none reflects).
     assert r.stats["arrived_power"] == pytest.approx(r.stats["emitted_power"], rel=0.01)
