@@ -274,21 +274,23 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_stats.effects.push_back(std::move(cache));
     }
     reset_shot_cache();
-    seed_capture();
-    select();
-    check_finite("before the first shot");
-    m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     // A spot's sphere sends only its cone's share of its Lambertian emission. Until a face
     // first shoots, its residual holds all of it, so the unshot total holds the rest too
-    // (m_cone_unshot): without it the street's four headlight spheres read as more unshot
-    // power than the whole scene emits, and its progress said 0.0% shot until the disc lamp
-    // and several spheres had shot.
+    // (m_cone_unshot, before the first selection, which records it): without it the street's
+    // four headlight spheres read as more unshot power than the whole scene emits, and its
+    // progress said 0.0% shot until the disc lamp and several spheres had shot. Selection
+    // still ranks a face by its whole power: ranked by its cone's share, the headlights
+    // (5% of the street's power) were never shot before Fast's 90%.
     m_cone_loss.clear();
     m_cone_unshot = 0.0;
     for (const Mesh& m : m_scene.meshes) {
         m_cone_loss.push_back(m.spot_masked ? cone_losses(m) : std::vector<double>());
         for (const double l : m_cone_loss.back()) m_cone_unshot += l;
     }
+    seed_capture();
+    select();
+    check_finite("before the first shot");
+    m_emitted += luminance(glm::vec3(m_selection.total));  // the meshes' emitted power: nothing is shot yet
     m_emitted -= m_cone_unshot;
     record_atlas_stats();
     m_stats.units = m_settings.units == Units::Photometric ? "photometric" : "radiometric";
@@ -396,6 +398,7 @@ void Engine::select() {
     auto r = read_buffer<glm::vec4>(m_selection_buf.id(), 3);
     note_readback();  // the reads below find the GPU idle: no second wait
     m_selection.total = r[0];
+    m_selection.cone_unshot = m_cone_unshot;
     m_selection.best = glm::floatBitsToInt(r[1].x);
     m_selection.best_power = r[2];
     m_selection.cluster = -1;
@@ -453,8 +456,9 @@ bool Engine::has_work() const {
 // All unshot power, wherever it would go (.w of the total is the capture-weighted rank sum),
 // less what unshot spot spheres hold outside their cones.
 double Engine::unshot_power() const {
+    // Within a batch the total is the reduction's: so is the cone share it holds.
     const double held = std::max(0.0, double(luminance(glm::vec3(m_selection.total))));
-    return std::max(0.0, held - m_cone_unshot) + m_emitter_unshot;
+    return std::max(0.0, held - m_selection.cone_unshot) + m_emitter_unshot;
 }
 
 double Engine::unshot_to_target() const {
@@ -1195,7 +1199,11 @@ glm::dvec3 Engine::ambient(double capture) const {
     // the unshot power that can land (Stats::capture), A = c R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg c).
     if (m_set.total_area <= 0.0) return glm::dvec3(0.0);
     glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg * capture);
-    return capture * r * glm::dvec3(m_selection.total) / m_set.total_area;
+    // Less what unshot spot spheres hold outside their cones (unshot_power), in proportion.
+    glm::dvec3 total(m_selection.total);
+    const double held = luminance(total);
+    if (held > 0.0) total *= std::max(0.0, held - m_selection.cone_unshot) / held;
+    return capture * r * total / m_set.total_area;
 }
 
 void Engine::release_solve_buffers() {

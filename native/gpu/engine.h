@@ -27,6 +27,7 @@ namespace rb::gpu {
 
 struct Selection {
     glm::vec4 total{0.0f};       // unshot power of all triangles: rgb, luminance
+    double cone_unshot = 0.0;    // Engine::m_cone_unshot when the total was reduced (it holds that)
     int best = -1;               // triangle of highest residual power
     glm::vec4 best_power{0.0f};  // of the best triangle, or of the best cluster when clustered
     int cluster = -1;             // cluster of highest residual power (clusters on), best = its brightest triangle

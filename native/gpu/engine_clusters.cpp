@@ -147,9 +147,11 @@ void Engine::queue_clusters(GLuint power_of, GLuint best_of) {
 bool Engine::take_queued() {
     if (m_queued.empty()) return false;
     const glm::vec4 total = m_selection.total;
+    const double cone = m_selection.cone_unshot;
     m_selection = m_queued.front();
     m_queued.pop_front();
     m_selection.total = total;
+    m_selection.cone_unshot = cone;
     return true;
 }
 
