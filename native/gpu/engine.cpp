@@ -453,13 +453,17 @@ bool Engine::has_work() const {
     return m_next_emitter < m_emitters.size() || (m_selection.best >= 0 && m_selection.best_power.w > 0.0f);
 }
 
-// All unshot power, wherever it would go (.w of the total is the capture-weighted rank sum),
-// less what unshot spot spheres hold outside their cones.
-double Engine::unshot_power() const {
-    // Within a batch the total is the reduction's: so is the cone share it holds.
-    const double held = std::max(0.0, double(luminance(glm::vec3(m_selection.total))));
-    return std::max(0.0, held - m_selection.cone_unshot) + m_emitter_unshot;
+// The triangles' unshot power (rgb; .w of the total is the capture-weighted rank sum), less
+// what unshot spot spheres hold outside their cones, in proportion. Within a batch the total
+// is the reduction's: so is the cone share it holds.
+glm::dvec3 Engine::unshot_triangle_power() const {
+    const glm::dvec3 total(m_selection.total);
+    const double held = luminance(total);
+    return held > 0.0 ? total * (std::max(0.0, held - m_selection.cone_unshot) / held) : glm::dvec3(0.0);
 }
+
+// All unshot power, wherever it would go.
+double Engine::unshot_power() const { return luminance(unshot_triangle_power()) + m_emitter_unshot; }
 
 double Engine::unshot_to_target() const {
     if (m_emitted <= 0.0) return 0.0;
@@ -1199,11 +1203,7 @@ glm::dvec3 Engine::ambient(double capture) const {
     // the unshot power that can land (Stats::capture), A = c R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg c).
     if (m_set.total_area <= 0.0) return glm::dvec3(0.0);
     glm::dvec3 r = 1.0 / glm::max(glm::dvec3(1e-6), 1.0 - m_reflectance_avg * capture);
-    // Less what unshot spot spheres hold outside their cones (unshot_power), in proportion.
-    glm::dvec3 total(m_selection.total);
-    const double held = luminance(total);
-    if (held > 0.0) total *= std::max(0.0, held - m_selection.cone_unshot) / held;
-    return capture * r * total / m_set.total_area;
+    return capture * r * unshot_triangle_power() / m_set.total_area;
 }
 
 void Engine::release_solve_buffers() {

@@ -153,6 +153,7 @@ private:
     void queue_triangles();
     double unshot_to_target() const;  // luminance of the unshot power above what the target leaves
     double unshot_power() const;      // luminance-weighted, emitters included
+    glm::dvec3 unshot_triangle_power() const;  // rgb, spot spheres' out-of-cone share left out
     std::vector<std::vector<double>> m_cone_loss;  // per mesh and triangle, until it first shoots (cone_losses)
     double m_cone_unshot = 0.0;       // their sum
     bool m_batch_select = false;  // Settings::batched_selection as planned

@@ -1,5 +1,7 @@
 """Small analytic and demo scenes for tests and benchmarks (numpy only)."""
+import importlib.util
 import math
+import os
 
 import numpy as np
 
@@ -169,3 +171,15 @@ def chart_quads(sides, start=0.0):
             loops.append([4 * k + t for t in tri])
         x += s + 1.0
     return np.array(polys), np.array(corners), np.array(loops), 4 * len(sides)
+
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def addon_module(*path):
+    """One of the add-on's bpy-free modules, loaded from its file (addon/<path>) without the
+    add-on package: addon_module("export", "sphere_lamps.py")."""
+    spec = importlib.util.spec_from_file_location(os.path.splitext(path[-1])[0], os.path.join(REPO, "addon", *path))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

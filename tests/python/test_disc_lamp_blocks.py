@@ -5,18 +5,12 @@ tiles at shoot level 2 shoots 10 blocks per triangle without it, 240 maps and ga
 every element for a 64-block budget (the street sample at 32 texels/m: 90 of its 320 s).
 Its light stays right: a uniform emitter's block is exact near it at any size (the block's
 polygon form factor), and 64 blocks still resolve the penumbra, if less smoothly."""
-import importlib.util
-import os
-
 import numpy as np
 import radbake_core as rb
 
 import scenes
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-_spec = importlib.util.spec_from_file_location("area_shapes", os.path.join(REPO, "addon", "export", "area_shapes.py"))
-area_shapes = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(area_shapes)
+area_shapes = scenes.addon_module("export", "area_shapes.py")
 
 LUM = np.array([0.2126, 0.7152, 0.0722])
 H, R, M = 1.0, 0.25, 10.0  # the disc's height, radius and exitance (W/m²)
@@ -92,9 +86,7 @@ def test_the_budget_still_resolves_a_disc_lamps_penumbra():
 def test_the_sphere_lamp_shoots_one_block_per_face_at_fast_tiles_with_the_cap():
     # The add-on's sphere lamp (80 faces on 8-texel tiles, 0.8 blocks each) at shoot level 2:
     # 2x2 blocks per face without the cap, one with it (the bus's four headlights: 1 280 -> 320).
-    spec = importlib.util.spec_from_file_location("sphere_lamps", os.path.join(REPO, "addon", "export", "sphere_lamps.py"))
-    sl = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(sl)
+    sl = scenes.addon_module("export", "sphere_lamps.py")
     shots = {}
     for cap in (False, True):
         scene = rb.Scene()

@@ -5,18 +5,13 @@ that share up split every triangle into 2x2 blocks, ~360 maps and gathers over e
 for one lamp. Each of those shots gathers only the elements in front of its triangle and
 above their horizon (receiver_cull.comp); the light they add up to is a point lamp's where
 no occluder is in the way."""
-import importlib.util
-import os
-
 import numpy as np
 import radbake_core as rb
 
+import scenes
 from scenes import grid, locate
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-_spec = importlib.util.spec_from_file_location("sphere_lamps", os.path.join(REPO, "addon", "export", "sphere_lamps.py"))
-sl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(sl)
+sl = scenes.addon_module("export", "sphere_lamps.py")
 
 LAMP, I = (0.1, -0.2, 1.5), 10.0
 

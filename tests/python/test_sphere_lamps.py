@@ -2,18 +2,14 @@
 that radiates a point lamp's intensity in every direction, and the rule that bakes it only
 where its penumbra can show.  (Its agreement with Cycles' shadows is checked in Blender by
 tests/blender/test_units_cycles.py.)"""
-import importlib.util
 import math
-import os
 from types import SimpleNamespace
 
 import numpy as np
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-_spec = importlib.util.spec_from_file_location(
-    "sphere_lamps", os.path.join(REPO, "addon", "export", "sphere_lamps.py"))
-sl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(sl)
+import scenes
+
+sl = scenes.addon_module("export", "sphere_lamps.py")
 
 
 def _projected_area(pos, tris, d):

@@ -3,20 +3,16 @@ icosphere, addon/export/sphere_lamps.py) whose emission is masked by the spot's 
 (add_mesh(spot_axis=...)). Far from it, it must light like the point spot of the same
 intensity; its power must count only the cone; and an occluder must cast a penumbra where
 the point spot casts a hard edge."""
-import importlib.util
 import math
-import os
 
 import numpy as np
 import pytest
 
 import radbake_core as rb
+import scenes
 from scenes import grid, locate
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-_spec = importlib.util.spec_from_file_location("sphere_lamps", os.path.join(REPO, "addon", "export", "sphere_lamps.py"))
-sl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(sl)
+sl = scenes.addon_module("export", "sphere_lamps.py")
 
 LAMP = (0.1, -0.2, 1.5)
 AXIS = (math.sin(math.radians(15.0)), 0.0, -math.cos(math.radians(15.0)))
