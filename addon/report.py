@@ -35,7 +35,7 @@ def _error_text(stats):
     if err is None:
         return ""
     hint = " (raise the target convergence to reduce it)" if err > 0.01 else ""
-    return f", estimated remaining error {100.0 * err:.1f}% of the mean radiosity{hint}"
+    return f", estimated remaining error {100.0 * err:.1f}% of the lit surfaces' mean radiosity{hint}"
 
 
 def effects(stats):

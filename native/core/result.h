@@ -54,8 +54,9 @@ struct Stats {
     double unshot_power = 0.0, absorbed_power = 0.0, arrived_power = 0.0;
     glm::dvec3 ambient{0.0};       // eq. 4 ambient radiosity at the end (W/m²), if displayed
     // What a user can act on: the radiosity still to arrive, relative to the mean baked
-    // radiosity. The ambient term's closed-scene estimate (eqs. 4-6: ρ̄ · R · unshot / total
-    // area) scaled by `capture`, the share of the surfaces' shot power that reached surfaces
+    // radiosity of the surfaces that do not emit (of all where every surface emits; a lamp
+    // mesh's own radiosity is not what its lightmap misses). The ambient term's closed-scene
+    // estimate (eqs. 4-6: ρ̄ · R · unshot / total area) scaled by `capture`, the share of the surfaces' shot power that reached surfaces
     // so far (1 in a closed room, ~0 for a lone plane under the sky), R = 1/(1 - ρ̄ capture).
     double estimated_error = 0.0;
     double capture = 1.0;

@@ -1198,6 +1198,17 @@ bool Engine::rebuild_atlas() {
     return true;
 }
 
+double Engine::remaining_error(double capture, double lit_area, double lit_radiosity, double lit_rho) const {
+    // The missing radiosity ρ̄ A(c) relative to the mean radiosity of the surfaces that do not
+    // emit, with their own ρ̄: in the street (a lamp disc and headlights, 5% of the texels, 30x
+    // the others' mean) the mean over every surface made 1.8% of what was 7.3% on the lit ones
+    // at 90% shot. Where every surface emits (a furnace), the mean over all of them.
+    const double missing = luminance(ambient(capture));
+    if (lit_area > 1e-9 * m_set.total_area && lit_radiosity > 0.0)
+        return lit_rho / lit_area * missing / (lit_radiosity / lit_area);
+    return m_stats.mean_radiosity > 0.0 ? luminance(m_reflectance_avg * ambient(capture)) / m_stats.mean_radiosity : 0.0;
+}
+
 glm::dvec3 Engine::ambient(double capture) const {
     // Eqs. 4-6: A = R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg), per channel; with the share c of
     // the unshot power that can land (Stats::capture), A = c R Σ ΔB_j A_j / Σ A, R = 1 / (1 - ρ_avg c).
@@ -1265,6 +1276,9 @@ Result Engine::finish() {
     m_timers.begin(Phase::Post);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;
+    // The surfaces that do not emit: the remaining error is relative to what they show (a
+    // lamp mesh's own radiosity, ~30x the street's mean, is not what a lightmap misses).
+    double lit_area = 0.0, lit_radiosity = 0.0, lit_rho = 0.0;
     std::vector<GpuElem> el;
     std::vector<glm::vec4> h, u;
     for_chunks(n, [&](size_t first, size_t count) {
@@ -1280,6 +1294,13 @@ Result Engine::finish() {
                 unshot += luminance(u[i]) * a;
                 arrived += luminance(h[i]) * a;
                 shot_radiosity += luminance(b) * a;
+                const TriangleRef r = m_set.tri_refs[el[i].tri];
+                const glm::vec3 e = m_scene.meshes[r.mesh].emission[r.triangle];
+                if (e.x + e.y + e.z <= 0.0f) {
+                    lit_area += a;
+                    lit_radiosity += luminance(b) * a;
+                    lit_rho += luminance(rho) * a;
+                }
             }
             if (!std::isfinite(b.x + b.y + b.z) || !std::isfinite(h[i].x + h[i].y + h[i].z))
                 throw InputError("the solve left float32's range: element " + std::to_string(first + i) +
@@ -1338,9 +1359,7 @@ Result Engine::finish() {
     if (m_lamp_arrived >= 0.0 && surface_shot > 1e-6 * std::max(shot_radiosity, 1e-30))
         capture = std::clamp(surface_arrived / surface_shot, 0.0, 1.0);
     m_stats.capture = capture;
-    m_stats.estimated_error = m_stats.mean_radiosity > 0.0
-                                  ? luminance(m_reflectance_avg * ambient(capture)) / m_stats.mean_radiosity
-                                  : 0.0;
+    m_stats.estimated_error = remaining_error(capture, lit_area, lit_radiosity, lit_rho);
     m_stats.post_s = seconds_since(t0);
     result.layout = m_layout;
     result.stats = m_stats;

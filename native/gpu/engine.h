@@ -205,6 +205,7 @@ private:
     double arrived_power();
     void begin_shots(int total);
     void shot_done();
+    double remaining_error(double capture, double lit_area, double lit_radiosity, double lit_rho) const;
     glm::dvec3 ambient(double capture = 1.0) const;  // eqs. 4-6 (capture: Stats::capture)
 
     const Scene& m_scene;
