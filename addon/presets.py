@@ -21,7 +21,11 @@ PRESETS = {
     # shots, the bus's four sphere lamps 1 280 -> 320; soft shadows of thin occluders streakier).
     "fast":     dict(tile_size=16, shoot_level=2, target_convergence=0.90, max_iterations=5000,
                      subdivision_levels=0, min_tile_size=4, emitter_blocks_cap=True),
-    "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000),
+    # "balanced" refines a triangle only while its tile stays within 64 texels (Settings.
+    # refine_max_tile): every fixed 32-texel tile as before; at a texel density the big
+    # triangles' tiles, already finer than that, stay (the street at 32 texels/m: 12.1 M -> ? M elements).
+    "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000,
+                     refine_max_tile=64),
     # "high" also splits shooter clusters near what they light (Settings.cluster_splits: ~10x
     # the shots on large scenes, light near big clusters right instead of up to ~10% off).
     "high":     dict(tile_size=64, shoot_level=4, target_convergence=0.995,

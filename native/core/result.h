@@ -32,6 +32,7 @@ struct Stats {
     double setup_s = 0.0, solve_s = 0.0, post_s = 0.0;
     double subdivision_s = 0.0;    // part of solve_s spent detecting and refining (paper Table 1)
     size_t refined_triangles = 0;  // triangles whose tile was refined at shadow boundaries
+    size_t refine_capped = 0;  // at a shadow boundary, but their tile is at Settings::refine_max_tile
     size_t penumbra_resolved = 0;  // at an area light's shadow boundary, but its penumbra already
                                    // spans texels (ShadowBoundaryDetector::k_resolved_penumbra): not refined
     int max_level = 0;

@@ -34,6 +34,7 @@ void Settings::validate() const {
         max_tile_size > max_page_size)
         throw InputError("min_tile_size and max_tile_size must be powers of two, 4 <= min <= max <= max_page_size");
     if (subdivision_levels < 0 || subdivision_levels > 4) throw InputError("subdivision_levels must be in [0, 4]");
+    if (refine_max_tile < 0) throw InputError("refine_max_tile must be 0 (no cap) or a tile edge in texels");
     if (!(subdivision_lower >= 0.0 && subdivision_lower <= subdivision_upper && subdivision_upper <= 1.0))
         throw InputError("subdivision thresholds must satisfy 0 <= lower <= upper <= 1");
     if (cluster_cells < 1 || cluster_cells > 4096) throw InputError("cluster_cells must be in [1, 4096], got " + std::to_string(cluster_cells));

@@ -46,6 +46,12 @@ struct Settings {
     // room 199 of 242 triangles were refined that way (20 from the direct light alone) and
     // the solve took 3.6x as long (gpu/subdivision.h).
     bool subdivision_reflected = false;
+    // Refinement doubles a triangle's whole tile per level, so at a texel density a 10 m facade
+    // crossed by one shadow edge gained 4x its texels: the street at 32 texels/m, Balanced,
+    // 4.3 M -> 12.1 M elements, mostly for the edges where the bus body cuts into its sphere
+    // lamps. With a cap, a triangle is refined only while its refined tile stays within it
+    // (0: no cap). Fixed tiles never reach the Balanced preset's 64 (32, refined once).
+    int refine_max_tile = 0;
     int dilation_passes = 2;           // paper 3.1: two ping-pong passes, display texels only
     // Element-to-receiver form factors. Polygon (default): the exact point-to-polygon form
     // factor (Lambert's contour integral) from each receiver to the shooter block's own

@@ -1133,6 +1133,19 @@ std::vector<VisibilityView> Engine::emitter_views(const Emitter& e) const {
     return {v, back};
 }
 
+// Settings::refine_max_tile: flagged triangles whose next level's tile would exceed it stay
+// as they are (counted in Stats::refine_capped, once per triangle).
+void Engine::drop_capped(std::vector<TriangleRef>& flagged) {
+    const int cap = m_settings.refine_max_tile;
+    if (cap <= 0) return;
+    auto over = [&](const TriangleRef& r) {
+        return (m_base_sizes[size_t(r.mesh)][size_t(r.triangle)] << (m_levels[size_t(r.mesh)][size_t(r.triangle)] + 1)) > cap;
+    };
+    for (const auto& r : flagged)
+        if (over(r) && m_capped.insert({r.mesh, r.triangle}).second) ++m_stats.refine_capped;
+    flagged.erase(std::remove_if(flagged.begin(), flagged.end(), over), flagged.end());
+}
+
 void Engine::maybe_subdivide(const std::vector<VisibilityView>& views, bool light_shot) {
     auto t0 = std::chrono::steady_clock::now();
     for (int pass = 0; pass < m_settings.subdivision_levels; ++pass) {
@@ -1145,6 +1158,7 @@ void Engine::maybe_subdivide(const std::vector<VisibilityView>& views, bool ligh
         std::vector<TriangleRef> flagged;
         for (int i = 0; i < t; ++i)
             if (flag[i]) flagged.push_back(m_set.tri_refs[i]);
+        drop_capped(flagged);
         const auto levels_before = m_levels;
         if (flagged.empty() || refine_levels(m_scene, flagged, m_settings.subdivision_levels, m_levels) == 0) break;
         if (!rebuild_atlas()) {
@@ -1337,6 +1351,11 @@ Result Engine::finish() {
                 const std::string wide = std::to_string(m_stats.penumbra_resolved) +
                                          " at an area light's shadow edge left as they are (penumbra over 2 texels wide)";
                 e.reason = e.on ? e.reason + "; " + wide : wide + ": nothing subdivided";
+            }
+            if (m_stats.refine_capped > 0) {
+                const std::string capped = std::to_string(m_stats.refine_capped) + " whose tile is at refine_max_tile = " +
+                                           std::to_string(m_settings.refine_max_tile) + " texels left as they are";
+                e.reason = e.on ? e.reason + "; " + capped : capped + ": nothing subdivided";
             }
             if (!m_stats.refinement_stopped.empty())
                 e.reason = e.on ? e.reason + "; stopped there: " + m_stats.refinement_stopped

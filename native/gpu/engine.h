@@ -3,6 +3,7 @@
 #pragma once
 
 #include <deque>
+#include <set>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -276,6 +277,8 @@ private:
     PhaseTimers m_timers;
     LdtTextures m_ldts;
     std::vector<std::vector<int>> m_base_sizes, m_levels;  // tile edge before refinement, level
+    std::set<std::pair<int, int>> m_capped;  // refinement stopped by Settings::refine_max_tile
+    void drop_capped(std::vector<TriangleRef>& flagged);
     // Ranked power of a triangle's first shot, 0 until it shoots: refinement and the emitter
     // probe happen before the first shot, re-shots may go coarser (Settings::coarse_reshots).
     std::vector<std::vector<float>> m_first_shot;

@@ -135,6 +135,7 @@ bool Engine::refine_for_direct_light(const AtlasLayout& base_layout) {
         if (flag[g]) flagged.push_back(order.tri_refs[g]);
         m_stats.penumbra_resolved += !flag[g] && wide[g];
     }
+    drop_capped(flagged);
     // The triangle itself is not split (its tile is), so each level's test would flag the same
     // triangles again: every level at once.
     bool raised = false;

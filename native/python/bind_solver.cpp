@@ -54,6 +54,7 @@ py::dict stats_dict(const Stats& s) {
     sec["subdivision"] = s.subdivision_s;
     d["refined_triangles"] = s.refined_triangles;
     d["penumbra_resolved"] = s.penumbra_resolved;
+    d["refine_capped"] = s.refine_capped;
     d["max_level"] = s.max_level;
     d["clusters"] = s.clusters;
     d["cluster_shots"] = s.cluster_shots;
@@ -281,6 +282,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("min_tile_size", s.min_tile_size);
     set_int("max_tile_size", s.max_tile_size);
     set_int("subdivision_levels", s.subdivision_levels);
+    set_int("refine_max_tile", s.refine_max_tile);
     set_float("subdivision_lower", s.subdivision_lower);
     set_float("subdivision_upper", s.subdivision_upper);
     set_bool("subdivision_reflected", s.subdivision_reflected);
@@ -347,6 +349,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("ambient", &Settings::ambient)
         .def_readonly("match_normal_maps", &Settings::match_normal_maps)
         .def_readonly("subdivision_levels", &Settings::subdivision_levels)
+        .def_readonly("refine_max_tile", &Settings::refine_max_tile)
         .def_readonly("subdivision_reflected", &Settings::subdivision_reflected)
         .def_readonly("disc_weight", &Settings::disc_weight)
         .def_readonly("texels_per_metre", &Settings::texels_per_metre)

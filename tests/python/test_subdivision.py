@@ -94,3 +94,33 @@ def test_refined_triangles_shoot_from_blocks_of_the_same_size():
         if levels:
             assert r.stats["refined_triangles"] > 0
     assert counts[0] == counts[1], counts
+
+
+def test_a_tile_at_the_cap_is_not_refined():
+    """Settings.refine_max_tile (the Balanced preset's 64): refinement doubles a triangle's
+    whole tile, so at a texel density a big triangle crossed by one shadow edge gained 4x its
+    texels (the street at 32 texels/m: 4.3 M -> 12.1 M elements). The same floor at 16 and at
+    64 texels: the 16-texel tiles still refine and sharpen the edge; the 64-texel ones, already
+    finer than a refined 16-texel tile, stay, and the report says why."""
+    s, floor, P, T = scene()
+    for tile, cap, refined in ((16, 64, True), (64, 64, False), (64, 0, True)):
+        r = rb.bake(s, rb.Settings(max_iterations=3, tile_size=tile, subdivision_levels=1, refine_max_tile=cap))
+        st = r.stats
+        reason = st["effects"]["adaptive_subdivision"]["reason"]
+        print(f"tile {tile}, cap {cap}: {st['refined_triangles']} refined, {st['refine_capped']} capped, "
+              f"{st['elements']} elements: {reason}")
+        assert (st["refined_triangles"] > 0) == refined
+        sizes = set(r.tile_sizes(floor))
+        assert max(sizes) <= max(cap, tile) if cap else max(sizes) == 2 * tile
+        if not refined:
+            assert st["refine_capped"] > 0 and "refine_max_tile = 64" in reason
+            # Unrefined 64-texel tiles resolve the edge as finely as refined 32-texel ones would.
+            xs = np.linspace(0.3, 0.9, 241)
+            got, want = profile(r, floor, P, T, xs)
+            assert abs(crossing(xs, got, 0.5 * want[-1]) - EDGE) < 1.5 * 2.83 / 61
+    try:
+        rb.Settings(refine_max_tile=-1)
+    except ValueError as e:
+        assert "refine_max_tile" in str(e)
+    else:
+        raise AssertionError("refine_max_tile=-1 was accepted")
