@@ -25,7 +25,6 @@ RESULTS = os.path.join(HERE, "results")
 sys.path.insert(0, HERE)
 import radbake_core as rb  # noqa: E402
 import scaling_scene as ss  # noqa: E402
-from scenes import box, grid  # noqa: E402  (tests/python, on the path through scaling_scene)
 
 STOP = 0.995
 
@@ -56,14 +55,7 @@ def room(split):
 
 
 def open_box():
-    P, T = box((-1, -1, -1), (1, 1, 1), 3)
-    T = np.delete(T, np.s_[len(T) // 6:2 * len(T) // 6], axis=0)
-    scene = rb.Scene()
-    mid = scene.add_mesh(P, T, reflectance=0.3)
-    Pl, Tl = grid(0.1, 1, z=0.5, down=True)
-    scene.add_mesh(Pl, Tl, reflectance=0.0, emission=100.0)
-    rng = np.random.default_rng(5)
-    tri, bary = rng.integers(0, len(T), 400), rng.dirichlet((2, 2, 2), 400)[:, 1:]
+    scene, mid, tri, bary = ss.scenes.lidless_box(rb, 0.3, lamp="mesh", seed=5)
     truth = rb.reference_solve(scene, subdivisions=3, source_samples=4).sample(mid, tri, bary)[:, 0]
     solver = rb.Solver(scene, rb.Settings(tile_size=16, target_convergence=0.999, max_iterations=100000))
     return solver, lambda r: r.sample(mid, tri, bary)[:, 0], truth, scene

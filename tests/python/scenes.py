@@ -40,6 +40,23 @@ def box(lo, hi, n=1, inward=True):
     return np.array(P), np.array(T, np.int64)
 
 
+def lidless_box(rb, rho, lamp="point", seed=3, points=400):
+    """A 2 m box without its lid (part of the light leaves), lit by a point lamp or (lamp
+    "mesh") a small bright downward quad whose own radiosity outweighs the box's. Returns
+    (scene, box mesh id, tri, bary): 400 random points on the box."""
+    P, T = box((-1, -1, -1), (1, 1, 1), 3)
+    T = np.delete(T, np.s_[len(T) // 6:2 * len(T) // 6], axis=0)  # no lid
+    scene = rb.Scene()
+    mid = scene.add_mesh(P, T, reflectance=rho)
+    if lamp == "point":
+        scene.add_point_light((0, 0, 0.5), 10.0)
+    else:
+        Pl, Tl = grid(0.1, 1, z=0.5, down=True)
+        scene.add_mesh(Pl, Tl, reflectance=0.0, emission=100.0)
+    rng = np.random.default_rng(seed)
+    return scene, mid, rng.integers(0, len(T), points), rng.dirichlet((2, 2, 2), points)[:, 1:]
+
+
 def locate(P, T, xy):
     """Triangle index and barycentrics (u, v) of 2-D points on a z-plane mesh."""
     tri_ids, bary = [], []

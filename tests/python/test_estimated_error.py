@@ -5,7 +5,7 @@ and the CPU reference."""
 import numpy as np
 
 import radbake_core as rb
-from scenes import box, grid, locate
+from scenes import box, grid, lidless_box, locate
 
 
 def test_estimated_error_tracks_the_real_shortfall():
@@ -51,13 +51,7 @@ def test_estimated_error_in_open_scenes():
           f"{100 * st['estimated_error']:.2f}%, real {100 * real:.2f}%")
     assert st["shot_fraction"] >= 0.9 and st["capture"] < 0.01 and st["estimated_error"] < 0.01 and real < 0.01
 
-    P, T = box((-1, -1, -1), (1, 1, 1), 3)
-    T = np.delete(T, np.s_[len(T) // 6:2 * len(T) // 6], axis=0)  # no lid
-    scene = rb.Scene()
-    mid = scene.add_mesh(P, T, reflectance=0.7)
-    scene.add_point_light((0, 0, 0.5), 10.0)
-    rng = np.random.default_rng(3)
-    tri, bary = rng.integers(0, len(T), 400), rng.dirichlet((2, 2, 2), 400)[:, 1:]
+    scene, mid, tri, bary = lidless_box(rb, 0.7)
     truth = rb.reference_solve(scene, subdivisions=3, source_samples=4).sample(mid, tri, bary)[:, 0].mean()
     for n in (20, 150):
         r = rb.bake(scene, rb.Settings(max_iterations=n, target_convergence=1.0, tile_size=16))
@@ -74,14 +68,7 @@ def test_estimated_error_is_relative_to_the_lit_surfaces_not_the_lamp():
     lamp disc and headlights, 5% of the texels at 30x the others' mean). The estimate compared
     the missing light with that mean and said 1.8% where the lit surfaces were 7.3% short at 90%
     shot. It must follow the lit surfaces' own shortfall against the CPU reference."""
-    P, T = box((-1, -1, -1), (1, 1, 1), 3)
-    T = np.delete(T, np.s_[len(T) // 6:2 * len(T) // 6], axis=0)  # no lid: part of the light leaves
-    scene = rb.Scene()
-    mid = scene.add_mesh(P, T, reflectance=0.3)
-    Pl, Tl = grid(0.1, 1, z=0.5, down=True)
-    scene.add_mesh(Pl, Tl, reflectance=0.0, emission=100.0)
-    rng = np.random.default_rng(5)
-    tri, bary = rng.integers(0, len(T), 400), rng.dirichlet((2, 2, 2), 400)[:, 1:]
+    scene, mid, tri, bary = lidless_box(rb, 0.3, lamp="mesh", seed=5)
     truth = rb.reference_solve(scene, subdivisions=3, source_samples=4).sample(mid, tri, bary)[:, 0].mean()
     for n in (6, 40):
         r = rb.bake(scene, rb.Settings(max_iterations=n, target_convergence=1.0, tile_size=16))
