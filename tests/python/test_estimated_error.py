@@ -31,6 +31,17 @@ def test_estimated_error_tracks_the_real_shortfall():
     assert estimates[1] < estimates[0]
 
 
+def _stopped_early(box_scene, iterations):
+    """Bakes stopped after each number of iterations: (n, the box's mean, its real shortfall
+    against the CPU reference, stats)."""
+    scene, mid, tri, bary = box_scene
+    truth = rb.reference_solve(scene, subdivisions=3, source_samples=4).sample(mid, tri, bary)[:, 0].mean()
+    for n in iterations:
+        r = rb.bake(scene, rb.Settings(max_iterations=n, target_convergence=1.0, tile_size=16))
+        mean = r.sample(mid, tri, bary)[:, 0].mean()
+        yield n, mean, (truth - mean) / mean, r.stats
+
+
 def test_estimated_error_in_open_scenes():
     """Issue 14: the estimate counts only what can still arrive. An open plane under a point
     lamp sends its reflected light to the sky: baked to 90% it is exact, and the estimate
@@ -51,12 +62,7 @@ def test_estimated_error_in_open_scenes():
           f"{100 * st['estimated_error']:.2f}%, real {100 * real:.2f}%")
     assert st["shot_fraction"] >= 0.9 and st["capture"] < 0.01 and st["estimated_error"] < 0.01 and real < 0.01
 
-    scene, mid, tri, bary = lidless_box(rb, 0.7)
-    truth = rb.reference_solve(scene, subdivisions=3, source_samples=4).sample(mid, tri, bary)[:, 0].mean()
-    for n in (20, 150):
-        r = rb.bake(scene, rb.Settings(max_iterations=n, target_convergence=1.0, tile_size=16))
-        mean = r.sample(mid, tri, bary)[:, 0].mean()
-        real, st = (truth - mean) / mean, r.stats
+    for n, mean, real, st in _stopped_early(lidless_box(rb, 0.7), (20, 150)):
         print(f"open box after {n} iterations: capture {st['capture']:.3f}, estimate "
               f"{100 * st['estimated_error']:.1f}%, real shortfall {100 * real:.1f}%")
         assert 0.4 < st["capture"] < 0.95 and real > 0
@@ -68,12 +74,7 @@ def test_estimated_error_is_relative_to_the_lit_surfaces_not_the_lamp():
     lamp disc and headlights, 5% of the texels at 30x the others' mean). The estimate compared
     the missing light with that mean and said 1.8% where the lit surfaces were 7.3% short at 90%
     shot. It must follow the lit surfaces' own shortfall against the CPU reference."""
-    scene, mid, tri, bary = lidless_box(rb, 0.3, lamp="mesh", seed=5)
-    truth = rb.reference_solve(scene, subdivisions=3, source_samples=4).sample(mid, tri, bary)[:, 0].mean()
-    for n in (6, 40):
-        r = rb.bake(scene, rb.Settings(max_iterations=n, target_convergence=1.0, tile_size=16))
-        mean = r.sample(mid, tri, bary)[:, 0].mean()
-        real, st = (truth - mean) / mean, r.stats
+    for n, mean, real, st in _stopped_early(lidless_box(rb, 0.3, lamp="mesh", seed=5), (6, 40)):
         print(f"box under a lamp mesh after {n} iterations: mean radiosity {st['mean_radiosity']:.3f} "
               f"(the box {mean:.3f}), estimate {100 * st['estimated_error']:.1f}%, real {100 * real:.1f}%")
         # The lamp's 4 cm² at 100 W/m² outweighs the box's 20 m²: a mean over all surfaces
