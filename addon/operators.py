@@ -65,7 +65,7 @@ class RADBAKE_OT_bake(bpy.types.Operator):
         if not self._solving:
             return self._wait_for_setup(context)
         p = self._job.progress()
-        context.window_manager.progress_update(int(1000 * min(p.get("convergence", 0.0), 1.0)))
+        context.window_manager.progress_update(int(1000 * min(report.shown_convergence(p), 1.0)))
         context.workspace.status_text_set("RadBake: " + report.progress_line(p)
                                           + " — Esc to cancel")
         if not self._job.done():

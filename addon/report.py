@@ -52,12 +52,18 @@ def effects(stats):
     return "effects: " + "; ".join(parts)
 
 
+def shown_convergence(p):
+    """The share shot as a progress bar shows it: the solver's estimate that moves with every
+    shot (within a batch of shots one reduction ranked, the exact figure holds still)."""
+    return p.get("convergence_shown", p.get("convergence", 0.0)) or 0.0
+
+
 def progress_line(p):
     """One status line. Between iterations: iterations done, share of the power shot, solve
     time. A large scene's iteration shoots many visibility maps and can take seconds, so
     while one runs the line also says how far into it the solver is (maps shot of all)."""
     it = p.get("iteration", 0)
-    conv = p.get("convergence", 0.0) or 0.0
+    conv = shown_convergence(p)
     line = f"iteration {it}, {100.0 * conv:.1f}% shot, {p.get('elapsed_s', 0.0):.1f} s"
     shot, shots = p.get("shot", 0), p.get("shots", 0)
     if p.get("running") and shots > 1 and shot < shots:

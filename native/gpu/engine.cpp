@@ -415,7 +415,25 @@ void Engine::select() {
         queue_triangles();
     }
     m_timers.collect();  // the read-back above waited for the GPU: no stall
+    note_reduction();
     check_gl("shooter selection");
+}
+
+void Engine::note_reduction() {
+    const double u = unshot_power();
+    if (m_batch_clean && m_batch_shot > 0.0) m_batch_rate = std::clamp((m_reduced_unshot - u) / m_batch_shot, 0.0, 1.0);
+    m_reduced_unshot = u;
+    m_batch_shot = 0.0;
+    m_batch_clean = true;
+}
+
+double Engine::shown_convergence() const {
+    if (m_emitted <= 0.0) return 1.0;
+    const double rate = m_batch_rate >= 0.0 ? m_batch_rate : std::clamp(1.0 - luminance(m_reflectance_avg), 0.0, 1.0);
+    // 0.9: a batch's later shots remove less than its first (their ranks were lower), and
+    // the bar should rather lag than run ahead and stand still.
+    const double u = std::max(0.0, unshot_power() - 0.9 * rate * m_batch_shot);
+    return std::clamp(1.0 - u / m_emitted, convergence(), 1.0);
 }
 
 // Batched selection (gpu/selection_batch.h) of triangles, where each reduction is a pass over
@@ -485,6 +503,7 @@ void Engine::iterate() {
         m_queued.clear();  // ranked before this emitter's light arrived
         const Emitter& e = m_emitters[m_next_emitter++];
         m_emitter_unshot = std::max(0.0, m_emitter_unshot - e.power);
+        m_batch_clean = false;  // exact in the total already: not a triangle's ranked power
         m_last_shooter = {-1, int(m_next_emitter) - 1};
         if (e.kind == Emitter::Kind::Directional) {
             double before = arrived_power();
@@ -500,6 +519,7 @@ void Engine::iterate() {
     } else if (shoot_whole_cluster()) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
         m_last_shooter = {ref.mesh, ref.triangle};
+        m_batch_shot += luminance(glm::vec3(m_selection.best_power));
         shoot_parent(m_selection.cluster);
     } else if (m_selection.best >= 0 && m_selection.best_power.w > 0.0f) {
         const TriangleRef ref = m_set.tri_refs[m_selection.best];
@@ -527,14 +547,17 @@ void Engine::iterate() {
         // Re-shots whose blocks are all stored replay them at the usual level (shot cache).
         const bool coarser = m_settings.coarse_reshots && !first_time && now <= first_power &&
                              !m_tri_cached[size_t(m_set.global[ref.mesh][ref.triangle])];
+        double shot = luminance(glm::vec3(m_selection.best_power));
         if (first_time) {
             first_power = now;
             auto& cone = m_cone_loss[size_t(ref.mesh)];  // shot: its residual holds no more of it
             if (size_t(ref.triangle) < cone.size()) {
+                shot = std::max(0.0, shot - cone[size_t(ref.triangle)]);  // the total never held it
                 m_cone_unshot = std::max(0.0, m_cone_unshot - cone[size_t(ref.triangle)]);
                 cone[size_t(ref.triangle)] = 0.0;
             }
         }
+        m_batch_shot += shot;
         shoot_triangle(m_set.global[ref.mesh][ref.triangle], coarser);
     } else {
         return;

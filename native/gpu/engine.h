@@ -76,7 +76,11 @@ public:
 
     bool has_work() const;       // something left with non-zero unshot power
     void iterate();              // shoot one emitter or one triangle (all its elements)
-    double convergence() const;  // 1 - unshot / emitted
+    double convergence() const;
+    // convergence() plus what the shots since the last reduction removed, estimated (Solver's
+    // Progress::convergence_shown): each shot's power as ranked times the share of it that the
+    // last batch's shots took off the unshot total (1 - rho before any batch is measured).
+    double shown_convergence() const;  // 1 - unshot / emitted
     int iterations() const { return m_iterations; }
     std::pair<int, int> last_shooter() const { return m_last_shooter; }  // (mesh, tri) or (-1, light)
     const Stats& stats() const { return m_stats; }
@@ -226,6 +230,12 @@ private:
     // of the unshot power can still arrive (Stats::estimated_error in open scenes).
     double m_lamp_arrived = -1.0;
     Selection m_selection;
+    // shown_convergence(): power shot since the last reduction (as ranked), the unshot total
+    // that reduction found, and the measured share of shot power that leaves the total
+    // (-1 until measured); a lamp or sun shot in between makes the interval unusable.
+    double m_batch_shot = 0.0, m_reduced_unshot = 0.0, m_batch_rate = -1.0;
+    bool m_batch_clean = false;
+    void note_reduction();
     // Whole-cluster shots the last reduction ranked next (queue_clusters): shot before the
     // next reduction, so its pass over every element and its read-back serve several shots.
     std::deque<Selection> m_queued;

@@ -99,6 +99,7 @@ void Solver::set_up() {
     return_free_memory();
     std::lock_guard<std::mutex> lock(m_mutex);
     m_progress.convergence = m_engine->convergence();
+    m_progress.convergence_shown = m_engine->shown_convergence();
 }
 
 void Solver::throw_if_setup_failed() const {
@@ -173,6 +174,7 @@ bool Solver::should_stop() {
     std::lock_guard<std::mutex> lock(m_mutex);
     m_progress.done = true;
     m_progress.stop_reason = reason;
+    m_progress.convergence_shown = m_progress.convergence;  // the result's own figure
     return true;
 }
 
@@ -192,6 +194,7 @@ void Solver::run_iterations(int max_steps) {
         m_in_iteration = false;
         m_progress.iteration = m_engine->iterations();
         m_progress.convergence = m_engine->convergence();
+        m_progress.convergence_shown = std::max(m_progress.convergence_shown, m_engine->shown_convergence());
         std::tie(m_progress.last_mesh, m_progress.last_index) = m_engine->last_shooter();
         m_progress.elapsed_s = m_solve_s;
     }

@@ -89,6 +89,7 @@ py::dict progress_dict(const gpu::Progress& p) {
     py::dict d;
     d["iteration"] = p.iteration;
     d["convergence"] = p.convergence;
+    d["convergence_shown"] = p.convergence_shown;
     d["elapsed_s"] = p.elapsed_s;
     d["done"] = p.done;
     d["running"] = p.running;

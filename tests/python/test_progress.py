@@ -58,6 +58,8 @@ def test_status_line_says_how_far_into_a_long_iteration():
     one_map = dict(running, shot=0, shots=1)
     assert "map" not in report.progress_line(one_map)
     assert "map" not in report.progress_line(dict(running, running=False))
+    # The solver's moving estimate is what the line shows where it has one.
+    assert report.progress_line(dict(between, convergence_shown=0.43)) == "iteration 12, 43.0% shot, 33.0 s"
 
 
 def test_elapsed_time_moves_while_a_background_iteration_runs():
@@ -76,3 +78,35 @@ def test_elapsed_time_moves_while_a_background_iteration_runs():
     within = [s for s in seen if 0 < s[2] < s[3]]
     assert within, "no poll landed inside an iteration with maps still to shoot"
     assert np.all([s[2] <= s[3] for s in seen])
+
+
+def test_the_shown_share_moves_within_a_batch_and_never_runs_ahead_far():
+    """Batched selection (test_batched_selection.py's closed room): up to 16 shots per
+    reduction, and the exact shot share (convergence) changes only at reductions. The shown
+    share must move with every shot, never go back, stay at or above the exact one, and land
+    near the next reduction's exact figure; when done it is the exact one."""
+    from test_batched_selection import _room
+    solver = rb.Solver(_room(), rb.Settings(tile_size=8, shoot_level=3, batched_selection=True, shooter_clusters=False,
+                                            target_convergence=0.9))
+    exact, shown = [solver.progress["convergence"]], [solver.progress["convergence_shown"]]
+    while solver.step(1):
+        exact.append(solver.progress["convergence"])
+        shown.append(solver.progress["convergence_shown"])
+    exact, shown = np.array(exact), np.array(shown)
+    steps = len(exact) - 1
+    exact_moves = int((np.diff(exact) != 0).sum())
+    shown_moves = int((np.diff(shown) > 0).sum())
+    # Where the exact share moves at a reduction, how far the shown one had run ahead of it
+    # (the first move is the lamp's own shot, exact at once).
+    at_reduction = (np.nonzero(np.diff(exact) != 0)[0] + 1)[1:]
+    ahead = shown[at_reduction - 1] - exact[at_reduction]
+    print(f"{steps} shots: exact share moved {exact_moves} times, shown {shown_moves}; shown ahead of the "
+          f"next reduction's exact share by at most {100 * ahead.max():+.2f} points, behind by at most "
+          f"{100 * -ahead.min():.2f} (mean {100 * ahead.mean():+.2f}; the exact share held still for up to "
+          f"{int(np.diff(np.concatenate([[0], at_reduction])).max())} shots)")
+    assert np.all(np.diff(shown) >= 0) and np.all(shown >= exact - 1e-12)
+    assert exact_moves < 0.25 * steps and shown_moves > 0.9 * steps
+    assert ahead.max() < 0.02 and -ahead.min() < 0.02
+    solver.step(1)
+    p = solver.progress
+    assert p["done"] and p["convergence_shown"] == p["convergence"]
