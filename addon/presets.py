@@ -23,7 +23,8 @@ PRESETS = {
                      subdivision_levels=0, min_tile_size=4, emitter_blocks_cap=True),
     # "balanced" refines a triangle only while its tile stays within 64 texels (Settings.
     # refine_max_tile): every fixed 32-texel tile as before; at a texel density the big
-    # triangles' tiles, already finer than that, stay (the street at 32 texels/m: 12.1 M -> ? M elements).
+    # triangles' tiles, already finer than that, stay (the street at 32 texels/m: 12.1 M -> 4.33 M
+    # elements, 499 -> 175 s to 98%).
     "balanced": dict(tile_size=32, shoot_level=3, target_convergence=0.98, max_iterations=20000,
                      refine_max_tile=64),
     # "high" also splits shooter clusters near what they light (Settings.cluster_splits: ~10x

@@ -1242,7 +1242,7 @@ double Engine::remaining_error(double capture, double lit_area, double lit_radio
     // at 90% shot. Where every surface emits (a furnace), the mean over all of them.
     const double missing = luminance(ambient(capture));
     if (lit_area > 1e-9 * m_set.total_area && lit_radiosity > 0.0)
-        return lit_rho / lit_area * missing / (lit_radiosity / lit_area);
+        return lit_rho * missing / lit_radiosity;  // (ρ̄ over their area) x missing / (mean over it)
     return m_stats.mean_radiosity > 0.0 ? luminance(m_reflectance_avg * ambient(capture)) / m_stats.mean_radiosity : 0.0;
 }
 
@@ -1332,8 +1332,7 @@ Result Engine::finish() {
                 arrived += luminance(h[i]) * a;
                 shot_radiosity += luminance(b) * a;
                 const TriangleRef r = m_set.tri_refs[el[i].tri];
-                const glm::vec3 e = m_scene.meshes[r.mesh].emission[r.triangle];
-                if (e.x + e.y + e.z <= 0.0f) {
+                if (!emits(m_scene.meshes[r.mesh].emission[r.triangle])) {
                     lit_area += a;
                     lit_radiosity += luminance(b) * a;
                     lit_rho += luminance(rho) * a;
