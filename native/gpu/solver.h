@@ -27,8 +27,8 @@ struct Progress {
     int iteration = 0;
     double convergence = 0.0;
     // What a progress bar shows (Engine::shown_convergence): within a batch of shots that one
-    // reduction ranked, `convergence` holds still (the street at Balanced: 2.8% for its disc
-    // lamp's first 16 triangles, 40 s); this one moves with each shot and never goes back.
+    // reduction ranked, `convergence` holds still (the street at Balanced: 2.8% from iteration
+    // 1 to 16, 70 s); this one moves with each shot and never goes back.
     // `convergence` when the solve is done.
     double convergence_shown = 0.0;
     double elapsed_s = 0.0;  // solve time so far, the running iteration's included
