@@ -77,7 +77,7 @@ def test_estimated_error_is_relative_to_the_lit_surfaces_not_the_lamp():
     for n, mean, real, st in _stopped_early(lidless_box(rb, 0.3, lamp="mesh", seed=5), (6, 40)):
         print(f"box under a lamp mesh after {n} iterations: mean radiosity {st['mean_radiosity']:.3f} "
               f"(the box {mean:.3f}), estimate {100 * st['estimated_error']:.1f}%, real {100 * real:.1f}%")
-        # The lamp's 0.04 m² at 100 W/m² (4 W) outweighs the box's 20 m² (~1.2 W): a mean over all surfaces
-        # would put the estimate at a fraction of the real shortfall.
+        # The lamp's 0.04 m² at 100 W/m² (4 W) outweighs the box's 20 m² (~1.2 W): a mean
+        # over all surfaces would put the estimate at a fraction of the real shortfall.
         assert st["mean_radiosity"] > 1.5 * mean and real > 0.005
         assert 0.5 * real < st["estimated_error"] < 1.5 * real
