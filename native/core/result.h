@@ -57,8 +57,9 @@ struct Stats {
     // What a user can act on: the radiosity still to arrive, relative to the mean baked
     // radiosity of the surfaces that do not emit (of all where every surface emits; a lamp
     // mesh's own radiosity is not what its lightmap misses). The ambient term's closed-scene
-    // estimate (eqs. 4-6: ρ̄ · R · unshot / total area) scaled by `capture`, the share of the surfaces' shot power that reached surfaces
-    // so far (1 in a closed room, ~0 for a lone plane under the sky), R = 1/(1 - ρ̄ capture).
+    // estimate (eqs. 4-6: ρ̄ · R · unshot / total area) scaled by `capture`, the share of the
+    // surfaces' shot power that reached surfaces so far (1 in a closed room, ~0 for a lone
+    // plane under the sky), R = 1/(1 - ρ̄ capture).
     double estimated_error = 0.0;
     double capture = 1.0;
     double mean_radiosity = 0.0;   // area-weighted luminance, W/m²

@@ -1157,16 +1157,19 @@ std::vector<VisibilityView> Engine::emitter_views(const Emitter& e) const {
 }
 
 // Settings::refine_max_tile: flagged triangles whose next level's tile would exceed it stay
-// as they are (counted in Stats::refine_capped, once per triangle).
+// as they are (Stats::refine_capped counts each triangle once).
 void Engine::drop_capped(std::vector<TriangleRef>& flagged) {
     const int cap = m_settings.refine_max_tile;
     if (cap <= 0) return;
-    auto over = [&](const TriangleRef& r) {
-        return (m_base_sizes[size_t(r.mesh)][size_t(r.triangle)] << (m_levels[size_t(r.mesh)][size_t(r.triangle)] + 1)) > cap;
-    };
-    for (const auto& r : flagged)
-        if (over(r) && m_capped.insert({r.mesh, r.triangle}).second) ++m_stats.refine_capped;
-    flagged.erase(std::remove_if(flagged.begin(), flagged.end(), over), flagged.end());
+    flagged.erase(std::remove_if(flagged.begin(), flagged.end(),
+                                 [&](const TriangleRef& r) {
+                                     const size_t m = size_t(r.mesh), t = size_t(r.triangle);
+                                     if ((m_base_sizes[m][t] << (m_levels[m][t] + 1)) <= cap) return false;
+                                     m_capped.insert({r.mesh, r.triangle});
+                                     return true;
+                                 }),
+                  flagged.end());
+    m_stats.refine_capped = m_capped.size();
 }
 
 void Engine::maybe_subdivide(const std::vector<VisibilityView>& views, bool light_shot) {
@@ -1240,10 +1243,10 @@ double Engine::remaining_error(double capture, double lit_area, double lit_radio
     // emit, with their own ρ̄: in the street (a lamp disc and headlights, 5% of the texels, 30x
     // the others' mean) the mean over every surface made 1.8% of what was 7.3% on the lit ones
     // at 90% shot. Where every surface emits (a furnace), the mean over all of them.
-    const double missing = luminance(ambient(capture));
+    const glm::dvec3 missing = ambient(capture);
     if (lit_area > 1e-9 * m_set.total_area && lit_radiosity > 0.0)
-        return lit_rho * missing / lit_radiosity;  // (ρ̄ over their area) x missing / (mean over it)
-    return m_stats.mean_radiosity > 0.0 ? luminance(m_reflectance_avg * ambient(capture)) / m_stats.mean_radiosity : 0.0;
+        return lit_rho * luminance(missing) / lit_radiosity;  // (ρ̄ over their area) x missing / (mean over it)
+    return m_stats.mean_radiosity > 0.0 ? luminance(m_reflectance_avg * missing) / m_stats.mean_radiosity : 0.0;
 }
 
 glm::dvec3 Engine::ambient(double capture) const {
@@ -1281,9 +1284,9 @@ void Engine::release(std::initializer_list<Buffer*> buffers) {
 // shot_apply.comp, coarse_apply.comp), so the solve keeps only the irradiance and the
 // radiosity is its triangle's emission plus rho times that: 16 bytes per element less in
 // the solve's buffers (issue 10: on llvmpipe they are host memory).
-glm::vec3 Engine::shot_radiosity_of(const GpuElem& el, const glm::vec3& irradiance) const {
+const glm::vec3& Engine::emission_of(const GpuElem& el) const {
     const TriangleRef r = m_set.tri_refs[el.tri];
-    return m_scene.meshes[r.mesh].emission[r.triangle] + el.rho * irradiance;
+    return m_scene.meshes[r.mesh].emission[r.triangle];
 }
 
 Result Engine::finish() {
@@ -1325,14 +1328,14 @@ Result Engine::finish() {
         for (size_t i = 0; i < count; ++i) {
             const double a = el[i].area;
             const glm::vec3 rho = el[i].rho;
-            const glm::vec3 b = shot_radiosity_of(el[i], glm::vec3(h[i]));
+            const glm::vec3& e = emission_of(el[i]);
+            const glm::vec3 b = e + rho * glm::vec3(h[i]);
             if (!el[i].passive()) {  // passive elements are not in the energy balance
                 absorbed += luminance((glm::vec3(1.0f) - rho) * glm::vec3(h[i])) * a;
                 unshot += luminance(u[i]) * a;
                 arrived += luminance(h[i]) * a;
                 shot_radiosity += luminance(b) * a;
-                const TriangleRef r = m_set.tri_refs[el[i].tri];
-                if (!emits(m_scene.meshes[r.mesh].emission[r.triangle])) {
+                if (!emits(e)) {
                     lit_area += a;
                     lit_radiosity += luminance(b) * a;
                     lit_rho += luminance(rho) * a;

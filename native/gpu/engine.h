@@ -3,9 +3,9 @@
 #pragma once
 
 #include <deque>
-#include <set>
 #include <functional>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "atlas/cluster_frame.h"
@@ -76,11 +76,11 @@ public:
 
     bool has_work() const;       // something left with non-zero unshot power
     void iterate();              // shoot one emitter or one triangle (all its elements)
-    double convergence() const;
+    double convergence() const;  // 1 - unshot / emitted
     // convergence() plus what the shots since the last reduction removed, estimated (Solver's
     // Progress::convergence_shown): each shot's power as ranked times the share of it that the
     // last batch's shots took off the unshot total (1 - rho before any batch is measured).
-    double shown_convergence() const;  // 1 - unshot / emitted
+    double shown_convergence() const;
     int iterations() const { return m_iterations; }
     std::pair<int, int> last_shooter() const { return m_last_shooter; }  // (mesh, tri) or (-1, light)
     const Stats& stats() const { return m_stats; }
@@ -101,8 +101,9 @@ private:
     // After a rebuild (subdivision): residual and upload_solve_buffers. The first build
     // streams elements and residual instead (the constructor).
     void upload(const std::vector<glm::vec4>& residual, const std::vector<glm::vec4>& irradiance);
-    // Radiosity of an element from its irradiance (the solve keeps no radiosity buffer).
-    glm::vec3 shot_radiosity_of(const GpuElem& el, const glm::vec3& irradiance) const;
+    // Its triangle's emission: an element's radiosity is that plus rho times its irradiance
+    // (the solve keeps no radiosity buffer).
+    const glm::vec3& emission_of(const GpuElem& el) const;
     // The triangles and every per-element buffer but elements and residual, for
     // m_elem_count elements. irradiance empty: (0, 0, 0, 1) everywhere, cleared on the GPU.
     void upload_solve_buffers(const std::vector<glm::vec4>& irradiance);

@@ -40,9 +40,7 @@ SETTINGS = dict(tile_size=8, shoot_level=3, ambient=True, target_convergence=0.9
 
 
 def run_one(split, clusters, cap_s):
-    st = ss.sample_points()
-    truth, _ = ss.reference_truth(rb, st, os.path.join(RESULTS, "scaling_reference.npz"))
-    lit = truth > 0.05 * truth.max()
+    st, truth, lit = ss.lit_truth(rb)
     tri, bary = ss.locate(ss.REFERENCE["split"], st)
     scene = ss.scenes.add_meshes(rb, ss.scenes.box_grid_room(ss.REFERENCE["split"], split))
     t0 = time.perf_counter()

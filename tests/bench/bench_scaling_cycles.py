@@ -105,9 +105,7 @@ def main():
         write(z["rows"], z["device"], z["load"], z["date"])
         return
     samples = [int(s) for s in a.samples.split(",")]
-    st = ss.sample_points()
-    truth, _ = ss.reference_truth(rb, st, os.path.join(RESULTS, "scaling_reference.npz"))
-    lit = truth > 0.05 * truth.max()
+    st, truth, lit = ss.lit_truth(rb)
     device, load = rb.gpu_info(), os.getloadavg()
     rows = []
     if a.append:

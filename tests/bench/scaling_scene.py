@@ -64,6 +64,14 @@ def locate(split, st):
     return scenes.box_face_points(ROOM[0], ROOM[1], split, st)
 
 
+def lit_truth(rb):
+    """The sample points, the reference luminance there (cached in results/) and which of them
+    are lit (above 5% of its peak: the points the benches' errors are taken over)."""
+    st = sample_points()
+    truth, _ = reference_truth(rb, st, os.path.join(HERE, "results", "scaling_reference.npz"))
+    return st, truth, truth > 0.05 * truth.max()
+
+
 def reference_truth(rb, st, cache):
     """Luminance of the CPU reference at the sample points, cached in `cache` (.npz)."""
     settings = np.array([REFERENCE[k] for k in ("split", "box_split", "subdivisions", "source_samples")])

@@ -40,6 +40,24 @@ def box(lo, hi, n=1, inward=True):
     return np.array(P), np.array(T, np.int64)
 
 
+def lit_quad_box(rb):
+    """A closed 2 m box of 8x8-quad walls (reflectance 0.6) with a point lamp: a watt bounces
+    ~2.5 times, so many triangles hold comparable unshot power after the first shots
+    (test_batched_selection.py, test_progress.py)."""
+    scene = rb.Scene()
+    P, T = grid(1.0, 8)
+    for axis in range(3):
+        across = [i for i in range(3) if i != axis]
+        for side in (-1.0, 1.0):
+            Q = np.zeros_like(P)
+            Q[:, across[0]], Q[:, across[1]], Q[:, axis] = P[:, 0], P[:, 1], side
+            a, b, c = Q[T[0, 0]], Q[T[0, 1]], Q[T[0, 2]]
+            inward = np.cross(b - a, c - a)[axis] * side < 0  # the face's normal points inside
+            scene.add_mesh(Q, T if inward else T[:, ::-1], reflectance=0.6)
+    scene.add_point_light((0.2, -0.1, 0.5), 10.0)
+    return scene
+
+
 def lidless_box(rb, rho, lamp="point", seed=3, points=400):
     """A 2 m box without its lid (part of the light leaves), lit by a point lamp or (lamp
     "mesh") a small bright downward quad whose own radiosity outweighs the box's. Returns

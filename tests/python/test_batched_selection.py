@@ -10,26 +10,9 @@ import radbake_core as rb
 import scenes
 
 
-def _room():
-    """A closed 2 m box of 8x8-quad walls (reflectance 0.6) with a lamp: a watt bounces
-    ~2.5 times, so many triangles hold comparable unshot power after the first shots."""
-    scene = rb.Scene()
-    P, T = scenes.grid(1.0, 8)
-    for axis in range(3):
-        across = [i for i in range(3) if i != axis]
-        for side in (-1.0, 1.0):
-            Q = np.zeros_like(P)
-            Q[:, across[0]], Q[:, across[1]], Q[:, axis] = P[:, 0], P[:, 1], side
-            a, b, c = Q[T[0, 0]], Q[T[0, 1]], Q[T[0, 2]]
-            inward = np.cross(b - a, c - a)[axis] * side < 0  # the face's normal points inside
-            scene.add_mesh(Q, T if inward else T[:, ::-1], reflectance=0.6)
-    scene.add_point_light((0.2, -0.1, 0.5), 10.0)
-    return scene
-
-
 def _bake(batched, **kw):
     s = rb.Settings(tile_size=8, shoot_level=3, batched_selection=batched, shooter_clusters=False, **kw)
-    return rb.bake(_room(), s)
+    return rb.bake(scenes.lit_quad_box(rb), s)
 
 
 def test_batches_take_fewer_reductions_for_the_same_light():
@@ -61,7 +44,7 @@ def test_the_planner_batches_with_clusters_and_from_a_million_elements():
     def eff(scene, **kw):
         return rb.bake(scene, rb.Settings(max_iterations=1, **kw)).stats["effects"]["batched_selection"]
 
-    small = _room()
+    small = scenes.lit_quad_box(rb)
     off = eff(small, tile_size=8)
     assert not off["on"] and "own reduction" in off["reason"]
     assert eff(small, tile_size=8, batched_selection=True)["on"]

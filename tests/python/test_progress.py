@@ -81,12 +81,11 @@ def test_elapsed_time_moves_while_a_background_iteration_runs():
 
 
 def test_the_shown_share_moves_within_a_batch_and_never_runs_ahead_far():
-    """Batched selection (test_batched_selection.py's closed room): up to 16 shots per
-    reduction, and the exact shot share (convergence) changes only at reductions. The shown
+    """Batched selection (scenes.lit_quad_box, test_batched_selection.py's room): up to 16
+    shots per reduction, and the exact shot share (convergence) changes only at reductions. The shown
     share must move with every shot, never go back, stay at or above the exact one, and land
     near the next reduction's exact figure; when done it is the exact one."""
-    from test_batched_selection import _room
-    solver = rb.Solver(_room(), rb.Settings(tile_size=8, shoot_level=3, batched_selection=True, shooter_clusters=False,
+    solver = rb.Solver(scenes.lit_quad_box(rb), rb.Settings(tile_size=8, shoot_level=3, batched_selection=True, shooter_clusters=False,
                                             target_convergence=0.9))
     exact, shown = [solver.progress["convergence"]], [solver.progress["convergence_shown"]]
     while solver.step(1):
