@@ -47,13 +47,16 @@ cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3
 say "ctest: $(grep 'tests passed' /tmp/ctest.log)"
 # The module built by this distribution's compiler, Python and libraries: the analytic physics,
 # the hard cases, I/O, photometry and the bindings run here; the solver-strategy suites
-# (clusters, receiver hierarchy, shot cache, density, memory estimates: ~2/3 of pytest's time,
-# the same C++ as the host's build) run on the host only, to keep CI inside 20 minutes.
+# (clusters, receiver hierarchy and its world-size blocks, shot cache, density, emitter block
+# budgets, batched selection, which shooters refine, memory and error estimates: ~5/6 of
+# pytest's time, the same C++ as the host's build) run on the host only, to keep CI inside 20
+# minutes.
 # Pillow (a third PNG implementation for the HDR PNG check) is not in the chroots' package
 # list, which keys their cache: that one test runs on the host, where install_deps.sh has it.
 HOST_ONLY=""
 for f in receiver_hierarchy texel_density shot_cache calculation_surface area_spread clusters \
-         memory_estimate coarse_reshots cluster_refinement sky; do
+         memory_estimate coarse_reshots cluster_refinement sky receiver_world_size disc_lamp_blocks \
+         batched_selection subdivision_shooters estimated_error; do
   HOST_ONLY="$HOST_ONLY --ignore=tests/python/test_$f.py"
 done
 PYTHONPATH=$B/python python3 -m pytest -q -p no:cacheprovider tests/python $HOST_ONLY \

@@ -155,11 +155,13 @@ def test_fine_shoot_levels_deliver_the_emitters_power(level):
     """1 m² square at 100 W/m², 1 m over a plane: the closed form at every shoot level.
     Per-texel blocks used to deliver 0.22% too little (bias -0.22% at level 0): their
     outlines miss the texels the coverage raster leaves out, whose area the elements share;
-    the outline's form factor is now scaled by element area / outline area."""
+    the outline's form factor is now scaled by element area / outline area. The emitter's
+    tiles are 16 texels (level 0: 210 per-texel blocks, not 32-texel tiles' 930 at 4x the
+    time; bias 1.1e-4 against 2.3e-5, RMS 1.6e-3 against 1.5e-3), the plane's 32."""
     case = scenes.emissive_square()
     scene = rb.Scene()
     plane = scene.add_mesh(case["P"], case["T"], reflectance=case["rho"])
-    scene.add_mesh(case["Pe"], case["Te"], reflectance=0.0, emission=case["exitance"])
+    scene.add_mesh(case["Pe"], case["Te"], reflectance=0.0, emission=case["exitance"], tile_size=16)
     tri, bary, truth = case["tri"], case["bary"], case["truth"]
     r = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=level, emitter_blocks=0, max_iterations=2))
     e = (r.sample(plane, tri, bary) @ LUM) / truth - 1.0
