@@ -49,11 +49,11 @@ def test_malformed_photometric_file():
 
 
 def test_scene_too_large_for_memory():
-    # 1 M triangles at 64-texel tiles with no element budget (Custom, budget 0): ~2e9
-    # elements, hundreds of GB. The solver refuses it from its estimate before allocating,
-    # and the scene is as it was.
+    # 500 k triangles at 64-texel tiles with no element budget (Custom, budget 0): ~1e9
+    # elements, over 100 GB. The solver refuses it from its estimate before allocating,
+    # and the scene is as it was. (1 M triangles took twice the time to say the same.)
     harness.open_sample("simple_box.blend")
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=708, y_subdivisions=708, size=4.0, location=(0, 0, 0.5))
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=500, y_subdivisions=500, size=4.0, location=(0, 0, 0.5))
     s = bpy.context.scene.radbake
     s.preset, s.tile_size, s.shoot_level, s.max_elements = "custom", "64", 4, 0
     before = harness.snapshot()
@@ -62,8 +62,8 @@ def test_scene_too_large_for_memory():
     print(f"radbake: refused in {time.monotonic() - t0:.1f} s: {msg[:200]}")
     expect("not enough memory" in msg and "GB" in msg and "tile_size" in msg, msg)
     expect(harness.snapshot() == before, "scene changed")
-    # The High preset's budget takes the same scene to its smallest tiles (~21 M elements,
-    # ~3 GB): refused under a 1 GiB memory limit, the message naming the automatic density.
+    # The High preset's budget takes the same scene to its smallest tiles (~10 M elements,
+    # ~2 GB): refused under a 1 GiB memory limit, the message naming the automatic density.
     s.preset, s.memory_limit_mb = "high", 1024
     msg = _operator_error()
     print(f"radbake: at the High preset's budget: {msg[:300]}")
