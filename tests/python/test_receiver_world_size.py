@@ -18,7 +18,7 @@ ROOM_SPLIT, BOX_SPLIT = 10, 4
 @pytest.fixture(scope="module")
 def bakes():
     scene = scenes.add_meshes(rb, scenes.box_grid_room(ROOM_SPLIT, BOX_SPLIT))
-    cfg = dict(tile_size=8, shoot_level=3, target_convergence=0.95, max_iterations=100000)
+    cfg = dict(tile_size=8, shoot_level=3, target_convergence=0.9, max_iterations=100000)
     out = {}
     for name, kw in (("world", {}), ("fixed", dict(receiver_world_size=False)),
                      ("texel", dict(receiver_hierarchy=False))):
@@ -101,10 +101,11 @@ def test_the_switch_and_the_estimate():
 def test_a_box_foot_on_a_large_floor_cluster_stays_near(bakes):
     """Side faces within 10% of their height of the floor, where the floor clusters' light
     changes fastest: a coarse receiver there is near the shooter's surface though ~0.5 m from
-    its origin, and its texels gather one by one (receiver_cull.comp too_near). Measured: 2.9%
-    RMS from the per-texel gather there (fixed level 2.6%) with Debian 12's Mesa, 3.6% (3.2%)
-    and 3.8% (3.5%) with trixie's and sid's; near the origin alone, 5.8% (4.9%). At 13.5 k
-    triangles: 1.7% (1.3%), near the origin alone 3.9%."""
+    its origin, and its texels gather one by one (receiver_cull.comp too_near). Measured at
+    90% shot (the fixture's; 34 s instead of 48 at 95%): 3.0% RMS from the per-texel gather
+    there (fixed level 2.8%), the boxes 1.3% (1.1%), the room 0.9% (0.9%). At 95%: 2.9% (2.6%)
+    with Debian 12's Mesa, 3.6% (3.2%) and 3.8% (3.5%) with trixie's and sid's; near the
+    origin alone, 5.8% (4.9%). At 13.5 k triangles: 1.7% (1.3%), near the origin alone 3.9%."""
     rng = np.random.default_rng(13)
     count = 300
     face = rng.integers(2, 6, count)
