@@ -38,11 +38,14 @@ set -u
 SUITE=$1
 B=/tmp/radbake-build
 status=0
-say() { echo "chroot_blender[$SUITE]: $*"; }
+T0=$(date +%s)
+# Each line with the seconds since the chroot's run began: where its time goes.
+say() { echo "chroot_blender[$SUITE] [$(( $(date +%s) - T0 )) s]: $*"; }
 cd /repo
 say "$(blender --version 2>/dev/null | head -n 1), $(python3 --version)"
 cmake -S . -B $B -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3 > /tmp/build.log 2>&1 \
   && cmake --build $B -j"$(nproc)" >> /tmp/build.log 2>&1 || { tail -n 40 /tmp/build.log; say "build failed"; exit 1; }
+say "built"
 (cd $B && ctest -j1 > /tmp/ctest.log 2>&1) || { status=1; tail -n 40 /tmp/ctest.log; }
 say "ctest: $(grep 'tests passed' /tmp/ctest.log)"
 # The module built by this distribution's compiler, Python and libraries: the analytic physics,
