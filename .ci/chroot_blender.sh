@@ -51,7 +51,7 @@ say "ctest: $(grep 'tests passed' /tmp/ctest.log)"
 # The module built by this distribution's compiler, Python and libraries: the analytic physics,
 # the hard cases, I/O, photometry and the bindings run here; the solver-strategy suites
 # (clusters, receiver hierarchy and its world-size blocks, shot cache, density, emitter block
-# budgets, batched selection, which shooters refine, memory and error estimates: ~5/6 of
+# budgets, batched selection, which shooters refine, memory and error estimates: ~3/4 of
 # pytest's time, the same C++ as the host's build) run on the host only, to keep CI inside 20
 # minutes.
 # Pillow (a third PNG implementation for the HDR PNG check) is not in the chroots' package
