@@ -12,8 +12,8 @@ set -eu
 cd "$(dirname "$0")/.."
 REPO=$PWD
 # .ci/test has built already when it runs this beside its own tests (RADBAKE_BUILT=1): building
-# again would rewrite build/radbake-addon.zip while they install it.
-[ -n "${RADBAKE_BUILT:-}" ] || sh .ci/build.sh
+# again would rewrite build/radbake-addon.zip while they install it. Without that zip it builds.
+[ -n "${RADBAKE_BUILT:-}" ] && [ -f build/radbake-addon.zip ] || sh .ci/build.sh
 DEPS=$(sh .ci/portable_deps.sh | tail -n 1)
 TRIXIE=$(sh .ci/chroot_create.sh trixie | tail -n 1)
 B=$REPO/build-portable
