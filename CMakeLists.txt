@@ -8,6 +8,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# ccache where it is installed: CI builds a fresh clone and each Blender chroot rebuilds the
+# same sources on every run (~70 s here, 120-150 s in a chroot beside the other lane). The base
+# directory makes its hashes independent of where the clone lies, so a clone elsewhere hits.
+find_program(RADBAKE_CCACHE ccache)
+if(RADBAKE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+      ${RADBAKE_CCACHE})
+endif()
+
 # RADBAKE_PORTABLE: the self-contained module for Blender's extension wheels (issue 12):
 # static libraries from .ci/portable_deps.sh, one module per Python in
 # RADBAKE_PYTHON_INCLUDES, no tests (native/python/portable.cmake; .ci/package.sh runs it).

@@ -10,7 +10,7 @@ SUITE=${1:-trixie}
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 PKGS=${2:-"blender python3 cmake g++ make pkg-config libegl-dev libegl-mesa0 libgl1-mesa-dri libepoxy-dev
-libglm-dev pybind11-dev libopenexr-dev libgtest-dev libpng-dev python3-dev python3-numpy python3-pytest"}
+libglm-dev pybind11-dev libopenexr-dev libgtest-dev libpng-dev python3-dev python3-numpy python3-pytest ccache"}
 KEY=$(echo "$SUITE $PKGS" | sha1sum | cut -c1-12)
 CACHE=${RADBAKE_CHROOTS:-/var/cache/radbake-chroots}
 ROOT=$CACHE/$SUITE-$KEY
