@@ -13,11 +13,15 @@ uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-
 // Receiver hierarchy (atlas/coarse_receivers.h), element shots only. Pass 1 runs over the
 // coarse receivers (bound as Elems) and stores each one's form factor with visibility:
 // receiver_cull.comp has listed the coarse receivers it can reach (u_use_list) and marked
-// those too near the shooter for one value per block; coarse_apply.comp or coarse_near.comp
-// list the fine elements of those, which this program then evaluates as usual.
+// those too near the shooter for one value per block; coarse_near.comp lists the fine
+// elements of those, which this program then evaluates as usual.
 layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) readonly buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
 uniform bool u_coarse_pass;   // over the coarse receivers
+// Non-deferred coarse passes also add the light to coarse_acc, which Engine::flush_coarse
+// hands to the fine elements once per triangle shot (every block's light summed).
+layout(std430, binding = 2) buffer CoarseAcc { vec4 coarse_acc[]; };
+uniform bool u_accumulate;
 uniform bool u_use_list;      // over the list at binding 17 (coarse or near fine elements)
 // Emitter probe (Engine::emitter_casts_shadows): receivers the shot would reach, counted as
 // visible or occluded; nothing is written.
@@ -452,7 +456,10 @@ void main() {
             return;
         }
         if (coarse) {
-            if (visible(el)) coarse_ff[e] = f;
+            if (visible(el)) {
+                coarse_ff[e] = f;
+                if (u_accumulate) coarse_acc[e].rgb += f * sv.radiosity;
+            }
             return;
         }
         if (u_deferred) {

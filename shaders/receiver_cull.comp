@@ -8,7 +8,7 @@
 // from it (about half of a closed room) cost a full gather each when gather.comp rejects
 // them itself. Exact: it drops only receivers to which gather.comp would give a zero form
 // factor. Writes 0 for every dropped receiver and -1 for those too near the shooter for one
-// value per block (coarse_apply.comp).
+// value per block (coarse_near.comp).
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };

@@ -19,9 +19,10 @@ namespace {
 // shot can reach (engine_receivers.cpp).
 constexpr double k_elem_device = sizeof(GpuElem) + 16 + 16 + 4 + 4;
 // With the receiver hierarchy: coarse index and member list per fine element, and per
-// coarse receiver its element, form factor, member range and place in the reached list.
+// coarse receiver its element, form factor, member range, place in the reached list and the
+// light its triangle's blocks have summed (coarse_acc, a vec4).
 constexpr double k_hier_fine_device = 4 + 4;
-constexpr double k_coarse_device = sizeof(GpuElem) + 4 + 8 + 4;
+constexpr double k_coarse_device = sizeof(GpuElem) + 4 + 8 + 4 + 16;
 // Per triangle on the GPU: GpuTri, its power and capture share, cluster membership, and
 // its place in the maps' two draw lists (map_split.comp: 3 indices in each).
 constexpr double k_tri_device = sizeof(GpuTri) + 16 + 4 + 8 + 24;

@@ -242,7 +242,6 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_cluster_build = make_program({"cluster_build.comp"});
     m_cluster_bins = make_program({"cluster_bins.comp"});
     m_parent_sum = make_program({"parent_sum.comp"});
-    m_coarse_apply = make_program({"coarse_apply.comp"});
     m_list_args = make_program({"list_args.comp"});
     m_receiver_cull = make_program({"receiver_cull.comp"});
     m_coarse_near = make_program({"coarse_near.comp"});
@@ -250,6 +249,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_shot_scale = make_program({"shot_scale.comp"});
     m_release_bindings = make_program({"release_bindings.comp"});
     m_listed_apply = make_program({"listed_apply.comp"});
+    m_coarse_flush = make_program({"coarse_flush.comp"});
     m_view_writer = make_program({"shot_view.comp"}, "#define SHOT_VIEW_WRITER 1\n");
     m_cluster_zero = make_program({"cluster_zero.comp"});
     m_shot_view = make_shot_view_buffer();
@@ -678,6 +678,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, m_tri_cluster.id());
     // Bound even where the pass does not touch them (coarse factors, lists, the probe's
     // counters): no gather ever runs with a buffer block left unbound.
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 23, m_probe.id());
@@ -867,6 +868,10 @@ void Engine::shoot_triangle(int tri, bool coarser) {
                    shooters.end());
     begin_shots(int(shooters.size()));
     bool all_stored = m_use_cache && level == shoot_level_of(tri);
+    // The blocks' reflected light meets at the coarse receivers; the fine elements take it
+    // once, after the last block (flush_coarse). Nothing in this loop reads a receiver's
+    // radiosity: each block shoots the power build_shooters read before it.
+    m_hold_coarse = true;
     for (const auto& [s, s_level] : shooters) {
         const uint64_t key = ShotCache::key(tri, s_level, int(s.block.x), int(s.block.y));
         if (m_use_cache) {
@@ -899,6 +904,8 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         if (shot.deferred) normalise_and_apply(m_normalise && shot.mask == 0, row);
         shot_done();
     }
+    m_hold_coarse = false;
+    flush_coarse();
     if (all_stored) m_tri_cached[size_t(tri)] = 1;
     m_stats.shot_cache_rows = std::max(m_stats.shot_cache_rows, m_cache.rows());
     m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());
@@ -1259,7 +1266,7 @@ glm::dvec3 Engine::ambient(double capture) const {
 
 void Engine::release_solve_buffers() {
     take_buried_count();
-    release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_near_args, &m_coarse_members,
+    release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_near_args, &m_coarse_members,
              &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
              &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
@@ -1281,7 +1288,7 @@ void Engine::release(std::initializer_list<Buffer*> buffers) {
 }
 
 // Every shot adds rho * E to an element's radiosity and E to its irradiance (gather.comp,
-// shot_apply.comp, coarse_apply.comp), so the solve keeps only the irradiance and the
+// shot_apply.comp, listed_apply.comp), so the solve keeps only the irradiance and the
 // radiosity is its triangle's emission plus rho times that: 16 bytes per element less in
 // the solve's buffers (issue 10: on llvmpipe they are host memory).
 const glm::vec3& Engine::emission_of(const GpuElem& el) const {

@@ -170,6 +170,11 @@ private:
     bool clusters_split() const { return m_clusters.parents.size() != m_clusters.ranges.size(); }
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(int skip_tri, const ElementShot* shot);  // after a map
+    // Reflected light at the coarse receivers is summed over a triangle's blocks (coarse_acc,
+    // binding 2) and handed to the fine elements once, after its last block (coarse_flush.comp).
+    void flush_coarse();
+    bool m_hold_coarse = false;     // within shoot_triangle's blocks: flush after the last
+    bool m_coarse_pending = false;  // coarse_acc holds light not yet applied
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
     void clear_list(const Buffer& list);  // and binds it at 17
     void shoot_emitter(const Emitter& e);
@@ -277,8 +282,9 @@ private:
     size_t m_coarse_count = 0;
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Buffer m_coarse_list;  // the coarse receivers a coarse shot reached (kept for apply_listed)
-    Program m_coarse_apply, m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
-    Program m_release_bindings, m_listed_apply, m_view_writer, m_cluster_zero;
+    Buffer m_coarse_acc;   // vec4 per coarse receiver: light not yet applied (flush_coarse)
+    Program m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
+    Program m_release_bindings, m_listed_apply, m_view_writer, m_cluster_zero, m_coarse_flush;
     Buffer m_shot_view;      // ShotView, uniform block 0 (gpu/shot_view.h)
     Buffer m_cluster_flags;  // undo, buried count, pad, then per cluster: moved to its brightest member
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list

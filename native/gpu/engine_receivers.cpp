@@ -56,6 +56,10 @@ void Engine::build_receiver_buffers() {
     m_near_list = make_buffer(GLsizeiptr((std::max(fine, m_elem_count) + 4) * sizeof(int)), nullptr);  // count, 3 pad, list
     m_near_args = make_buffer(GLsizeiptr(3 * sizeof(GLuint)), nullptr);
     m_coarse_list = make_buffer(GLsizeiptr((m_coarse_count + 4) * sizeof(int)), nullptr);  // the same layout
+    m_coarse_acc = make_buffer(GLsizeiptr(std::max<size_t>(m_coarse_count, 1) * sizeof(glm::vec4)), nullptr);
+    const float zero = 0.0f;
+    glClearNamedBufferData(m_coarse_acc.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+    m_coarse_pending = false;
     m_stats.coarse_receivers = m_coarse_count;
     check_gl("upload coarse receivers");
 }
@@ -125,8 +129,10 @@ void Engine::gather_fine_list(int skip_tri, const ElementShot& shot) {
 
 // The gather program, its map and buffers are bound (gather_common). Element shots with the
 // hierarchy: receiver_cull.comp lists the coarse receivers the shot can reach, gather.comp
-// runs over that list, coarse_apply.comp hands the values to the fine elements (listing
-// those near the shooter), and gather.comp runs again over that second list.
+// runs over that list (adding each one's light to coarse_acc unless the shot is deferred),
+// coarse_near.comp lists the fine elements of those near the shooter, and gather.comp runs
+// again over that second list. The fine elements take coarse_acc in flush_coarse; a deferred
+// shot's coarse values are applied by normalise_and_apply instead.
 void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     m_last_shot_coarse = false;
     if (shot && (!shot->coarse || m_coarse_count == 0)) {
@@ -148,37 +154,55 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     list_reachable(skip_tri, *shot, m_coarse_count, false, m_coarse_list);
 
     set_uniform(m_gather, "u_coarse_pass", 1);
+    set_uniform(m_gather, "u_accumulate", shot->deferred ? 0 : 1);
     set_uniform(m_gather, "u_use_list", 1);
     dispatch_list(m_gather, 64);
     set_uniform(m_gather, "u_coarse_pass", 0);
+    set_uniform(m_gather, "u_accumulate", 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     set_uniform(m_gather, "u_elem_count", int(m_elem_count));
     m_stats.coarse_updates += double(m_coarse_count);
 
+    // The near blocks' elements from the coarse receivers alone. coarse_apply.comp listed
+    // them and applied the coarse values in one pass over every fine element, for every
+    // block: the street's reflected blocks each walked all of its 4.3 M elements, most of
+    // which they had not reached.
     clear_list(m_near_list);
-    if (shot->deferred) {
-        // Normalised: list the near blocks' elements from the coarse receivers alone;
-        // normalise_and_apply then sums them and applies over the two lists (apply_listed).
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
-        glUseProgram(m_coarse_near.id());
-        set_uniform(m_coarse_near, "u_coarse_count", int(m_coarse_count));
-        dispatch_1d(m_coarse_count, 256);
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-        dispatch_list(m_gather, 64);
-        set_uniform(m_gather, "u_use_list", 0);
-        glUseProgram(m_gather.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
+    glUseProgram(m_coarse_near.id());
+    set_uniform(m_coarse_near, "u_coarse_count", int(m_coarse_count));
+    dispatch_1d(m_coarse_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    dispatch_list(m_gather, 64);  // deferred: stores shot_ff; else applies as it gathers
+    set_uniform(m_gather, "u_use_list", 0);
+    glUseProgram(m_gather.id());
+    if (shot->deferred) {  // normalise_and_apply sums both lists, then applies them (apply_listed)
         m_last_shot_coarse = true;
         return;
     }
-    glUseProgram(m_coarse_apply.id());
-    set_uniform(m_coarse_apply, "u_elem_count", int(m_elem_count));
-    dispatch_1d(m_elem_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    m_coarse_pending = true;
+    if (!m_hold_coarse) flush_coarse();
+}
 
-    dispatch_list(m_gather, 64);
-    set_uniform(m_gather, "u_use_list", 0);
-    glUseProgram(m_gather.id());
+// coarse_flush.comp: every coarse receiver holding light gives it to its fine elements and
+// is cleared. One pass over the coarse receivers per triangle shot, where a pass over every
+// fine element per block was (issue 10: the court of bench_density.py at 24 texels/m, 5.9 of
+// its 13.6 s of gathers to 97%).
+void Engine::flush_coarse() {
+    if (!m_coarse_pending) return;
+    m_coarse_pending = false;
+    PhaseScope phase(m_timers, Phase::Gather);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
+    glUseProgram(m_coarse_flush.id());
+    set_uniform(m_coarse_flush, "u_coarse_count", int(m_coarse_count));
+    dispatch_1d(m_coarse_count, 64);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 }  // namespace rb::gpu
