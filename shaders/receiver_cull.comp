@@ -79,6 +79,8 @@ bool reaches(int c) {
 // reads the elements nearly in sequence).
 shared uint s_count;
 shared uint s_base;
+
+#ifndef BY_COARSE
 void main() {
     int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (gl_LocalInvocationIndex == 0u) s_count = 0u;
@@ -90,3 +92,65 @@ void main() {
     barrier();
     if (keep) list[s_base + slot] = c;
 }
+#else
+// A per-texel shot's list with the receiver hierarchy, for shots with an emission profile
+// (Engine::list_reachable_by_blocks): one invocation per coarse receiver. A block whose
+// bounding sphere (atlas/coarse_receivers.h radius: it holds every element of the block)
+// lies wholly behind the shooter's plane, or outside its cone, lists none of its elements
+// and reads none; the others test each element as above (u_fine). As exact as the
+// per-element pass: the elements a block keeps are the ones reaches() keeps, and the tests
+// keep a margin.
+layout(std430, binding = 19) readonly buffer CoarseMembers { int coarse_members[]; };
+layout(std430, binding = 20) readonly buffer CoarseRanges { ivec2 coarse_ranges[]; };
+layout(std430, binding = 21) readonly buffer Coarse { Elem coarse[]; };
+layout(std430, binding = 27) readonly buffer CoarseRadius { float coarse_radius[]; };
+uniform int u_coarse_count;
+
+// Whether a sphere of radius r at w (from the shooter's origin) reaches into the cone of
+// cosine cos_outer about the unit axis: its nearest direction to the axis, theta - alpha
+// (alpha = asin(r / |w|) its angular radius), inside the cone, with a margin of 1e-4.
+bool sphere_meets_cone(vec3 w, float r, vec3 axis, float cos_outer) {
+    float l = length(w);
+    if (l <= r) return true;
+    float c = dot(w, axis) / l, s = sqrt(max(0.0, 1.0 - c * c));
+    float sa = r / l, ca = sqrt(max(0.0, 1.0 - sa * sa));
+    if (c >= ca) return true;  // theta <= alpha: the axis passes through the sphere
+    return c * ca + s * sa > cos_outer - 1e-4;  // cos(theta - alpha)
+}
+
+bool block_may_reach(int c) {
+    if (sv.valid == 0.0) return false;
+    int tri = int(coarse[c].tri);  // a block's elements share its triangle
+    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
+    float r = coarse_radius[c];
+    if (isinf(r)) return true;
+    vec3 w = elem_pos(coarse[c]) - sv.origin;
+    r += 1e-6 * length(w);  // float rounding of the elements' offsets
+    if (dot(sv.normal, w) <= -r) return false;  // every element behind the shooter's plane
+    if (u_mask == 1) return sphere_meets_cone(w, r, u_mask_axis, u_mask_shape.x);
+    // Spread: zero from the angle a = atan(tan a) to the shooter's normal on (spread_mask).
+    if (u_mask == 2) return sphere_meets_cone(w, r, sv.normal, inversesqrt(1.0 + u_mask_shape.x * u_mask_shape.x));
+    return true;
+}
+
+void main() {
+    int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+    if (gl_LocalInvocationIndex == 0u) s_count = 0u;
+    barrier();
+    ivec2 range = ivec2(0);
+    if (c < u_coarse_count && block_may_reach(c)) range = coarse_ranges[c];
+    // The first 32 elements by a mask of those kept; a larger block (none at the receiver
+    // levels in use: 16 elements at most) lists the rest untested, which gather.comp rejects.
+    uint kept = 0u;
+    for (int m = 0; m < min(range.y, 32); ++m)
+        if (reaches(coarse_members[range.x + m])) kept |= 1u << uint(m);
+    uint n = uint(bitCount(kept)) + uint(max(range.y - 32, 0));
+    uint slot = n > 0u ? atomicAdd(s_count, n) : 0u;
+    barrier();
+    if (gl_LocalInvocationIndex == 0u) s_base = atomicAdd(list_count, s_count);
+    barrier();
+    uint at = s_base + slot;
+    for (int m = 0; m < range.y; ++m)
+        if (m >= 32 || (kept & (1u << uint(m))) != 0u) list[at++] = coarse_members[range.x + m];
+}
+#endif

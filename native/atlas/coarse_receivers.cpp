@@ -1,6 +1,7 @@
 #include "atlas/coarse_receivers.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace rb {
 
@@ -20,6 +21,9 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
     count.reserve(bound);
     std::vector<glm::vec3> normal_sum;  // area-weighted, per coarse receiver
     normal_sum.reserve(bound);
+    std::vector<glm::vec3> lo, hi;  // bounds of the fine elements' positions, per coarse receiver
+    lo.reserve(bound);
+    hi.reserve(bound);
     std::vector<int> slot;   // block of the current tile -> coarse index, -1 if none yet
     for (size_t g = 0; g < set.tris.size(); ++g) {
         const GpuTri& t = set.tris[g];
@@ -37,6 +41,8 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
                 out.elems.push_back({glm::vec3(0.0f), 0.0f, 0u, uint32_t(g), glm::vec3(0.0f), el.texel & k_calculation_bit});
                 count.push_back(0);
                 normal_sum.emplace_back(0.0f);
+                lo.push_back(el.pos);
+                hi.push_back(el.pos);
             }
             GpuElem& ce = out.elems[size_t(c)];
             const float a = el.area;
@@ -45,10 +51,13 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
             normal_sum[size_t(c)] += el.unit_normal() * a;
             ce.rho += el.rho * a;
             ++count[size_t(c)];
+            lo[size_t(c)] = glm::min(lo[size_t(c)], el.pos);
+            hi[size_t(c)] = glm::max(hi[size_t(c)], el.pos);
             out.of[e] = c;
         }
     }
     out.ranges.assign(out.elems.size(), glm::ivec2(0));
+    out.radius.assign(out.elems.size(), 0.0f);
     for (size_t c = 0, first = 0; c < out.elems.size(); ++c) {
         out.ranges[c] = glm::ivec2(int(first), count[c]);
         first += size_t(count[c]);
@@ -73,6 +82,11 @@ CoarseReceivers build_coarse_receivers(const ElementSet& set, size_t elements, c
         // one normal: area 0 tells gather.comp to evaluate its elements one by one.
         ce.normal = encode_normal(len > 0.0f ? normal_sum[c] / len : glm::vec3(0.0f));
         if (!(len > 0.0f)) ce.area = 0.0f;
+        // The farthest corner of the elements' bounds from the centroid, rounded up: every
+        // element lies within it.
+        const glm::vec3 reach = glm::max(hi[c] - ce.pos, ce.pos - lo[c]);
+        out.radius[c] = ce.area > 0.0f ? glm::length(reach) * (1.0f + 1e-5f) + 1e-7f * glm::length(ce.pos)
+                                       : std::numeric_limits<float>::infinity();
     }
     return out;
 }

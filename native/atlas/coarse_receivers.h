@@ -21,6 +21,10 @@ struct CoarseReceivers {
     std::vector<int> of;  // per fine element: its coarse receiver
     std::vector<int> members;          // fine elements grouped by coarse receiver
     std::vector<glm::ivec2> ranges;    // per coarse receiver: first index into members, count
+    // Per coarse receiver: no fine element of it lies farther from its centroid (the per-texel
+    // cull, receiver_cull.comp BY_COARSE, passes over a whole block by its bounding sphere);
+    // infinite where it has no one centroid (area 0).
+    std::vector<float> radius;
 };
 
 // element(e): the fine element e, asked for in increasing e (the engine reads them back from

@@ -19,10 +19,12 @@ namespace {
 // shot can reach (engine_receivers.cpp).
 constexpr double k_elem_device = sizeof(GpuElem) + 16 + 16 + 4 + 4;
 // With the receiver hierarchy: coarse index and member list per fine element, and per
-// coarse receiver its element, form factor, member range, place in the reached list and the
-// light its triangle's blocks have summed (coarse_acc, a vec4).
+// coarse receiver its element, form factor, member range, place in the reached list, the
+// light its triangle's blocks have summed (coarse_acc, a vec4) and its bounding radius.
 constexpr double k_hier_fine_device = 4 + 4;
-constexpr double k_coarse_device = sizeof(GpuElem) + 4 + 8 + 4 + 16;
+constexpr double k_coarse_device = sizeof(GpuElem) + 4 + 8 + 4 + 16 + 4;
+// While they are built on the CPU, also each one's bounds and normal sum (coarse_receivers.cpp).
+constexpr double k_coarse_build = 24 + 12 + 4;
 // Per triangle on the GPU: GpuTri, its power and capture share, cluster membership, and
 // its place in the maps' two draw lists (map_split.comp: 3 indices in each).
 constexpr double k_tri_device = sizeof(GpuTri) + 16 + 4 + 8 + 24;
@@ -99,7 +101,7 @@ MemoryEstimate estimate_memory(const Scene& scene, const Settings& settings, con
     // while the elements stream out; the coarse receivers' arrays until uploaded; the result
     // with the post pass's page image and its numpy copy (RGBA float each).
     const double raster = pages * 4.0;
-    const double coarse_build = hierarchy ? n * 8.0 + c * k_coarse_device : 0.0;
+    const double coarse_build = hierarchy ? n * 8.0 + c * (k_coarse_device + k_coarse_build) : 0.0;
     const double post = n * k_result_host + largest_page * 32.0;
     const double tris = t * k_tri_host;
     est.host_bytes = tris + std::max({raster, coarse_build, post});

@@ -244,6 +244,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_parent_sum = make_program({"parent_sum.comp"});
     m_list_args = make_program({"list_args.comp"});
     m_receiver_cull = make_program({"receiver_cull.comp"});
+    m_receiver_cull_blocks = make_program({"receiver_cull.comp"}, "#define BY_COARSE 1\n");
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
@@ -1266,7 +1267,7 @@ glm::dvec3 Engine::ambient(double capture) const {
 
 void Engine::release_solve_buffers() {
     take_buried_count();
-    release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_near_args, &m_coarse_members,
+    release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_coarse_radius, &m_near_args, &m_coarse_members,
              &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
              &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;

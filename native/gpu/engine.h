@@ -170,6 +170,7 @@ private:
     bool clusters_split() const { return m_clusters.parents.size() != m_clusters.ranges.size(); }
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(int skip_tri, const ElementShot* shot);  // after a map
+    void list_reachable_by_blocks(int skip_tri, const ElementShot& shot);  // engine_receivers.cpp
     // Reflected light at the coarse receivers is summed over a triangle's blocks (coarse_acc,
     // binding 2) and handed to the fine elements once, after its last block (coarse_flush.comp).
     void flush_coarse();
@@ -283,6 +284,8 @@ private:
     Buffer m_coarse, m_coarse_of, m_coarse_ff, m_near_list, m_near_args, m_coarse_members, m_coarse_ranges;
     Buffer m_coarse_list;  // the coarse receivers a coarse shot reached (kept for apply_listed)
     Buffer m_coarse_acc;   // vec4 per coarse receiver: light not yet applied (flush_coarse)
+    Buffer m_coarse_radius;  // float per coarse receiver: CoarseReceivers::radius
+    Program m_receiver_cull_blocks;  // receiver_cull.comp BY_COARSE (gather_fine_list)
     Program m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
     Program m_release_bindings, m_listed_apply, m_view_writer, m_cluster_zero, m_coarse_flush;
     Buffer m_shot_view;      // ShotView, uniform block 0 (gpu/shot_view.h)

@@ -50,6 +50,7 @@ void Engine::build_receiver_buffers() {
     m_coarse_of = upload_and_free(cr.of);
     m_coarse_members = upload_and_free(cr.members);
     m_coarse_ranges = upload_and_free(cr.ranges);
+    m_coarse_radius = upload_and_free(cr.radius);
     m_coarse_ff = make_buffer(GLsizeiptr(m_coarse_count * sizeof(float)), nullptr);
     // The near list of coarse shots, and the list of fine elements a per-texel shot can reach
     // (gather_fine_list): every element at most, with or without the hierarchy.
@@ -103,6 +104,30 @@ void Engine::list_reachable(int skip_tri, const ElementShot& shot, size_t count,
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
+// The same list of fine elements for a shot with an emission profile (a spot's sphere, an
+// area lamp's Spread), with the receiver hierarchy's blocks as a first step (receiver_cull.comp
+// BY_COARSE): a block wholly behind the shooter's plane or outside the profile's cone lists
+// none of its elements without reading them. The street's headlight spheres: each face's
+// shot culled all 4.3 M elements to keep the ~1/10 in its 50-degree cone; the per-texel
+// shots' culls were 43% of their time with the disc lamp's. Not for shots without a
+// profile: there most blocks pass, and the court of bench_density.py with a 0.5 m quad
+// lamp took 25.1 -> 28.5 s (the same 8 iterations), its list in block order.
+void Engine::list_reachable_by_blocks(int skip_tri, const ElementShot& shot) {
+    clear_list(m_near_list);
+    const Program& cull = m_receiver_cull_blocks;
+    glUseProgram(cull.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 27, m_coarse_radius.id());
+    set_uniform(cull, "u_fine", 1);
+    set_uniform(cull, "u_coarse_count", int(m_coarse_count));
+    set_uniform(cull, "u_skip_tri", skip_tri);
+    set_shot_uniforms(cull, shot);
+    dispatch_1d(m_coarse_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 // A per-texel element shot (direct light from emissive triangles, every shot without the
 // hierarchy) over the fine elements it can reach: receiver_cull.comp lists them, dropping
 // only those gather.comp would give a zero form factor (behind the shooter, below their
@@ -119,7 +144,8 @@ void Engine::gather_fine_list(int skip_tri, const ElementShot& shot) {
         glClearNamedBufferData(m_shot_ff.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
-    list_reachable(skip_tri, shot, m_elem_count, true, m_near_list);
+    if (m_coarse_count > 0 && shot.mask != 0) list_reachable_by_blocks(skip_tri, shot);
+    else list_reachable(skip_tri, shot, m_elem_count, true, m_near_list);
     glUseProgram(gather.id());
     set_uniform(gather, "u_coarse_pass", 0);
     set_uniform(gather, "u_use_list", 1);

@@ -108,3 +108,39 @@ def test_progress_counts_only_the_cone_of_an_unshot_sphere():
     assert shot[-1] > 0.999 and r.stats["unshot_power"] < 1e-3 * r.stats["emitted_power"]
     # Every face shot: what they emitted inside the cone is what arrived (none reflects).
     assert r.stats["arrived_power"] == pytest.approx(r.stats["emitted_power"], rel=0.01)
+
+
+def test_the_block_cull_of_a_profile_keeps_what_the_element_cull_keeps():
+    """With the receiver hierarchy a shot with an emission profile (a spot's sphere, an area
+    lamp's Spread) lists its receivers block by block: a block whose bounding sphere lies
+    behind the face's plane or outside the cone is dropped unread (receiver_cull.comp
+    BY_COARSE). That may drop only what the per-element cull drops: over a black floor and
+    wall (direct light alone: their irradiance pages) with an occluder, a 0.3 m sphere in a 40-degree cone and a
+    Spread quad, the pages are those of the same bake without the hierarchy, bit for bit,
+    with the cone's and the Spread's edges crossing the blocks (a cull by the blocks'
+    centroids alone, without their radius: 597 of 115 275 lit texel channels left dark,
+    25 659 different, by up to 2% of the peak)."""
+    scene = rb.Scene()
+    P, T = grid(2.0, 8)
+    scene.add_mesh(P, T, reflectance=0.0)  # the floor
+    scene.add_mesh(np.column_stack([P[:, 0], np.full(len(P), 1.9), P[:, 1] + 2.0]), T, reflectance=0.0)  # a wall
+    Q, U = grid(0.2, 1, center=(0.2, 0.0))  # a black occluder 0.6 m up
+    scene.add_mesh(Q + [0.0, 0.0, 0.6], U[:, ::-1], reflectance=0.0)
+    p, t, exitance = sl.sphere_mesh(LAMP, 0.3, (I, I, I))
+    scene.add_mesh(p, t, reflectance=0.0, emission=exitance, tile_size=sl.TILE, spot_axis=(0.3, 0.5, -0.8),
+                   spot_size=math.radians(40.0), spot_blend=0.1)
+    Q, U = grid(0.15, 1, center=(-1.0, -1.0))
+    scene.add_mesh(Q + [0.0, 0.0, 1.2], U[:, ::-1], reflectance=0.0, emission=20.0, spread=0.8, tile_size=32)
+    pages = {}
+    for hierarchy in (True, False):
+        r = rb.bake(scene, rb.Settings(tile_size=32, shoot_level=3, target_convergence=0.9999,
+                                       receiver_hierarchy=hierarchy))
+        assert (r.stats["coarse_receivers"] > 0) == hierarchy
+        assert r.stats["stop_reason"] == "converged"
+        pages[hierarchy] = [np.asarray(p) for p in r.irradiance_pages]
+    lit = sum(int((p[..., :3].sum(axis=-1) > 0).sum()) for p in pages[False])
+    dark = sum(int(((p[..., 3] > 0) & (p[..., :3].sum(axis=-1) == 0)).sum()) for p in pages[False])
+    print(f"block cull: {lit} lit texels, {dark} unlit texels of the surfaces")
+    assert lit > 5000 and dark > 5000  # the cones' edges fall inside the surfaces
+    for a, b in zip(pages[True], pages[False]):
+        assert np.array_equal(a, b)
