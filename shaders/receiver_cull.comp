@@ -80,12 +80,40 @@ bool reaches(int c) {
 shared uint s_count;
 shared uint s_base;
 
+#ifdef ANY_BLOCK
+// All blocks of one emissive triangle without an emission profile share one list
+// (Engine::shoot_triangle): the elements any of its blocks could reach, in front of that
+// block's plane and above their horizon from its centre, or within its polygon range (whose
+// outline may rise above the horizon where its centre does not). A superset of each block's
+// own list, so each block's gather keeps what it would keep with its own; gather.comp gives
+// the others a zero factor, as it would without a list. One pass per triangle, not per block.
+layout(std430, binding = 28) readonly buffer BlockPlanes { vec4 block_planes[]; };  // per block: centre, area; normal
+uniform int u_blocks;
+bool reaches_any(int c) {
+    int tri = int(elems[c].tri);
+    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
+    vec3 p = elem_pos(elems[c]), nt = elem_normal(elems[c]);
+    for (int k = 0; k < u_blocks; ++k) {
+        vec4 o = block_planes[2 * k];
+        vec3 v = o.xyz - p;
+        float d2 = dot(v, v);
+        if (d2 <= 0.0 || dot(block_planes[2 * k + 1].xyz, v) >= 0.0) continue;  // behind this block
+        if (d2 < u_polygon_range * o.w || dot(nt, v) > 0.0) return true;
+    }
+    return false;
+}
+#endif
+
 #ifndef BY_COARSE
 void main() {
     int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (gl_LocalInvocationIndex == 0u) s_count = 0u;
     barrier();
+#ifdef ANY_BLOCK
+    bool keep = c < u_elem_count && reaches_any(c);
+#else
     bool keep = c < u_elem_count && reaches(c);
+#endif
     uint slot = keep ? atomicAdd(s_count, 1u) : 0u;
     barrier();
     if (gl_LocalInvocationIndex == 0u) s_base = atomicAdd(list_count, s_count);

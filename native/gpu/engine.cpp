@@ -245,6 +245,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_list_args = make_program({"list_args.comp"});
     m_receiver_cull = make_program({"receiver_cull.comp"});
     m_receiver_cull_blocks = make_program({"receiver_cull.comp"}, "#define BY_COARSE 1\n");
+    m_receiver_cull_any = make_program({"receiver_cull.comp"}, "#define ANY_BLOCK 1\n");
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});
@@ -873,6 +874,7 @@ void Engine::shoot_triangle(int tri, bool coarser) {
     // once, after the last block (flush_coarse). Nothing in this loop reads a receiver's
     // radiosity: each block shoots the power build_shooters read before it.
     m_hold_coarse = true;
+    share_block_list(tri, shooters);
     for (const auto& [s, s_level] : shooters) {
         const uint64_t key = ShotCache::key(tri, s_level, int(s.block.x), int(s.block.y));
         if (m_use_cache) {
@@ -906,6 +908,7 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         shot_done();
     }
     m_hold_coarse = false;
+    m_share_list = false;
     flush_coarse();
     if (all_stored) m_tri_cached[size_t(tri)] = 1;
     m_stats.shot_cache_rows = std::max(m_stats.shot_cache_rows, m_cache.rows());

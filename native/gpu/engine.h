@@ -171,6 +171,14 @@ private:
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(int skip_tri, const ElementShot* shot);  // after a map
     void list_reachable_by_blocks(int skip_tri, const ElementShot& shot);  // engine_receivers.cpp
+    // An emissive triangle's blocks without an emission profile: one list of the elements any
+    // of them can reach, made by the first block's gather_fine_list (receiver_cull.comp ANY_BLOCK).
+    void share_block_list(int tri, const std::vector<LevelledShooter>& blocks);
+    bool m_share_list = false, m_list_shared = false;
+    void list_reachable_any(int skip_tri, const ElementShot& shot);
+    Buffer m_block_planes;  // vec4 centre + area, vec4 normal per block
+    size_t m_block_planes_count = 0;
+    Program m_receiver_cull_any;
     // Reflected light at the coarse receivers is summed over a triangle's blocks (coarse_acc,
     // binding 2) and handed to the fine elements once, after its last block (coarse_flush.comp).
     void flush_coarse();

@@ -128,6 +128,41 @@ void Engine::list_reachable_by_blocks(int skip_tri, const ElementShot& shot) {
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
+// An emissive triangle's blocks share their list where nothing but their planes and the
+// receivers' horizons drop receivers (no emission profile: its cone or Spread is read from
+// each block's own centre). The street's disc lamp shoots 3 blocks per triangle at Fast and
+// 10 at Balanced, and each block's cull walked all 4.3 M elements to drop almost nothing:
+// its 24 triangles' shots 32.4 -> 25.6 s at Fast.
+void Engine::share_block_list(int tri, const std::vector<LevelledShooter>& blocks) {
+    m_share_list = false;
+    m_list_shared = false;
+    const TriangleRef ref = m_set.tri_refs[tri];
+    const Mesh& mesh = m_scene.meshes[size_t(ref.mesh)];
+    if (blocks.size() < 2 || !emits(mesh.emission[ref.triangle]) || mesh.spot_masked || mesh.spread_masked()) return;
+    std::vector<glm::vec4> planes;
+    planes.reserve(2 * blocks.size());
+    for (const auto& b : blocks) {
+        planes.push_back(b.s.pos_area);
+        planes.push_back(b.s.normal);
+    }
+    m_block_planes = upload_vector(planes);
+    m_block_planes_count = blocks.size();
+    m_share_list = true;
+}
+
+void Engine::list_reachable_any(int skip_tri, const ElementShot& shot) {
+    clear_list(m_near_list);
+    const Program& cull = m_receiver_cull_any;
+    glUseProgram(cull.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, m_block_planes.id());
+    set_uniform(cull, "u_blocks", int(m_block_planes_count));
+    set_uniform(cull, "u_elem_count", int(m_elem_count));
+    set_uniform(cull, "u_skip_tri", skip_tri);
+    set_shot_uniforms(cull, shot);
+    dispatch_1d(m_elem_count, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 // A per-texel element shot (direct light from emissive triangles, every shot without the
 // hierarchy) over the fine elements it can reach: receiver_cull.comp lists them, dropping
 // only those gather.comp would give a zero form factor (behind the shooter, below their
@@ -144,8 +179,16 @@ void Engine::gather_fine_list(int skip_tri, const ElementShot& shot) {
         glClearNamedBufferData(m_shot_ff.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
     }
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
-    if (m_coarse_count > 0 && shot.mask != 0) list_reachable_by_blocks(skip_tri, shot);
-    else list_reachable(skip_tri, shot, m_elem_count, true, m_near_list);
+    if (m_share_list && m_list_shared) {
+        // The triangle's list, made for its first block (share_block_list).
+    } else if (m_share_list) {
+        list_reachable_any(skip_tri, shot);
+        m_list_shared = true;
+    } else if (m_coarse_count > 0 && shot.mask != 0) {
+        list_reachable_by_blocks(skip_tri, shot);
+    } else {
+        list_reachable(skip_tri, shot, m_elem_count, true, m_near_list);
+    }
     glUseProgram(gather.id());
     set_uniform(gather, "u_coarse_pass", 0);
     set_uniform(gather, "u_use_list", 1);
