@@ -132,7 +132,7 @@ void Engine::list_reachable_by_blocks(int skip_tri, const ElementShot& shot) {
 // receivers' horizons drop receivers (no emission profile: its cone or Spread is read from
 // each block's own centre). The street's disc lamp shoots 3 blocks per triangle at Fast and
 // 10 at Balanced, and each block's cull walked all 4.3 M elements to drop almost nothing:
-// its 24 triangles' shots 32.4 -> 25.6 s at Fast.
+// its 24 triangles' shots 29.0-32.4 -> 25.4-25.6 s at Fast.
 void Engine::share_block_list(int tri, const std::vector<LevelledShooter>& blocks) {
     m_share_list = false;
     m_list_shared = false;
