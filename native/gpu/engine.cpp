@@ -909,7 +909,7 @@ void Engine::shoot_triangle(int tri, bool coarser) {
     }
     m_hold_coarse = false;
     m_share_list = false;
-    flush_coarse();
+    flush_coarse(true);
     if (all_stored) m_tri_cached[size_t(tri)] = 1;
     m_stats.shot_cache_rows = std::max(m_stats.shot_cache_rows, m_cache.rows());
     m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());

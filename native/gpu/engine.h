@@ -181,7 +181,7 @@ private:
     Program m_receiver_cull_any;
     // Reflected light at the coarse receivers is summed over a triangle's blocks (coarse_acc,
     // binding 2) and handed to the fine elements once, after its last block (coarse_flush.comp).
-    void flush_coarse();
+    void flush_coarse(bool timed);  // timed: in a phase of its own (after a triangle's blocks)
     bool m_hold_coarse = false;     // within shoot_triangle's blocks: flush after the last
     bool m_coarse_pending = false;  // coarse_acc holds light not yet applied
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)

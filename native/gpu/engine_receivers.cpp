@@ -4,11 +4,14 @@
 // emissive triangles) and every receiver within sqrt(k_near_coarse) block edges of a
 // shooter keep full resolution.
 #include <algorithm>
+#include <optional>
 
 #include "atlas/coarse_receivers.h"
 #include "atlas/receiver_levels.h"
 #include "core/errors.h"
 #include "gpu/engine.h"
+
+#include <optional>
 #include "gpu/buffer_io.h"
 #include "gpu/shader_library.h"
 
@@ -251,17 +254,20 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
         return;
     }
     m_coarse_pending = true;
-    if (!m_hold_coarse) flush_coarse();
+    if (!m_hold_coarse) flush_coarse(false);
 }
 
 // coarse_flush.comp: every coarse receiver holding light gives it to its fine elements and
 // is cleared. One pass over the coarse receivers per triangle shot, where a pass over every
 // fine element per block was (issue 10: the court of bench_density.py at 24 texels/m, 5.9 of
 // its 13.6 s of gathers to 97%).
-void Engine::flush_coarse() {
+void Engine::flush_coarse(bool timed) {
     if (!m_coarse_pending) return;
     m_coarse_pending = false;
-    PhaseScope phase(m_timers, Phase::Gather);
+    // Inside a gather (not held) the gather's phase is open: a scope of its own would end it
+    // early, and on a software rasteriser add a glFinish.
+    std::optional<PhaseScope> phase;
+    if (timed) phase.emplace(m_timers, Phase::Gather);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
