@@ -1,9 +1,9 @@
 #version 450 core
 // Receiver hierarchy: lists the fine elements of every coarse receiver that
 // receiver_cull.comp found too near the shooter (-1), for gather.comp to evaluate one by
-// one. Runs over the coarse receivers only: no pass over every fine element (the apply is
-// listed_apply.comp's, over the blocks the shot reached; shot_apply.comp's where a shot
-// stores a cache row).
+// one. Runs over the coarse receivers only: no pass over every fine element (the coarse
+// values go on in coarse_flush.comp after the triangle's last block, or for a deferred shot
+// in listed_apply.comp over the blocks it reached, shot_apply.comp's where it stores a row).
 layout(local_size_x = 256) in;
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) buffer List { uint list_count; uint list_pad[3]; int list[]; };
