@@ -43,6 +43,9 @@ bool too_near(vec4 pa, float d2, float height) {
     return d2 - height * height < reach * reach;
 }
 
+// The shooter's own triangle, or a member of a cluster shot's own cluster: receives nothing.
+bool skipped(int tri) { return tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster); }
+
 // Whether gather.comp could give receiver c a non-zero form factor (and, coarse, its factor
 // reset: 0, or -1 when it is too near the shooter for one value per block).
 bool reaches(int c) {
@@ -51,7 +54,7 @@ bool reaches(int c) {
     if (!u_fine) coarse_ff[c] = 0.0;
     if (sv.valid == 0.0) return false;  // a cluster with nothing to shoot
     int tri = int(elems[c].tri);
-    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
+    if (skipped(tri)) return false;
     vec3 v = sv.origin - pa.xyz;
     float d2 = dot(v, v);
     if (!u_fine && too_near(pa, d2, dot(sv.normal, -v))) {
@@ -91,7 +94,7 @@ layout(std430, binding = 28) readonly buffer BlockPlanes { vec4 block_planes[]; 
 uniform int u_blocks;
 bool reaches_any(int c) {
     int tri = int(elems[c].tri);
-    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
+    if (skipped(tri)) return false;
     vec3 p = elem_pos(elems[c]), nt = elem_normal(elems[c]);
     for (int k = 0; k < u_blocks; ++k) {
         vec4 o = block_planes[2 * k];
@@ -149,7 +152,7 @@ bool sphere_meets_cone(vec3 w, float r, vec3 axis, float cos_outer) {
 bool block_may_reach(int c) {
     if (sv.valid == 0.0) return false;
     int tri = int(coarse[c].tri);  // a block's elements share its triangle
-    if (tri == u_skip_tri || (u_skip_cluster >= 0 && tri_cluster[tri] == u_skip_cluster)) return false;
+    if (skipped(tri)) return false;
     float r = coarse_radius[c];
     if (isinf(r)) return true;
     vec3 w = elem_pos(coarse[c]) - sv.origin;

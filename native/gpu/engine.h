@@ -170,7 +170,9 @@ private:
     bool clusters_split() const { return m_clusters.parents.size() != m_clusters.ranges.size(); }
     void build_receiver_buffers();    // engine_receivers.cpp: the coarse receivers of the hierarchy
     void gather_receivers(int skip_tri, const ElementShot* shot);  // after a map
-    void list_reachable_by_blocks(int skip_tri, const ElementShot& shot);  // engine_receivers.cpp
+    void run_cull(const Program& cull, const Buffer& list, int skip_tri, const ElementShot& shot,
+                  size_t invocations);  // engine_receivers.cpp
+    void list_reachable_by_blocks(int skip_tri, const ElementShot& shot);
     // An emissive triangle's blocks without an emission profile: one list of the elements any
     // of them can reach, made by the first block's gather_fine_list (receiver_cull.comp ANY_BLOCK).
     void share_block_list(int tri, const std::vector<LevelledShooter>& blocks);

@@ -10,8 +10,6 @@
 #include "atlas/receiver_levels.h"
 #include "core/errors.h"
 #include "gpu/engine.h"
-
-#include <optional>
 #include "gpu/buffer_io.h"
 #include "gpu/shader_library.h"
 
@@ -90,21 +88,28 @@ void Engine::clear_list(const Buffer& list) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, list.id());
 }
 
+// One of receiver_cull.comp's programs into `list` (cleared first, bound at 17) over
+// `invocations`; the caller has bound and set what that program reads beyond the shot.
+void Engine::run_cull(const Program& cull, const Buffer& list, int skip_tri, const ElementShot& shot,
+                      size_t invocations) {
+    clear_list(list);
+    glUseProgram(cull.id());
+    set_uniform(cull, "u_skip_tri", skip_tri);
+    set_shot_uniforms(cull, shot);
+    dispatch_1d(invocations, 256);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 // receiver_cull.comp into the list at binding 17 (cleared first): the `count` receivers
 // bound as Elems (the fine elements, or the coarse receivers with their factors reset) that
 // the shot can reach.
 void Engine::list_reachable(int skip_tri, const ElementShot& shot, size_t count, bool fine,
                             const Buffer& list) {
-    clear_list(list);
     const Program& cull = m_receiver_cull;
-    glUseProgram(cull.id());
     set_uniform(cull, "u_fine", fine ? 1 : 0);
     set_uniform(cull, "u_elem_count", int(count));
-    set_uniform(cull, "u_skip_tri", skip_tri);
     set_uniform(cull, "u_near_coarse", k_near_coarse);
-    set_shot_uniforms(cull, shot);
-    dispatch_1d(count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    run_cull(cull, list, skip_tri, shot, count);
 }
 
 // The same list of fine elements for a shot with an emission profile (a spot's sphere, an
@@ -116,19 +121,14 @@ void Engine::list_reachable(int skip_tri, const ElementShot& shot, size_t count,
 // profile: there most blocks pass, and the court of bench_density.py with a 0.5 m quad
 // lamp took 25.1 -> 28.5 s (the same 8 iterations), its list in block order.
 void Engine::list_reachable_by_blocks(int skip_tri, const ElementShot& shot) {
-    clear_list(m_near_list);
     const Program& cull = m_receiver_cull_blocks;
-    glUseProgram(cull.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 27, m_coarse_radius.id());
     set_uniform(cull, "u_fine", 1);
     set_uniform(cull, "u_coarse_count", int(m_coarse_count));
-    set_uniform(cull, "u_skip_tri", skip_tri);
-    set_shot_uniforms(cull, shot);
-    dispatch_1d(m_coarse_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    run_cull(cull, m_near_list, skip_tri, shot, m_coarse_count);
 }
 
 // An emissive triangle's blocks share their list where nothing but their planes and the
@@ -154,16 +154,11 @@ void Engine::share_block_list(int tri, const std::vector<LevelledShooter>& block
 }
 
 void Engine::list_reachable_any(int skip_tri, const ElementShot& shot) {
-    clear_list(m_near_list);
     const Program& cull = m_receiver_cull_any;
-    glUseProgram(cull.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 28, m_block_planes.id());
     set_uniform(cull, "u_blocks", int(m_block_planes_count));
     set_uniform(cull, "u_elem_count", int(m_elem_count));
-    set_uniform(cull, "u_skip_tri", skip_tri);
-    set_shot_uniforms(cull, shot);
-    dispatch_1d(m_elem_count, 256);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    run_cull(cull, m_near_list, skip_tri, shot, m_elem_count);
 }
 
 // A per-texel element shot (direct light from emissive triangles, every shot without the
