@@ -419,6 +419,51 @@ float block_form_factor(vec3 x, vec3 n) {
     return scale * polygon_form_factor(u_block_poly_origin - x, n);
 }
 
+// An element shot's form factor to receiver x (normal n) at v = origin - x, d2 = |v|^2, in
+// front of the shooter: the sub-discs or the block's polygon near it, else the disc; times
+// its emission profile.
+float element_form_factor(vec3 x, vec3 n, vec3 v, float d2) {
+    float f;
+    if (d2 < u_polygon_range * sv.area && u_sub_discs > 0) {
+        f = sub_disc_form_factor(x, n);
+    } else if (d2 < u_polygon_range * sv.area && u_block_poly_count >= 3) {
+        f = block_form_factor(x, n);
+    } else {
+        f = disc_form_factor(v, sv.area, n, sv.normal);  // Wallace et al., eq. 2
+    }
+    if (u_mask == 1) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
+    else if (u_mask == 2) f *= spread_mask(u_mask_shape, -dot(sv.normal, v) * inversesqrt(d2));
+    return f;
+}
+
+#ifdef COARSE_PASS
+// Receiver hierarchy, pass 1 (Engine::m_gather_coarse): over the coarse receivers
+// receiver_cull.comp listed, each one's form factor with visibility into coarse_ff (and
+// coarse_acc). A program of its own: on llvmpipe every invocation of the whole gather paid
+// about two thirds of this pass's time for code it never ran (lamp, sun and per-texel
+// paths); the court of bench_density.py, 324 blocks: an invocation that returned at once
+// still cost 9.6 of the 14.4 ms per block.
+void main() {
+    int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+    if (e >= int(near_count)) return;
+    e = near_list[e];
+    coarse_ff[e] = 0.0;
+    Elem el = elems[e];
+    if (int(el.tri) == u_skip_tri) return;
+    if (u_skip_cluster >= 0 && tri_cluster[int(el.tri)] == u_skip_cluster) return;
+    vec3 x = elem_pos(el), n = elem_normal(el);
+    vec3 v = sv.origin - x;
+    float d2 = dot(v, v);
+    if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return;  // behind the shooter
+    float f = element_form_factor(x, n, v, d2);
+    if (f <= 0.0 || !visible(el)) return;
+    coarse_ff[e] = f;
+    if (u_accumulate) coarse_acc[e].rgb += f * sv.radiosity;
+}
+#elif !defined(LIGHT_SHOTS)
+// Element shots (Engine::m_gather): per texel over a list (a near list, or the receivers a
+// per-texel shot reaches) or over every element. Lamps and the sun have their own program
+// below, for the reason COARSE_PASS has.
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (u_use_list) {
@@ -427,47 +472,39 @@ void main() {
     } else if (e >= u_elem_count) {
         return;
     }
-    bool coarse = u_coarse_pass;
-    if (coarse) coarse_ff[e] = 0.0;
-    else if (u_deferred) shot_ff[e] = 0.0;
+    if (u_deferred) shot_ff[e] = 0.0;
     Elem el = elems[e];
     if (int(el.tri) == u_skip_tri) return;
     if (u_skip_cluster >= 0 && tri_cluster[int(el.tri)] == u_skip_cluster) return;
     vec3 x = elem_pos(el), n = elem_normal(el);
+    vec3 v = sv.origin - x;
+    float d2 = dot(v, v);
+    if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return;  // behind the shooter
+    float f = element_form_factor(x, n, v, d2);
+    if (f <= 0.0) return;
+    if (u_probe) {  // count only: does anything shadow this emitter's light?
+        if (visible(el)) atomicAdd(probe_lit, 1u);
+        else atomicAdd(probe_occluded, 1u);
+        return;
+    }
+    if (!visible(el)) return;
+    if (u_deferred) {
+        shot_ff[e] = f;
+        return;
+    }
+    vec3 irr = f * sv.radiosity;
+    residual[e].rgb += shooting_rho(el) * irr;
+    irradiance[e].rgb += irr;
+}
+#else
+// Lamp and sun shots (Engine::m_gather_lights) over every element.
+void main() {
+    int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+    if (e >= u_elem_count) return;
+    Elem el = elems[e];
+    vec3 x = elem_pos(el), n = elem_normal(el);
     vec3 irr;
-    if (u_mode == MODE_ELEMENT) {
-        vec3 v = sv.origin - x;
-        float d2 = dot(v, v);
-        if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return;  // behind the shooter
-        float f;
-        if (d2 < u_polygon_range * sv.area && u_sub_discs > 0) {
-            f = sub_disc_form_factor(x, n);
-        } else if (d2 < u_polygon_range * sv.area && u_block_poly_count >= 3) {
-            f = block_form_factor(x, n);
-        } else {
-            f = disc_form_factor(v, sv.area, n, sv.normal);  // Wallace et al., eq. 2
-        }
-        if (u_mask == 1) f *= spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2));
-        else if (u_mask == 2) f *= spread_mask(u_mask_shape, -dot(sv.normal, v) * inversesqrt(d2));
-        if (f <= 0.0) return;
-        if (u_probe) {  // count only: does anything shadow this emitter's light?
-            if (visible(el)) atomicAdd(probe_lit, 1u);
-            else atomicAdd(probe_occluded, 1u);
-            return;
-        }
-        if (coarse) {
-            if (visible(el)) {
-                coarse_ff[e] = f;
-                if (u_accumulate) coarse_acc[e].rgb += f * sv.radiosity;
-            }
-            return;
-        }
-        if (u_deferred) {
-            if (visible(el)) shot_ff[e] = f;
-            return;
-        }
-        irr = f * sv.radiosity;
-    } else if (u_mode == MODE_POINT) {
+    if (u_mode == MODE_POINT) {
         vec3 v = x - sv.origin;
         float side = (sv.frame_t * v).z;
         if (side < 0.0 || (u_strict_side && side == 0.0)) return;
@@ -491,3 +528,4 @@ void main() {
     residual[e].rgb += db;
     irradiance[e].rgb += irr;
 }
+#endif

@@ -236,6 +236,8 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
     m_gather = make_program({"gather.comp"});
+    m_gather_coarse = make_program({"gather.comp"}, "#define COARSE_PASS 1\n");
+    set_uniform(m_gather_coarse, "u_far_regulariser", float(m_settings.disc_weight));
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
@@ -640,8 +642,9 @@ void Engine::write_shot_view(const VisibilityView& view, const ElementShot* shot
 }
 
 // shot: an element shot (null: a lamp, whose uniforms shoot_emitter has set).
-void Engine::gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
-    const Program& gather = gather_program(shot);
+// What every gather.comp program of a shot reads: the shot's (set_shot_uniforms) and its map's.
+void Engine::set_gather_uniforms(const Program& gather, const VisibilityView& view, int skip_tri,
+                                 const ElementShot* shot, const VisibilityPass& pass) {
     if (shot) {
         set_shot_uniforms(gather, *shot);
     } else {
@@ -649,16 +652,6 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
         set_uniform(gather, "u_skip_cluster", -1);
         set_uniform(gather, "u_mask", 0);
     }
-    if (shot && shot->gpu_view) glBindBufferBase(GL_UNIFORM_BUFFER, k_shot_view_binding, m_shot_view.id());
-    else write_shot_view(view, shot);
-    m_timers.begin(Phase::Map);
-    VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
-                           : (shot && shot->coarse && !shot->full_map && m_reflected_visibility) ? *m_reflected_visibility
-                                                                               : *m_visibility;
-    m_last_pass = &pass;
-    pass.render(view, m_tris.id(), m_occluders, !shot);
-    m_timers.begin(Phase::Gather);
-    glUseProgram(gather.id());
     set_uniform(gather, "u_elem_count", int(m_elem_count));
     set_uniform(gather, "u_mode", view.mode);
     set_uniform(gather, "u_skip_tri", skip_tri);
@@ -670,6 +663,22 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     set_uniform(gather, "u_depth", 0);
     set_uniform(gather, "u_ldt", 1);
     set_uniform(gather, "u_tri_ids", 2);
+}
+
+void Engine::gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
+    const Program& gather = gather_program(shot);
+    if (shot && shot->gpu_view) glBindBufferBase(GL_UNIFORM_BUFFER, k_shot_view_binding, m_shot_view.id());
+    else write_shot_view(view, shot);
+    m_timers.begin(Phase::Map);
+    VisibilityPass& pass = view.mode == k_mode_directional ? sun_pass()
+                           : (shot && shot->coarse && !shot->full_map && m_reflected_visibility) ? *m_reflected_visibility
+                                                                               : *m_visibility;
+    m_last_pass = &pass;
+    pass.render(view, m_tris.id(), m_occluders, !shot);
+    m_timers.begin(Phase::Gather);
+    set_gather_uniforms(gather, view, skip_tri, shot, pass);
+    if (shot && shot->coarse && m_coarse_count > 0) set_gather_uniforms(m_gather_coarse, view, skip_tri, shot, pass);
+    glUseProgram(gather.id());
     glBindTextureUnit(0, pass.depth_texture());
     glBindTextureUnit(2, pass.tri_texture());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());

@@ -271,6 +271,10 @@ private:
     // shots (null: a lamp's or the sun's) use m_gather.
     Program m_gather_lights;
     const Program& gather_program(const ElementShot* shot) const { return shot ? m_gather : m_gather_lights; }
+    // gather.comp COARSE_PASS: the receiver hierarchy's pass over the coarse receivers.
+    Program m_gather_coarse;
+    void set_gather_uniforms(const Program& gather, const VisibilityView& view, int skip_tri,
+                             const ElementShot* shot, const VisibilityPass& pass);
     bool m_use_cache = false;  // the planner's shot_cache decision
     ShotCache m_cache;
     std::vector<char> m_tri_cached;  // per triangle: every block of its last full-level shot is stored

@@ -188,7 +188,6 @@ void Engine::gather_fine_list(int skip_tri, const ElementShot& shot) {
         list_reachable(skip_tri, shot, m_elem_count, true, m_near_list);
     }
     glUseProgram(gather.id());
-    set_uniform(gather, "u_coarse_pass", 0);
     set_uniform(gather, "u_use_list", 1);
     dispatch_list(gather, 64);
     set_uniform(gather, "u_use_list", 0);
@@ -207,7 +206,6 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
         return;
     }
     if (!shot) {  // a lamp or the sun: every element
-        set_uniform(gather_program(shot), "u_coarse_pass", 0);
         dispatch_1d(m_elem_count, 64);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         return;
@@ -220,14 +218,9 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     // Its own list: apply_listed reads it again after the near list is made.
     list_reachable(skip_tri, *shot, m_coarse_count, false, m_coarse_list);
 
-    set_uniform(m_gather, "u_coarse_pass", 1);
-    set_uniform(m_gather, "u_accumulate", shot->deferred ? 0 : 1);
-    set_uniform(m_gather, "u_use_list", 1);
-    dispatch_list(m_gather, 64);
-    set_uniform(m_gather, "u_coarse_pass", 0);
-    set_uniform(m_gather, "u_accumulate", 0);
+    set_uniform(m_gather_coarse, "u_accumulate", shot->deferred ? 0 : 1);
+    dispatch_list(m_gather_coarse, 64);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-    set_uniform(m_gather, "u_elem_count", int(m_elem_count));
     m_stats.coarse_updates += double(m_coarse_count);
 
     // The near blocks' elements from the coarse receivers alone. coarse_apply.comp listed
@@ -241,6 +234,7 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     set_uniform(m_coarse_near, "u_coarse_count", int(m_coarse_count));
     dispatch_1d(m_coarse_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    set_uniform(m_gather, "u_use_list", 1);
     dispatch_list(m_gather, 64);  // deferred: stores shot_ff; else applies as it gathers
     set_uniform(m_gather, "u_use_list", 0);
     glUseProgram(m_gather.id());
