@@ -17,16 +17,14 @@ uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-
 // elements of those, which this program then evaluates as usual.
 layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) readonly buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
-uniform bool u_coarse_pass;   // over the coarse receivers
 // Non-deferred coarse passes also add the light to coarse_acc, which Engine::flush_coarse
 // hands to the fine elements once per triangle shot (every block's light summed).
 layout(std430, binding = 2) buffer CoarseAcc { vec4 coarse_acc[]; };
 uniform bool u_accumulate;
 uniform bool u_use_list;      // over the list at binding 17 (coarse or near fine elements)
-// Emitter probe (Engine::emitter_casts_shadows): receivers the shot would reach, counted as
+// EMITTER_PROBE (Engine::emitter_casts_shadows): receivers the shot would reach, counted as
 // visible or occluded; nothing is written.
 layout(std430, binding = 23) buffer Probe { uint probe_lit; uint probe_occluded; };
-uniform bool u_probe;
 
 uniform int u_elem_count;
 uniform int u_mode;
@@ -34,9 +32,13 @@ uniform int u_skip_tri;       // the shooter's own triangle (coplanar: receives 
 uniform vec2 u_near_far;
 uniform vec3 u_ortho_scale;
 uniform sampler2D u_depth;
-// LIGHT_SHOTS (Engine::m_gather_lights, lamp and sun shots): ray_blocked before the depth
-// tests. A program of its own: the code alone, never run, made element shots' gathers ~19%
-// slower on llvmpipe.
+// One source, several programs (Engine::gather_program): the element shots' pass over
+// fine elements (the default), COARSE_PASS over the coarse receivers, LIGHT_SHOTS for lamps
+// and the sun (ray_blocked before the depth tests); SUB_DISCS adds a cluster shot's
+// sub-discs, EMITTER_PROBE makes the probe's counting pass. On llvmpipe an invocation pays
+// for code that its program holds even where it never runs it: the ray test alone made
+// element shots' gathers ~19% slower; the lamp, sun and coarse paths made the coarse pass
+// ~1.4x and per-texel lamp shots ~1.5x slower; the sub-discs another 10% (issue 10).
 uniform isampler2D u_tri_ids;  // nearest triangle per texel (-1: none), lamp and sun maps
 uniform int u_vis_res;
 uniform float u_depth_tol;
@@ -401,7 +403,7 @@ float polygon_form_factor(vec3 c, vec3 n) {
 // centre of its power (eq. 2 per cell). The sum, relative to the shot's radiosity
 // (sv.sub_norm = its spread area / its power), is the form factor the rest of the shot uses.
 layout(std430, binding = 29) readonly buffer SubDiscs { vec4 sub_discs[32]; };
-uniform int u_sub_discs;  // 0: none
+uniform int u_sub_discs;  // 0: none (SUB_DISCS only)
 float sub_disc_form_factor(vec3 x, vec3 n) {
     float sum = 0.0;
     for (int b = 0; b < u_sub_discs; ++b) {
@@ -424,9 +426,12 @@ float block_form_factor(vec3 x, vec3 n) {
 // its emission profile.
 float element_form_factor(vec3 x, vec3 n, vec3 v, float d2) {
     float f;
+#ifdef SUB_DISCS
     if (d2 < u_polygon_range * sv.area && u_sub_discs > 0) {
         f = sub_disc_form_factor(x, n);
-    } else if (d2 < u_polygon_range * sv.area && u_block_poly_count >= 3) {
+    } else
+#endif
+    if (d2 < u_polygon_range * sv.area && u_block_poly_count >= 3) {
         f = block_form_factor(x, n);
     } else {
         f = disc_form_factor(v, sv.area, n, sv.normal);  // Wallace et al., eq. 2
@@ -437,7 +442,7 @@ float element_form_factor(vec3 x, vec3 n, vec3 v, float d2) {
 }
 
 #ifdef COARSE_PASS
-// Receiver hierarchy, pass 1 (Engine::m_gather_coarse): over the coarse receivers
+// Receiver hierarchy, pass 1 (Engine::gather_receivers): over the coarse receivers
 // receiver_cull.comp listed, each one's form factor with visibility into coarse_ff (and
 // coarse_acc). A program of its own: on llvmpipe every invocation of the whole gather paid
 // about two thirds of this pass's time for code it never ran (lamp, sun and per-texel
@@ -461,7 +466,7 @@ void main() {
     if (u_accumulate) coarse_acc[e].rgb += f * sv.radiosity;
 }
 #elif !defined(LIGHT_SHOTS)
-// Element shots (Engine::m_gather): per texel over a list (a near list, or the receivers a
+// Element shots (Engine::gather_program): per texel over a list (a near list, or the receivers a
 // per-texel shot reaches) or over every element. Lamps and the sun have their own program
 // below, for the reason COARSE_PASS has.
 void main() {
@@ -482,11 +487,12 @@ void main() {
     if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return;  // behind the shooter
     float f = element_form_factor(x, n, v, d2);
     if (f <= 0.0) return;
-    if (u_probe) {  // count only: does anything shadow this emitter's light?
-        if (visible(el)) atomicAdd(probe_lit, 1u);
-        else atomicAdd(probe_occluded, 1u);
-        return;
-    }
+#ifdef EMITTER_PROBE
+    // count only: does anything shadow this emitter's light?
+    if (visible(el)) atomicAdd(probe_lit, 1u);
+    else atomicAdd(probe_occluded, 1u);
+    return;
+#endif
     if (!visible(el)) return;
     if (u_deferred) {
         shot_ff[e] = f;
@@ -497,7 +503,7 @@ void main() {
     irradiance[e].rgb += irr;
 }
 #else
-// Lamp and sun shots (Engine::m_gather_lights) over every element.
+// Lamp and sun shots (Engine::shoot_emitter) over every element.
 void main() {
     int e = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
     if (e >= u_elem_count) return;

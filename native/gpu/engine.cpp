@@ -235,9 +235,10 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_select_tris_thread = make_program({"select_triangles_thread.comp"});
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
-    m_gather = make_program({"gather.comp"});
-    m_gather_coarse = make_program({"gather.comp"}, "#define COARSE_PASS 1\n");
-    set_uniform(m_gather_coarse, "u_far_regulariser", float(m_settings.disc_weight));
+    // The two every bake runs, here so that a shader error shows before the solve.
+    m_gathers.init(float(m_settings.disc_weight));
+    m_gathers.element(GatherPrograms::Pass::Fine, false, false);
+    m_gathers.element(GatherPrograms::Pass::Coarse, false, false);
     m_shot_sum = make_program({"shot_sum.comp"});
     m_shot_apply = make_program({"shot_apply.comp"});
     m_cluster_sum = make_program({"cluster_sum.comp"});
@@ -262,12 +263,17 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
         m_reflected_visibility = std::make_unique<VisibilityPass>(m_settings.reflected_map_resolution());
     m_dummy_ldt = make_texture_2d(GL_R32F, 1, 1);
     m_probe = make_buffer(GLsizeiptr(4 * sizeof(GLuint)), nullptr);
-    set_uniform(m_gather, "u_far_regulariser", float(m_settings.disc_weight));
 
     m_normalise = effect_on(m_stats.effects, "shot_normalisation");
     m_use_clusters = effect_on(m_stats.effects, "shooter_clusters");
     m_use_hierarchy = effect_on(m_stats.effects, "receiver_hierarchy");
     m_batch_select = effect_on(m_stats.effects, "batched_selection");
+    // Compiled in the setup, not in the first shot that runs them (the gather's timer).
+    if (m_use_clusters) {
+        m_gathers.element(GatherPrograms::Pass::Fine, true, false);
+        m_gathers.element(GatherPrograms::Pass::Coarse, true, false);
+    }
+    if (effect_on(m_stats.effects, "emissive_meshes")) m_gathers.element(GatherPrograms::Pass::Fine, false, true);
     build_cluster_buffers();
     build_receiver_buffers();
     // After the coarse receivers: their build's temporaries never coexist with these.
@@ -665,6 +671,12 @@ void Engine::set_gather_uniforms(const Program& gather, const VisibilityView& vi
     set_uniform(gather, "u_tri_ids", 2);
 }
 
+const Program& Engine::gather_program(const ElementShot* shot, bool coarse_pass) {
+    if (!shot) return m_gathers.lights();
+    return m_gathers.element(coarse_pass ? GatherPrograms::Pass::Coarse : GatherPrograms::Pass::Fine, shot->sub_discs,
+                             shot->probe);
+}
+
 void Engine::gather_common(const VisibilityView& view, int skip_tri, const ElementShot* shot) {
     const Program& gather = gather_program(shot);
     if (shot && shot->gpu_view) glBindBufferBase(GL_UNIFORM_BUFFER, k_shot_view_binding, m_shot_view.id());
@@ -677,7 +689,7 @@ void Engine::gather_common(const VisibilityView& view, int skip_tri, const Eleme
     pass.render(view, m_tris.id(), m_occluders, !shot);
     m_timers.begin(Phase::Gather);
     set_gather_uniforms(gather, view, skip_tri, shot, pass);
-    if (shot && shot->coarse && m_coarse_count > 0) set_gather_uniforms(m_gather_coarse, view, skip_tri, shot, pass);
+    if (shot && shot->coarse && m_coarse_count > 0) set_gather_uniforms(gather_program(shot, true), view, skip_tri, shot, pass);
     glUseProgram(gather.id());
     glBindTextureUnit(0, pass.depth_texture());
     glBindTextureUnit(2, pass.tri_texture());
@@ -712,39 +724,35 @@ void Engine::shot_done() {
 }
 
 void Engine::shoot_emitter(const Emitter& e) {
-    if (!m_gather_lights) {
-        // Compiled for the first lamp or sun: llvmpipe keeps every program's machine code.
-        m_gather_lights = make_program({"gather.comp"}, "#define LIGHT_SHOTS 1\n");
-        set_uniform(m_gather_lights, "u_far_regulariser", float(m_settings.disc_weight));
-    }
+    const Program& lights = m_gathers.lights();
     const std::vector<VisibilityView> views = emitter_views(e);
     if (e.kind == Emitter::Kind::Directional) {
         begin_shots(1);
         // Hard shadows take each element's lit share over its footprint (gather.comp
         // lit_share); the sky's directions are soft light together.
-        set_uniform(m_gather_lights, "u_supersample", e.sky ? 0 : 1);
-        set_uniform(m_gather_lights, "u_sun_dir", e.sun_dir);
-        set_uniform(m_gather_lights, "u_sun_irradiance", e.sun_irradiance);
+        set_uniform(lights, "u_supersample", e.sky ? 0 : 1);
+        set_uniform(lights, "u_sun_dir", e.sun_dir);
+        set_uniform(lights, "u_sun_irradiance", e.sun_irradiance);
         gather_common(views[0], -1);
         shot_done();
         return;
     }
     begin_shots(int(views.size()));
-    set_uniform(m_gather_lights, "u_supersample", 1);
-    set_uniform(m_gather_lights, "u_intensity", e.intensity);
-    set_uniform(m_gather_lights, "u_distribution", e.distribution);
-    set_uniform(m_gather_lights, "u_axis", e.axis);
-    set_uniform(m_gather_lights, "u_r0", e.r0);
-    set_uniform(m_gather_lights, "u_u0", e.u0);
-    set_uniform(m_gather_lights, "u_spot", e.spot);
+    set_uniform(lights, "u_supersample", 1);
+    set_uniform(lights, "u_intensity", e.intensity);
+    set_uniform(lights, "u_distribution", e.distribution);
+    set_uniform(lights, "u_axis", e.axis);
+    set_uniform(lights, "u_r0", e.r0);
+    set_uniform(lights, "u_u0", e.u0);
+    set_uniform(lights, "u_spot", e.spot);
     glBindTextureUnit(1, m_dummy_ldt.id());
     if (e.distribution == 2) {
         const auto& ldt = e.photometry->ldt;
         glBindTextureUnit(1, m_ldts.texture_for(e.photometry));
-        set_uniform(m_gather_lights, "u_ldt_shape", glm::vec3(float(ldt.gamma_max), float(ldt.width), float(ldt.height)));
+        set_uniform(lights, "u_ldt_shape", glm::vec3(float(ldt.gamma_max), float(ldt.width), float(ldt.height)));
     }
     for (size_t i = 0; i < views.size(); ++i) {
-        set_uniform(m_gather_lights, "u_strict_side", i > 0 ? 1 : 0);  // the plane belongs to the first
+        set_uniform(lights, "u_strict_side", i > 0 ? 1 : 0);  // the plane belongs to the first
         gather_common(views[i], -1);
         shot_done();
     }
@@ -816,11 +824,10 @@ bool Engine::emitter_casts_shadows(int tri) {
     probe.coarse = false;
     probe.normal = glm::normalize(cr);
     probe.area = 0.5f * glm::length(cr);
+    probe.probe = true;
     const GLuint zero[4] = {0, 0, 0, 0};
     glNamedBufferSubData(m_probe.id(), 0, sizeof zero, zero);
-    set_uniform(m_gather, "u_probe", 1);
     gather_common(view, tri, &probe);
-    set_uniform(m_gather, "u_probe", 0);
     GLuint counts[2] = {0, 0};
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glGetNamedBufferSubData(m_probe.id(), 0, sizeof counts, counts);

@@ -16,6 +16,7 @@
 #include "core/scene.h"
 #include "core/settings.h"
 #include "gpu/emitters.h"
+#include "gpu/gather_programs.h"
 #include "gpu/gl_handles.h"
 #include "gpu/phase_timers.h"
 #include "gpu/shooters.h"
@@ -55,6 +56,7 @@ struct ElementShot {           // what the gather of an element shot needs besid
     // A cluster shot's near field: its sub-discs (binding 29, cluster_bins.comp) instead of
     // the outline; their norm (spread area / power) is the ShotView's, written on the GPU.
     bool sub_discs = false;
+    bool probe = false;  // the emitter probe's counting pass (Engine::emitter_casts_shadows)
     // An emission profile: each receiver's share times a mask of the direction from the
     // shooter to it. 1: a spot lamp's sphere (Mesh::spot_masked), the cone about mask_axis
     // (mask_shape as spot_shape: cos half angle, width, cosine); 2: an area lamp's Spread
@@ -266,13 +268,11 @@ private:
 
     Buffer m_tris, m_elems, m_residual, m_irradiance, m_tri_power, m_selection_buf, m_shooters;
     Buffer m_shot_ff, m_partials;
-    Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_gather, m_shot_sum, m_shot_apply;
-    // gather.comp for lamp and sun shots (LIGHT_SHOTS: the ray test of thin walls); element
-    // shots (null: a lamp's or the sun's) use m_gather.
-    Program m_gather_lights;
-    const Program& gather_program(const ElementShot* shot) const { return shot ? m_gather : m_gather_lights; }
-    // gather.comp COARSE_PASS: the receiver hierarchy's pass over the coarse receivers.
-    Program m_gather_coarse;
+    Program m_select_tris, m_select_tris_thread, m_select_max, m_shooter_build, m_shot_sum, m_shot_apply;
+    // gather.comp's programs: an element shot's (pass over fine elements or coarse receivers),
+    // null: a lamp's or the sun's.
+    GatherPrograms m_gathers;
+    const Program& gather_program(const ElementShot* shot, bool coarse_pass = false);
     void set_gather_uniforms(const Program& gather, const VisibilityView& view, int skip_tri,
                              const ElementShot* shot, const VisibilityPass& pass);
     bool m_use_cache = false;  // the planner's shot_cache decision

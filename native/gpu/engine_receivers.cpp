@@ -218,8 +218,9 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     // Its own list: apply_listed reads it again after the near list is made.
     list_reachable(skip_tri, *shot, m_coarse_count, false, m_coarse_list);
 
-    set_uniform(m_gather_coarse, "u_accumulate", shot->deferred ? 0 : 1);
-    dispatch_list(m_gather_coarse, 64);
+    const Program& coarse = gather_program(shot, true);
+    set_uniform(coarse, "u_accumulate", shot->deferred ? 0 : 1);
+    dispatch_list(coarse, 64);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     m_stats.coarse_updates += double(m_coarse_count);
 
@@ -234,10 +235,11 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     set_uniform(m_coarse_near, "u_coarse_count", int(m_coarse_count));
     dispatch_1d(m_coarse_count, 256);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    set_uniform(m_gather, "u_use_list", 1);
-    dispatch_list(m_gather, 64);  // deferred: stores shot_ff; else applies as it gathers
-    set_uniform(m_gather, "u_use_list", 0);
-    glUseProgram(m_gather.id());
+    const Program& fine = gather_program(shot);
+    set_uniform(fine, "u_use_list", 1);
+    dispatch_list(fine, 64);  // deferred: stores shot_ff; else applies as it gathers
+    set_uniform(fine, "u_use_list", 0);
+    glUseProgram(fine.id());
     if (shot->deferred) {  // normalise_and_apply sums both lists, then applies them (apply_listed)
         m_last_shot_coarse = true;
         return;
