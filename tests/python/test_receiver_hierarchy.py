@@ -203,3 +203,29 @@ def test_a_triangles_blocks_hand_on_their_light_once():
     again = run(True, 5)
     for p, q in zip(on.pages, again.pages):
         assert np.array_equal(p, q)
+
+
+def test_a_normalised_shot_through_the_hierarchy_keeps_its_power():
+    """A normalised shot through the hierarchy (shot_sum_coarse.comp, over the coarse list
+    and the near list the shot made) is scaled to its map's coverage like the per-texel one:
+    in a closed box of 12 triangles, after the point light and 1 or 2 reflected shots (~1/12
+    of the light each), the arrived light and the energy balance are the per-texel gather's
+    within 0.2%. Summing half of the coarse list raised the shot's scale (clamped at 2):
+    the arrived light read 9.6% high."""
+    def run(hierarchy, n):
+        scene = rb.Scene()
+        P, T = scenes.box((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), 1)
+        scene.add_mesh(P, T, reflectance=0.7)
+        scene.add_point_light((0.3, -0.2, 0.4), 10.0)
+        s = rb.Settings(tile_size=64, shoot_level=3, receiver_hierarchy=hierarchy, shooter_clusters=False,
+                        normalize_shots=True, batched_selection=False, merge_tolerance=0.0, shot_cache_mb=0,
+                        max_iterations=n, target_convergence=0.9999)
+        return rb.bake(scene, s).stats
+
+    for n in (2, 3):
+        on, off = run(True, n), run(False, n)
+        assert on["iterations"] == off["iterations"] == n
+        assert on["coarse_updates"] > 0 and off["coarse_updates"] == 0
+        assert abs(on["arrived_power"] / off["arrived_power"] - 1.0) < 0.002, (n, on["arrived_power"], off["arrived_power"])
+        bal = [(s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"] for s in (on, off)]
+        assert abs(bal[0] - bal[1]) < 0.002, (n, bal)
