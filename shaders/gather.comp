@@ -36,9 +36,10 @@ uniform sampler2D u_depth;
 // fine elements (the default), COARSE_PASS over the coarse receivers, LIGHT_SHOTS for lamps
 // and the sun (ray_blocked before the depth tests); SUB_DISCS adds a cluster shot's
 // sub-discs, EMITTER_PROBE makes the probe's counting pass. On llvmpipe an invocation pays
-// for code that its program holds even where it never runs it: the ray test alone made
-// element shots' gathers ~19% slower; the lamp, sun and coarse paths made the coarse pass
-// ~1.4x and per-texel lamp shots ~1.5x slower; the sub-discs another 10% (issue 10).
+// for code that its program holds even where it never runs it (issue 10): the ray test alone
+// made element shots' gathers ~19% slower. A quad lamp's per-texel shots over the court of
+// bench_density.py, 8 iterations: gather 10.6 s with one program for all, 7.2 with the
+// lamp, sun and coarse paths out, 5.3 with the sub-discs and the probe out too.
 uniform isampler2D u_tri_ids;  // nearest triangle per texel (-1: none), lamp and sun maps
 uniform int u_vis_res;
 uniform float u_depth_tol;
