@@ -1,6 +1,6 @@
 #version 450 core
 // Receiver hierarchy, pass 0 (issue 10): lists the coarse receivers an element shot can
-// reach, so that gather.comp runs over those alone. With u_fine it lists the fine elements
+// reach, so that gather.comp runs over those alone. With k_fine it lists the fine elements
 // of a per-texel shot (direct light from emissive triangles, and every shot without the
 // hierarchy) the same way: no factors
 // written, no near test. A short program on purpose: a software rasteriser runs every
@@ -23,7 +23,14 @@ uniform vec3 u_block_poly[8];   // offsets from u_block_poly_origin (gather.comp
 uniform vec3 u_block_poly_origin;
 uniform int u_block_poly_count;
 uniform int u_sub_discs;   // a cluster's sub-discs: near receivers keep whatever their horizon
-uniform bool u_fine;
+// Compiled per kind of shot (Engine::cull_program): COARSE_RECEIVERS lists coarse receivers
+// (else fine elements), PROFILE tests an emission profile; the others leave that code out,
+// which llvmpipe would pay for in every invocation (shaders/gather.comp's head).
+#ifdef COARSE_RECEIVERS
+const bool k_fine = false;
+#else
+const bool k_fine = true;
+#endif
 uniform int u_mask;         // the shot's emission profile (gather.comp): its zeros are dropped
 uniform vec3 u_mask_axis;
 uniform vec3 u_mask_shape;
@@ -51,21 +58,23 @@ bool skipped(int tri) { return tri == u_skip_tri || (u_skip_cluster >= 0 && tri_
 bool reaches(int c) {
     vec4 pa = elem_pos_area(elems[c]);
     vec3 nt = elem_normal(elems[c]);
-    if (!u_fine) coarse_ff[c] = 0.0;
+    if (!k_fine) coarse_ff[c] = 0.0;
     if (sv.valid == 0.0) return false;  // a cluster with nothing to shoot
     int tri = int(elems[c].tri);
     if (skipped(tri)) return false;
     vec3 v = sv.origin - pa.xyz;
     float d2 = dot(v, v);
-    if (!u_fine && too_near(pa, d2, dot(sv.normal, -v))) {
+    if (!k_fine && too_near(pa, d2, dot(sv.normal, -v))) {
         coarse_ff[c] = -1.0;
         return false;
     }
     if (d2 <= 0.0 || dot(sv.normal, v) >= 0.0) return false;  // behind the shooter
     // Outside a spot lamp's cone or an area lamp's Spread: gather.comp's factor times 0. A
     // headlight's 50-degree cone holds ~1/10 of what is in front of its sphere's faces.
+#ifdef PROFILE
     if (u_mask == 1 && !(spot_mask(u_mask_shape, u_mask_axis, -v * inversesqrt(d2)) > 0.0)) return false;
     if (u_mask == 2 && !(spread_mask(u_mask_shape, -dot(sv.normal, v) * inversesqrt(d2)) > 0.0)) return false;
+#endif
     bool near = d2 < u_polygon_range * sv.area;
     if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
     if (near && u_block_poly_count >= 3) {
@@ -128,7 +137,7 @@ void main() {
 // (Engine::list_reachable_by_blocks): one invocation per coarse receiver. A block whose
 // bounding sphere (atlas/coarse_receivers.h radius: it holds every element of the block)
 // lies wholly behind the shooter's plane, or outside its cone, lists none of its elements
-// and reads none; the others test each element as above (u_fine). As exact as the
+// and reads none; the others test each element as above (k_fine). As exact as the
 // per-element pass: the elements a block keeps are the ones reaches() keeps, and the tests
 // keep a margin.
 layout(std430, binding = 19) readonly buffer CoarseMembers { int coarse_members[]; };

@@ -246,8 +246,12 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_cluster_bins = make_program({"cluster_bins.comp"});
     m_parent_sum = make_program({"parent_sum.comp"});
     m_list_args = make_program({"list_args.comp"});
-    m_receiver_cull = make_program({"receiver_cull.comp"});
-    m_receiver_cull_blocks = make_program({"receiver_cull.comp"}, "#define BY_COARSE 1\n");
+    for (int coarse = 0; coarse < 2; ++coarse)
+        for (int profile = 0; profile < 2; ++profile)
+            m_receiver_culls[coarse][profile] = make_program(
+                {"receiver_cull.comp"}, std::string(coarse ? "#define COARSE_RECEIVERS 1\n" : "") +
+                                            (profile ? "#define PROFILE 1\n" : ""));
+    m_receiver_cull_blocks = make_program({"receiver_cull.comp"}, "#define BY_COARSE 1\n#define PROFILE 1\n");
     m_receiver_cull_any = make_program({"receiver_cull.comp"}, "#define ANY_BLOCK 1\n");
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});

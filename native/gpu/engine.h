@@ -300,7 +300,9 @@ private:
     Buffer m_coarse_acc;   // vec4 per coarse receiver: light not yet applied (flush_coarse)
     Buffer m_coarse_radius;  // float per coarse receiver: CoarseReceivers::radius
     Program m_receiver_cull_blocks;  // receiver_cull.comp BY_COARSE (gather_fine_list)
-    Program m_list_args, m_receiver_cull, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
+    // receiver_cull.comp's plain lists: [coarse receivers][with an emission profile].
+    Program m_receiver_culls[2][2];
+    Program m_list_args, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
     Program m_release_bindings, m_listed_apply, m_view_writer, m_cluster_zero, m_coarse_flush;
     Buffer m_shot_view;      // ShotView, uniform block 0 (gpu/shot_view.h)
     Buffer m_cluster_flags;  // undo, buried count, pad, then per cluster: moved to its brightest member

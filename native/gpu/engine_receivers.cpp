@@ -105,8 +105,7 @@ void Engine::run_cull(const Program& cull, const Buffer& list, int skip_tri, con
 // the shot can reach.
 void Engine::list_reachable(int skip_tri, const ElementShot& shot, size_t count, bool fine,
                             const Buffer& list) {
-    const Program& cull = m_receiver_cull;
-    set_uniform(cull, "u_fine", fine ? 1 : 0);
+    const Program& cull = m_receiver_culls[fine ? 0 : 1][shot.mask != 0 ? 1 : 0];
     set_uniform(cull, "u_elem_count", int(count));
     set_uniform(cull, "u_near_coarse", k_near_coarse);
     run_cull(cull, list, skip_tri, shot, count);
@@ -126,7 +125,6 @@ void Engine::list_reachable_by_blocks(int skip_tri, const ElementShot& shot) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 27, m_coarse_radius.id());
-    set_uniform(cull, "u_fine", 1);
     set_uniform(cull, "u_coarse_count", int(m_coarse_count));
     run_cull(cull, m_near_list, skip_tri, shot, m_coarse_count);
 }
