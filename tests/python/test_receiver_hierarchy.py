@@ -169,6 +169,20 @@ def test_fine_shoot_levels_deliver_the_emitters_power(level):
     assert abs(e[lit].mean()) < 5e-4 and np.sqrt(np.mean(e[lit] ** 2)) < 2e-3, (e[lit].mean(), np.sqrt(np.mean(e[lit] ** 2)))
 
 
+def _box_bake(hierarchy, n, **kw):
+    """A closed box of 12 triangles (rho 0.7) lit by a point light, 64-texel tiles shot from
+    8x8 blocks (~40 per reflected shot), no shot cache (whose rows take the deferred path),
+    n iterations."""
+    scene = rb.Scene()
+    P, T = scenes.box((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), 1)
+    scene.add_mesh(P, T, reflectance=0.7)
+    scene.add_point_light((0.3, -0.2, 0.4), 10.0)
+    s = rb.Settings(tile_size=64, shoot_level=3, receiver_hierarchy=hierarchy, shooter_clusters=False,
+                    batched_selection=False, merge_tolerance=0.0, shot_cache_mb=0, max_iterations=n,
+                    target_convergence=0.9999, **kw)
+    return rb.bake(scene, s)
+
+
 def test_a_triangles_blocks_hand_on_their_light_once():
     """The coarse receivers sum the light of all of a shooting triangle's blocks and hand the
     sum to their texels once, after its last block (Engine::flush_coarse; before, a pass over
@@ -178,18 +192,8 @@ def test_a_triangles_blocks_hand_on_their_light_once():
     energy balance are the per-texel gather's within 0.2% (measured 1.2e-4 and 1.5e-4; the
     last sum not handed on: 10%, a sum handed on twice: 9%), the texels within 2% RMS of the
     mean (0.5-0.9%), and the same shots baked again give the same pages bit for bit."""
-    def run(hierarchy, n):
-        scene = rb.Scene()
-        P, T = scenes.box((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), 1)
-        scene.add_mesh(P, T, reflectance=0.7)
-        scene.add_point_light((0.3, -0.2, 0.4), 10.0)
-        s = rb.Settings(tile_size=64, shoot_level=3, receiver_hierarchy=hierarchy, shooter_clusters=False,
-                        batched_selection=False, merge_tolerance=0.0, shot_cache_mb=0, max_iterations=n,
-                        target_convergence=0.9999)
-        return rb.bake(scene, s)
-
     for n in (2, 3, 5):
-        on, off = run(True, n), run(False, n)
+        on, off = _box_bake(True, n), _box_bake(False, n)
         so, sf = on.stats, off.stats
         assert so["iterations"] == sf["iterations"] == n
         assert so["coarse_updates"] > 0 and sf["coarse_updates"] == 0
@@ -200,7 +204,7 @@ def test_a_triangles_blocks_hand_on_their_light_once():
         used = b.sum(axis=-1) > 0
         d = (a[used] - b[used]) / b[used].mean()
         assert np.sqrt(np.mean(d * d)) < 0.02, (n, np.sqrt(np.mean(d * d)))
-    again = run(True, 5)
+    again = _box_bake(True, 5)
     for p, q in zip(on.pages, again.pages):
         assert np.array_equal(p, q)
 
@@ -212,18 +216,8 @@ def test_a_normalised_shot_through_the_hierarchy_keeps_its_power():
     of the light each), the arrived light and the energy balance are the per-texel gather's
     within 0.2%. Summing half of the coarse list raised the shot's scale (clamped at 2):
     the arrived light read 9.6% high."""
-    def run(hierarchy, n):
-        scene = rb.Scene()
-        P, T = scenes.box((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), 1)
-        scene.add_mesh(P, T, reflectance=0.7)
-        scene.add_point_light((0.3, -0.2, 0.4), 10.0)
-        s = rb.Settings(tile_size=64, shoot_level=3, receiver_hierarchy=hierarchy, shooter_clusters=False,
-                        normalize_shots=True, batched_selection=False, merge_tolerance=0.0, shot_cache_mb=0,
-                        max_iterations=n, target_convergence=0.9999)
-        return rb.bake(scene, s).stats
-
     for n in (2, 3):
-        on, off = run(True, n), run(False, n)
+        on, off = _box_bake(True, n, normalize_shots=True).stats, _box_bake(False, n, normalize_shots=True).stats
         assert on["iterations"] == off["iterations"] == n
         assert on["coarse_updates"] > 0 and off["coarse_updates"] == 0
         assert abs(on["arrived_power"] / off["arrived_power"] - 1.0) < 0.002, (n, on["arrived_power"], off["arrived_power"])
