@@ -1,32 +1,42 @@
 #version 450 core
 // shot_sum.comp for a shot gathered through the receiver hierarchy: Σ F_i A_i from the
-// coarse receivers the shot listed (F_c times the block's area) and from the near list's fine
-// elements, so that the pass reads only what the shot reached; the map's coverage as in
-// shot_sum.comp. Both lists in strides over a fixed grid (Engine::shot_scale): a pass over
-// every coarse receiver was 22% of the 198 k-triangle scaling scene's solve (normalise).
+// coarse receivers (F_c times the block's area) and, for those too near the shooter (F_c =
+// -1: coarse_near.comp listed their elements), from their fine elements; the map's coverage
+// as in shot_sum.comp. Each invocation sums a run of u_chunk consecutive coarse receivers
+// and reads a receiver's element only where the shot reached it: one invocation per coarse
+// receiver, each reading its element, was 22% of the 198 k-triangle scaling scene's solve
+// (normalise). In index order, not over the shot's lists: their order depends on which of
+// llvmpipe's threads appended first, and a sum in that order made two bakes of the same
+// scene differ in the last bits (tests/python/test_background_setup.py).
 layout(local_size_x = 256) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 8) readonly buffer ShotFactors { float shot_ff[]; };
 layout(std430, binding = 9) writeonly buffer Partials { vec4 partials[]; };
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
-layout(std430, binding = 16) readonly buffer CoarseList { uint coarse_count; uint coarse_pad[3]; int coarse_list[]; };
-layout(std430, binding = 17) readonly buffer List { uint list_count; uint list_pad[3]; int list[]; };
+layout(std430, binding = 19) readonly buffer CoarseMembers { int coarse_members[]; };
+layout(std430, binding = 20) readonly buffer CoarseRanges { ivec2 coarse_ranges[]; };
 layout(std430, binding = 21) readonly buffer Coarse { Elem coarse[]; };
+uniform int u_coarse_count;
+uniform int u_chunk;
 uniform int u_vis_res;
 uniform sampler2D u_front;
 shared vec4 s_sum[256];
 void main() {
     uint lid = gl_LocalInvocationID.x;
     int i = int(gl_GlobalInvocationID.x);
-    uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     vec4 acc = vec4(0.0);
-    for (uint k = uint(i); k < coarse_count; k += stride) {
-        int c = coarse_list[k];
-        acc.x += taken(coarse[c], max(coarse_ff[c], 0.0));
-    }
-    for (uint k = uint(i); k < list_count; k += stride) {
-        int e = list[k];
-        acc.x += taken(elems[e], shot_ff[e]);
+    int end = min(u_coarse_count, (i + 1) * u_chunk);
+    for (int c = i * u_chunk; c < end; ++c) {
+        float f = coarse_ff[c];
+        if (f > 0.0) {
+            acc.x += taken(coarse[c], f);
+        } else if (f < 0.0) {
+            ivec2 r = coarse_ranges[c];
+            for (int m = 0; m < r.y; ++m) {
+                int e = coarse_members[r.x + m];
+                acc.x += taken(elems[e], shot_ff[e]);
+            }
+        }
     }
     int half_res = u_vis_res / 2;  // every second texel, as shot_sum.comp
     if (i < half_res * half_res) {

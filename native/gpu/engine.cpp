@@ -1112,7 +1112,7 @@ void Engine::normalise_and_apply(bool normalise, GLuint row, int cluster) {
 // (a buried point: binding 25, read by shot_view.comp and cluster_zero.comp).
 void Engine::shot_scale(int cluster) {
     const bool coarse = m_last_shot_coarse;
-    // Coarse: a grid for the map's texels, which strides over the shot's two lists.
+    // Coarse: a grid for the map's texels, each invocation also summing a run of coarse receivers.
     const size_t groups = partial_count(coarse ? 0 : m_elem_count);
     if (groups > 65535) throw GpuError("normalise shot", "too many elements for one reduction dispatch");
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
@@ -1121,13 +1121,16 @@ void Engine::shot_scale(int cluster) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
     if (coarse) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_coarse_list.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     }
     const Program& sum = coarse ? m_shot_sum_coarse : m_shot_sum;
     glUseProgram(sum.id());
     if (coarse) {
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, m_near_list.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
+        const size_t invocations = groups * 256;
+        set_uniform(sum, "u_coarse_count", int(m_coarse_count));
+        set_uniform(sum, "u_chunk", int((m_coarse_count + invocations - 1) / invocations));
     } else {
         set_uniform(sum, "u_elem_count", int(m_elem_count));
     }

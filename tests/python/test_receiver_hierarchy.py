@@ -210,16 +210,20 @@ def test_a_triangles_blocks_hand_on_their_light_once():
 
 
 def test_a_normalised_shot_through_the_hierarchy_keeps_its_power():
-    """A normalised shot through the hierarchy (shot_sum_coarse.comp, over the coarse list
-    and the near list the shot made) is scaled to its map's coverage like the per-texel one:
-    in a closed box of 12 triangles, after the point light and 1 or 2 reflected shots (~1/12
-    of the light each), the arrived light and the energy balance are the per-texel gather's
-    within 0.2%. Summing half of the coarse list raised the shot's scale (clamped at 2):
-    the arrived light read 9.6% high."""
-    for n in (2, 3):
-        on, off = _box_bake(True, n, normalize_shots=True).stats, _box_bake(False, n, normalize_shots=True).stats
+    """A normalised shot through the hierarchy (shot_sum_coarse.comp: the coarse receivers'
+    factors and, for those too near the shooter, their texels') is scaled to its map's
+    coverage like the per-texel one. In the closed box with disc form factors, whose sums
+    fall short near the shooter, after the point light and 2 or 5 reflected shots: the
+    arrived light is the per-texel normalised gather's within 0.2%, and the energy balance
+    within 5e-4 of 1 (measured 9e-5 and -2e-5), where the same shots unnormalised lose
+    1.0e-3 and 2.1e-3, which the test checks too. With the coarse receivers left out of the
+    sum (scale 1) the balance reads 1.0e-3 off; with half of a list summed (an earlier form
+    of the pass) the arrived light read 9.6% high."""
+    for n in (3, 6):
+        on, off = (_box_bake(h, n, normalize_shots=True, form_factor="disc").stats for h in (True, False))
+        raw = _box_bake(True, n, normalize_shots=False, form_factor="disc").stats
         assert on["iterations"] == off["iterations"] == n
         assert on["coarse_updates"] > 0 and off["coarse_updates"] == 0
         assert abs(on["arrived_power"] / off["arrived_power"] - 1.0) < 0.002, (n, on["arrived_power"], off["arrived_power"])
-        bal = [(s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"] for s in (on, off)]
-        assert abs(bal[0] - bal[1]) < 0.002, (n, bal)
+        bal = [(s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"] - 1.0 for s in (on, raw)]
+        assert abs(bal[0]) < 5e-4 and bal[1] < -8e-4, (n, bal)
