@@ -10,18 +10,18 @@ layout(std430, binding = 8) writeonly buffer ShotFactors { float shot_ff[]; };  
 uniform bool u_deferred;   // element shots: store F only; shot_apply.comp adds it normalised
 layout(std430, binding = 14) readonly buffer TriCluster { int tri_cluster[]; };
 uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-1: none)
-// Receiver hierarchy (atlas/coarse_receivers.h), element shots only. Pass 1 runs over the
-// coarse receivers (bound as Elems) and stores each one's form factor with visibility:
-// receiver_cull.comp has listed the coarse receivers it can reach (u_use_list) and marked
-// those too near the shooter for one value per block; coarse_near.comp lists the fine
-// elements of those, which this program then evaluates as usual.
+// Receiver hierarchy (atlas/coarse_receivers.h), element shots only. COARSE_PASS runs over
+// the coarse receivers (bound as Elems) that receiver_cull.comp listed at binding 17, and
+// stores each one's form factor with visibility; the cull marked those too near the shooter
+// for one value per block, coarse_near.comp lists their fine elements, and the element
+// program evaluates those as usual (u_use_list).
 layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) readonly buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
 // Non-deferred coarse passes also add the light to coarse_acc, which Engine::flush_coarse
 // hands to the fine elements once per triangle shot (every block's light summed).
 layout(std430, binding = 2) buffer CoarseAcc { vec4 coarse_acc[]; };
 uniform bool u_accumulate;
-uniform bool u_use_list;      // over the list at binding 17 (coarse or near fine elements)
+uniform bool u_use_list;      // element shots: over the list at binding 17 (else every element)
 // EMITTER_PROBE (Engine::emitter_casts_shadows): receivers the shot would reach, counted as
 // visible or occluded; nothing is written.
 layout(std430, binding = 23) buffer Probe { uint probe_lit; uint probe_occluded; };
