@@ -23,8 +23,11 @@ def make(path):
     harness.floor_box_ball(ball_segments=12)
     s = harness.hard_lamp_and_save(300.0, (0.0, 0.0, 2.0), os.path.basename(path))
     s.lightmap_layout = 'SMART_UV'
-    # Long enough (seconds) for the event loop's ticks to show it is not blocked.
-    s.preset, s.tile_size, s.target_convergence, s.max_iterations = "custom", "64", 0.99, 3
+    # Long enough (seconds) for the event loop's ticks to show it is not blocked. Under CI's
+    # load Xvfb's ticks come ~0.4 s apart: 3 iterations (3.9 s there since the gather's
+    # programs were split) gave 9 ticks, one short of the check's 10; 12 iterations, short of
+    # convergence, take about three times as long.
+    s.preset, s.tile_size, s.target_convergence, s.max_iterations = "custom", "64", 0.9999, 12
     bpy.ops.wm.save_as_mainfile(filepath=path)
 
 
@@ -64,6 +67,7 @@ def step():
             state["invoke_s"] = time.monotonic() - t_inv
         check(started == {'RUNNING_MODAL'}, f"the bake runs modal: {started}")
         state["ticks_at_start"] = state["ticks"]
+        state["t_start"] = time.monotonic()
         from radbake.operators import RADBAKE_OT_bake
         state["setup"] = RADBAKE_OT_bake._current
         check(state["setup"] is not None, "the modal bake's job")
@@ -76,9 +80,13 @@ def step():
     if not s.last_report and state["ticks"] < 2400:
         return 0.05
     during = state["ticks"] - state["ticks_at_start"]
-    print(f"UI modal bake: {during} timer ticks while it ran; {s.last_report.splitlines()[0] if s.last_report else 'no report'}")
+    ran_s = time.monotonic() - state["t_start"]
+    print(f"UI modal bake: {during} timer ticks in the {ran_s:.1f} s it ran; "
+          f"{s.last_report.splitlines()[0] if s.last_report else 'no report'}")
     check(bool(s.last_report), "the bake finished with a report")
-    check(during >= 10, f"the event loop went on during the bake ({during} ticks)")
+    # A blocked loop ticks once or twice in all; one that goes on ticks every 0.05-0.5 s
+    # (Xvfb's software drawing under CI's load): at least one per second, and 5 in all.
+    check(during >= max(5.0, ran_s), f"the event loop went on during the bake ({during} ticks in {ran_s:.1f} s)")
     # The solver's setup (seconds on a large scene) runs on the solver's thread while the
     # window goes on: invoke returned while it still ran (a blocking setup cannot). The ticks
     # before it ended are printed, not checked: under Xvfb's software drawing the first ticks
