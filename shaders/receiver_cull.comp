@@ -1,6 +1,6 @@
 #version 450 core
 // Receiver hierarchy, pass 0 (issue 10): lists the coarse receivers an element shot can
-// reach, so that gather.comp runs over those alone. With k_fine it lists the fine elements
+// reach, so that gather.comp runs over those alone. Without COARSE_RECEIVERS it lists the fine elements
 // of a per-texel shot (direct light from emissive triangles, and every shot without the
 // hierarchy) the same way: no factors
 // written, no near test. A short program on purpose: a software rasteriser runs every
@@ -23,7 +23,7 @@ uniform vec3 u_block_poly[8];   // offsets from u_block_poly_origin (gather.comp
 uniform vec3 u_block_poly_origin;
 uniform int u_block_poly_count;
 uniform int u_sub_discs;   // a cluster's sub-discs: near receivers keep whatever their horizon
-// Compiled per kind of shot (Engine::cull_program): COARSE_RECEIVERS lists coarse receivers
+// Compiled per kind of shot (Engine::m_receiver_culls): COARSE_RECEIVERS lists coarse receivers
 // (else fine elements), PROFILE tests an emission profile; the others leave that code out,
 // which llvmpipe would pay for in every invocation (shaders/gather.comp's head).
 #ifdef COARSE_RECEIVERS

@@ -238,7 +238,7 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     dispatch_list(fine, 64);  // deferred: stores shot_ff; else applies as it gathers
     set_uniform(fine, "u_use_list", 0);
     glUseProgram(fine.id());
-    if (shot->deferred) {  // normalise_and_apply sums both lists, then applies them (apply_listed)
+    if (shot->deferred) {  // normalise_and_apply sums the factors, then applies both lists (apply_listed)
         m_last_shot_coarse = true;
         return;
     }
