@@ -16,6 +16,6 @@ void main() {
     ivec4 r = cluster_ranges[u_cluster];
     for (int k = 0; k < r.y; ++k) {
         ivec4 info = tris[cluster_tris[r.x + k]].info;
-        for (int i = int(gl_LocalInvocationID.x); i < info.y; i += 256) residual[info.x + i] = vec4(0.0, 0.0, 0.0, 1.0);
+        for (int i = int(gl_LocalInvocationID.x); i < info.y; i += 256) residual[info.x + i].rgb = vec3(0.0);  // w is the area
     }
 }

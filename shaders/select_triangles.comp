@@ -4,7 +4,6 @@
 // weighed by the share of it that will land on the scene (capture, Engine::seed_capture).
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
-layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
 layout(std430, binding = 24) readonly buffer Capture { float capture[]; };
@@ -17,8 +16,8 @@ void main() {
     ivec4 info = tris[tri].info;
     vec3 acc = vec3(0.0);
     for (int i = int(lid); i < info.y; i += 64) {
-        int e = info.x + i;
-        acc += residual[e].rgb * elem_area(elems[e]);
+        vec4 r = residual[info.x + i];  // w: the element's area (Engine::upload)
+        acc += r.rgb * r.w;
     }
     s_sum[lid] = acc;
     barrier();

@@ -5,7 +5,6 @@
 // rasteriser pays for every lane: 24 ms of a 96 ms iteration at 10 k triangles, tile 8).
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
-layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 5) writeonly buffer TriPower { vec4 tri_power[]; };
 layout(std430, binding = 24) readonly buffer Capture { float capture[]; };  // Engine::seed_capture
@@ -15,6 +14,9 @@ void main() {
     if (tri >= u_tri_count) return;
     ivec4 info = tris[tri].info;
     vec3 acc = vec3(0.0);
-    for (int e = info.x; e < info.x + info.y; ++e) acc += residual[e].rgb * elem_area(elems[e]);
+    for (int e = info.x; e < info.x + info.y; ++e) {
+        vec4 r = residual[e];  // w: the element's area (Engine::upload)
+        acc += r.rgb * r.w;
+    }
     tri_power[tri] = vec4(acc, luminance(acc) * capture[tri]);  // as select_triangles.comp
 }

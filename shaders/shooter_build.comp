@@ -29,7 +29,7 @@ void main() {
         a += vec4(elem_pos(el) * area, area);
         n += vec4(elem_normal(el) * area, 1.0);
         pw.rgb += residual[e].rgb * area;
-        residual[e] = vec4(0.0, 0.0, 0.0, 1.0);
+        residual[e].rgb = vec3(0.0);  // w is the area
     }
     s_a[lid] = a;
     s_b[lid] = n;

@@ -264,7 +264,8 @@ void build_elements(const Scene& scene, const AtlasLayout& layout,
             rho = glm::clamp(rho, glm::vec3(0.0f), glm::vec3(0.9999f));
             const float elem_area = float(areas[k++]);
             set.elems.push_back({glm::vec3(x), elem_area, encode_normal(n), uint32_t(g), rho, pack_texel(texel, passive)});
-            set.emission.emplace_back(passive ? glm::vec3(0.0f) : m.emission[ti], 1.0f);  // a duplicate's is its original's
+            // w: the element's area, which selection reads beside the residual (select_triangles.comp).
+            set.emission.emplace_back(passive ? glm::vec3(0.0f) : m.emission[ti], elem_area);  // a duplicate's is its original's
         }
         std::vector<glm::ivec2>().swap(texels[g]);  // done with it: the lists shrink as elements grow
     }

@@ -66,7 +66,7 @@ struct ElementSet {
     // Per element, sorted by triangle. The engine keeps them only while it builds its GPU
     // buffers (issue 10: memory); the GPU copy is the one the solve reads.
     std::vector<GpuElem> elems;
-    std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual)
+    std::vector<glm::vec4> emission;      // per element, W/m² (initial radiosity and residual); w: its area
     double total_area = 0.0;              // calculation surfaces left out
     // Per mesh: elements whose reflectance times albedo texture was above 1 and was clamped
     // (a surface cannot reflect more than it receives); the engine warns of them.

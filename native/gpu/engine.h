@@ -102,7 +102,7 @@ public:
 private:
     // After a rebuild (subdivision): residual and upload_solve_buffers. The first build
     // streams elements and residual instead (the constructor).
-    void upload(const std::vector<glm::vec4>& residual, const std::vector<glm::vec4>& irradiance);
+    void upload(std::vector<glm::vec4> residual, const std::vector<glm::vec4>& irradiance);
     // Its triangle's emission: an element's radiosity is that plus rho times its irradiance
     // (the solve keeps no radiosity buffer).
     const glm::vec3& emission_of(const GpuElem& el) const;

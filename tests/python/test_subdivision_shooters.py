@@ -58,6 +58,23 @@ def test_direct_light_refines_fewer_than_every_shooter():
     assert 0 < n < n_all
 
 
+
+def test_refining_a_lit_triangle_keeps_the_unshot_power_selection_ranks_by():
+    """A reflector's refinement resamples the residual of triangles that hold unshot light.
+    Selection reads each element's area beside its residual (select_triangles.comp), so the
+    refined elements must carry theirs: the selection's unshot power (1 - shot_fraction) and
+    the one summed from the elements after the solve (unshot_power) are the same sum. With
+    the old, larger elements' areas left there it read 100% unshot after 5 iterations."""
+    scene = scenes.demo_room(rb)[0]
+    for iterations in (5, 20):
+        st = rb.bake(scene, rb.Settings(tile_size=8, max_iterations=iterations, subdivision_reflected=True)).stats
+        assert st["refined_triangles"] > 0
+        selected = 1.0 - st["shot_fraction"]
+        summed = st["unshot_power"] / st["emitted_power"]
+        print(f"{iterations} iterations: {st['refined_triangles']} refined, unshot {selected:.9f} / {summed:.9f}")
+        assert 0.3 < summed < 0.7
+        assert selected == pytest.approx(summed, rel=1e-5)
+
 def test_no_refinement_where_no_shot_casts_a_shadow():
     """A plane 4-6 m beside a point lamp, 0.5 m below it, near the lamp map's horizon: with
     an exact depth test its far triangle read 7% hidden behind its coplanar neighbour."""
