@@ -370,6 +370,10 @@ float edge_term(vec3 a, vec3 b, vec3 n) {
 // (entry), and the clipped contour closes with the chord exit -> entry. A stored, dynamically
 // indexed polygon (Sutherland-Hodgman into vec3[9]) made llvmpipe spill every lane's array
 // to memory: the gather ran ~1.7x slower than with this walk.
+// Each edge takes one edge_term, of the part of it in the half space (the whole edge, from
+// or to its crossing, or nothing): llvmpipe runs both sides of every branch for all lanes,
+// and a term per case was three atan evaluations per edge. An edge wholly outside gives
+// the degenerate segment p -> p, whose term is 0.
 float polygon_form_factor(vec3 c, vec3 n) {
     float sum = 0.0;
     vec3 a = c + u_block_poly[0];
@@ -379,19 +383,12 @@ float polygon_form_factor(vec3 c, vec3 n) {
     for (int i = 0; i < u_block_poly_count; ++i) {
         vec3 b = c + u_block_poly[(i + 1) % u_block_poly_count];
         float db = dot(n, b);
-        if (da >= 0.0 && db >= 0.0) {
-            sum += edge_term(a, b, n);
-        } else if ((da >= 0.0) != (db >= 0.0)) {
-            vec3 p = a + (b - a) * (da / (da - db));
-            if (da >= 0.0) {
-                sum += edge_term(a, p, n);
-                exit_p = p;
-            } else {
-                sum += edge_term(p, b, n);
-                entry_p = p;
-            }
-            clipped = true;
-        }
+        bool in_a = da >= 0.0, in_b = db >= 0.0;
+        vec3 p = in_a == in_b ? a : a + (b - a) * (da / (da - db));
+        sum += edge_term(in_a ? a : p, in_b ? b : p, n);
+        if (in_a && !in_b) exit_p = p;
+        if (in_b && !in_a) entry_p = p;
+        clipped = clipped || in_a != in_b;
         a = b;
         da = db;
     }
