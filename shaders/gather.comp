@@ -123,10 +123,22 @@ float receiver_depth(ivec2 q, vec4 plane, float z) {
 
 vec2 depths_at(ivec2 q, vec4 plane, float z, bool own_texel) {
     q = clamp(q, ivec2(0), ivec2(u_vis_res - 1));
+#ifdef LIGHT_SHOTS
     if (u_mode != MODE_DIRECTIONAL) z = receiver_depth(q, plane, z);
     else if (own_texel) z = ortho_plane_depth(q, plane, z);
+#else
+    z = receiver_depth(q, plane, z);  // element shots: hemisphere maps only
+#endif
     return vec2(z, texelFetch(u_depth, q, 0).r);
 }
+
+// The 8 texels around a receiver's own, walked by a loop with a uniform bound (8 u_neighbours):
+// llvmpipe runs every instruction of a shader for all lanes, whatever its branches say,
+// and leaves a loop only when no lane is left in it. A constant 3x3 loop is unrolled, so its
+// 8 depth tests ran for every receiver, where a loop stops after its first pass when all
+// of them passed on their own texel.
+const ivec2 k_ring[8] = ivec2[8](ivec2(-1, -1), ivec2(0, -1), ivec2(1, -1), ivec2(-1, 0), ivec2(1, 0),
+                                 ivec2(-1, 1), ivec2(0, 1), ivec2(1, 1));
 
 // Whether the texel shows the receiver or something behind it.
 bool passes(vec2 d) { return d.x <= d.y + u_depth_tol; }
@@ -287,6 +299,7 @@ bool visible_at(Elem el, vec3 at) {
     }
 #endif
     vec2 own = depths_at(texel, plane, z, true);
+#ifdef LIGHT_SHOTS
     if (u_mode == MODE_DIRECTIONAL && u_neighbours != 0 && own.y >= 1.0) {
         // Nothing was drawn on the receiver's own texel, though the receiver is drawn too:
         // it lies at a silhouette, between its own coverage and an occluder's edge (a floor
@@ -297,21 +310,19 @@ bool visible_at(Elem el, vec3 at) {
         // maps only: in a shooter's hemisphere map an empty texel is open sky next to the
         // receiver far more often (split clusters near a wall: 4.0% -> 7.0% RMS with it).
         bool drawn = false;
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                if (dx == 0 && dy == 0) continue;
-                vec2 d = depths_at(texel + ivec2(dx, dy), plane, z, false);
-                if (d.y >= 1.0) continue;
-                if (passes(d)) return true;
-                drawn = true;
-            }
+        for (int k = 0; k < 8 * u_neighbours; ++k) {  // u_neighbours is 1 here (see k_ring)
+            vec2 d = depths_at(texel + k_ring[k], plane, z, false);
+            if (d.y >= 1.0) continue;
+            if (passes(d)) return true;
+            drawn = true;
+        }
         return !drawn;
     }
+#endif
     if (passes(own)) return true;  // most visible receivers pass on their own texel
     if (u_neighbours == 0 || !occluder_is_near(own, at)) return false;
-    for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-            if ((dx != 0 || dy != 0) && neighbour_passes(depths_at(texel + ivec2(dx, dy), plane, z, false))) return true;
+    for (int k = 0; k < 8 * u_neighbours; ++k)
+        if (neighbour_passes(depths_at(texel + k_ring[k], plane, z, false))) return true;
     return false;
 }
 
