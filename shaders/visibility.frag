@@ -6,8 +6,6 @@
 // so only front faces count towards the coverage a shot is normalised to (shot_sum.comp).
 // Back faces write 0.4 (below the 0.5 a front face is told by): a shot point whose map shows
 // mostly back faces lies inside a closed object (Engine::shoot_cluster).
-in vec3 t_world;
-flat in vec3 t_normal;
 flat in vec4 t_plane;
 flat in int t_tri;
 uniform vec2 u_near_far;
@@ -19,6 +17,9 @@ layout(location = 0) out float o_front;
 layout(location = 1) out int o_tri;
 void main() {
     o_tri = t_tri;
-    o_front = dot(t_normal, sv.origin - t_world) > 0.0 ? 1.0 : 0.4;
+    // Front: the shooter on the normal's side of the plane, dot(n, origin - a) > 0, which is
+    // -t_plane.w. No per-fragment position: every output of the vertex stages is set up per
+    // triangle by the rasteriser, and at 198 k triangles a map is that set-up.
+    o_front = t_plane.w < 0.0 ? 1.0 : 0.4;
     gl_FragDepth = map_fragment_depth(u_mode, ivec2(gl_FragCoord.xy), u_vis_res, t_plane, u_near_far, gl_FragCoord.z);
 }
