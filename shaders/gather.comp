@@ -44,6 +44,10 @@ uniform isampler2D u_tri_ids;  // nearest triangle per texel (-1: none), lamp an
 uniform int u_vis_res;
 uniform float u_depth_tol;
 uniform int u_neighbours;
+// 1, set when the program is made (GatherPrograms::get). Loops of a constant count are
+// unrolled, and llvmpipe runs every copy for every lane; a bound times u_one keeps a loop,
+// which ends as soon as no lane needs another pass (k_ring, the lamps' ray test).
+uniform int u_one;
 uniform bool u_strict_side;   // second hemisphere of a point light: plane points belong to the first
 // MODE_ELEMENT
 uniform float u_far_regulariser;   // 1: the paper's disc term (eq. 2); 0: point kernel
@@ -187,7 +191,7 @@ const int k_walk_steps = 4;
 // cross the one next to it, which no texel centre nearby shows (a thin wedge at a vertex of a
 // wall seen at a grazing angle: 1% of the closed room's floor lit with the shown ones alone).
 bool walk_crosses(int j, int ti, vec3 p, vec3 dir, float t_min, float t_max) {
-    for (int step = 0; step < k_walk_steps; ++step) {
+    for (int step = 0; step < k_walk_steps * u_one; ++step) {
         vec3 a = tris[j].p[0].xyz, e1 = tris[j].p[1].xyz - a, e2 = tris[j].p[2].xyz - a;
         vec3 h = cross(dir, e2);
         float det = dot(e1, h);
@@ -221,13 +225,12 @@ bool ray_blocked(vec3 p, int ti, ivec2 texel, bool near_only) {
     // nor a hemisphere map's horizon band (visible_at): there the whole ray is tested.
     if (near_only) t_max = min(t_max, 2.0 * (depth_span(u_depth_tol) + k_near_occluder * footprint) / length(dir));
     int last = -1;
-    for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-            int j = texelFetch(u_tri_ids, clamp(texel + ivec2(dx, dy), ivec2(0), ivec2(u_vis_res - 1)), 0).r;
-            if (j < 0 || j == ti || j == last) continue;
-            last = j;
-            if (walk_crosses(j, ti, p, dir, t_min, t_max)) return true;
-        }
+    for (int k = 0; k < 9 * u_one; ++k) {  // the 3x3 texels, row by row
+        int j = texelFetch(u_tri_ids, clamp(texel + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), ivec2(u_vis_res - 1)), 0).r;
+        if (j < 0 || j == ti || j == last) continue;
+        last = j;
+        if (walk_crosses(j, ti, p, dir, t_min, t_max)) return true;
+    }
     return false;
 }
 #endif
@@ -261,7 +264,7 @@ float lit_share(Elem el) {
     float quarter = 0.25 * length(tris[ti].texel_x.xyz) / sqrt(det);
     vec3 margin = quarter * vec3(length(e2 - e1), sqrt(dots.z), sqrt(dots.x));
     float lit = 0.0;
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 4 * u_one; ++k) {
         vec3 p = elem_pos(el) + tris[ti].texel_x.xyz * k_footprint[k].x + tris[ti].texel_y.xyz * k_footprint[k].y;
         vec3 q = p - p0;
         float b1 = (dots.z * dot(q, e1) - dots.y * dot(q, e2)) / det;

@@ -20,6 +20,7 @@ const Program& GatherPrograms::get(size_t slot, const std::string& defines) {
     if (!p) {
         p = make_program({"gather.comp"}, defines);
         set_uniform(p, "u_far_regulariser", m_far_regulariser);
+        set_uniform(p, "u_one", 1);  // gather.comp: loop bounds the compiler cannot unroll
     }
     return p;
 }
