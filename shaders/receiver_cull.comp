@@ -78,19 +78,39 @@ bool reaches(int c) {
     bool near = d2 < u_polygon_range * sv.area;
     if (near && u_sub_discs > 0) return true;  // each sub-disc has its own centre: no horizon test
     if (near && u_block_poly_count >= 3) {
-        bool above = false;  // polygon form factor: zero when the whole block is below the horizon
+        // Polygon form factor: zero when the whole block is below the horizon. Each lane leaves
+        // at its first vertex above it, and the loop with the last lane (llvmpipe runs a
+        // loop for every lane while any is in it): an or over all vertices kept every lane for
+        // all of them (the street at Balanced: its reflected blocks' culls 14.6 -> 11.8 s).
         vec3 vp = u_block_poly_origin - pa.xyz;
-        for (int i = 0; i < u_block_poly_count; ++i) above = above || dot(nt, vp + u_block_poly[i]) > 0.0;
-        return above;
+        for (int i = 0; i < u_block_poly_count; ++i)
+            if (dot(nt, vp + u_block_poly[i]) > 0.0) return true;
+        return false;
     }
     return dot(nt, v) > 0.0;  // disc form factor: zero when the shooter's centre is below the horizon
 }
 
 // One global atomic per workgroup, not per receiver: llvmpipe runs each lane's atomic in
 // turn, and the list keeps the receivers' own order within a workgroup (the gather then
-// reads the elements nearly in sequence).
+// reads the elements nearly in sequence). With SUBGROUP_LISTS (gpu/shader_library.h
+// subgroup_list_defines) one per subgroup instead, from a ballot of the lanes kept, in
+// their order: no barrier, which llvmpipe makes a coroutine switch of every 8-lane batch of
+// the workgroup (the street at Balanced: its reflected blocks' culls 11.8 -> 9.9 s).
 shared uint s_count;
 shared uint s_base;
+
+#ifdef SUBGROUP_LISTS
+// The list slot of this lane, kept or not (one atomic add by the subgroup's first lane).
+uint subgroup_slot(bool keep) {
+    uint64_t votes = ballotARB(keep);
+    uvec2 all = unpackUint2x32(votes), below = unpackUint2x32(votes & gl_SubGroupLtMaskARB);
+    uint n = uint(bitCount(all.x) + bitCount(all.y));
+    uint base = 0u;
+    if (n > 0u && gl_SubGroupInvocationARB == readFirstInvocationARB(gl_SubGroupInvocationARB))
+        base = atomicAdd(list_count, n);
+    return readFirstInvocationARB(base) + uint(bitCount(below.x) + bitCount(below.y));
+}
+#endif
 
 #ifdef ANY_BLOCK
 // All blocks of one emissive triangle without an emission profile share one list
@@ -119,18 +139,23 @@ bool reaches_any(int c) {
 #ifndef BY_COARSE
 void main() {
     int c = int(gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x);
-    if (gl_LocalInvocationIndex == 0u) s_count = 0u;
-    barrier();
 #ifdef ANY_BLOCK
     bool keep = c < u_elem_count && reaches_any(c);
 #else
     bool keep = c < u_elem_count && reaches(c);
 #endif
+#ifdef SUBGROUP_LISTS
+    uint at = subgroup_slot(keep);
+    if (keep) list[at] = c;
+#else
+    if (gl_LocalInvocationIndex == 0u) s_count = 0u;
+    barrier();
     uint slot = keep ? atomicAdd(s_count, 1u) : 0u;
     barrier();
     if (gl_LocalInvocationIndex == 0u) s_base = atomicAdd(list_count, s_count);
     barrier();
     if (keep) list[s_base + slot] = c;
+#endif
 }
 #else
 // A per-texel shot's list with the receiver hierarchy, for shots with an emission profile

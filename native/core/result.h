@@ -43,6 +43,7 @@ struct Stats {
     size_t selections = 0;  // shooter reductions (batched selection: fewer than the iterations)
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
+    bool subgroup_lists = false;   // receiver lists compacted by subgroup ballots (receiver_cull.comp)
     std::vector<size_t> receiver_levels;  // triangles per coarse level 0..4 (empty: off)
     size_t emitter_probes = 0;     // emissive triangles probed for shadows (emitter blocks)
     size_t replayed_shots = 0;     // element shots replayed from stored form-factor rows (shot cache)

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 
 #include "atlas/occluder_edges.h"
 #include "atlas/texel_sizes.h"
@@ -246,13 +248,19 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_cluster_bins = make_program({"cluster_bins.comp"});
     m_parent_sum = make_program({"parent_sum.comp"});
     m_list_args = make_program({"list_args.comp"});
+    // RADBAKE_NO_SUBGROUPS=1: the shared-memory compaction even where subgroup ballots exist
+    // (a diagnostic for a driver that gets them wrong; tests/python/test_receiver_hierarchy.py
+    // compares the two).
+    const char* no_subgroups = std::getenv("RADBAKE_NO_SUBGROUPS");
+    const std::string lists = no_subgroups && std::string(no_subgroups) == "1" ? "" : subgroup_list_defines();
+    m_stats.subgroup_lists = !lists.empty();
     for (int coarse = 0; coarse < 2; ++coarse)
         for (int profile = 0; profile < 2; ++profile)
             m_receiver_culls[coarse][profile] = make_program(
-                {"receiver_cull.comp"}, std::string(coarse ? "#define COARSE_RECEIVERS 1\n" : "") +
+                {"receiver_cull.comp"}, lists + (coarse ? "#define COARSE_RECEIVERS 1\n" : "") +
                                             (profile ? "#define PROFILE 1\n" : ""));
     m_receiver_cull_blocks = make_program({"receiver_cull.comp"}, "#define BY_COARSE 1\n#define PROFILE 1\n");
-    m_receiver_cull_any = make_program({"receiver_cull.comp"}, "#define ANY_BLOCK 1\n");
+    m_receiver_cull_any = make_program({"receiver_cull.comp"}, lists + "#define ANY_BLOCK 1\n");
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});

@@ -1,6 +1,7 @@
 #include "gpu/shader_library.h"
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 
 #include "core/errors.h"
@@ -114,6 +115,22 @@ void set_uniform(const Program& p, const char* name, const std::vector<glm::vec3
 }
 void set_uniform(const Program& p, const char* name, const glm::mat4& v) {
     glProgramUniformMatrix4fv(p.id(), glGetUniformLocation(p.id(), name), 1, GL_FALSE, &v[0][0]);
+}
+
+bool has_extension(const char* name) {
+    GLint count = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+    for (GLint i = 0; i < count; ++i) {
+        const char* ext = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, GLuint(i)));
+        if (ext && std::strcmp(ext, name) == 0) return true;
+    }
+    return false;
+}
+
+std::string subgroup_list_defines() {
+    if (!has_extension("GL_ARB_shader_ballot") || !has_extension("GL_ARB_gpu_shader_int64")) return "";
+    return "#extension GL_ARB_shader_ballot : require\n#extension GL_ARB_gpu_shader_int64 : require\n"
+           "#define SUBGROUP_LISTS 1\n";
 }
 
 void dispatch_1d(size_t items, int local) {

@@ -26,6 +26,13 @@ void set_uniform(const Program& p, const char* name, const glm::mat3& v);
 void set_uniform(const Program& p, const char* name, const std::vector<glm::vec3>& v);  // vec3 array
 void set_uniform(const Program& p, const char* name, const glm::mat4& v);
 
+// Whether the current context has the GL extension `name`.
+bool has_extension(const char* name);
+// Defines that make list compaction use subgroup ballots (receiver_cull.comp SUBGROUP_LISTS)
+// where the current context has GL_ARB_shader_ballot and GL_ARB_gpu_shader_int64 (llvmpipe
+// and NVIDIA's driver do); empty elsewhere, for the shared-memory compaction.
+std::string subgroup_list_defines();
+
 // 2-D dispatch covering `items` invocations of a 1-D workgroup of `local` (x limit 65535).
 void dispatch_1d(size_t items, int local);
 

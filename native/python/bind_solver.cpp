@@ -62,6 +62,7 @@ py::dict stats_dict(const Stats& s) {
     d["readbacks"] = s.readbacks;
     d["selections"] = s.selections;
     d["coarse_receivers"] = s.coarse_receivers;
+    d["subgroup_lists"] = s.subgroup_lists;
     d["receiver_levels"] = s.receiver_levels;
     d["emitter_probes"] = s.emitter_probes;
     d["coarse_reshots"] = s.coarse_reshots;

@@ -37,6 +37,20 @@ def test_hierarchy_agrees_with_the_per_texel_gather(pair):
     assert s["coarse_updates"] > 0 and off.stats["coarse_receivers"] == 0 and off.stats["coarse_updates"] == 0
 
 
+def test_subgroup_lists_hold_the_same_receivers(pair, monkeypatch):
+    """receiver_cull.comp compacts its lists by subgroup ballots where the driver has them
+    (llvmpipe and NVIDIA's do) and by shared-memory atomics elsewhere. The lists' order may
+    differ, what they hold may not: every gather, coarse pass and apply over them gives the
+    same pages bit for bit. RADBAKE_NO_SUBGROUPS=1 forces the shared-memory path."""
+    on = pair[0]
+    monkeypatch.setenv("RADBAKE_NO_SUBGROUPS", "1")
+    off = bake_room(True)
+    assert on.stats["subgroup_lists"] and not off.stats["subgroup_lists"]
+    assert on.stats["coarse_updates"] > 0 and on.stats["iterations"] == off.stats["iterations"]
+    for a, b in zip(on.pages, off.pages):
+        assert np.array_equal(np.asarray(a), np.asarray(b))
+
+
 def test_direct_light_keeps_per_texel_resolution():
     """The lamp's two triangles shoot first; after them the hierarchy has not been used, so
     every texel of every page equals the per-texel solve's."""
