@@ -252,15 +252,24 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     // (a diagnostic for a driver that gets them wrong; tests/python/test_receiver_hierarchy.py
     // compares the two).
     const char* no_subgroups = std::getenv("RADBAKE_NO_SUBGROUPS");
-    const std::string lists = no_subgroups && std::string(no_subgroups) == "1" ? "" : subgroup_list_defines();
+    std::string lists = no_subgroups && std::string(no_subgroups) == "1" ? "" : subgroup_list_defines();
+    auto make_culls = [&] {
+        for (int coarse = 0; coarse < 2; ++coarse)
+            for (int profile = 0; profile < 2; ++profile)
+                m_receiver_culls[coarse][profile] = make_program(
+                    {"receiver_cull.comp"}, lists + (coarse ? "#define COARSE_RECEIVERS 1\n" : "") +
+                                                (profile ? "#define PROFILE 1\n" : ""));
+        m_receiver_cull_any = make_program({"receiver_cull.comp"}, lists + "#define ANY_BLOCK 1\n");
+    };
+    try {
+        make_culls();
+    } catch (const GpuError&) {
+        if (lists.empty()) throw;
+        lists.clear();  // a driver that names the extensions but does not compile them
+        make_culls();
+    }
     m_stats.subgroup_lists = !lists.empty();
-    for (int coarse = 0; coarse < 2; ++coarse)
-        for (int profile = 0; profile < 2; ++profile)
-            m_receiver_culls[coarse][profile] = make_program(
-                {"receiver_cull.comp"}, lists + (coarse ? "#define COARSE_RECEIVERS 1\n" : "") +
-                                            (profile ? "#define PROFILE 1\n" : ""));
     m_receiver_cull_blocks = make_program({"receiver_cull.comp"}, "#define BY_COARSE 1\n#define PROFILE 1\n");
-    m_receiver_cull_any = make_program({"receiver_cull.comp"}, lists + "#define ANY_BLOCK 1\n");
     m_coarse_near = make_program({"coarse_near.comp"});
     m_shot_sum_coarse = make_program({"shot_sum_coarse.comp"});
     m_shot_scale = make_program({"shot_scale.comp"});

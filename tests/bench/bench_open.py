@@ -8,8 +8,8 @@ the same geometry at every density). Reference: Cycles (Blender's, CPU) baking t
 pass (direct + indirect, 64 diffuse bounces, world black) on the interior floor and ceiling,
 once (the geometry, so the truth, is the same for every density). RadBake runs with the
 scaling bench's settings (tile 8, shoot level 3, ambient off: the ambient term assumes a
-closed scene), with clusters split near what they light (cluster_splits 3, the default)
-and not (0), stepping the solver and sampling the same points after 1, 2, 3, 5, ...
+closed scene), with clusters split near what they light (cluster_splits 3, the High preset)
+and not (0, the default), stepping the solver and sampling the same points after 1, 2, 3, 5, ...
 iterations. Writes results/open.{md,json}.
 """
 import argparse
