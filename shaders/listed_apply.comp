@@ -7,6 +7,10 @@
 // invocation per element, most of which the shot did not reach (issue 10); it stays for
 // shots that store a cache row, which needs every element. The same arithmetic, so the
 // same values.
+// COARSE_TO_ACC (the coarse list): each coarse receiver adds its light to coarse_acc, which
+// coarse_flush.comp hands to its fine elements once for all the shots since the last flush
+// (before a selection, a shooter's build, a read-back): at 198 k triangles the walk over the
+// fine elements of every reached block was 19 of the 20 ms this pass took per shot.
 layout(local_size_x = 64) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) buffer Residual { vec4 residual[]; };
@@ -17,6 +21,9 @@ layout(std430, binding = 17) readonly buffer List { uint list_count; uint list_p
 layout(std430, binding = 19) readonly buffer CoarseMembers { int coarse_members[]; };
 layout(std430, binding = 20) readonly buffer CoarseRanges { ivec2 coarse_ranges[]; };
 layout(std430, binding = 22) readonly buffer Scale { float shot_scale; };
+#ifdef COARSE_TO_ACC
+layout(std430, binding = 2) buffer CoarseAcc { vec4 coarse_acc[]; };
+#endif
 uniform bool u_coarse_list;  // the list holds coarse receivers (else fine elements)
 uniform bool u_normalised;
 
@@ -34,10 +41,14 @@ void main() {
     float f = u_coarse_list ? coarse_ff[k] : shot_ff[k];
     f = f > 0.0 ? f * (u_normalised ? shot_scale : 1.0) : 0.0;
     if (f <= 0.0) return;
+#ifdef COARSE_TO_ACC
+    coarse_acc[k].rgb += f * sv.radiosity;  // one list entry per coarse receiver: no race
+#else
     if (!u_coarse_list) {
         take(k, f);
         return;
     }
     ivec2 r = coarse_ranges[k];
     for (int m = 0; m < r.y; ++m) take(coarse_members[r.x + m], f);
+#endif
 }

@@ -276,6 +276,8 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_release_bindings = make_program({"release_bindings.comp"});
     m_listed_apply = make_program({"listed_apply.comp"});
     m_coarse_flush = make_program({"coarse_flush.comp"});
+    m_coarse_flush_tris = make_program({"coarse_flush.comp"}, "#define BY_TRIANGLES 1\n");
+    m_listed_to_acc = make_program({"listed_apply.comp"}, "#define COARSE_TO_ACC 1\n");
     m_view_writer = make_program({"shot_view.comp"}, "#define SHOT_VIEW_WRITER 1\n");
     m_cluster_zero = make_program({"cluster_zero.comp"});
     m_shot_view = make_shot_view_buffer();
@@ -402,6 +404,7 @@ void Engine::select() {
         m_selection = {};
         return;
     }
+    flush_coarse(true);  // the ranks read every element's residual
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
@@ -629,6 +632,7 @@ void Engine::check_finite(const char* when) const {
 }
 
 double Engine::arrived_power() {
+    flush_coarse(true);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     note_readback();  // after each lamp or sun shot (the power it delivered)
     double sum = 0.0;
@@ -863,6 +867,7 @@ bool Engine::emitter_casts_shadows(int tri) {
 }
 
 void Engine::dispatch_shooter_build(int tri, int level, int blocks) {
+    flush_coarse_of(tri, -1);  // the light its coarse receivers hold is part of what it shoots
     glUseProgram(m_shooter_build.id());
     set_uniform(m_shooter_build, "u_tri", tri);
     set_uniform(m_shooter_build, "u_level", level);
@@ -911,10 +916,9 @@ void Engine::shoot_triangle(int tri, bool coarser) {
                    shooters.end());
     begin_shots(int(shooters.size()));
     bool all_stored = m_use_cache && level == shoot_level_of(tri);
-    // The blocks' reflected light meets at the coarse receivers; the fine elements take it
-    // once, after the last block (flush_coarse). Nothing in this loop reads a receiver's
-    // radiosity: each block shoots the power build_shooters read before it.
-    m_hold_coarse = true;
+    // The blocks' reflected light meets at the coarse receivers (flush_coarse). Nothing in
+    // this loop reads a receiver's radiosity: each block shoots the power build_shooters read
+    // before it.
     share_block_list(tri, shooters);
     for (const auto& [s, s_level] : shooters) {
         const uint64_t key = ShotCache::key(tri, s_level, int(s.block.x), int(s.block.y));
@@ -948,9 +952,7 @@ void Engine::shoot_triangle(int tri, bool coarser) {
         if (shot.deferred) normalise_and_apply(m_normalise && shot.mask == 0, row);
         shot_done();
     }
-    m_hold_coarse = false;
     m_share_list = false;
-    flush_coarse(true);
     if (all_stored) m_tri_cached[size_t(tri)] = 1;
     m_stats.shot_cache_rows = std::max(m_stats.shot_cache_rows, m_cache.rows());
     m_stats.shot_cache_bytes = std::max(m_stats.shot_cache_bytes, m_cache.bytes());
@@ -1073,9 +1075,9 @@ void Engine::apply_shot(GLuint factors, bool coarse, bool normalised, GLuint row
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
-// Over the coarse receivers the shot reached (their blocks' elements), then over the near
-// list's elements: at 50 k triangles the full pass was about half of the normalise phase,
-// and most of its invocations found nothing to apply (listed_apply.comp).
+// Over the coarse receivers the shot reached (into coarse_acc, for flush_coarse), then over
+// the near list's elements: at 50 k triangles the full pass was about half of the normalise
+// phase, and most of its invocations found nothing to apply (listed_apply.comp).
 void Engine::apply_listed(bool normalised) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
@@ -1086,12 +1088,16 @@ void Engine::apply_listed(bool normalised) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
-    set_uniform(m_listed_apply, "u_normalised", normalised ? 1 : 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
     for (const Buffer* list : {&m_coarse_list, &m_near_list}) {
-        set_uniform(m_listed_apply, "u_coarse_list", list == &m_coarse_list ? 1 : 0);
+        const bool coarse = list == &m_coarse_list;
+        const Program& apply = coarse ? m_listed_to_acc : m_listed_apply;
+        set_uniform(apply, "u_normalised", normalised ? 1 : 0);
+        set_uniform(apply, "u_coarse_list", coarse ? 1 : 0);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, list->id());
-        dispatch_list(m_listed_apply, 64);
+        dispatch_list(apply, 64);
     }
+    m_coarse_pending = true;  // the coarse list's light is in coarse_acc
 }
 
 size_t Engine::shoot_blocks(int tri) const {
@@ -1268,6 +1274,7 @@ bool Engine::rebuild_atlas() {
         m_stats.memory_estimate_bytes = std::max(m_stats.memory_estimate_bytes, est.peak_bytes(m_limits.software));
         m_stats.memory_estimate_device_bytes = std::max(m_stats.memory_estimate_device_bytes, est.device_bytes);
     }
+    flush_coarse(true);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     auto res = read_buffer<glm::vec4>(m_residual.id(), n);
     auto irr = read_buffer<glm::vec4>(m_irradiance.id(), n);
@@ -1314,8 +1321,9 @@ glm::dvec3 Engine::ambient(double capture) const {
 
 void Engine::release_solve_buffers() {
     take_buried_count();
+    flush_coarse(true);  // the light coarse_acc still holds, before it goes
     release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_coarse_radius, &m_near_args, &m_coarse_members,
-             &m_coarse_ranges, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
+             &m_coarse_ranges, &m_tri_coarse, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
              &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
     std::vector<ClusterFrame>().swap(m_cluster_frames);
@@ -1368,6 +1376,7 @@ Result Engine::finish() {
     result.radiosity.resize(n);
     result.irradiance.resize(n);
     result.texels.resize(n);
+    flush_coarse(true);
     m_timers.begin(Phase::Post);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     double absorbed = 0.0, unshot = 0.0, arrived = 0.0, shot_radiosity = 0.0;

@@ -183,10 +183,11 @@ private:
     Buffer m_block_planes;  // vec4 centre + area, vec4 normal per block
     size_t m_block_planes_count = 0;
     Program m_receiver_cull_any;
-    // Reflected light at the coarse receivers is summed over a triangle's blocks (coarse_acc,
-    // binding 2) and handed to the fine elements once, after its last block (coarse_flush.comp).
-    void flush_coarse(bool timed);  // timed: in a phase of its own (after a triangle's blocks)
-    bool m_hold_coarse = false;     // within shoot_triangle's blocks: flush after the last
+    // Reflected light at the coarse receivers is summed over shots (coarse_acc, binding 2) and
+    // handed to the fine elements (coarse_flush.comp) only where they are read: every coarse
+    // receiver before a selection or a read-back, a shooter's own before its build.
+    void flush_coarse(bool timed);  // timed: in a phase of its own (not inside another)
+    void flush_coarse_of(int tri, int cluster);  // one triangle's, or (cluster >= 0) a cluster's members'
     bool m_coarse_pending = false;  // coarse_acc holds light not yet applied
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
     void clear_list(const Buffer& list);  // and binds it at 17
@@ -304,6 +305,8 @@ private:
     Program m_receiver_culls[2][2];
     Program m_list_args, m_coarse_near, m_shot_sum_coarse, m_shot_scale;
     Program m_release_bindings, m_listed_apply, m_view_writer, m_cluster_zero, m_coarse_flush;
+    Program m_listed_to_acc, m_coarse_flush_tris;  // listed_apply.comp COARSE_TO_ACC, coarse_flush.comp BY_TRIANGLES
+    Buffer m_tri_coarse;  // int per triangle + 1: its first coarse receiver (theirs are contiguous)
     Buffer m_shot_view;      // ShotView, uniform block 0 (gpu/shot_view.h)
     Buffer m_cluster_flags;  // undo, buried count, pad, then per cluster: moved to its brightest member
     bool m_last_shot_coarse = false;  // the last deferred gather left coarse_ff + the near list

@@ -189,6 +189,7 @@ void Engine::shoot_cluster(int cluster) {
     const ClusterFrame& frame = m_cluster_frames[size_t(cluster)];
     {
         PhaseScope phase(m_timers, Phase::Shooters);
+        flush_coarse_of(-1, cluster);  // its members' residuals, read below, zeroed after the shot
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());

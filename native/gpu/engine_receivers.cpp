@@ -41,6 +41,12 @@ void Engine::build_receiver_buffers() {
     }
     m_coarse_count = cr.elems.size();
     const size_t fine = cr.of.size();
+    {  // each triangle's coarse receivers are contiguous, in triangle order (build_coarse_receivers)
+        std::vector<int> first(m_set.tris.size() + 1, int(m_coarse_count));
+        for (size_t c = m_coarse_count; c-- > 0;) first[cr.elems[c].tri] = int(c);
+        for (size_t t = m_set.tris.size(); t-- > 0;) first[t] = std::min(first[t], first[t + 1]);
+        m_tri_coarse = upload_vector(first);
+    }
     // Each array is freed once on the GPU, so the CPU copies never all coexist with theirs.
     auto upload_and_free = [](auto& v) {
         Buffer b = upload_vector(v);
@@ -242,21 +248,21 @@ void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
         m_last_shot_coarse = true;
         return;
     }
-    m_coarse_pending = true;
-    if (!m_hold_coarse) flush_coarse(false);
+    m_coarse_pending = true;  // flush_coarse hands it on where it is read
 }
 
 // coarse_flush.comp: every coarse receiver holding light gives it to its fine elements and
-// is cleared. One pass over the coarse receivers per triangle shot, where a pass over every
-// fine element per block was (issue 10: the court of bench_density.py at 24 texels/m, 5.9 of
-// its 13.6 s of gathers to 97%).
+// is cleared. One pass over the coarse receivers for all the shots since the last, where a
+// pass over every fine element per block was (issue 10: the court of bench_density.py at
+// 24 texels/m, 5.9 of its 13.6 s of gathers to 97%), then one over the reached blocks'
+// elements per shot (the 198 k-triangle room: 19 ms a shot, its selections come every ~6).
 void Engine::flush_coarse(bool timed) {
     if (!m_coarse_pending) return;
     m_coarse_pending = false;
-    // Inside a gather (not held) the gather's phase is open: a scope of its own would end it
-    // early, and on a software rasteriser add a glFinish.
+    // Not inside another phase: a scope of its own would end that one early, and on a
+    // software rasteriser add a glFinish.
     std::optional<PhaseScope> phase;
-    if (timed) phase.emplace(m_timers, Phase::Gather);
+    if (timed) phase.emplace(m_timers, Phase::Normalise);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
@@ -266,6 +272,28 @@ void Engine::flush_coarse(bool timed) {
     glUseProgram(m_coarse_flush.id());
     set_uniform(m_coarse_flush, "u_coarse_count", int(m_coarse_count));
     dispatch_1d(m_coarse_count, 64);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
+// Before a shooter reads its elements' residuals: the light its own coarse receivers hold
+// (the rest stays pending). Inside the caller's phase.
+void Engine::flush_coarse_of(int tri, int cluster) {
+    if (!m_coarse_pending) return;
+    const int count = cluster >= 0 ? m_clusters.ranges[size_t(cluster)].y : 1;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_tri_coarse.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
+    glUseProgram(m_coarse_flush_tris.id());
+    set_uniform(m_coarse_flush_tris, "u_cluster", cluster);
+    set_uniform(m_coarse_flush_tris, "u_tri", tri);
+    set_uniform(m_coarse_flush_tris, "u_count", count);
+    dispatch_1d(size_t(count), 64);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 

@@ -183,18 +183,25 @@ def test_fine_shoot_levels_deliver_the_emitters_power(level):
     assert abs(e[lit].mean()) < 5e-4 and np.sqrt(np.mean(e[lit] ** 2)) < 2e-3, (e[lit].mean(), np.sqrt(np.mean(e[lit] ** 2)))
 
 
-def _box_bake(hierarchy, n, **kw):
-    """A closed box of 12 triangles (rho 0.7) lit by a point light, 64-texel tiles shot from
-    8x8 blocks (~40 per reflected shot), no shot cache (whose rows take the deferred path),
-    n iterations."""
+def _box_scene():
     scene = rb.Scene()
     P, T = scenes.box((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), 1)
     scene.add_mesh(P, T, reflectance=0.7)
     scene.add_point_light((0.3, -0.2, 0.4), 10.0)
-    s = rb.Settings(tile_size=64, shoot_level=3, receiver_hierarchy=hierarchy, shooter_clusters=False,
-                    batched_selection=False, merge_tolerance=0.0, shot_cache_mb=0, max_iterations=n,
-                    target_convergence=0.9999, **kw)
-    return rb.bake(scene, s)
+    return scene
+
+
+def _box_settings(hierarchy, n, **kw):
+    return rb.Settings(**{**dict(tile_size=64, shoot_level=3, receiver_hierarchy=hierarchy, shooter_clusters=False,
+                                 batched_selection=False, merge_tolerance=0.0, shot_cache_mb=0, max_iterations=n,
+                                 target_convergence=0.9999), **kw})
+
+
+def _box_bake(hierarchy, n, **kw):
+    """A closed box of 12 triangles (rho 0.7) lit by a point light, 64-texel tiles shot from
+    8x8 blocks (~40 per reflected shot), no shot cache (whose rows take the deferred path),
+    n iterations."""
+    return rb.bake(_box_scene(), _box_settings(hierarchy, n, **kw))
 
 
 def test_a_triangles_blocks_hand_on_their_light_once():
@@ -241,3 +248,50 @@ def test_a_normalised_shot_through_the_hierarchy_keeps_its_power():
         assert abs(on["arrived_power"] / off["arrived_power"] - 1.0) < 0.002, (n, on["arrived_power"], off["arrived_power"])
         bal = [(s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"] - 1.0 for s in (on, raw)]
         assert abs(bal[0]) < 5e-4 and bal[1] < -8e-4, (n, bal)
+
+
+@pytest.mark.parametrize("n", [4, 6])
+def test_light_held_at_the_coarse_receivers_reaches_the_result(n):
+    """Reflected light stays in coarse_acc until something reads the fine elements
+    (Engine::flush_coarse): a selection, a shooter's build (its own blocks only), a snapshot,
+    the end of the bake. With batched selection the last shots of a bake come from a queue,
+    after the last selection, so their light is still held when the solve ends. The closed
+    box, normalised disc shots, batches on, stopped inside a batch: the bake's energy balance
+    within 5e-4 of 1 (as the normalised test above), and its pages bit for bit those of the
+    same shots stepped and snapshotted. Releasing the solve's buffers before handing that
+    light on lost the batch's reflected light: 0.1% of the 10 k-triangle box room's at 300
+    iterations, here the balance 26% off. A wall queued in the batch shoots what the walls
+    before it gave it too (its own coarse receivers are handed on first): the unshot power
+    left is the per-texel gather's within 1e-4 of the emitted (measured 2e-6; without that
+    hand-on 1.0% and 1.9% more stayed unshot)."""
+    kw = dict(normalize_shots=True, form_factor="disc", batched_selection=True)
+    baked = rb.bake(_box_scene(), _box_settings(True, n, **kw))
+    s = baked.stats
+    assert s["iterations"] == n and s["coarse_updates"] > 0
+    assert s["selections"] < n - 1, s["selections"]  # the light, then one reduction for the walls' batch
+    bal = (s["absorbed_power"] + s["unshot_power"]) / s["emitted_power"] - 1.0
+    assert abs(bal) < 5e-4, bal
+    fine = rb.bake(_box_scene(), _box_settings(False, n, **kw)).stats
+    assert fine["iterations"] == n and fine["coarse_updates"] == 0
+    left = [x["unshot_power"] / x["emitted_power"] for x in (s, fine)]
+    assert abs(left[0] - left[1]) < 1e-4, left
+    solver = rb.Solver(_box_scene(), _box_settings(True, 10 * n, **kw))
+    solver.step(n)
+    stepped = solver.snapshot()
+    assert stepped.stats["iterations"] == n
+    for p, q in zip(baked.pages, stepped.pages):
+        assert np.array_equal(np.asarray(p), np.asarray(q))
+
+
+@pytest.mark.parametrize("n", [20, 40])
+def test_a_cluster_shoots_the_light_its_members_hold_at_coarse_receivers(n):
+    """The same for cluster shots (Engine::shoot_cluster hands its members' coarse receivers
+    on before it sums their power): the clusters tests' demo room, batched selection (the
+    default), n shots, almost all of them cluster shots. The unshot power left is the
+    per-texel gather's within 5e-4 of the emitted (measured 1.2e-5 and 2.9e-5; without that
+    hand-on 5.0e-3 and 8.8e-3 more stayed unshot)."""
+    on, off = (bake(True, receiver_hierarchy=h, max_iterations=n, target_convergence=0.9999).stats for h in (True, False))
+    assert on["iterations"] == off["iterations"] == n
+    assert on["selections"] < n // 2 and on["cluster_shots"] > n // 2 and on["coarse_updates"] > 0
+    left = [s["unshot_power"] / s["emitted_power"] for s in (on, off)]
+    assert abs(left[0] - left[1]) < 5e-4, left
