@@ -11,11 +11,10 @@
 // -> 4.1% RMS). gather.comp sums one disc per cell for the
 // receivers near the cluster.
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
-layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
+layout(std430, binding = 12) readonly buffer ClusterRuns { ivec2 cluster_runs[]; };  // .z, .w of a range: its runs
 layout(std430, binding = 29) writeonly buffer SubDiscs { vec4 sub_discs[32]; };
 uniform int u_cluster;
 uniform int u_bins;
@@ -29,10 +28,10 @@ void main() {
     ivec4 r = cluster_ranges[u_cluster];
     vec4 bp = vec4(0.0);
     float ba = 0.0, sq = 0.0;
-    for (int k = 0; k < r.y; ++k) {
-        ivec4 info = tris[cluster_tris[r.x + k]].info;
-        for (int i = int(lid); i < info.y; i += 256) {
-            int e = info.x + i;
+    for (int q = r.z; q < r.z + r.w; ++q) {
+        ivec2 run = cluster_runs[q];
+        for (int i = int(lid); i < run.y; i += 256) {
+            int e = run.x + i;
             vec4 pa = elem_pos_area(elems[e]);
             vec3 d = pa.xyz - u_bin_origin;
             ivec2 cell = clamp(ivec2(floor(vec2(dot(d, u_bin_u), dot(d, u_bin_v)) * float(u_bins))), 0, u_bins - 1);

@@ -6,12 +6,11 @@
 // The members' residual is zeroed after the shot (cluster_zero.comp); the gather skips the
 // cluster's own receivers.
 layout(local_size_x = 256) in;
-layout(std430, binding = 0) readonly buffer Tris { Tri tris[]; };
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
 layout(std430, binding = 3) readonly buffer Residual { vec4 residual[]; };
 layout(std430, binding = 7) writeonly buffer Shooters { Shooter shooters[]; };
-layout(std430, binding = 10) readonly buffer ClusterTris { int cluster_tris[]; };
 layout(std430, binding = 11) readonly buffer ClusterRanges { ivec4 cluster_ranges[]; };
+layout(std430, binding = 12) readonly buffer ClusterRuns { ivec2 cluster_runs[]; };  // .z, .w of a range: its runs
 uniform int u_cluster;
 shared vec4 s_a[256];
 shared vec4 s_b[256];
@@ -37,10 +36,10 @@ void main() {
     ivec4 r = cluster_ranges[u_cluster];
     vec4 pos = vec4(0.0), nrm = vec4(0.0), pw = vec4(0.0);  // pw.w: total area
     float sq = 0.0;
-    for (int k = 0; k < r.y; ++k) {
-        ivec4 info = tris[cluster_tris[r.x + k]].info;
-        for (int i = int(lid); i < info.y; i += 256) {
-            int e = info.x + i;
+    for (int q = r.z; q < r.z + r.w; ++q) {
+        ivec2 run = cluster_runs[q];
+        for (int i = int(lid); i < run.y; i += 256) {
+            int e = run.x + i;
             Elem el = elems[e];
             vec3 p = residual[e].rgb * elem_area(el);
             float w = luminance(p);
@@ -66,10 +65,10 @@ void main() {
     float lit = 0.05 * total_power / max(total_area, 1e-30);  // of the mean unshot radiosity
     float best = 3.0e38, brightest = -1.0;
     int index = -1, bright_index = -1;
-    for (int k = 0; k < r.y; ++k) {
-        ivec4 info = tris[cluster_tris[r.x + k]].info;
-        for (int i = int(lid); i < info.y; i += 256) {
-            int e = info.x + i;
+    for (int q = r.z; q < r.z + r.w; ++q) {
+        ivec2 run = cluster_runs[q];
+        for (int i = int(lid); i < run.y; i += 256) {
+            int e = run.x + i;
             vec3 d = elem_pos(elems[e]) - centre;
             float d2 = dot(d, d);
             float b = luminance(residual[e].rgb);

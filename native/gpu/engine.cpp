@@ -1323,7 +1323,7 @@ void Engine::release_solve_buffers() {
     take_buried_count();
     flush_coarse(true);  // the light coarse_acc still holds, before it goes
     release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_coarse_radius, &m_near_args, &m_coarse_members,
-             &m_coarse_ranges, &m_tri_coarse, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_power,
+             &m_coarse_ranges, &m_tri_coarse, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_runs, &m_cluster_power,
              &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
     std::vector<ClusterFrame>().swap(m_cluster_frames);

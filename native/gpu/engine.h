@@ -293,6 +293,8 @@ private:
     ClusterSet m_clusters;
     Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
     Buffer m_parent_ranges, m_parent_power, m_parent_best;  // parent_sum.comp
+    std::vector<glm::ivec4> cluster_element_runs();  // ranges with their element runs; fills m_cluster_runs
+    Buffer m_cluster_runs;  // ivec2 first element, count: each cluster's elements (.z, .w of its range)
     Program m_cluster_sum, m_cluster_build, m_cluster_bins, m_parent_sum;
     bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision
     size_t m_coarse_count = 0;

@@ -51,7 +51,7 @@ void Engine::build_cluster_buffers() {
     for (size_t c = 0; c < m_clusters.ranges.size(); ++c) m_cluster_frames.push_back(cluster_frame(m_set, m_clusters, int(c)));
     m_sub_discs = make_buffer(GLsizeiptr(2 * k_sub_bins * k_sub_bins * sizeof(glm::vec4)), nullptr);  // centre+power, area
     m_cluster_tris = upload_vector(m_clusters.tris);
-    m_cluster_ranges = upload_vector(m_clusters.ranges);
+    m_cluster_ranges = upload_vector(cluster_element_runs());
     m_tri_cluster = upload_vector(m_clusters.tri_cluster);
     const size_t c = std::max<size_t>(m_clusters.ranges.size(), 1);
     m_cluster_power = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
@@ -66,6 +66,35 @@ void Engine::build_cluster_buffers() {
     glClearNamedBufferData(m_cluster_flags.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     m_stats.clusters = m_clusters.ranges.size();
     check_gl("upload shooter clusters");
+}
+
+// The clusters' ranges with .z, .w: their members' elements as runs of consecutive
+// elements (m_cluster_runs, binding 12), which cluster_bins/build/zero.comp walk 256 at a
+// time. They walked the member triangles, each triangle's elements 256 at a time: a
+// 198 k-triangle room's triangles hold ~20 elements, so every pass over a 340-triangle
+// cluster ran 340 nearly empty trips per 8-lane batch (llvmpipe runs a loop for a batch
+// while any lane is in it).
+std::vector<glm::ivec4> Engine::cluster_element_runs() {
+    std::vector<glm::ivec4> ranges = m_clusters.ranges;
+    std::vector<glm::ivec2> runs, spans;
+    for (auto& r : ranges) {
+        spans.clear();
+        for (int k = r.x; k < r.x + r.y; ++k) {
+            const glm::ivec4 info = m_set.tris[size_t(m_clusters.tris[size_t(k)])].info;
+            if (info.y > 0) spans.emplace_back(info.x, info.y);
+        }
+        std::sort(spans.begin(), spans.end(), [](const glm::ivec2& a, const glm::ivec2& b) { return a.x < b.x; });
+        r.z = int(runs.size());
+        for (const auto& s : spans) {
+            if (int(runs.size()) > r.z && runs.back().x + runs.back().y == s.x) runs.back().y += s.y;
+            else runs.push_back(s);
+        }
+        r.w = int(runs.size()) - r.z;
+    }
+    if (runs.empty()) runs.emplace_back(0, 0);
+    m_cluster_runs = upload_vector(runs);
+    m_stats.cluster_runs = runs.size();
+    return ranges;
 }
 
 // After select_triangles.comp: per-cluster sums, then select_max.comp over the clusters
@@ -196,6 +225,7 @@ void Engine::shoot_cluster(int cluster) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, m_shooters.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, m_cluster_runs.id());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 29, m_sub_discs.id());  // written here, read by the gather
         if (frame.valid) {  // the near field's bins (cluster_zero.comp zeroes the residual after the shot)
             glUseProgram(m_cluster_bins.id());
@@ -239,6 +269,7 @@ void Engine::shoot_cluster(int cluster) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, m_cluster_runs.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 25, m_cluster_flags.id());
     glUseProgram(m_cluster_zero.id());
     set_uniform(m_cluster_zero, "u_cluster", cluster);

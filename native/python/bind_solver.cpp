@@ -44,6 +44,7 @@ py::dict stats_dict(const Stats& s) {
     d["arrived_power"] = s.arrived_power;
     d["sun_map_resolution"] = s.sun_map_resolution;
     d["cluster_splits"] = s.cluster_splits;
+    d["cluster_runs"] = s.cluster_runs;
     d["ambient"] = py::make_tuple(s.ambient.x, s.ambient.y, s.ambient.z);
     d["units"] = s.units;
     d["estimated_error"] = s.estimated_error;
