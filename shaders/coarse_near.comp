@@ -2,8 +2,8 @@
 // Receiver hierarchy: lists the fine elements of every coarse receiver that
 // receiver_cull.comp found too near the shooter (-1), for gather.comp to evaluate one by
 // one. Runs over the coarse receivers only: no pass over every fine element (the coarse
-// values go on in coarse_flush.comp after the triangle's last block, or for a deferred shot
-// in listed_apply.comp over the blocks it reached, shot_apply.comp's where it stores a row).
+// values go on through coarse_acc and coarse_flush.comp where the fine elements are read,
+// shot_apply.comp's where a shot stores a row).
 layout(local_size_x = 256) in;
 layout(std430, binding = 15) readonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) buffer List { uint list_count; uint list_pad[3]; int list[]; };

@@ -18,7 +18,7 @@ uniform int u_skip_cluster;   // a cluster shot's own members receive nothing (-
 layout(std430, binding = 15) writeonly buffer CoarseFactors { float coarse_ff[]; };
 layout(std430, binding = 17) readonly buffer NearList { uint near_count; uint near_pad[3]; int near_list[]; };
 // Non-deferred coarse passes also add the light to coarse_acc, which Engine::flush_coarse
-// hands to the fine elements once per triangle shot (every block's light summed).
+// hands to the fine elements where they are read (every block's and shot's light summed).
 layout(std430, binding = 2) buffer CoarseAcc { vec4 coarse_acc[]; };
 uniform bool u_accumulate;
 uniform bool u_use_list;      // element shots: over the list at binding 17 (else every element)

@@ -202,7 +202,7 @@ void Engine::gather_fine_list(int skip_tri, const ElementShot& shot) {
 // runs over that list (adding each one's light to coarse_acc unless the shot is deferred),
 // coarse_near.comp lists the fine elements of those near the shooter, and gather.comp runs
 // again over that second list. The fine elements take coarse_acc in flush_coarse; a deferred
-// shot's coarse values are applied by normalise_and_apply instead.
+// shot's coarse values go into it in normalise_and_apply (scaled).
 void Engine::gather_receivers(int skip_tri, const ElementShot* shot) {
     m_last_shot_coarse = false;
     if (shot && (!shot->coarse || m_coarse_count == 0)) {

@@ -206,8 +206,8 @@ def _box_bake(hierarchy, n, **kw):
 
 def test_a_triangles_blocks_hand_on_their_light_once():
     """The coarse receivers sum the light of all of a shooting triangle's blocks and hand the
-    sum to their texels once, after its last block (Engine::flush_coarse; before, a pass over
-    every texel per block). A closed box of 12 triangles, 64-texel tiles shot from 8x8 blocks
+    sum to their texels once, where the texels are next read (Engine::flush_coarse; before, a
+    pass over every texel per block). A closed box of 12 triangles, 64-texel tiles shot from 8x8 blocks
     (~40 per shot), no shot cache (whose rows take the deferred path): each reflected shot
     carries ~1/12 of the light. After 1, 2 and 4 reflected shots the arrived light and the
     energy balance are the per-texel gather's within 0.2% (measured 1.2e-4 and 1.5e-4; the
@@ -293,5 +293,7 @@ def test_a_cluster_shoots_the_light_its_members_hold_at_coarse_receivers(n):
     on, off = (bake(True, receiver_hierarchy=h, max_iterations=n, target_convergence=0.9999).stats for h in (True, False))
     assert on["iterations"] == off["iterations"] == n
     assert on["selections"] < n // 2 and on["cluster_shots"] > n // 2 and on["coarse_updates"] > 0
+    # The cluster passes walk runs of consecutive elements: fewer than the member triangles.
+    assert on["clusters"] <= on["cluster_runs"] < on["triangles"], (on["clusters"], on["cluster_runs"])
     left = [s["unshot_power"] / s["emitted_power"] for s in (on, off)]
     assert abs(left[0] - left[1]) < 5e-4, left
