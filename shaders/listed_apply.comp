@@ -9,7 +9,7 @@
 // same values.
 // COARSE_TO_ACC (the coarse list): each coarse receiver adds its light to coarse_acc, which
 // coarse_flush.comp hands to its fine elements once for all the shots since the last flush
-// (before a selection, a shooter's build, a read-back): at 198 k triangles the walk over the
+// (before a shooter's build, a read-back, a refinement): at 198 k triangles the walk over the
 // fine elements of every reached block was 19 of the 20 ms this pass took per shot.
 layout(local_size_x = 64) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };

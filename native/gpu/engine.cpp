@@ -404,9 +404,13 @@ void Engine::select() {
         m_selection = {};
         return;
     }
-    flush_coarse(true);  // the ranks read every element's residual
+    // The ranks count the light the coarse receivers hold for their elements (select_triangles*.comp
+    // held_power) without handing it on: at 198 k triangles that pass cost 40 ms a selection.
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, m_tri_coarse.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 21, m_coarse.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m_tri_power.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_selection_buf.id());

@@ -185,7 +185,8 @@ private:
     Program m_receiver_cull_any;
     // Reflected light at the coarse receivers is summed over shots (coarse_acc, binding 2) and
     // handed to the fine elements (coarse_flush.comp) only where they are read: every coarse
-    // receiver before a selection or a read-back, a shooter's own before its build.
+    // receiver before a read-back or a refinement, a shooter's own before its build (selection
+    // counts what they hold without handing it on: select_triangles*.comp held_power).
     void flush_coarse(bool timed);  // timed: in a phase of its own (not inside another)
     void flush_coarse_of(int tri, int cluster);  // one triangle's, or (cluster >= 0) a cluster's members'
     bool m_coarse_pending = false;  // coarse_acc holds light not yet applied

@@ -253,8 +253,8 @@ def test_a_normalised_shot_through_the_hierarchy_keeps_its_power():
 @pytest.mark.parametrize("n", [4, 6])
 def test_light_held_at_the_coarse_receivers_reaches_the_result(n):
     """Reflected light stays in coarse_acc until something reads the fine elements
-    (Engine::flush_coarse): a selection, a shooter's build (its own blocks only), a snapshot,
-    the end of the bake. With batched selection the last shots of a bake come from a queue,
+    (Engine::flush_coarse): a shooter's build (its own blocks only), a snapshot, the end of
+    the bake (selection counts it where it is: the test after this one). With batched selection the last shots of a bake come from a queue,
     after the last selection, so their light is still held when the solve ends. The closed
     box, normalised disc shots, batches on, stopped inside a batch: the bake's energy balance
     within 5e-4 of 1 (as the normalised test above), and its pages bit for bit those of the
@@ -297,3 +297,25 @@ def test_a_cluster_shoots_the_light_its_members_hold_at_coarse_receivers(n):
     assert on["clusters"] <= on["cluster_runs"] < on["triangles"], (on["clusters"], on["cluster_runs"])
     left = [s["unshot_power"] / s["emitted_power"] for s in (on, off)]
     assert abs(left[0] - left[1]) < 5e-4, left
+
+
+@pytest.mark.parametrize("scene,n", [("box", 3), ("box", 8), ("room", 10), ("room", 20)])
+def test_selection_counts_the_light_held_at_the_coarse_receivers(scene, n):
+    """The selection ranks triangles and sums the unshot power with the light the coarse
+    receivers still hold for their elements (select_triangles*.comp held_power: a receiver's
+    area times its reflectance times what it holds), without handing it on. A selection
+    after every shot, normalised coarse shots: the closed box (64-texel tiles: a workgroup
+    per triangle) and the clusters tests' demo room (tile 8, cluster shots: an invocation
+    per triangle). The unshot share the selection reports (1 - shot_fraction) is the one
+    summed from the elements once that light is handed on, within 1e-6 (measured 3e-8 at
+    most; leaving the held light out: 0.15-0.28 in the box, 0.07-0.12 in the room; counting
+    it without the reflectance: 0.06-0.11 in the box)."""
+    if scene == "box":
+        s = rb.bake(_box_scene(), _box_settings(True, n, normalize_shots=True, form_factor="disc")).stats
+    else:
+        s = bake(True, receiver_hierarchy=True, max_iterations=n, target_convergence=0.9999,
+                 batched_selection=False).stats
+        assert s["cluster_shots"] > n // 2
+    assert s["iterations"] == n and s["selections"] == n + 1 and s["coarse_updates"] > 0
+    left = s["unshot_power"] / s["emitted_power"]
+    assert abs((1.0 - s["shot_fraction"]) - left) < 1e-6, (1.0 - s["shot_fraction"], left)
