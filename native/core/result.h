@@ -42,7 +42,7 @@ struct Stats {
     size_t readbacks = 0;  // waits for the GPU to read results back while solving (issue 10)
     size_t selections = 0;  // shooter reductions (batched selection: fewer than the iterations)
     size_t cluster_splits = 0;     // clusters split near the surfaces they light
-    size_t cluster_runs = 0;       // runs of consecutive elements the clusters hold (Engine::cluster_element_runs)
+    size_t cluster_runs = 0;       // runs of consecutive elements the clusters hold (Engine::upload_cluster_ranges)
     size_t coarse_receivers = 0;   // receiver hierarchy blocks (0: off)
     bool subgroup_lists = false;   // receiver lists compacted by subgroup ballots (receiver_cull.comp)
     std::vector<size_t> receiver_levels;  // triangles per coarse level 0..4 (empty: off)

@@ -37,7 +37,7 @@ constexpr float k_near_block = 8.0f;
 constexpr float k_buried_share = 0.5f;
 constexpr float k_polygon_range = 1e4f;
 // Mean elements per triangle up to which selection sums each triangle in one invocation
-// (select_triangles_thread.comp) rather than one workgroup (tile 16 has ~150).
+// (select_triangles.comp THREAD_PER_TRIANGLE) rather than one workgroup (tile 16 has ~150).
 constexpr int k_thread_select_elements = 160;
 
 
@@ -234,7 +234,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     if (m_emitters.empty()) m_lamp_arrived = 0.0;  // only emissive surfaces: all arrival is theirs
 
     m_select_tris = make_program({"select_triangles.comp"});
-    m_select_tris_thread = make_program({"select_triangles_thread.comp"});
+    m_select_tris_thread = make_program({"select_triangles.comp"}, "#define THREAD_PER_TRIANGLE 1\n");
     m_select_max = make_program({"select_max.comp"});
     m_shooter_build = make_program({"shooter_build.comp"});
     // The two every bake runs, here so that a shader error shows before the solve.
@@ -1089,15 +1089,11 @@ void Engine::apply_listed(bool normalised) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, m_shot_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, m_coarse_ff.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, m_near_args.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 22, m_shot_scale_buf.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
     for (const Buffer* list : {&m_coarse_list, &m_near_list}) {
-        const bool coarse = list == &m_coarse_list;
-        const Program& apply = coarse ? m_listed_to_acc : m_listed_apply;
+        const Program& apply = list == &m_coarse_list ? m_listed_to_acc : m_listed_apply;
         set_uniform(apply, "u_normalised", normalised ? 1 : 0);
-        set_uniform(apply, "u_coarse_list", coarse ? 1 : 0);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, list->id());
         dispatch_list(apply, 64);
     }

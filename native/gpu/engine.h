@@ -189,6 +189,7 @@ private:
     // counts what they hold without handing it on: select_triangles*.comp held_power).
     void flush_coarse(bool timed);  // timed: in a phase of its own (not inside another)
     void flush_coarse_of(int tri, int cluster);  // one triangle's, or (cluster >= 0) a cluster's members'
+    void bind_flush_buffers();
     bool m_coarse_pending = false;  // coarse_acc holds light not yet applied
     void dispatch_list(const Program& program, int local);  // over the GPU-built list (binding 17)
     void clear_list(const Buffer& list);  // and binds it at 17
@@ -294,7 +295,7 @@ private:
     ClusterSet m_clusters;
     Buffer m_cluster_tris, m_cluster_ranges, m_cluster_power, m_cluster_best, m_tri_cluster;
     Buffer m_parent_ranges, m_parent_power, m_parent_best;  // parent_sum.comp
-    std::vector<glm::ivec4> cluster_element_runs();  // ranges with their element runs; fills m_cluster_runs
+    void upload_cluster_ranges();  // m_cluster_ranges with .z, .w into m_cluster_runs, and the runs
     Buffer m_cluster_runs;  // ivec2 first element, count: each cluster's elements (.z, .w of its range)
     Program m_cluster_sum, m_cluster_build, m_cluster_bins, m_parent_sum;
     bool m_use_hierarchy = false;  // the planner's receiver_hierarchy decision

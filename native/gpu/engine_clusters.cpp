@@ -51,7 +51,7 @@ void Engine::build_cluster_buffers() {
     for (size_t c = 0; c < m_clusters.ranges.size(); ++c) m_cluster_frames.push_back(cluster_frame(m_set, m_clusters, int(c)));
     m_sub_discs = make_buffer(GLsizeiptr(2 * k_sub_bins * k_sub_bins * sizeof(glm::vec4)), nullptr);  // centre+power, area
     m_cluster_tris = upload_vector(m_clusters.tris);
-    m_cluster_ranges = upload_vector(cluster_element_runs());
+    upload_cluster_ranges();
     m_tri_cluster = upload_vector(m_clusters.tri_cluster);
     const size_t c = std::max<size_t>(m_clusters.ranges.size(), 1);
     m_cluster_power = make_buffer(GLsizeiptr(c * sizeof(glm::vec4)), nullptr);
@@ -74,7 +74,7 @@ void Engine::build_cluster_buffers() {
 // 198 k-triangle room's triangles hold ~20 elements, so every pass over a 340-triangle
 // cluster ran 340 nearly empty trips per 8-lane batch (llvmpipe runs a loop for a batch
 // while any lane is in it).
-std::vector<glm::ivec4> Engine::cluster_element_runs() {
+void Engine::upload_cluster_ranges() {
     std::vector<glm::ivec4> ranges = m_clusters.ranges;
     std::vector<glm::ivec2> runs, spans;
     for (auto& r : ranges) {
@@ -91,10 +91,9 @@ std::vector<glm::ivec4> Engine::cluster_element_runs() {
         }
         r.w = int(runs.size()) - r.z;
     }
-    if (runs.empty()) runs.emplace_back(0, 0);
-    m_cluster_runs = upload_vector(runs);
     m_stats.cluster_runs = runs.size();
-    return ranges;
+    m_cluster_ranges = upload_vector(ranges);
+    m_cluster_runs = upload_vector(runs);
 }
 
 // After select_triangles.comp: per-cluster sums, then select_max.comp over the clusters

@@ -263,16 +263,21 @@ void Engine::flush_coarse(bool timed) {
     // software rasteriser add a glFinish.
     std::optional<PhaseScope> phase;
     if (timed) phase.emplace(m_timers, Phase::Normalise);
+    bind_flush_buffers();
+    glUseProgram(m_coarse_flush.id());
+    set_uniform(m_coarse_flush, "u_coarse_count", int(m_coarse_count));
+    dispatch_1d(m_coarse_count, 64);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
+// What coarse_flush.comp reads and writes in both its forms.
+void Engine::bind_flush_buffers() {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
-    glUseProgram(m_coarse_flush.id());
-    set_uniform(m_coarse_flush, "u_coarse_count", int(m_coarse_count));
-    dispatch_1d(m_coarse_count, 64);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 // Before a shooter reads its elements' residuals: the light its own coarse receivers hold
@@ -280,15 +285,10 @@ void Engine::flush_coarse(bool timed) {
 void Engine::flush_coarse_of(int tri, int cluster) {
     if (!m_coarse_pending) return;
     const int count = cluster >= 0 ? m_clusters.ranges[size_t(cluster)].y : 1;
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, m_coarse_acc.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
+    bind_flush_buffers();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m_tri_coarse.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, m_cluster_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, m_cluster_ranges.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 19, m_coarse_members.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 20, m_coarse_ranges.id());
     glUseProgram(m_coarse_flush_tris.id());
     set_uniform(m_coarse_flush_tris, "u_cluster", cluster);
     set_uniform(m_coarse_flush_tris, "u_tri", tri);
