@@ -404,7 +404,7 @@ void Engine::select() {
         m_selection = {};
         return;
     }
-    // The ranks count the light the coarse receivers hold for their elements (select_triangles*.comp
+    // The ranks count the light the coarse receivers hold for their elements (select_triangles.comp
     // held_power) without handing it on: at 198 k triangles that pass cost 40 ms a selection.
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_tris.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());

@@ -186,7 +186,7 @@ private:
     // Reflected light at the coarse receivers is summed over shots (coarse_acc, binding 2) and
     // handed to the fine elements (coarse_flush.comp) only where they are read: every coarse
     // receiver before a read-back or a refinement, a shooter's own before its build (selection
-    // counts what they hold without handing it on: select_triangles*.comp held_power).
+    // counts what they hold without handing it on: select_triangles.comp held_power).
     void flush_coarse(bool timed);  // timed: in a phase of its own (not inside another)
     void flush_coarse_of(int tri, int cluster);  // one triangle's, or (cluster >= 0) a cluster's members'
     void bind_flush_buffers();

@@ -302,7 +302,7 @@ def test_a_cluster_shoots_the_light_its_members_hold_at_coarse_receivers(n):
 @pytest.mark.parametrize("scene,n", [("box", 3), ("box", 8), ("room", 10), ("room", 20)])
 def test_selection_counts_the_light_held_at_the_coarse_receivers(scene, n):
     """The selection ranks triangles and sums the unshot power with the light the coarse
-    receivers still hold for their elements (select_triangles*.comp held_power: a receiver's
+    receivers still hold for their elements (select_triangles.comp held_power: a receiver's
     area times its reflectance times what it holds), without handing it on. A selection
     after every shot, normalised coarse shots: the closed box (64-texel tiles: a workgroup
     per triangle) and the clusters tests' demo room (tile 8, cluster shots: an invocation
