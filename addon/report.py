@@ -34,8 +34,12 @@ def _error_text(stats):
     err = stats.get("estimated_error")
     if err is None:
         return ""
-    hint = " (raise the target convergence to reduce it)" if err > 0.01 else ""
-    return f", estimated remaining error {100.0 * err:.1f}% of the lit surfaces' mean radiosity{hint}"
+    worst = stats.get("region_error") or 0.0
+    hint = " (raise the target convergence to reduce it)" if max(err, worst) > 0.01 else ""
+    # Where a region holds little of the power (a sun-lit interior) the mean hides it: the
+    # worst regions' own estimate (core/region_error.h), said where it is the larger.
+    where = (f", {100.0 * worst:.0f}% in the worst-lit regions" if worst > max(2.0 * err, 0.005) else "")
+    return f", estimated remaining error {100.0 * err:.1f}% of the lit surfaces' mean radiosity{where}{hint}"
 
 
 def effects(stats):
@@ -64,10 +68,15 @@ def progress_line(p):
     while one runs the line also says how far into it the solver is (maps shot of all)."""
     it = p.get("iteration", 0)
     conv = shown_convergence(p)
-    line = f"iteration {it}, {100.0 * conv:.1f}% shot, {p.get('elapsed_s', 0.0):.1f} s"
+    # Past 99% a tenth of a per cent is most of what is left (the region check goes on to 99.97%).
+    line = f"iteration {it}, {100.0 * conv:.{2 if conv >= 0.99 else 1}f}% shot, {p.get('elapsed_s', 0.0):.1f} s"
     shot, shots = p.get("shot", 0), p.get("shots", 0)
     if p.get("running") and shots > 1 and shot < shots:
         line += f" (iteration {it + 1}: map {shot + 1} of {shots})"
+    # Past the target, the region check (Settings.region_check) says why the bake goes on.
+    target, worst = p.get("shot_target", -1.0), p.get("region_error", -1.0)
+    if target is not None and worst is not None and target > 0 and worst >= 0 and not p.get("done"):
+        line += f", going on to {100.0 * target:.2f}%: the worst-lit regions are ~{100.0 * worst:.0f}% short"
     return line
 
 

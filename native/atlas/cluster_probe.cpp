@@ -48,6 +48,7 @@ struct Probe {
     double near = std::numeric_limits<double>::infinity();  // the k-th nearest hit distance
     double radius = 0.0;
     double hidden = 0.0;  // share of the hits another member point does not see (apertures)
+    std::vector<int> seen;  // per ray that hit a triangle's front face: that triangle
 };
 
 Probe probe(const ElementSet& set, const reference::Bvh& bvh, const std::vector<int>& tris, double reach,
@@ -94,12 +95,17 @@ Probe probe(const ElementSet& set, const reference::Bvh& bvh, const std::vector<
         glm::dvec3 u, v;
         frame(n, u, v);
         const glm::dvec3 dir = r * std::cos(phi) * u + r * std::sin(phi) * v + std::sqrt(std::max(0.0, 1.0 - r * r)) * n;
-        const double th = bvh.closest_hit(x, x + reach * dir, g);
+        int hit_tri = -1;
+        const double th = bvh.closest_hit(x, x + reach * dir, g, &hit_tri);
         origins.emplace_back(x, n);
         origin_tri.push_back(g);
         if (std::isfinite(th)) {
             hits.push_back(th * reach);
             hit_points.push_back({x + th * reach * dir, int(origins.size()) - 1});
+            // Only a front face sends its light back along the ray (surfaces are one-sided).
+            const GpuTri& h = set.tris[size_t(hit_tri)];
+            if (glm::dot(glm::cross(corner(h, 1) - corner(h, 0), corner(h, 2) - corner(h, 0)), dir) < 0.0)
+                p.seen.push_back(hit_tri);
         }
     }
     // Each hit seen from another ray's origin (half the rays on): hidden there means the
@@ -139,7 +145,8 @@ std::vector<std::vector<int>> split(const ElementSet& set, const ClusterSet& c, 
 
 // Splits one parent cluster where it is near what it lights; appends its children (contiguous).
 void refine(const ElementSet& set, const reference::Bvh& bvh, const ClusterSet& base, std::vector<int> tris,
-            float far, int max_splits, int rays, uint32_t& seed, ClusterProbe& out) {
+            float far, int max_splits, int rays, uint32_t& seed, ClusterProbe& out,
+            std::vector<std::vector<int>>& seen) {
     ClusterSet& res = out.clusters;
     const int first_child = int(res.ranges.size());
     const int count = int(tris.size());
@@ -162,6 +169,7 @@ void refine(const ElementSet& set, const reference::Bvh& bvh, const ClusterSet& 
             res.tri_cluster[size_t(g)] = id;
         }
         out.capture.push_back(p.capture);
+        seen.push_back(p.seen);
     }
     res.parents.emplace_back(first_child, int(res.ranges.size()) - first_child, count, 0);
 }
@@ -185,9 +193,20 @@ ClusterProbe probe_clusters(const ElementSet& set, ClusterSet clusters, const st
     out.clusters.cell = clusters.cell;
     out.clusters.tri_cluster.assign(set.tris.size(), -1);
     uint32_t seed = 12345u;
+    std::vector<std::vector<int>> seen;  // per refined cluster: the front faces its rays hit
     for (const auto& r : clusters.ranges)
         refine(set, bvh, clusters, std::vector<int>(clusters.tris.begin() + r.x, clusters.tris.begin() + r.x + r.y),
-               far, max_splits, rays, seed, out);
+               far, max_splits, rays, seed, out, seen);
+    // The triangles hit, as the refined clusters they fall in.
+    out.rays = rays;
+    out.sight_first.assign(1, 0);
+    for (const auto& tris_hit : seen) {
+        std::map<int, int> count;
+        for (int g : tris_hit)
+            if (const int c = out.clusters.tri_cluster[size_t(g)]; c >= 0) ++count[c];
+        for (const auto& [c, n] : count) out.sight.emplace_back(c, n);
+        out.sight_first.push_back(int(out.sight.size()));
+    }
     return out;
 }
 

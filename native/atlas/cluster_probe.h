@@ -10,7 +10,9 @@
 //   member point reaches are hidden from another (the ground outside a window), it is split
 //   up to twice whatever cluster_splits says (cluster_probe.cpp, "Apertures");
 // - its capture: the share of its reflected light that lands on the scene at all, which
-//   ranks its shots (Engine::seed_capture).
+//   ranks its shots (Engine::seed_capture);
+// - its sight: which clusters its rays reach on their lit side, so what light still to be
+//   shot will reach it (core/region_error.h).
 #pragma once
 
 #include <vector>
@@ -24,6 +26,11 @@ struct ClusterProbe {
     ClusterSet clusters;          // refined
     std::vector<float> capture;   // per refined cluster, in [0.02, 1]
     int splits = 0;               // clusters split
+    // Per refined cluster c, sight[sight_first[c] .. sight_first[c + 1]) = (cluster reached
+    // on its front face, rays that did), of `rays` cast from c.
+    std::vector<int> sight_first;
+    std::vector<glm::ivec2> sight;
+    int rays = 0;
 };
 
 // occludes: per global triangle, whether it blocks rays (false: a calculation surface).

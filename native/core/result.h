@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "atlas/atlas_layout.h"
+#include "core/region_error.h"
 
 namespace rb {
 
@@ -63,6 +64,14 @@ struct Stats {
     // surfaces' shot power that reached surfaces so far (1 in a closed room, ~0 for a lone
     // plane under the sky), R = 1/(1 - ρ̄ capture).
     double estimated_error = 0.0;
+    // The same, region by region (core/region_error.h): per shooter cluster, and the worst
+    // that clusters holding 2% of the lit area reach (0 without clusters).
+    std::vector<RegionError> regions;
+    double region_error = 0.0;
+    // Settings::region_check: (shot fraction, region error) at each check, and the target
+    // it raised the shot fraction to (the settings' where it never did).
+    std::vector<std::pair<double, double>> region_checks;
+    double shot_target = 0.0;
     double capture = 1.0;
     double mean_radiosity = 0.0;   // area-weighted luminance, W/m²
     std::string units = "radiometric";

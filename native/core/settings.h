@@ -15,6 +15,11 @@ struct Settings {
     int max_page_size = 4096;       // atlas page edge limit (2^m)
     int max_iterations = 1000;      // shooter triangles (an iteration shoots all its elements)
     double target_convergence = 0.99;  // fraction of emitted power no longer unshot
+    // At the target, each shooter cluster's own estimate of the error still to come
+    // (core/region_error.h) must be within k_region_allowance x (1 - target) too, or the
+    // target is raised: where a region holds little of the power (a sun-lit house's
+    // interior, under 1% of it), the shot fraction says nothing about it. Clusters only.
+    bool region_check = true;
     double time_limit_s = 0.0;         // <= 0: none
     int visibility_resolution = 512;   // hemisphere depth map edge (texels)
     double depth_tolerance = 1e-3;     // visibility depth tolerance, fraction of depth range

@@ -134,6 +134,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     : m_scene(scene), m_settings(settings), m_limits(limits) {
     auto t0 = std::chrono::steady_clock::now();
     m_settings.validate();
+    m_shot_target = m_stats.shot_target = m_settings.target_convergence;
     m_base_sizes = density_tile_sizes(scene, m_settings);
     if (m_base_sizes.empty())
         for (const auto& m : scene.meshes) m_base_sizes.emplace_back(m.triangle_count(), m_settings.tile_size);
@@ -280,6 +281,7 @@ Engine::Engine(const Scene& scene, const Settings& settings, const MemoryLimits&
     m_listed_to_acc = make_program({"listed_apply.comp"}, "#define COARSE_TO_ACC 1\n");
     m_view_writer = make_program({"shot_view.comp"}, "#define SHOT_VIEW_WRITER 1\n");
     m_cluster_zero = make_program({"cluster_zero.comp"});
+    m_region_sums = make_program({"region_sums.comp"});
     m_shot_view = make_shot_view_buffer();
     m_visibility = std::make_unique<VisibilityPass>(m_settings.visibility_resolution);
     if (m_settings.reflected_map_resolution() != m_settings.visibility_resolution)
@@ -527,7 +529,7 @@ double Engine::unshot_power() const { return luminance(unshot_triangle_power()) 
 
 double Engine::unshot_to_target() const {
     if (m_emitted <= 0.0) return 0.0;
-    return std::max(0.0, unshot_power() - (1.0 - m_settings.target_convergence) * m_emitted);
+    return std::max(0.0, unshot_power() - (1.0 - m_shot_target) * m_emitted);
 }
 
 double Engine::convergence() const {
@@ -1322,7 +1324,7 @@ glm::dvec3 Engine::ambient(double capture) const {
 void Engine::release_solve_buffers() {
     take_buried_count();
     flush_coarse(true);  // the light coarse_acc still holds, before it goes
-    release({&m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_coarse_radius, &m_near_args, &m_coarse_members,
+    release({&m_regions, &m_cluster_flags, &m_coarse, &m_coarse_of, &m_coarse_ff, &m_near_list, &m_coarse_list, &m_coarse_acc, &m_coarse_radius, &m_near_args, &m_coarse_members,
              &m_coarse_ranges, &m_tri_coarse, &m_shot_ff, &m_partials, &m_cluster_tris, &m_cluster_ranges, &m_cluster_runs, &m_cluster_power,
              &m_cluster_best, &m_tri_cluster, &m_sub_discs});
     m_coarse_count = 0;
@@ -1385,6 +1387,7 @@ Result Engine::finish() {
     double lit_area = 0.0, lit_radiosity = 0.0, lit_rho = 0.0;
     std::vector<GpuElem> el;
     std::vector<glm::vec4> h, u;
+    std::vector<RegionSums> regions(m_sight_rays > 0 ? m_clusters.ranges.size() : 0);
     for_chunks(n, [&](size_t first, size_t count) {
         read_range(m_elems.id(), first, count, el);
         read_range(m_irradiance.id(), first, count, h);
@@ -1404,6 +1407,16 @@ Result Engine::finish() {
                     lit_radiosity += luminance(b) * a;
                     lit_rho += luminance(rho) * a;
                 }
+                if (!regions.empty())
+                    if (const int c = m_clusters.tri_cluster[el[i].tri]; c >= 0) {
+                        RegionSums& r = regions[size_t(c)];
+                        r.area += a;
+                        r.unshot += luminance(u[i]) * a;
+                        r.rho_area += luminance(rho) * a;
+                        r.centre_area += double(a) * glm::dvec3(el[i].pos);
+                        r.lit_area += a;  // less an emissive cluster's (regions_now), as on the GPU
+                        r.shown += luminance(h[i]) * a;
+                    }
             }
             if (!std::isfinite(b.x + b.y + b.z) || !std::isfinite(h[i].x + h[i].y + h[i].z))
                 throw InputError("the solve left float32's range: element " + std::to_string(first + i) +
@@ -1468,6 +1481,7 @@ Result Engine::finish() {
         capture = std::clamp(surface_arrived / surface_shot, 0.0, 1.0);
     m_stats.capture = capture;
     m_stats.estimated_error = remaining_error(capture, lit_area, lit_radiosity, lit_rho);
+    m_stats.region_error = final_region_error(regions);
     m_stats.post_s = seconds_since(t0);
     result.layout = m_layout;
     result.stats = m_stats;

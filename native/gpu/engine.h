@@ -79,6 +79,9 @@ public:
     bool has_work() const;       // something left with non-zero unshot power
     void iterate();              // shoot one emitter or one triangle (all its elements)
     double convergence() const;  // 1 - unshot / emitted
+    // convergence() has reached the target, and no region is estimated further off than the
+    // target allows (engine_regions.cpp); may raise the shot target and say no.
+    bool converged();
     // convergence() plus what the shots since the last reduction removed, estimated (Solver's
     // Progress::convergence_shown): each shot's power as ranked times the share of it that the
     // last batch's shots took off the unshot total (1 - rho before any batch is measured).
@@ -150,6 +153,20 @@ private:
     size_t shooter_block_count() const;  // of every triangle: an upper bound on the blocks that shoot
     void seed_capture();  // the clusters' ray-cast prior (atlas/cluster_probe.h), before any shot
     std::vector<float> m_cluster_capture;  // per cluster, from the probe
+    std::vector<int> m_sight_first;         // the probe's sight (atlas/cluster_probe.h)
+    std::vector<glm::ivec2> m_sight;
+    int m_sight_rays = 0;
+    // engine_regions.cpp: the region check at the shot target (core/region_error.h).
+    std::vector<bool> m_cluster_emits;      // per cluster: an emissive triangle (alone)
+    Buffer m_regions;                       // 2 vec4 per cluster (shaders/region_sums.comp)
+    Program m_region_sums;
+    double m_shot_target = 0.0;             // the target convergence, raised by the region check
+    void build_region_buffers();
+    std::vector<RegionError> regions_now(std::vector<RegionSums> sums) const;
+    double region_error_now();              // from the GPU's sums
+    double final_region_error(const std::vector<RegionSums>& sums);  // finish(): fills Stats::regions
+    int m_region_raises = 0, m_region_checked_at = -1;
+    bool m_region_passed = false;
     std::vector<ClusterFrame> m_cluster_frames;  // per cluster: its near field's bins (atlas/cluster_frame.h)
     Buffer m_sub_discs;
     void select();

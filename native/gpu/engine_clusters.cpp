@@ -32,6 +32,9 @@ constexpr float k_cluster_near = 8.0f;
 
 void Engine::build_cluster_buffers() {
     m_clusters = {};
+    m_sight_first.clear();
+    m_sight.clear();
+    m_sight_rays = 0;
     if (m_use_clusters) {
         const std::vector<bool> occludes = occluding_triangles();
         std::vector<bool> alone(m_set.tris.size(), false);
@@ -44,6 +47,9 @@ void Engine::build_cluster_buffers() {
                                             far_distance(), m_settings.cluster_splits);
         m_clusters = std::move(probe.clusters);
         m_cluster_capture = std::move(probe.capture);
+        m_sight_first = std::move(probe.sight_first);
+        m_sight = std::move(probe.sight);
+        m_sight_rays = probe.rays;
         m_stats.cluster_splits = size_t(probe.splits);
     }
     m_cluster_frames.clear();
@@ -64,6 +70,7 @@ void Engine::build_cluster_buffers() {
     m_cluster_flags = make_buffer(GLsizeiptr((4 + c) * sizeof(GLuint)), nullptr);
     const GLuint zero = 0;
     glClearNamedBufferData(m_cluster_flags.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    build_region_buffers();
     m_stats.clusters = m_clusters.ranges.size();
     check_gl("upload shooter clusters");
 }

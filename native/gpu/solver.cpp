@@ -167,9 +167,15 @@ bool Solver::should_stop() {
     if (m_cancel) reason = "cancelled";
     else if (!m_engine->has_work()) reason = m_engine->stats().triangles == 0 && m_engine->convergence() >= 1.0
                                                  ? "nothing_to_shoot" : "converged";
-    else if (m_engine->convergence() >= m_settings.target_convergence) reason = "converged";
+    else if (m_engine->converged()) reason = "converged";
     else if (m_engine->iterations() >= m_settings.max_iterations) reason = "max_iterations";
     else if (m_settings.time_limit_s > 0.0 && m_solve_s >= m_settings.time_limit_s) reason = "time_limit";
+    const Stats& st = m_engine->stats();
+    if (reason.empty() && !st.region_checks.empty()) {  // a check found a region short: why it goes on
+        std::lock_guard<std::mutex> lock(m_mutex);
+        m_progress.shot_target = st.shot_target;
+        m_progress.region_error = st.region_checks.back().second;
+    }
     if (reason.empty()) return false;
     std::lock_guard<std::mutex> lock(m_mutex);
     m_progress.done = true;

@@ -45,6 +45,9 @@ struct Progress {
     // The setup (atlas, elements, GPU buffers) still runs: a Solver made with
     // background_setup returns at once and sets up on its worker (seconds on a large scene).
     bool setting_up = false;
+    // Settings::region_check held the solve past the target: the shot fraction it now aims
+    // at, and the worst regions' estimated error at the last check (-1: not held).
+    double shot_target = -1.0, region_error = -1.0;
 };
 
 // Info about the device the context runs on (creates a short-lived context once).

@@ -48,6 +48,12 @@ py::dict stats_dict(const Stats& s) {
     d["ambient"] = py::make_tuple(s.ambient.x, s.ambient.y, s.ambient.z);
     d["units"] = s.units;
     d["estimated_error"] = s.estimated_error;
+    d["region_error"] = s.region_error;
+    py::list regions;
+    for (const auto& r : s.regions) regions.append(py::make_tuple(r.error, r.area, r.centre.x, r.centre.y, r.centre.z));
+    d["regions"] = regions;
+    d["region_checks"] = s.region_checks;
+    d["shot_target"] = s.shot_target;
     d["mean_radiosity"] = s.mean_radiosity;
     sec["setup"] = s.setup_s;
     sec["solve"] = s.solve_s;
@@ -101,6 +107,8 @@ py::dict progress_dict(const gpu::Progress& p) {
     d["shot"] = p.shot;
     d["shots"] = p.shots;
     d["setting_up"] = p.setting_up;
+    d["shot_target"] = p.shot_target;
+    d["region_error"] = p.region_error;
     return d;
 }
 
@@ -262,6 +270,7 @@ Settings make_settings(const py::kwargs& kw) {
     set_int("max_page_size", s.max_page_size);
     set_int("max_iterations", s.max_iterations);
     set_float("target_convergence", s.target_convergence);
+    set_bool("region_check", s.region_check);
     if (auto v = get("time_limit_s")) s.time_limit_s = v.is_none() ? 0.0 : float_arg("time_limit_s", v);
     set_int("visibility_resolution", s.visibility_resolution);
     set_float("depth_tolerance", s.depth_tolerance);
@@ -346,6 +355,7 @@ void bind_solver(py::module_& m) {
         .def_readonly("max_page_size", &Settings::max_page_size)
         .def_readonly("max_iterations", &Settings::max_iterations)
         .def_readonly("target_convergence", &Settings::target_convergence)
+        .def_readonly("region_check", &Settings::region_check)
         .def_readonly("visibility_resolution", &Settings::visibility_resolution)
         .def_readonly("depth_tolerance", &Settings::depth_tolerance)
         .def_readonly("neighbour_check", &Settings::neighbour_check)

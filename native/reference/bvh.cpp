@@ -98,14 +98,19 @@ void Bvh::walk(const glm::dvec3& a, const glm::dvec3& d, Visit visit) const {
     }
 }
 
-double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) const {
+double Bvh::closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore, int* hit) const {
     double best = std::numeric_limits<double>::infinity();
+    int id = -1;
     walk(a, b - a, [&](const BvhTriangle& t, const glm::dvec3& d, double t0, double& t1) {
         if (t.id == ignore) return false;
         const double th = hit_t(t, a, d);
-        if (th >= t0 && th <= t1) t1 = best = th;  // later boxes must beat it
+        if (th >= t0 && th <= t1) {
+            t1 = best = th;  // later boxes must beat it
+            id = t.id;
+        }
         return false;
     });
+    if (hit) *hit = id;
     return best;
 }
 

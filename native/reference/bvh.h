@@ -27,8 +27,9 @@ public:
     bool occluded(const glm::dvec3& a, const glm::dvec3& b, int ignore_a, int ignore_b) const;
 
     // The segment parameter t in [eps, 1 - eps] of the nearest crossing triangle other than
-    // `ignore`, or infinity (the shooter clusters' proximity probe, atlas/cluster_probe.h).
-    double closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore) const;
+    // `ignore`, or infinity (the shooter clusters' proximity probe, atlas/cluster_probe.h);
+    // `hit`, where given, gets that triangle's id (-1 for none).
+    double closest_hit(const glm::dvec3& a, const glm::dvec3& b, int ignore, int* hit = nullptr) const;
 
     size_t size() const { return m_triangles.size(); }
 

@@ -3,7 +3,7 @@
 
     /usr/bin/python3 tests/bench/aperture_visibility.py
 
-Geometry of open_scene.py: ground cells in front of the house's south wall (0.2 m thick,
+Geometry of tests/python/open_house.py: ground cells in front of the house's south wall (0.2 m thick,
 three windows, sill 0.9 m, head 2.2 m), the ceiling 3 m up. For each cell, the power its
 uniform radiosity (B = 1) sends onto the ceiling through the windows, by Monte Carlo over
 cell and ceiling points with exact visibility, against what a cluster shot computes:
@@ -13,9 +13,13 @@ cell and ceiling points with exact visibility, against what a cluster shot compu
 - per sub-disc: each of the 16 cells with its own visibility.
 And the one-point estimate for the same ground split into smaller cells.
 """
+import os
+import sys
+
 import numpy as np
 
-import open_scene as osc
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+import open_house as osc  # noqa: E402  (tests/python/open_house.py)
 
 RNG = np.random.default_rng(1)
 H = osc.HOUSE[2]

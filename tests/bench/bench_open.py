@@ -3,14 +3,16 @@ Cycles, over time, at several sizes. Not a test.
 
     PYTHONPATH=build/python /usr/bin/python3 tests/bench/bench_open.py [--densities 1.6,3.5,7]
 
-Scene: open_scene.py (a house on a 40 m ground under a low sun, ~4100 density² triangles,
+Scene: tests/python/open_house.py (a house on a 40 m ground under a low sun, ~4100 density² triangles,
 the same geometry at every density). Reference: Cycles (Blender's, CPU) baking the DIFFUSE
 pass (direct + indirect, 64 diffuse bounces, world black) on the interior floor and ceiling,
 once (the geometry, so the truth, is the same for every density). RadBake runs with the
 scaling bench's settings (tile 8, shoot level 3, ambient off: the ambient term assumes a
 closed scene), with clusters split near what they light (cluster_splits 3, the High preset)
 and not (0, the default), stepping the solver and sampling the same points after 1, 2, 3, 5, ...
-iterations. Writes results/open.{md,json}.
+iterations. Writes results/open.{md,json}. Then bakes each size to the end at the presets'
+targets with the region check and without (results/open_presets.{md,json}; --presets-only
+for that part alone).
 """
 import argparse
 import json
@@ -24,8 +26,8 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RESULTS = os.path.join(HERE, "results")
-sys.path.insert(0, HERE)
-import open_scene as osc  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "python"))
+import open_house as osc  # noqa: E402  (tests/python/open_house.py)
 import radbake_core as rb  # noqa: E402
 
 LUM = np.array([0.3, 0.59, 0.11])
@@ -111,12 +113,66 @@ def write_table(runs, cycles_s, gpu, truth_means, load):
         f.write(text)
 
 
+# The presets' targets (addon/presets.py), baked to the end as a user's bake is, with the
+# region check (Settings.region_check) and without.
+PRESET_TARGETS = (("fast", 0.90), ("balanced", 0.98), ("high", 0.995))
+
+
+def presets(densities, truth):
+    """One bake per density, preset target and region check: seconds, shot fraction, the
+    raised target, floor / ceiling against Cycles, the region and global estimates."""
+    rows = []
+    for d in densities:
+        ms = osc.meshes(d)
+        tri, bary, ceiling = osc.sample_points(ms[0])
+        scene = osc.add_to(rb, ms)
+        for name, target in PRESET_TARGETS:
+            for check in (True, False):
+                t0 = time.perf_counter()
+                r = rb.bake(scene, rb.Settings(**dict(SETTINGS, target_convergence=target, region_check=check)))
+                t = time.perf_counter() - t0
+                e = r.sample_irradiance(0, tri, bary) @ LUM
+                st = r.stats
+                rows.append(dict(density=d, triangles=st["triangles"], preset=name, target=target, check=check, t=t,
+                                 it=st["iterations"], conv=st["shot_fraction"], shot_target=st["shot_target"],
+                                 floor=float(e[~ceiling].mean() / truth[~ceiling].mean() - 1.0),
+                                 ceiling=float(e[ceiling].mean() / truth[ceiling].mean() - 1.0),
+                                 region=st["region_error"], estimate=st["estimated_error"],
+                                 checks=len(st["region_checks"])))
+                print(rows[-1], flush=True)
+    return rows
+
+
+def write_presets(rows, gpu, load):
+    lines = ["# Open sun-lit scene at the presets' targets, with and without the region check (bench_open.py)", "",
+             f"Device: {gpu.get('renderer', '?')} ({gpu.get('version', '?')}), {platform.node()}, "
+             f"load {load:.2f} at the end. Each bake runs to its stop (the target, raised by the check where "
+             f"a region reads further off than 4 x (1 - target)); floor / ceiling: interior means against Cycles.", "",
+             "| triangles | preset (target) | region check | seconds | iterations | shot (raised target) | "
+             "floor / ceiling | region estimate | global estimate |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        raised = f" ({100 * r['shot_target']:.3f}%, {r['checks']} checks)" if r["check"] else ""
+        lines.append(f"| {r['triangles']} | {r['preset']} ({100 * r['target']:.1f}%) | {'on' if r['check'] else 'off'} | "
+                     f"{r['t']:.1f} | {r['it']} | {100 * r['conv']:.3f}%{raised} | "
+                     f"{100 * r['floor']:+.1f}% / {100 * r['ceiling']:+.1f}% | {100 * r['region']:.1f}% | "
+                     f"{100 * r['estimate']:.2f}% |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    os.makedirs(RESULTS, exist_ok=True)
+    with open(os.path.join(RESULTS, "open_presets.md"), "w") as f:
+        f.write(text)
+    with open(os.path.join(RESULTS, "open_presets.json"), "w") as f:
+        json.dump(dict(rows=rows, gpu=gpu, load=load), f, indent=1)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--densities", default="1.6,3.5,7")
     ap.add_argument("--cap", type=float, default=300.0)
     ap.add_argument("--splits", default="3,0", help="cluster_splits values to compare")
     ap.add_argument("--replot", action="store_true", help="open.md again from results/open.json")
+    ap.add_argument("--presets-only", action="store_true", help="only the presets' bakes (open_presets.md)")
     args = ap.parse_args()
     if args.replot:
         with open(os.path.join(RESULTS, "open.json")) as f:
@@ -124,6 +180,10 @@ def main():
         write_table(z["runs"], z["cycles_s"], z["gpu"], z["truth_means"], z["load"])
         return
     truth, cycles_s = cycles_truth()
+    densities = [float(d) for d in args.densities.split(",")]
+    if args.presets_only:
+        write_presets(presets(densities, truth), rb.gpu_info(), os.getloadavg()[0])
+        return
     runs = [run(float(d), int(s), truth, args.cap) for s in args.splits.split(",")
             for d in args.densities.split(",")]
     gpu, load = rb.gpu_info(), os.getloadavg()[0]
@@ -131,6 +191,7 @@ def main():
     write_table(runs, cycles_s, gpu, means, load)
     with open(os.path.join(RESULTS, "open.json"), "w") as f:
         json.dump(dict(runs=runs, cycles_s=cycles_s, gpu=gpu, truth_means=means, load=load), f, indent=1)
+    write_presets(presets(densities, truth), rb.gpu_info(), os.getloadavg()[0])
 
 
 if __name__ == "__main__":

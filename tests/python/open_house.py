@@ -1,4 +1,5 @@
-"""The open, sun-lit member of the scaling family (issue 10, goal 1). Not a test.
+"""The open, sun-lit member of the scaling family (issue 10, goal 1): tests/bench/bench_open.py,
+aperture_visibility.py and test_region_check.py build it. Not a test.
 
 A 10 x 8 x 3 m house with 0.2 m walls and a roof slab on a 40 x 40 m ground, lit only by a
 low sun (irradiance 800 W/m² normal to it, world black) through three south windows and one
