@@ -98,6 +98,8 @@ std::vector<EffectDecision> plan_effects(const Scene& scene, const Settings& set
                     !settings.match_normal_maps ? "off (match_normal_maps = False)"
                     : normal_mapped ? "tiles of normal-mapped meshes follow their map's resolution (paper 3.3)"
                                     : "no normal map to match"});
+    plan.push_back({"region_check", false,  // decided at the target (gpu/engine_regions.cpp)
+                    settings.region_check ? "decided at the target convergence" : "off (region_check = False)"});
     plan.push_back({"adaptive_subdivision", false,
                     settings.subdivision_levels > 0 ? "decided per shooter (shadow boundaries)"
                                                     : "off (subdivision_levels = 0)"});

@@ -35,7 +35,10 @@ void Engine::build_cluster_buffers() {
     m_sight_first.clear();
     m_sight.clear();
     m_sight_rays = 0;
-    if (m_use_clusters) {
+    // Without cluster shots (under 2 000 triangles) the clusters are still built and probed
+    // for the region check alone (engine_regions.cpp): a small house's interior is as dark
+    // at the target as a large one's. Not split near what they light: nothing shoots from them.
+    if (m_use_clusters || m_settings.region_check) {
         const std::vector<bool> occludes = occluding_triangles();
         std::vector<bool> alone(m_set.tris.size(), false);
         for (size_t g = 0; g < m_set.tris.size(); ++g) {
@@ -44,13 +47,13 @@ void Engine::build_cluster_buffers() {
             alone[g] = emits(m_scene.meshes[r.mesh].emission[r.triangle]) || !occludes[g];
         }
         ClusterProbe probe = probe_clusters(m_set, build_clusters(m_set, alone, m_settings.cluster_cells), occludes,
-                                            far_distance(), m_settings.cluster_splits);
+                                            far_distance(), m_use_clusters ? m_settings.cluster_splits : 0);
         m_clusters = std::move(probe.clusters);
         m_cluster_capture = std::move(probe.capture);
         m_sight_first = std::move(probe.sight_first);
         m_sight = std::move(probe.sight);
         m_sight_rays = probe.rays;
-        m_stats.cluster_splits = size_t(probe.splits);
+        if (m_use_clusters) m_stats.cluster_splits = size_t(probe.splits);
     }
     m_cluster_frames.clear();
     m_cluster_frames.reserve(m_clusters.ranges.size());
@@ -71,7 +74,7 @@ void Engine::build_cluster_buffers() {
     const GLuint zero = 0;
     glClearNamedBufferData(m_cluster_flags.id(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     build_region_buffers();
-    m_stats.clusters = m_clusters.ranges.size();
+    m_stats.clusters = m_use_clusters ? m_clusters.ranges.size() : 0;  // that shoot
     check_gl("upload shooter clusters");
 }
 
@@ -98,7 +101,7 @@ void Engine::upload_cluster_ranges() {
         }
         r.w = int(runs.size()) - r.z;
     }
-    m_stats.cluster_runs = runs.size();
+    m_stats.cluster_runs = m_use_clusters ? runs.size() : 0;
     m_cluster_ranges = upload_vector(ranges);
     m_cluster_runs = upload_vector(runs);
 }

@@ -8,6 +8,8 @@
 // per cluster read back), and where a region is further off than the target allows, what
 // may stay unshot is halved and the solve goes on.
 #include <algorithm>
+#include <cstdio>
+#include <string>
 
 #include "core/luminance.h"
 #include "gpu/buffer_io.h"
@@ -100,7 +102,27 @@ bool Engine::converged() {
 
 double Engine::final_region_error(const std::vector<RegionSums>& sums) {
     m_stats.regions = regions_now(sums);
-    return worst_region_error(m_stats.regions, k_worst_region_share);
+    const double worst = worst_region_error(m_stats.regions, k_worst_region_share);
+    // The report's effects line: whether the check held the bake past its target, and why.
+    const double allowed = k_region_allowance * (1.0 - m_settings.target_convergence);
+    auto pc = [](double v, int digits) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.*f%%", digits, 100.0 * v);
+        return std::string(b);
+    };
+    for (auto& e : m_stats.effects) {
+        if (e.name != "region_check" || !m_settings.region_check) continue;
+        const auto& c = m_stats.region_checks;
+        e.on = m_region_raises > 0;
+        if (m_sight_rays <= 0) e.reason = "no clusters to check";
+        else if (c.empty()) e.reason = "the bake stopped before its target";
+        else if (!e.on) e.reason = "the worst-lit regions read " + pc(c.front().second, 1) + " at the target, within the " +
+                                   pc(allowed, 0) + " allowed";
+        else e.reason = "the worst-lit regions read " + pc(c.front().second, 0) + " at the target (" + pc(allowed, 0) +
+                        " allowed): target raised to " + pc(m_shot_target, 2) + " in " + std::to_string(c.size()) +
+                        " checks, " + pc(worst, 1) + " at the end";
+    }
+    return worst;
 }
 
 }  // namespace rb::gpu

@@ -15,6 +15,7 @@ import scenes
 
 LUM = np.array([0.3, 0.59, 0.11])
 HOUSE = dict(tile_size=8, shoot_level=3, max_iterations=100000)
+REFERENCE_SMALL = 0.99995  # the 1 350-triangle house converged (11 s)
 
 
 def _interior(scene, tri, bary, ceiling, **settings):
@@ -57,7 +58,7 @@ def test_an_interior_that_holds_little_of_the_power_is_baked_to_the_target():
 
 def test_a_closed_room_stops_where_it_did():
     """The box room of the scaling bench with clusters: at 98% shot its worst regions read
-    within the allowance, so the bake stops there, checked once, with the same pages."""
+    within the allowance, so the bake stops there, checked once, with the same lightmaps."""
     scene = scenes.add_meshes(rb, scenes.box_grid_room(10, 1))
     settings = dict(tile_size=8, shoot_level=3, shooter_clusters=True, target_convergence=0.98, max_iterations=100000)
     on = rb.bake(scene, rb.Settings(**settings))
@@ -69,17 +70,33 @@ def test_a_closed_room_stops_where_it_did():
     assert len(s["region_checks"]) == 1 and s["shot_target"] == 0.98
     assert 0.0 < s["region_checks"][0][1] <= 4 * (1 - 0.98)
     assert abs(s["region_checks"][0][1] - s["region_error"]) < 1e-4 * s["region_error"]
+    assert not s["effects"]["region_check"]["on"] and "within the 8% allowed" in s["effects"]["region_check"]["reason"]
+    # The same shots (float atomics may add in another order under load: measured 2e-7).
     for a, b in zip(on.pages, off.pages):
-        assert np.array_equal(np.asarray(a), np.asarray(b))
+        assert np.allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
 
 
-def test_without_clusters_there_is_no_region_estimate():
-    """Below 2 000 triangles there are no shooter clusters and no probe: nothing is checked,
-    and the stats say so rather than report a region estimate of nothing."""
-    scene = scenes.add_meshes(rb, scenes.box_grid_room(2, 1))
-    s = rb.bake(scene, rb.Settings(tile_size=8, target_convergence=0.9)).stats
-    assert s["clusters"] == 0 and s["regions"] == [] and s["region_checks"] == [] and s["region_error"] == 0.0
-    assert s["shot_target"] == 0.9
+def test_a_small_house_without_cluster_shots_is_checked_too():
+    """Under 2 000 triangles every triangle shoots on its own, but the clusters are still built
+    and probed for the check: the same house at 1 350 triangles, stopped at 98% unchecked,
+    had its ceiling 72% dark."""
+    ms = open_house.meshes(0.5)
+    tri, bary, ceiling = open_house.sample_points(ms[0])
+    scene = open_house.add_to(rb, ms)
+    truth, _ = _interior(scene, tri, bary, ceiling, target_convergence=REFERENCE_SMALL, region_check=False)
+    off, s_off = _interior(scene, tri, bary, ceiling, target_convergence=0.98, region_check=False)
+    on, s_on = _interior(scene, tri, bary, ceiling, target_convergence=0.98)
+    e_off, e_on = off / truth - 1, on / truth - 1
+    print(f"{s_on['triangles']} triangles: unchecked floor / ceiling {100 * e_off[0]:+.1f}% / {100 * e_off[1]:+.1f}%, "
+          f"checked {100 * e_on[0]:+.1f}% / {100 * e_on[1]:+.1f}% ({s_on['iterations']} iterations, "
+          f"{s_off['iterations']} unchecked); {s_on['effects']['region_check']['reason']}")
+    assert s_on["triangles"] < 2000 and s_on["clusters"] == 0 and s_on["cluster_shots"] == 0
+    assert len(s_on["regions"]) > 10 and s_off["regions"] == []
+    assert e_off[1] < -0.5
+    assert np.abs(e_on).max() < 0.05
+    eff = s_on["effects"]["region_check"]
+    assert eff["on"] and "target raised to" in eff["reason"]
+    assert not s_off["effects"]["region_check"]["on"] and "region_check = False" in s_off["effects"]["region_check"]["reason"]
 
 
 def _report():
