@@ -6,10 +6,10 @@ triangle too, for previews and tests on software OpenGL.
 """
 
 PRESETS = {
-    # Every preset's target is checked region by region where the scene has shooter clusters
-    # (from 2 000 triangles; Settings.region_check): a sun-lit house's interior, under 1% of
-    # the power, was 12% / 21% dark at Balanced's 98% (floor / ceiling); the check raised the
-    # target to 99.97% and it read within 2%, 3.8 s instead of 1.7 s at 11 k triangles.
+    # Every preset's target is checked region by region (Settings.region_check): a sun-lit
+    # house's interior, under 1% of the power, was 12% / 21% dark at Balanced's 98% (floor /
+    # ceiling); the check raised the target to 99.97% and it read within 2%, 3.8 s instead
+    # of 1.7 s at 11 k triangles.
     # "fast" is for previews: no refinement at shadow boundaries, and at a texel density
     # (automatic above its budget, or typed) small triangles may go down to 4-texel tiles
     # (3 elements, not 8-texel tiles' 21): the 52 k-triangle room, at the 8-texel floor

@@ -18,7 +18,8 @@ struct Settings {
     // At the target, each shooter cluster's own estimate of the error still to come
     // (core/region_error.h) must be within k_region_allowance x (1 - target) too, or the
     // target is raised: where a region holds little of the power (a sun-lit house's
-    // interior, under 1% of it), the shot fraction says nothing about it. Clusters only.
+    // interior, under 1% of it), the shot fraction says nothing about it. Under 2 000
+    // triangles the clusters are built for this check alone.
     bool region_check = true;
     double time_limit_s = 0.0;         // <= 0: none
     int visibility_resolution = 512;   // hemisphere depth map edge (texels)

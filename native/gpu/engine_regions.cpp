@@ -1,7 +1,7 @@
 // The region check at the shot target (Settings::region_check, core/region_error.h).
 //
 // A target shot fraction bounds the light still unshot, not where it will land. In a sun-lit
-// house on a 40 m ground (tests/bench/open_scene.py, 11 k triangles) the interior holds
+// house on a 40 m ground (tests/python/open_house.py, 11 k triangles) the interior holds
 // under 1% of the power: at 99.25% shot its floor and ceiling were 10% and 19% darker than
 // Cycles, at 98% (Balanced) more. So at the target every shooter cluster gathers what the
 // clusters its probe rays reached still hold (one pass over the elements on the GPU, 2 vec4
