@@ -57,7 +57,8 @@ void Engine::build_cluster_buffers() {
     }
     m_cluster_frames.clear();
     m_cluster_frames.reserve(m_clusters.ranges.size());
-    for (size_t c = 0; c < m_clusters.ranges.size(); ++c) m_cluster_frames.push_back(cluster_frame(m_set, m_clusters, int(c)));
+    if (m_use_clusters)  // the near field of cluster shots; the region check has no use for it
+        for (size_t c = 0; c < m_clusters.ranges.size(); ++c) m_cluster_frames.push_back(cluster_frame(m_set, m_clusters, int(c)));
     m_sub_discs = make_buffer(GLsizeiptr(2 * k_sub_bins * k_sub_bins * sizeof(glm::vec4)), nullptr);  // centre+power, area
     m_cluster_tris = upload_vector(m_clusters.tris);
     upload_cluster_ranges();

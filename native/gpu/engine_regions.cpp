@@ -60,6 +60,7 @@ double Engine::region_error_now() {
     if (m_sight_rays <= 0 || k == 0) return 0.0;
     flush_coarse(true);  // the light the coarse receivers hold is the elements' (its own phase)
     PhaseScope phase(m_timers, Phase::Select);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);  // the last shot's writes, whichever pass made them
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, m_elems.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m_residual.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m_irradiance.id());
