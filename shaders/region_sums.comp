@@ -1,8 +1,8 @@
 #version 450 core
 // Per shooter cluster, one workgroup each: what core/region_error.h weighs, summed over
-// its members' elements (passive ones left out, as in the energy sums): area, luminance of
-// the unshot power, of the irradiance x area, of the reflectance x area, and position x
-// area. Engine::region_error_now reads the 2 vec4 per cluster back (48 KB at 1 500
+// its members' elements: area, luminance of the unshot power, of the irradiance x area, of
+// the reflectance x area, and position x area. A passive element (a work plane) counts
+// with its irradiance only: it is checked, but it never shoots. Engine::region_error_now reads the 2 vec4 per cluster back (48 KB at 1 500
 // clusters) instead of every element (290 MB at 198 k triangles).
 layout(local_size_x = 64) in;
 layout(std430, binding = 1) readonly buffer Elems { Elem elems[]; };
@@ -24,10 +24,10 @@ void main() {
         ivec2 run = cluster_runs[q];
         for (int i = int(lid); i < run.y; i += 64) {
             Elem el = elems[run.x + i];
-            if (elem_calculation(el)) continue;
             float area = elem_area(el);
-            a += area * vec4(1.0, luminance(residual[run.x + i].rgb), luminance(irradiance[run.x + i].rgb),
-                             luminance(elem_rho(el)));
+            bool passive = elem_calculation(el);
+            a += area * vec4(1.0, passive ? 0.0 : luminance(residual[run.x + i].rgb),
+                             luminance(irradiance[run.x + i].rgb), passive ? 0.0 : luminance(elem_rho(el)));
             b += area * elem_pos(el);
         }
     }

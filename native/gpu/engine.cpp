@@ -1407,17 +1407,19 @@ Result Engine::finish() {
                     lit_radiosity += luminance(b) * a;
                     lit_rho += luminance(rho) * a;
                 }
-                if (!regions.empty())
-                    if (const int c = m_clusters.tri_cluster[el[i].tri]; c >= 0) {
-                        RegionSums& r = regions[size_t(c)];
-                        r.area += a;
-                        r.unshot += luminance(u[i]) * a;
-                        r.rho_area += luminance(rho) * a;
-                        r.centre_area += double(a) * glm::dvec3(el[i].pos);
-                        r.lit_area += a;  // less an emissive cluster's (regions_now), as on the GPU
-                        r.shown += luminance(h[i]) * a;
-                    }
             }
+            // A work plane's (passive) irradiance is checked too, though it never shoots.
+            if (!regions.empty())
+                if (const int c = m_clusters.tri_cluster[el[i].tri]; c >= 0) {
+                    const bool passive = el[i].passive();
+                    RegionSums& r = regions[size_t(c)];
+                    r.area += a;
+                    r.unshot += passive ? 0.0 : luminance(u[i]) * a;
+                    r.rho_area += passive ? 0.0 : luminance(rho) * a;
+                    r.centre_area += double(a) * glm::dvec3(el[i].pos);
+                    r.lit_area += a;  // less an emissive cluster's (regions_now), as on the GPU
+                    r.shown += luminance(h[i]) * a;
+                }
             if (!std::isfinite(b.x + b.y + b.z) || !std::isfinite(h[i].x + h[i].y + h[i].z))
                 throw InputError("the solve left float32's range: element " + std::to_string(first + i) +
                                  " has a non-finite radiosity; lower the emission or intensity, or bring the "

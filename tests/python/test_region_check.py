@@ -18,32 +18,51 @@ HOUSE = dict(tile_size=8, shoot_level=3, max_iterations=100000)
 REFERENCE_SMALL = 0.99995  # the 1 350-triangle house converged (11 s)
 
 
-def _interior(scene, tri, bary, ceiling, **settings):
+def _interior(scene, tri, bary, ceiling, plane=None, **settings):
+    """Floor and ceiling means (and a work plane's, where given: (mesh, tri, bary))."""
     r = rb.bake(scene, rb.Settings(**HOUSE, **settings))
     e = r.sample_irradiance(0, tri, bary) @ LUM
-    return np.array([e[~ceiling].mean(), e[ceiling].mean()]), r.stats
+    means = [e[~ceiling].mean(), e[ceiling].mean()]
+    if plane:
+        means.append((r.sample_irradiance(*plane) @ LUM).mean())
+    return np.array(means), r.stats
+
+
+def _work_plane(scene):
+    """A 9.2 x 7.2 m calculation surface 0.8 m above the house's floor (it never shoots, but a
+    lighting designer reads it): (mesh, sample triangles, barycentrics)."""
+    P, T = scenes.grid(1.0, 12)
+    P = np.asarray(P, float)
+    P[:, 0], P[:, 1], P[:, 2] = 5.0 + 4.6 * P[:, 0], 4.0 + 3.6 * P[:, 1], 0.8
+    mesh = scene.add_mesh(P, T, reflectance=0.0, calculation_surface=True, name="work plane")
+    rng = np.random.default_rng(3)
+    return mesh, rng.integers(0, len(T), 300), rng.dirichlet((2, 2, 2), 300)[:, 1:]
 
 
 def test_an_interior_that_holds_little_of_the_power_is_baked_to_the_target():
     ms = open_house.meshes(1.6)
     tri, bary, ceiling = open_house.sample_points(ms[0])
     scene = open_house.add_to(rb, ms)
-    truth, _ = _interior(scene, tri, bary, ceiling, target_convergence=0.99995, region_check=False)
-    off, s_off = _interior(scene, tri, bary, ceiling, target_convergence=0.98, region_check=False)
-    on, s_on = _interior(scene, tri, bary, ceiling, target_convergence=0.98)
+    plane = _work_plane(scene)
+    truth, _ = _interior(scene, tri, bary, ceiling, plane, target_convergence=0.99995, region_check=False)
+    off, s_off = _interior(scene, tri, bary, ceiling, plane, target_convergence=0.98, region_check=False)
+    on, s_on = _interior(scene, tri, bary, ceiling, plane, target_convergence=0.98)
     e_off, e_on = np.abs(off / truth - 1), np.abs(on / truth - 1)
     print(f"unchecked: {s_off['iterations']} iterations, {100 * s_off['shot_fraction']:.2f}% shot, floor / "
-          f"ceiling {100 * e_off[0]:.1f}% / {100 * e_off[1]:.1f}% off, region estimate "
+          f"ceiling / work plane {100 * e_off[0]:.1f}% / {100 * e_off[1]:.1f}% / {100 * e_off[2]:.1f}% off, region estimate "
           f"{100 * s_off['region_error']:.1f}%, global {100 * s_off['estimated_error']:.2f}%")
     print(f"checked: {s_on['iterations']} iterations, {100 * s_on['shot_fraction']:.3f}% shot (target raised "
-          f"to {100 * s_on['shot_target']:.3f}%), {100 * e_on[0]:.1f}% / {100 * e_on[1]:.1f}% off, region "
+          f"to {100 * s_on['shot_target']:.3f}%), {100 * e_on[0]:.1f}% / {100 * e_on[1]:.1f}% / {100 * e_on[2]:.1f}% off, region "
           f"estimate {100 * s_on['region_error']:.1f}%; checks {s_on['region_checks']}")
     assert s_on["clusters"] > 0
     # Without the check the shot fraction hides the interior, and only the region estimate sees it.
     assert e_off.max() > 0.1 and s_off["estimated_error"] < 0.01
     assert s_off["region_error"] > e_off.max()  # it errs on the safe side
-    # With it the interior is within 4% of the converged bake (measured 1.9% / 2.0%).
-    assert e_on.max() < 0.04
+    # With it the interior is within 4% of the converged bake (measured 0.9% / 1.6%, the work
+    # plane, which never shoots but is checked, 1.2%; unchecked 13%).
+    assert e_off[2] > 0.1 and e_on.max() < 0.04
+    on_plane = [r for r in s_on["regions"] if abs(r[4] - 0.8) < 1e-4]  # (error, lit area, x, y, z)
+    assert len(on_plane) >= 100 and all(r[1] > 0 for r in on_plane)
     assert s_on["shot_target"] > 0.999 and s_on["shot_fraction"] >= s_on["shot_target"]
     assert 0.0 < s_on["region_error"] < 0.1 and s_on["region_error"] > 0.5 * e_on.max()
     # The first check ran where the unchecked bake stopped: the GPU's sums per cluster give
