@@ -88,6 +88,15 @@ def within(curve, conv, bound=0.05):
                 None)
 
 
+def save_table(name, lines):
+    """results/<name>: the table's lines, printed too."""
+    text = "\n".join(lines) + "\n"
+    print(text)
+    os.makedirs(RESULTS, exist_ok=True)
+    with open(os.path.join(RESULTS, name), "w") as f:
+        f.write(text)
+
+
 def write_table(runs, cycles_s, gpu, truth_means, load):
     lines = ["# Open sun-lit scene: interior against Cycles (bench_open.py)", "",
              f"Device: {gpu.get('renderer', '?')} ({gpu.get('version', '?')}), {platform.node()}, "
@@ -106,11 +115,7 @@ def write_table(runs, cycles_s, gpu, truth_means, load):
         lines.append(f"| {r['triangles']} | {r['splits']} | {r['clusters']} | {r['sun_map']} | {t95} | {f95} | {tok} | "
                      f"{100 * end['conv']:.2f}%, {end['t']:.1f} s | "
                      f"{100 * end['floor']:+.1f}% / {100 * end['ceiling']:+.1f}% |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    os.makedirs(RESULTS, exist_ok=True)
-    with open(os.path.join(RESULTS, "open.md"), "w") as f:
-        f.write(text)
+    save_table("open.md", lines)
 
 
 # The presets' targets (addon/presets.py), baked to the end as a user's bake is, with the
@@ -157,11 +162,7 @@ def write_presets(rows, gpu, load):
                      f"{r['t']:.1f} | {r['it']} | {100 * r['conv']:.3f}%{raised} | "
                      f"{100 * r['floor']:+.1f}% / {100 * r['ceiling']:+.1f}% | {100 * r['region']:.1f}% | "
                      f"{100 * r['estimate']:.2f}% |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    os.makedirs(RESULTS, exist_ok=True)
-    with open(os.path.join(RESULTS, "open_presets.md"), "w") as f:
-        f.write(text)
+    save_table("open_presets.md", lines)
     with open(os.path.join(RESULTS, "open_presets.json"), "w") as f:
         json.dump(dict(rows=rows, gpu=gpu, load=load), f, indent=1)
 
